@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.22)
+project(ralc VERSION 0.1.0 LANGUAGES CXX)
+
+# ralc: region-based SLAM-aware exploration with active loop closure (R-ALC).
+# Layout: idl/ (topic types), components/<name>/{core,node} (algorithm libraries and DDS adapters),
+# sim_bridge/, tests/ (cross-component and multi-process tests), deploy/ (profiles, configs, stacks).
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+# Every executable lands in build/bin.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(RALC_BUILD_TESTS "Build the test suite" ON)
+option(RALC_WERROR "Treat warnings as errors in project code" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(RalcHelpers)
+
+find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Version and build information for `ralc version`.
+set(RALC_GIT_COMMIT "unknown")
+find_program(GIT_EXECUTABLE git)
+if(GIT_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE _commit
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
+  if(_rc EQUAL 0 AND _commit)
+    set(RALC_GIT_COMMIT ${_commit})
+  endif()
+endif()
+
+if(RALC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+add_subdirectory(idl)
+add_subdirectory(components)
+add_subdirectory(sim_bridge)
+if(RALC_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,23 @@
+#pragma once
+
+// Subcommands of the `ralc` umbrella CLI. Each Add* registers its subcommand on `parent` and, when the
+// subcommand runs, stores the process exit code in `exit_code`.
+
+#include <CLI/CLI.hpp>
+
+namespace ralc::cli {
+
+void AddVersionCommand(CLI::App& parent, int& exit_code);
+void AddLaunchCommand(CLI::App& parent, int& exit_code);
+// `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
+void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
+
+// The directory of the running executable (for sibling binaries).
+std::string ExecutableDir();
+std::string ExecutablePath();
+
+// Blocks SIGINT/SIGTERM in the calling thread (before any other thread exists) and starts a thread that
+// sets `flag` when one arrives. Returns a function that stops that thread.
+std::function<void()> WatchStopSignals(std::atomic<bool>& flag);
+
+}  // namespace ralc::cli

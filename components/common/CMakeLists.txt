@@ -1,0 +1,35 @@
+# components/common: the runtime every component shares. No algorithm code.
+
+# Pure C++: config schema, clocks, timers, status, topics table, statistics. No Fast DDS.
+ralc_add_core_library(ralc_common_core
+  SOURCES
+    core/clock.cc
+    core/config.cc
+    core/errors.cc
+    core/logging.cc
+    core/payload.cc
+    core/stats.cc
+    core/status.cc
+    core/timer_queue.cc
+  DEPS yaml-cpp spdlog::spdlog Threads::Threads)
+
+# Fast DDS adapters: participant from XML profiles, typed publisher/subscriber, strand.
+ralc_add_library(ralc_dds
+  SOURCES dds/participant.cc dds/log_bridge.cc
+  DEPS ralc_common_core ralc_idl fastrtps)
+target_compile_definitions(ralc_dds PRIVATE RALC_SOURCE_PROFILE_DIR="${CMAKE_SOURCE_DIR}/deploy/profiles")
+
+# Component runner: flags, config, clock, heartbeat, signals, clean shutdown.
+ralc_add_library(ralc_runtime
+  SOURCES runtime/component.cc runtime/node_context.cc
+  DEPS ralc_dds CLI11::CLI11)
+
+if(RALC_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/config_test.cc)
+  ralc_add_test(common_core_test
+    SOURCES test/config_test.cc test/clock_timer_test.cc test/stats_payload_test.cc
+    DEPS ralc_common_core)
+  ralc_add_test(common_dds_test
+    SOURCES test/pubsub_test.cc
+    DEPS ralc_dds
+    LABELS dds)
+endif()

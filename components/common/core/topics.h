@@ -1,0 +1,88 @@
+#pragma once
+
+// The one list of ralc topics: name, IDL type, QoS profile (an XML profile in deploy/profiles/) and
+// nominal rate. docs/topics.md documents each of them (a test keeps the two in step), and the typed
+// Publisher/Subscriber refuse a topic whose declared type differs from the C++ type they are built with.
+
+#include <string_view>
+
+namespace ralc::common::topics {
+
+struct TopicInfo {
+  std::string_view name;         // DDS topic name
+  std::string_view type;         // fully qualified IDL type, e.g. "ralc_msgs::DepthScan"
+  std::string_view qos_profile;  // data_writer / data_reader profile name in the XML profiles
+  std::string_view rate;         // nominal rate, for documentation ("10 Hz", "on event")
+};
+
+// QoS profiles (deploy/profiles/*.xml define a data_writer and a data_reader profile of each name).
+inline constexpr std::string_view kQosSensor = "ralc.sensor";    // reliable, volatile, keep last 5
+inline constexpr std::string_view kQosEvent = "ralc.event";      // reliable, volatile, keep last 20
+inline constexpr std::string_view kQosStream = "ralc.stream";    // reliable, volatile, keep all
+inline constexpr std::string_view kQosLatched = "ralc.latched";  // reliable, transient local, keep last 1
+inline constexpr std::string_view kQosCommand = "ralc.command";  // reliable, volatile, keep last 1
+inline constexpr std::string_view kQosStatus = "ralc.status";    // reliable, transient local, keep last 1
+inline constexpr std::string_view kQosBench = "ralc.bench";      // reliable, volatile, keep last 1
+
+inline constexpr std::string_view kQosProfiles[] = {kQosSensor, kQosEvent,   kQosStream, kQosLatched,
+                                                                 kQosCommand, kQosStatus, kQosBench};
+
+// Simulator.
+inline constexpr TopicInfo kDepth{"sensors/depth", "ralc_msgs::DepthScan", kQosSensor, "10 Hz"};
+inline constexpr TopicInfo kImu{"sensors/imu", "ralc_msgs::Imu", kQosSensor, "100 Hz"};
+inline constexpr TopicInfo kWheel{"sensors/wheel", "ralc_msgs::WheelTicks", kQosSensor, "50 Hz"};
+inline constexpr TopicInfo kFeatures{"sensors/features", "ralc_msgs::FeatureFrame", kQosSensor, "10 Hz"};
+inline constexpr TopicInfo kSimClock{"sim/clock", "ralc_msgs::SimClock", kQosSensor, "1 per sim tick (20 Hz sim)"};
+inline constexpr TopicInfo kLockstepAck{"sim/lockstep_ack", "ralc_msgs::LockstepAck", kQosStream,
+                                        "1 per sim tick per component"};
+inline constexpr TopicInfo kGroundTruth{"sim/ground_truth", "ralc_msgs::PoseStamped2D", kQosSensor, "50 Hz"};
+
+// SLAM.
+inline constexpr TopicInfo kOdometry{"slam/odometry", "ralc_msgs::Odometry", kQosSensor, "50 Hz"};
+inline constexpr TopicInfo kKeyframe{"slam/keyframe", "ralc_msgs::Keyframe", kQosStream, "~1 Hz (on motion)"};
+inline constexpr TopicInfo kPoseGraph{"slam/pose_graph", "ralc_msgs::PoseGraph", kQosLatched,
+                                      "on optimization"};
+inline constexpr TopicInfo kCovarianceRequest{"slam/covariance_request", "ralc_msgs::CovarianceRequest",
+                                              kQosEvent, "1 Hz (planning cycle)"};
+inline constexpr TopicInfo kCovarianceReply{"slam/covariance_reply", "ralc_msgs::CovarianceReply", kQosEvent,
+                                            "1 per request"};
+inline constexpr TopicInfo kMarginalizeRequest{"slam/marginalize_request", "ralc_msgs::MarginalizeRequest",
+                                               kQosEvent, "on region completion"};
+inline constexpr TopicInfo kMarginalizeResult{"slam/marginalize_result", "ralc_msgs::MarginalizeResult",
+                                              kQosEvent, "1 per request"};
+
+// Mapping.
+inline constexpr TopicInfo kSubmap{"mapping/submap", "ralc_msgs::Submap", kQosStream, "1 per keyframe"};
+inline constexpr TopicInfo kGlobalMap{"mapping/global_map", "ralc_msgs::OccupancyGrid", kQosLatched, "1 Hz"};
+
+// Exploration.
+inline constexpr TopicInfo kRegions{"exploration/regions", "ralc_msgs::RegionArray", kQosLatched,
+                                    "on change"};
+inline constexpr TopicInfo kProposals{"exploration/proposals", "ralc_msgs::PlannerProposal", kQosEvent,
+                                      "1 Hz per planner"};
+inline constexpr TopicInfo kGoal{"exploration/goal", "ralc_msgs::ExplorationGoal", kQosLatched, "on decision"};
+inline constexpr TopicInfo kExplorationState{"exploration/state", "ralc_msgs::ExplorationState", kQosLatched,
+                                             "1 Hz"};
+
+// Navigation and control.
+inline constexpr TopicInfo kNavigationStatus{"navigation/status", "ralc_msgs::NavigationStatus", kQosLatched,
+                                             "on change + 1 Hz"};
+inline constexpr TopicInfo kCmdVel{"control/cmd_vel", "ralc_msgs::TwistStamped2D", kQosCommand, "20 Hz"};
+
+// System.
+inline constexpr TopicInfo kStatus{"system/status", "ralc_msgs::ComponentStatus", kQosStatus,
+                                   "1 Hz per process (wall time)"};
+inline constexpr TopicInfo kDemoChatter{"demo/chatter", "ralc_msgs::BenchPayload", kQosStream,
+                                        "configurable (demo)"};
+inline constexpr TopicInfo kBenchPing{"bench/ping", "ralc_msgs::BenchPayload", kQosBench, "ping-pong"};
+inline constexpr TopicInfo kBenchPong{"bench/pong", "ralc_msgs::BenchPayload", kQosBench, "ping-pong"};
+
+// Every topic above, once (a test checks names are unique and documented).
+inline constexpr TopicInfo kAllTopics[] = {
+    kDepth,          kImu,           kWheel,          kFeatures,          kSimClock,         kLockstepAck,
+    kGroundTruth,    kOdometry,      kKeyframe,       kPoseGraph,         kCovarianceRequest, kCovarianceReply,
+    kMarginalizeRequest, kMarginalizeResult, kSubmap, kGlobalMap,         kRegions,          kProposals,
+    kGoal,           kExplorationState, kNavigationStatus, kCmdVel,       kStatus,           kDemoChatter,
+    kBenchPing,      kBenchPong};
+
+}  // namespace ralc::common::topics

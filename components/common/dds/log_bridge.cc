@@ -1,0 +1,85 @@
+#include "components/common/dds/log_bridge.h"
+
+#include <fastdds/dds/log/Log.hpp>
+#include <spdlog/spdlog.h>
+
+#include <memory>
+#include <mutex>
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace ralc::dds {
+namespace {
+
+struct BridgeState {
+  std::mutex mutex;
+  bool capturing = false;
+  std::vector<std::string> captured;
+};
+
+BridgeState& State() {
+  static BridgeState s;
+  return s;
+}
+
+class BridgeConsumer : public fdds::LogConsumer {
+ public:
+  void Consume(const fdds::Log::Entry& entry) override {
+    const std::string category = entry.context.category != nullptr ? entry.context.category : "";
+    const std::string function = entry.context.function != nullptr ? entry.context.function : "";
+    auto& s = State();
+    {
+      std::lock_guard<std::mutex> lock(s.mutex);
+      if (s.capturing) {
+        s.captured.push_back(entry.message + (function.empty() ? "" : " (" + function + ")"));
+        return;
+      }
+    }
+    // Fast DDS 2.x warns this when the shared-memory transport recycles a buffer no reader is processing
+    // (discovery traffic to peers that went away); it does not mean data loss (eProsima/Fast-DDS#6206).
+    const bool benign = entry.message.find("Buffer is being invalidated") != std::string::npos;
+    if (entry.kind == fdds::Log::Kind::Error) {
+      spdlog::error("fastdds [{}] {}", category, entry.message);
+    } else if (entry.kind == fdds::Log::Kind::Warning && !benign) {
+      spdlog::warn("fastdds [{}] {}", category, entry.message);
+    } else {
+      spdlog::debug("fastdds [{}] {}", category, entry.message);
+    }
+  }
+};
+
+}  // namespace
+
+void InstallLogBridge() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    fdds::Log::ClearConsumers();
+    fdds::Log::RegisterConsumer(std::make_unique<BridgeConsumer>());
+    fdds::Log::SetVerbosity(fdds::Log::Kind::Warning);
+  });
+}
+
+LogCapture::LogCapture() {
+  InstallLogBridge();
+  auto& s = State();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.capturing = true;
+  s.captured.clear();
+}
+
+LogCapture::~LogCapture() {
+  fdds::Log::Flush();
+  auto& s = State();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.capturing = false;
+  s.captured.clear();
+}
+
+std::vector<std::string> LogCapture::Entries() {
+  fdds::Log::Flush();
+  auto& s = State();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  return s.captured;
+}
+
+}  // namespace ralc::dds

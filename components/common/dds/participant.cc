@@ -1,0 +1,183 @@
+#include "components/common/dds/participant.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+
+#include "components/common/core/errors.h"
+#include "components/common/dds/log_bridge.h"
+#include "idl/ralc_msgs.h"
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace ralc::dds {
+namespace {
+
+using common::InputError;
+
+std::string ExecutableDir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.parent_path().string();
+}
+
+std::mutex& ProfilesMutex() {
+  static std::mutex m;
+  return m;
+}
+
+}  // namespace
+
+std::string ResolveProfileFile(const std::string& explicit_path) {
+  std::string path = explicit_path;
+  std::string origin = "--profile";
+  if (path.empty()) {
+    if (const char* env = std::getenv("RALC_DDS_PROFILE"); env != nullptr && *env != '\0') {
+      path = env;
+      origin = "RALC_DDS_PROFILE";
+    }
+  }
+  if (!path.empty()) {
+    if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "DDS profile file not found (from " + origin + ")");
+    return path;
+  }
+  std::vector<std::string> candidates;
+  const std::string exe_dir = ExecutableDir();
+  if (!exe_dir.empty()) {
+    candidates.push_back(exe_dir + "/../share/ralc/profiles/" + kDefaultProfileName);
+    candidates.push_back(exe_dir + "/../../deploy/profiles/" + kDefaultProfileName);
+  }
+#ifdef RALC_SOURCE_PROFILE_DIR
+  candidates.push_back(std::string(RALC_SOURCE_PROFILE_DIR) + "/" + kDefaultProfileName);
+#endif
+  for (const auto& c : candidates) {
+    if (std::filesystem::is_regular_file(c)) return std::filesystem::weakly_canonical(c).string();
+  }
+  throw InputError(kDefaultProfileName, "",
+                   "default DDS profile not found beside the executable or in the source tree; pass --profile");
+}
+
+void LoadProfiles(const std::string& path) {
+  std::lock_guard<std::mutex> lock(ProfilesMutex());
+  static std::set<std::string> loaded;
+  const std::string canonical = std::filesystem::weakly_canonical(path).string();
+  if (loaded.count(canonical) != 0) return;
+  if (!std::filesystem::is_regular_file(canonical)) throw InputError(path, "", "DDS profile file not found");
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  LogCapture capture;
+  if (factory->load_XML_profiles_file(canonical) != ReturnCode_t::RETCODE_OK) {
+    const auto entries = capture.Entries();
+    throw InputError(path, "", "not a valid Fast DDS XML profile file" +
+                                   (entries.empty() ? std::string() : ": " + entries.front()));
+  }
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(kParticipantProfile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InputError(path, kParticipantProfile, "participant profile missing");
+  }
+  loaded.insert(canonical);
+}
+
+int DefaultDomainId() {
+  if (const char* env = std::getenv("RALC_DOMAIN_ID"); env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end == env || *end != '\0') throw InputError("", "RALC_DOMAIN_ID", std::string("not an integer: '") + env + "'");
+    ValidateDomainId(static_cast<int>(v), "RALC_DOMAIN_ID");
+    return static_cast<int>(v);
+  }
+  return 0;
+}
+
+void ValidateDomainId(int domain, const std::string& flag) {
+  if (domain < 0 || domain > kMaxDomainId) {
+    throw InputError("", flag, "domain id out of range [0, " + std::to_string(kMaxDomainId) + "], got " +
+                                   std::to_string(domain));
+  }
+}
+
+Participant::Participant(const ParticipantOptions& options)
+    : name_(options.name), domain_(options.domain), profile_file_(options.profile_file) {
+  ValidateDomainId(domain_);
+  InstallLogBridge();
+  LoadProfiles(profile_file_);
+  ralc_msgs::register_all_type_objects();
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  factory->get_participant_qos_from_profile(kParticipantProfile, qos);
+  qos.name(name_);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("cannot create DDS participant '" + name_ + "' on domain " + std::to_string(domain_));
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("cannot create DDS publisher/subscriber for '" + name_ + "'");
+  }
+}
+
+Participant::~Participant() {
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::AcquireTopic(const std::string& name, const std::string& type_name,
+                                       const std::function<fdds::TopicDataType*()>& make_type) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = topics_.find(name);
+  if (it != topics_.end()) {
+    if (it->second.type_name != type_name) {
+      throw std::logic_error("topic '" + name + "' already exists with type " + it->second.type_name +
+                             ", not " + type_name);
+    }
+    ++it->second.refs;
+    return it->second.topic;
+  }
+  if (participant_->find_type(type_name).empty()) {
+    fdds::TypeSupport type(make_type());
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot register type " + type_name);
+    }
+  }
+  fdds::Topic* topic = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error("cannot create topic '" + name + "'");
+  topics_[name] = TopicEntry{topic, type_name, 1};
+  return topic;
+}
+
+void Participant::ReleaseTopic(fdds::Topic* topic) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto it = topics_.begin(); it != topics_.end(); ++it) {
+    if (it->second.topic != topic) continue;
+    if (--it->second.refs == 0) {
+      participant_->delete_topic(topic);
+      topics_.erase(it);
+    }
+    return;
+  }
+}
+
+fdds::DataWriterQos Participant::WriterQos(const std::string& profile) const {
+  fdds::DataWriterQos qos;
+  if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InputError(profile_file_, profile, "data_writer profile missing");
+  }
+  return qos;
+}
+
+fdds::DataReaderQos Participant::ReaderQos(const std::string& profile) const {
+  fdds::DataReaderQos qos;
+  if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InputError(profile_file_, profile, "data_reader profile missing");
+  }
+  return qos;
+}
+
+}  // namespace ralc::dds

@@ -1,0 +1,97 @@
+#pragma once
+
+// The DDS side of the ralc runtime: one DomainParticipant per process (or per composed container),
+// created from the XML profiles in deploy/profiles/. Nodes use Publisher<T> / Subscriber<T> on top.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+namespace ralc::dds {
+
+// Name of the participant profile every shipped XML file defines.
+inline constexpr const char* kParticipantProfile = "ralc_participant";
+// File name of the default, localhost-only profile.
+inline constexpr const char* kDefaultProfileName = "localhost.xml";
+// Highest DDS domain id that Fast DDS's default port mapping allows.
+inline constexpr int kMaxDomainId = 232;
+
+// The XML profile file to use: `explicit_path` if not empty, else $RALC_DDS_PROFILE, else the shipped
+// localhost-only profile (looked up beside the executable, then in the source tree). InputError when the
+// chosen file does not exist. There is no fallback to Fast DDS's built-in defaults, which would send
+// discovery multicast on every interface.
+std::string ResolveProfileFile(const std::string& explicit_path);
+
+// Loads an XML profile file into Fast DDS (once per process and path). InputError when it does not
+// parse or lacks the ralc participant profile.
+void LoadProfiles(const std::string& path);
+
+// The domain id to use when no --domain is given: $RALC_DOMAIN_ID, else 0.
+int DefaultDomainId();
+
+// Checks 0 <= domain <= kMaxDomainId; InputError naming `flag` otherwise.
+void ValidateDomainId(int domain, const std::string& flag = "--domain");
+
+struct ParticipantOptions {
+  std::string name;          // participant name, as discovery tools show it
+  int domain = 0;
+  std::string profile_file;  // resolved path (see ResolveProfileFile)
+};
+
+// Owns a DomainParticipant with one DDS publisher and subscriber, and the topics its writers and readers
+// share. Deleting it deletes every entity it contains, so no shared-memory files are left behind.
+// Thread-safe.
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  const std::string& name() const { return name_; }
+  int domain() const { return domain_; }
+  const std::string& profile_file() const { return profile_file_; }
+
+  eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+
+  // The topic `name` of type `type_name`, created on first use (and its type registered). std::logic_error
+  // when the topic exists with another type.
+  eprosima::fastdds::dds::Topic* AcquireTopic(const std::string& name, const std::string& type_name,
+                                              const std::function<eprosima::fastdds::dds::TopicDataType*()>& make_type);
+  // Drops one reference to a topic; the last one deletes it.
+  void ReleaseTopic(eprosima::fastdds::dds::Topic* topic);
+
+  // QoS of a data_writer / data_reader profile of the loaded XML. InputError naming the profile file and
+  // the profile when it is missing.
+  eprosima::fastdds::dds::DataWriterQos WriterQos(const std::string& profile) const;
+  eprosima::fastdds::dds::DataReaderQos ReaderQos(const std::string& profile) const;
+
+ private:
+  struct TopicEntry {
+    eprosima::fastdds::dds::Topic* topic = nullptr;
+    std::string type_name;
+    int refs = 0;
+  };
+
+  std::string name_;
+  int domain_;
+  std::string profile_file_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  mutable std::mutex mutex_;
+  std::map<std::string, TopicEntry> topics_;
+};
+
+}  // namespace ralc::dds

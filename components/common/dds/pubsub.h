@@ -1,0 +1,200 @@
+#pragma once
+
+// Typed, thin wrappers over a Fast DDS DataWriter / DataReader for one ralc topic. QoS comes from the
+// XML profile the topic names (topics.h), never from code. A topic whose declared IDL type differs from
+// the C++ type is refused at construction.
+
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "components/common/core/topics.h"
+#include "components/common/dds/participant.h"
+#include "components/common/dds/strand.h"
+#include "idl/ralc_type_support.h"
+
+namespace ralc::dds {
+
+namespace detail {
+
+// Counts matched peers and lets a thread wait for a number of them.
+class MatchCounter {
+ public:
+  void Set(int count) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      count_ = count;
+    }
+    cv_.notify_all();
+  }
+  int Get() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return count_;
+  }
+  bool WaitFor(int n, std::chrono::milliseconds timeout) const {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return cv_.wait_for(lock, timeout, [&] { return count_ >= n; });
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::condition_variable cv_;
+  int count_ = 0;
+};
+
+template <class T>
+eprosima::fastdds::dds::Topic* AcquireTypedTopic(Participant& participant, const common::topics::TopicInfo& info) {
+  const std::string type_name = ralc_msgs::TypeSupport<T>::kName;
+  if (info.type != type_name) {
+    throw std::logic_error("topic '" + std::string(info.name) + "' carries " + std::string(info.type) +
+                           ", not " + type_name);
+  }
+  return participant.AcquireTopic(std::string(info.name), type_name,
+                                  [] { return new typename ralc_msgs::TypeSupport<T>::PubSubType(); });
+}
+
+}  // namespace detail
+
+// Publishes messages of type T on one topic.
+template <class T>
+class Publisher {
+ public:
+  Publisher(Participant& participant, const common::topics::TopicInfo& topic)
+      : participant_(participant), name_(topic.name) {
+    topic_ = detail::AcquireTypedTopic<T>(participant, topic);
+    try {
+      writer_ = participant.publisher()->create_datawriter(topic_, participant.WriterQos(std::string(topic.qos_profile)),
+                                                           &listener_);
+    } catch (...) {
+      participant.ReleaseTopic(topic_);
+      throw;
+    }
+    if (writer_ == nullptr) {
+      participant.ReleaseTopic(topic_);
+      throw std::runtime_error("cannot create writer for topic '" + name_ + "'");
+    }
+  }
+
+  ~Publisher() {
+    participant_.publisher()->delete_datawriter(writer_);
+    participant_.ReleaseTopic(topic_);
+  }
+  Publisher(const Publisher&) = delete;
+  Publisher& operator=(const Publisher&) = delete;
+
+  // Sends one message. False when Fast DDS refused it (e.g. history full under KEEP_ALL for too long).
+  bool Write(const T& message) { return writer_->write(const_cast<T*>(&message)); }
+
+  int MatchedCount() const { return listener_.matched.Get(); }
+  // Waits until at least `n` readers matched. False on timeout.
+  bool WaitForMatched(int n, std::chrono::milliseconds timeout) const { return listener_.matched.WaitFor(n, timeout); }
+  // Waits until every matched reliable reader acknowledged every message written. False on timeout.
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000));
+    return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+  }
+
+  const std::string& topic_name() const { return name_; }
+  eprosima::fastdds::dds::DataWriter* raw() const { return writer_; }
+
+ private:
+  struct Listener : eprosima::fastdds::dds::DataWriterListener {
+    void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                                const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
+      matched.Set(status.current_count);
+    }
+    detail::MatchCounter matched;
+  };
+
+  Participant& participant_;
+  std::string name_;
+  Listener listener_;
+  eprosima::fastdds::dds::Topic* topic_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+// Receives messages of type T on one topic and hands each valid sample to a callback, under a strand
+// (see strand.h). The sample passed to the callback is only valid during the call.
+template <class T>
+class Subscriber {
+ public:
+  using Callback = std::function<void(const T&)>;
+
+  // With no strand, the subscriber uses one of its own (its callbacks are still serialized).
+  Subscriber(Participant& participant, const common::topics::TopicInfo& topic, Callback callback,
+             std::shared_ptr<Strand> strand = nullptr)
+      : participant_(participant), name_(topic.name), listener_(std::move(callback), std::move(strand)) {
+    topic_ = detail::AcquireTypedTopic<T>(participant, topic);
+    try {
+      reader_ = participant.subscriber()->create_datareader(topic_, participant.ReaderQos(std::string(topic.qos_profile)),
+                                                            &listener_);
+    } catch (...) {
+      participant.ReleaseTopic(topic_);
+      throw;
+    }
+    if (reader_ == nullptr) {
+      participant.ReleaseTopic(topic_);
+      throw std::runtime_error("cannot create reader for topic '" + name_ + "'");
+    }
+  }
+
+  ~Subscriber() {
+    reader_->set_listener(nullptr);
+    participant_.subscriber()->delete_datareader(reader_);
+    participant_.ReleaseTopic(topic_);
+  }
+  Subscriber(const Subscriber&) = delete;
+  Subscriber& operator=(const Subscriber&) = delete;
+
+  int MatchedCount() const { return listener_.matched.Get(); }
+  // Waits until at least `n` writers matched. False on timeout.
+  bool WaitForMatched(int n, std::chrono::milliseconds timeout) const { return listener_.matched.WaitFor(n, timeout); }
+
+  const std::string& topic_name() const { return name_; }
+  eprosima::fastdds::dds::DataReader* raw() const { return reader_; }
+
+ private:
+  struct Listener : eprosima::fastdds::dds::DataReaderListener {
+    Listener(Callback cb, std::shared_ptr<Strand> s)
+        : callback(std::move(cb)), strand(s ? std::move(s) : std::make_shared<Strand>()) {}
+
+    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+      strand->Run([&] {
+        eprosima::fastdds::dds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data) callback(sample);
+        }
+      });
+    }
+    void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                                 const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
+      matched.Set(status.current_count);
+    }
+
+    Callback callback;
+    std::shared_ptr<Strand> strand;
+    T sample;  // reused between takes, so large sequences keep their capacity
+    detail::MatchCounter matched;
+  };
+
+  Participant& participant_;
+  std::string name_;
+  Listener listener_;
+  eprosima::fastdds::dds::Topic* topic_ = nullptr;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace ralc::dds

@@ -1,0 +1,101 @@
+#pragma once
+
+// The process skeleton every ralc component shares:
+//
+//   int main(int argc, char** argv) {
+//     return ralc::runtime::RunComponent<TalkerOptions>(argc, argv, {"demo_talker", "Publishes ..."},
+//         [](NodeContext& ctx, const TalkerOptions& o) { return std::make_unique<TalkerNode>(ctx, o); });
+//   }
+//
+// Flags common to every component:
+//   --config FILE     YAML whose keys mirror the Options struct (missing keys keep their defaults)
+//   --set KEY=VALUE   override one key (repeatable; dotted keys reach nested sections)
+//   --domain N        DDS domain id (default $RALC_DOMAIN_ID, else 0)
+//   --profile FILE    Fast DDS XML profiles (default $RALC_DDS_PROFILE, else deploy/profiles/localhost.xml)
+//   --name NAME       participant / heartbeat name (default: the component name)
+//   --max-runtime S   stop cleanly after S wall seconds (0: run until SIGINT/SIGTERM)
+//   --log-level L     trace|debug|info|warn|error|critical|off
+//   --sim-time        follow the simulator's clock (sim/clock) instead of wall time
+//   --check-config    validate the configuration and exit
+//   --print-config    print the effective configuration (with documentation) and exit
+//
+// Bad input (flags, config, profile) prints one line "NAME: error: FILE:LINE: key 'K': problem" to stderr
+// and exits with code 2 before anything is started. SIGINT/SIGTERM and --max-runtime stop cleanly
+// (exit 0); a node asking to stop chooses the exit code.
+
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "components/common/core/errors.h"
+#include "components/common/runtime/node_context.h"
+
+namespace ralc::runtime {
+
+struct ComponentInfo {
+  std::string name;
+  std::string description;
+};
+
+struct RunnerFlags {
+  std::string config_path;
+  std::vector<std::string> overrides;
+  std::string profile;
+  std::string log_level = "info";
+  std::string name;
+  int domain = 0;
+  double max_runtime_s = 0;
+  bool sim_time = false;
+  bool check_config = false;
+  bool print_config = false;
+};
+
+// Non-template part of RunComponent.
+class ComponentRunner {
+ public:
+  explicit ComponentRunner(ComponentInfo info);
+
+  // Parses the common flags. Returns -1 to go on, otherwise the exit code (help printed: 0, bad flag: 2).
+  // Blocks SIGINT/SIGTERM in the calling thread first, so every thread created later inherits the mask and
+  // only the runner's signal thread sees them.
+  int ParseFlags(int argc, char** argv);
+  const RunnerFlags& flags() const { return flags_; }
+
+  // Prints the one-line bad-input message and returns kExitBadInput.
+  int BadInput(const std::string& message) const;
+
+  // Creates the participant, clock, strand, timers and heartbeat, builds the node, and runs until a signal,
+  // --max-runtime, or the node's RequestStop. Returns the exit code.
+  int Run(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node);
+
+ private:
+  ComponentInfo info_;
+  RunnerFlags flags_;
+};
+
+template <class Options>
+int RunComponent(int argc, char** argv, ComponentInfo info,
+                 const std::function<std::unique_ptr<Node>(NodeContext&, const Options&)>& make_node) {
+  ComponentRunner runner(std::move(info));
+  if (const int rc = runner.ParseFlags(argc, argv); rc >= 0) return rc;
+  Options options;
+  try {
+    options = Options::Schema().LoadFileWithOverrides(runner.flags().config_path, runner.flags().overrides);
+  } catch (const common::InputError& e) {
+    return runner.BadInput(e.what());
+  }
+  if (runner.flags().print_config) {
+    std::cout << Options::Schema().Dump(options);
+    return common::kExitOk;
+  }
+  if (runner.flags().check_config) {
+    std::cout << (runner.flags().config_path.empty() ? std::string("defaults") : runner.flags().config_path)
+              << ": ok\n";
+    return common::kExitOk;
+  }
+  return runner.Run([&](NodeContext& ctx) { return make_node(ctx, options); });
+}
+
+}  // namespace ralc::runtime

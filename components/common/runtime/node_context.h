@@ -1,0 +1,114 @@
+#pragma once
+
+// What a node sees of the runtime: its name, the participant, the component clock, typed publishers and
+// subscribers whose callbacks are serialized on the component's strand, timers, health and a way to ask
+// for a clean stop. The same NodeContext works in a standalone process (RunComponent) and in a composed
+// container that hosts several nodes on one participant.
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "components/common/core/clock.h"
+#include "components/common/core/status.h"
+#include "components/common/core/timer_queue.h"
+#include "components/common/dds/pubsub.h"
+
+namespace ralc::runtime {
+
+// Runs timer callbacks on one thread, under a strand, against wall time and a component clock. When the
+// component clock is simulated, Notify() must be called whenever it advances.
+class TimerService {
+ public:
+  TimerService(const common::Clock& component_clock, std::shared_ptr<dds::Strand> strand);
+  ~TimerService();
+  TimerService(const TimerService&) = delete;
+  TimerService& operator=(const TimerService&) = delete;
+
+  // Adds a periodic timer; the first call is one period from now on its clock.
+  common::TimerQueue::Id Add(double period_s, std::function<void()> callback, common::TimerClock clock);
+  void Remove(common::TimerQueue::Id id);
+  // Wakes the timer thread (the component clock moved).
+  void Notify();
+  // Stops the thread; no callback runs after this returns.
+  void Stop();
+
+ private:
+  void Loop();
+
+  const common::Clock& component_clock_;
+  common::MonotonicClock wall_;  // wall timers follow the steady clock
+  std::shared_ptr<dds::Strand> strand_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  common::TimerQueue queue_;
+  std::map<common::TimerQueue::Id, std::shared_ptr<std::function<void()>>> callbacks_;
+  bool stop_ = false;
+  std::uint64_t generation_ = 0;
+  std::thread thread_;
+};
+
+class NodeContext {
+ public:
+  // `request_stop(exit_code, reason)` ends the hosting process (or container) cleanly.
+  NodeContext(std::string name, dds::Participant& participant, const common::Clock& clock,
+              std::shared_ptr<dds::Strand> strand, TimerService& timers, common::HealthReport& health,
+              std::shared_ptr<spdlog::logger> logger, std::function<void(int, const std::string&)> request_stop);
+
+  const std::string& name() const { return name_; }
+  dds::Participant& participant() { return participant_; }
+  const common::Clock& clock() const { return clock_; }
+  common::TimeNs Now() const { return clock_.Now(); }
+  spdlog::logger& log() { return *logger_; }
+
+  template <class T>
+  std::unique_ptr<dds::Publisher<T>> Advertise(const common::topics::TopicInfo& topic) {
+    return std::make_unique<dds::Publisher<T>>(participant_, topic);
+  }
+
+  // Subscribes with a callback that runs under the component's strand.
+  template <class T>
+  std::unique_ptr<dds::Subscriber<T>> Subscribe(const common::topics::TopicInfo& topic,
+                                                std::function<void(const T&)> callback) {
+    return std::make_unique<dds::Subscriber<T>>(participant_, topic, std::move(callback), strand_);
+  }
+
+  // A periodic timer on the component clock (or wall time), run under the strand.
+  common::TimerQueue::Id AddTimer(double period_s, std::function<void()> callback,
+                                  common::TimerClock clock = common::TimerClock::kComponent) {
+    return timers_.Add(period_s, std::move(callback), clock);
+  }
+  void RemoveTimer(common::TimerQueue::Id id) { timers_.Remove(id); }
+
+  // The health the heartbeat reports.
+  void SetHealth(common::Severity severity, std::string message) { health_.Set(severity, std::move(message)); }
+
+  // Asks for a clean shutdown of the hosting process with `exit_code`.
+  void RequestStop(int exit_code, const std::string& reason) { request_stop_(exit_code, reason); }
+
+ private:
+  std::string name_;
+  dds::Participant& participant_;
+  const common::Clock& clock_;
+  std::shared_ptr<dds::Strand> strand_;
+  TimerService& timers_;
+  common::HealthReport& health_;
+  std::shared_ptr<spdlog::logger> logger_;
+  std::function<void(int, const std::string&)> request_stop_;
+};
+
+// Base of every node: it owns its publishers, subscribers and timers and is destroyed after the strand is
+// closed, so no callback runs during its destruction.
+class Node {
+ public:
+  virtual ~Node() = default;
+};
+
+}  // namespace ralc::runtime

@@ -1,0 +1,119 @@
+#pragma once
+
+// Supervises the processes of one stack on this host: starts them in order (waiting for each to be ready
+// when asked), prefixes their output, restarts them by policy, stops them with SIGTERM then SIGKILL, and
+// decides the launch's exit code. Heartbeats come through an interface so that the supervision logic does
+// not depend on DDS.
+
+#include <atomic>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "components/common/core/clock.h"
+#include "components/common/core/status.h"
+#include "components/launch/core/process.h"
+#include "components/launch/core/stack.h"
+
+namespace ralc::launch {
+
+// The latest heartbeat of a process, as the launcher saw it.
+struct Heartbeat {
+  common::ComponentState state = common::ComponentState::kStarting;
+  common::Severity severity = common::Severity::kOk;
+  std::string message;
+  common::TimeNs received_ns = 0;  // monotonic time of arrival
+};
+
+class HeartbeatSource {
+ public:
+  virtual ~HeartbeatSource() = default;
+  // The latest heartbeat from the process `name` with `pid`, if one arrived.
+  virtual std::optional<Heartbeat> Latest(const std::string& name, int pid) const = 0;
+};
+
+struct LaunchOptions {
+  int domain = 0;
+  std::string profile;     // resolved XML profile passed to every component
+  std::string bin_dir;     // where ralc_<component> executables are
+  double max_runtime_s = 0;  // 0: no limit
+  bool validate_configs = true;  // run every component with --check-config before starting anything
+};
+
+// Per-process outcome, for the summary and --report.
+struct ProcessReport {
+  std::string name;
+  int starts = 0;
+  int restarts = 0;
+  std::vector<int> pids;
+  std::string last_exit;  // e.g. "exit code 0", "" if never ended
+  std::string outcome;    // "succeeded", "failed", "stopped", "not started"
+};
+
+struct LaunchReport {
+  std::string stack;
+  int exit_code = 0;
+  std::string reason;
+  std::vector<ProcessReport> processes;
+};
+
+class Launcher {
+ public:
+  // `out` receives the launcher's own lines and the children's prefixed output.
+  Launcher(StackSpec stack, LaunchOptions options, const HeartbeatSource& heartbeats, std::FILE* out = stdout);
+  ~Launcher();
+
+  // The command line a process is started with (for components: the resolved executable and the common
+  // flags). InputError when a component executable does not exist.
+  SpawnSpec CommandFor(const ProcessSpec& spec) const;
+
+  // Checks every component's configuration with --check-config. InputError with the component's own
+  // one-line message when one is bad. Starts nothing that stays running.
+  void ValidateConfigs() const;
+
+  // Runs until every process ended, a shutdown_on_exit process ended, a required process failed for good,
+  // `stop` became true, or max_runtime passed. Returns the exit code (0 or 1).
+  int Run(const std::atomic<bool>& stop);
+
+  const LaunchReport& report() const { return report_; }
+
+ private:
+  enum class State { kPending, kStarting, kRunning, kBackoff, kStopping, kEnded };
+  struct Proc {
+    ProcessSpec spec;
+    State state = State::kPending;
+    std::unique_ptr<ChildProcess> child;
+    LineBuffer out_lines;
+    LineBuffer err_lines;
+    common::TimeNs started_ns = 0;
+    common::TimeNs restart_at_ns = 0;
+    common::TimeNs kill_at_ns = 0;  // SIGKILL deadline while stopping
+    bool killed_for_health = false;
+    bool failed_for_good = false;
+    ProcessReport report;
+  };
+
+  void Log(const char* fmt, ...) const;
+  void Start(Proc& p, common::TimeNs now);
+  void Pump(int timeout_ms);
+  void DrainFd(Proc& p, bool err);
+  void HandleExit(Proc& p, const ExitStatus& status, common::TimeNs now);
+  void CheckHealth(Proc& p, common::TimeNs now);
+  void BeginStop(Proc& p, common::TimeNs now, const std::string& why);
+  void BeginShutdown(int exit_code, const std::string& reason, common::TimeNs now);
+  bool Ready(const Proc& p) const;
+
+  StackSpec stack_;
+  LaunchOptions options_;
+  const HeartbeatSource& heartbeats_;
+  std::FILE* out_;
+  std::vector<Proc> procs_;
+  common::MonotonicClock clock_;
+  bool shutting_down_ = false;
+  LaunchReport report_;
+};
+
+}  // namespace ralc::launch

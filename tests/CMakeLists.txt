@@ -1,0 +1,1 @@
+# Cross-component, multi-process and configuration tests.
