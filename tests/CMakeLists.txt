@@ -1,1 +1,40 @@
-# Cross-component, multi-process and configuration tests.
+# Cross-component tests: multi-process runs of real binaries, bad input, shipped configuration files,
+# documentation and layering rules.
+
+ralc_add_library(ralc_test_support SOURCES support/test_support.cc DEPS ralc_launch_core)
+target_compile_definitions(ralc_test_support PRIVATE
+  RALC_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RALC_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+
+# Two real processes exchange N checked messages; `ralc launch` restarts a killed child.
+ralc_add_test(multiprocess_test
+  SOURCES multiprocess_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 180
+  DOMAIN 20)
+
+# Every bad-input case exits with code 2 and one line naming the file and key, starting nothing.
+ralc_add_test(bad_input_test
+  SOURCES bad_input_test.cc
+  DEPS ralc_test_support
+  LABELS multiprocess
+  DOMAIN 30)
+
+# Every shipped YAML (stacks, component configs) and XML profile loads; topics are documented.
+ralc_add_test(config_files_test
+  SOURCES config_files_test.cc
+  DEPS ralc_test_support ralc_dds
+  DOMAIN 40)
+
+# `ralc bench dds` end to end, short: the JSON line is there and the ratios are sane.
+ralc_add_test(bench_dds_smoke_test
+  SOURCES bench_dds_smoke_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 180
+  DOMAIN 50)
+
+# Cores never include Fast DDS or generated IDL headers.
+add_test(NAME core_layering_test
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_layering.cmake)
+set_tests_properties(core_layering_test PROPERTIES LABELS unit)

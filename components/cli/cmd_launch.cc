@@ -74,6 +74,9 @@ int RunLaunch(const LaunchFlags& flags) {
       if (!flags.no_validate) launcher.ValidateConfigs();
       rc = launcher.Run(stop);
       if (!flags.report.empty()) WriteReport(flags.report, launcher.report());
+      heartbeats.reset();
+      participant.reset();
+      launcher.FinalCleanup();
     } catch (const common::InputError& e) {
       std::cerr << "ralc launch: error: " << e.what() << std::endl;
       rc = common::kExitBadInput;

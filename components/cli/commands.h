@@ -5,10 +5,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <functional>
+#include <string>
+
 namespace ralc::cli {
 
 void AddVersionCommand(CLI::App& parent, int& exit_code);
 void AddLaunchCommand(CLI::App& parent, int& exit_code);
+void AddProfileCommand(CLI::App& parent, int& exit_code);
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   ralc::cli::AddVersionCommand(app, exit_code);
   ralc::cli::AddLaunchCommand(app, exit_code);
+  ralc::cli::AddProfileCommand(app, exit_code);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures (dds; later pgo, sim, explore)");
   bench->require_subcommand(1);
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);

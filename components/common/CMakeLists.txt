@@ -24,12 +24,13 @@ ralc_add_library(ralc_runtime
   SOURCES runtime/component.cc runtime/node_context.cc
   DEPS ralc_dds CLI11::CLI11)
 
-if(RALC_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/config_test.cc)
+if(RALC_BUILD_TESTS)
   ralc_add_test(common_core_test
     SOURCES test/config_test.cc test/clock_timer_test.cc test/stats_payload_test.cc
     DEPS ralc_common_core)
   ralc_add_test(common_dds_test
-    SOURCES test/pubsub_test.cc
-    DEPS ralc_dds
-    LABELS dds)
+    SOURCES test/pubsub_test.cc test/runtime_test.cc
+    DEPS ralc_runtime ralc_test_support
+    LABELS dds
+    DOMAIN 10)
 endif()

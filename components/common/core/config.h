@@ -185,16 +185,18 @@ class Schema {
                                   const std::string& prefix) {
                const std::string full = detail::Join(prefix, key);
                V value = detail::Convert<V>(n, file, full);
-               auto check = [&](B v, const YAML::Node& where) {
+               auto check = [&](B v, const YAML::Node& where, const std::string& where_key) {
                  if (!(v >= range.min && v <= range.max)) {
-                   detail::Fail(file, full, where,
+                   detail::Fail(file, where_key, where,
                                 "out of range " + detail::RangeText(range) + ", got " + detail::Describe(where));
                  }
                };
                if constexpr (detail::IsVector<V>::value) {
-                 for (std::size_t i = 0; i < value.size(); ++i) check(static_cast<B>(value[i]), n[i]);
+                 for (std::size_t i = 0; i < value.size(); ++i) {
+                   check(static_cast<B>(value[i]), n[i], full + "[" + std::to_string(i) + "]");
+                 }
                } else {
-                 check(static_cast<B>(value), n);
+                 check(static_cast<B>(value), n, full);
                }
                t.*member = std::move(value);
              },

@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <stdexcept>
 
 #include "components/common/core/errors.h"
+#include "components/common/core/topics.h"
 #include "components/common/dds/log_bridge.h"
 #include "idl/ralc_msgs.h"
 
@@ -80,6 +82,22 @@ void LoadProfiles(const std::string& path) {
     throw InputError(path, kParticipantProfile, "participant profile missing");
   }
   loaded.insert(canonical);
+}
+
+std::vector<std::string> MissingQosProfiles() {
+  namespace xml = eprosima::fastrtps::xmlparser;
+  std::vector<std::string> missing;
+  for (const auto& name : common::topics::kQosProfiles) {
+    eprosima::fastrtps::PublisherAttributes pub;
+    eprosima::fastrtps::SubscriberAttributes sub;
+    if (xml::XMLProfileManager::fillPublisherAttributes(std::string(name), pub, false) != xml::XMLP_ret::XML_OK) {
+      missing.push_back("data_writer " + std::string(name));
+    }
+    if (xml::XMLProfileManager::fillSubscriberAttributes(std::string(name), sub, false) != xml::XMLP_ret::XML_OK) {
+      missing.push_back("data_reader " + std::string(name));
+    }
+  }
+  return missing;
 }
 
 int DefaultDomainId() {

@@ -15,6 +15,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace ralc::dds {
 
@@ -34,6 +35,10 @@ std::string ResolveProfileFile(const std::string& explicit_path);
 // Loads an XML profile file into Fast DDS (once per process and path). InputError when it does not
 // parse or lacks the ralc participant profile.
 void LoadProfiles(const std::string& path);
+
+// The data_writer / data_reader QoS profiles named in topics.h that the loaded XML files lack, as
+// "data_writer ralc.sensor"-style entries (empty when complete).
+std::vector<std::string> MissingQosProfiles();
 
 // The domain id to use when no --domain is given: $RALC_DOMAIN_ID, else 0.
 int DefaultDomainId();

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "components/common/core/errors.h"
+#include "components/launch/core/shm_janitor.h"
 
 namespace ralc::launch {
 
@@ -20,7 +21,13 @@ using common::TimeNs;
 
 namespace {
 constexpr TimeNs kNever = std::numeric_limits<TimeNs>::max();
+
+std::string Seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f s", s);
+  return buf;
 }
+}  // namespace
 
 Launcher::Launcher(StackSpec stack, LaunchOptions options, const HeartbeatSource& heartbeats, std::FILE* out)
     : stack_(std::move(stack)), options_(std::move(options)), heartbeats_(heartbeats), out_(out) {
@@ -93,6 +100,18 @@ void Launcher::ValidateConfigs() const {
   }
 }
 
+void Launcher::CleanShm(double min_age_s) const {
+  const auto removed = CleanZombieShm(min_age_s);
+  if (!removed.empty()) Log("removed %zu stale shared-memory file(s) left by killed processes", removed.size());
+}
+
+void Launcher::FinalCleanup() const {
+  if (!killed_children_) return;
+  // The files of killed children were written until the end: let them age past the janitor's guard.
+  usleep(300 * 1000);
+  CleanShm(0.2);
+}
+
 void Launcher::Start(Proc& p, TimeNs now) {
   const SpawnSpec cmd = CommandFor(p.spec);
   p.started_ns = now;
@@ -147,6 +166,10 @@ void Launcher::HandleExit(Proc& p, const ExitStatus& status, TimeNs now) {
     DrainFd(p, true);
   }
   p.report.last_exit = status.ToString();
+  if (status.signaled) {
+    killed_children_ = true;
+    CleanShm(1.0);
+  }
   const double ran_s = NsToSeconds(now - p.started_ns);
   p.child.reset();
   if (shutting_down_) {
@@ -190,7 +213,7 @@ void Launcher::CheckHealth(Proc& p, TimeNs now) {
       Log("%s is ready (%.2f s)", p.spec.name.c_str(), NsToSeconds(now - p.started_ns));
     } else if (now - p.started_ns > SecondsToNs(p.spec.ready_timeout_s)) {
       p.killed_for_health = true;
-      BeginStop(p, now, "no heartbeat within " + std::to_string(p.spec.ready_timeout_s) + " s");
+      BeginStop(p, now, "no heartbeat within " + Seconds(p.spec.ready_timeout_s));
     }
     return;
   }
@@ -204,7 +227,7 @@ void Launcher::CheckHealth(Proc& p, TimeNs now) {
     const TimeNs last = hb ? std::max(hb->received_ns, p.started_ns) : p.started_ns;
     if (now - last > SecondsToNs(p.spec.heartbeat_timeout_s)) {
       p.killed_for_health = true;
-      BeginStop(p, now, "unresponsive (no heartbeat for " + std::to_string(p.spec.heartbeat_timeout_s) + " s)");
+      BeginStop(p, now, "unresponsive (no heartbeat for " + Seconds(p.spec.heartbeat_timeout_s) + ")");
     }
   }
 }

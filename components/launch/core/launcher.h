@@ -80,6 +80,10 @@ class Launcher {
 
   const LaunchReport& report() const { return report_; }
 
+  // After Run() and after the caller deleted its own DDS participant (which maps ports the killed children
+  // shared): removes the shared-memory files that killed children could not delete.
+  void FinalCleanup() const;
+
  private:
   enum class State { kPending, kStarting, kRunning, kBackoff, kStopping, kEnded };
   struct Proc {
@@ -105,6 +109,7 @@ class Launcher {
   void BeginStop(Proc& p, common::TimeNs now, const std::string& why);
   void BeginShutdown(int exit_code, const std::string& reason, common::TimeNs now);
   bool Ready(const Proc& p) const;
+  void CleanShm(double min_age_s) const;
 
   StackSpec stack_;
   LaunchOptions options_;
@@ -113,6 +118,7 @@ class Launcher {
   std::vector<Proc> procs_;
   common::MonotonicClock clock_;
   bool shutting_down_ = false;
+  bool killed_children_ = false;
   LaunchReport report_;
 };
 

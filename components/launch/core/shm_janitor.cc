@@ -1,0 +1,103 @@
+#include "components/launch/core/shm_janitor.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+
+namespace ralc::launch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// True when a process holds a lock on `path` (or it cannot be checked).
+bool Locked(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return true;
+  const bool locked = flock(fd, LOCK_EX | LOCK_NB) != 0;
+  if (!locked) flock(fd, LOCK_UN);
+  close(fd);
+  return locked;
+}
+
+// Every /dev/shm file some live process has mapped (from /proc/*/maps).
+std::set<std::string> MappedShmFiles(const std::string& dir) {
+  std::set<std::string> out;
+  std::error_code ec;
+  const std::string prefix = dir + "/";
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string pid = e.path().filename().string();
+    if (pid.empty() || !std::isdigit(static_cast<unsigned char>(pid[0]))) continue;
+    std::ifstream maps(e.path() / "maps");
+    for (std::string line; std::getline(maps, line);) {
+      const auto pos = line.find(prefix);
+      if (pos == std::string::npos) continue;
+      std::string name = line.substr(pos + prefix.size());
+      if (const auto sp = name.find(' '); sp != std::string::npos) name.resize(sp);
+      out.insert(name);
+    }
+  }
+  return out;
+}
+
+double AgeSeconds(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return 0.0;
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  const double now_s = std::chrono::duration<double>(now).count();
+  return now_s - (static_cast<double>(st.st_mtim.tv_sec) + st.st_mtim.tv_nsec * 1e-9);
+}
+
+}  // namespace
+
+std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir) {
+  static const std::regex segment_lock("^fastrtps_[0-9a-z]{16}_(el|sl)$");
+  static const std::regex port_lock("^fastrtps_port[0-9]{1,5}_(el|sl)$");
+  std::vector<std::string> removed;
+  std::error_code ec;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  auto remove = [&](const std::string& name) {
+    if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
+  };
+  for (const auto& name : names) {
+    const bool segment = std::regex_match(name, segment_lock);
+    const bool port = !segment && std::regex_match(name, port_lock);
+    if (!segment && !port) continue;
+    const std::string lock = (fs::path(dir) / name).string();
+    if (AgeSeconds(lock) < min_age_s || Locked(lock)) continue;
+    const std::string base = name.substr(0, name.size() - 3);
+    remove(base);
+    remove(name);
+    if (port) remove("sem." + base + "_mutex");
+  }
+  // A port whose lock file is already gone (a participant that reopened a zombie port removes it when it
+  // exits) but whose data and mutex files stayed behind: removed when no live process maps them.
+  static const std::regex port_data("^fastrtps_port[0-9]{1,5}$");
+  std::set<std::string> mapped;
+  bool scanned = false;
+  for (const auto& name : names) {
+    if (!std::regex_match(name, port_data)) continue;
+    const fs::path base = fs::path(dir) / name;
+    if (!fs::exists(base, ec) || fs::exists(base.string() + "_el", ec) || fs::exists(base.string() + "_sl", ec)) continue;
+    if (AgeSeconds(base.string()) < min_age_s) continue;
+    if (!scanned) {
+      mapped = MappedShmFiles(dir);
+      scanned = true;
+    }
+    const std::string mutex = "sem." + name + "_mutex";
+    if (mapped.count(name) != 0 || mapped.count(mutex) != 0) continue;
+    remove(name);
+    remove(mutex);
+  }
+  return removed;
+}
+
+}  // namespace ralc::launch

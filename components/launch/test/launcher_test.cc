@@ -1,0 +1,179 @@
+// The supervision logic with real child processes (shell one-liners) and scripted heartbeats: no DDS.
+#include "components/launch/core/launcher.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "tests/support/test_support.h"
+
+namespace ralc::launch {
+namespace {
+
+// Heartbeats a test controls: a process is "active" from the moment the test marks its name.
+class FakeHeartbeats : public HeartbeatSource {
+ public:
+  std::optional<Heartbeat> Latest(const std::string& name, int) const override {
+    std::lock_guard<std::mutex> l(mutex_);
+    auto it = active_.find(name);
+    if (it == active_.end()) return std::nullopt;
+    Heartbeat hb;
+    hb.state = common::ComponentState::kActive;
+    hb.received_ns = clock_.Now();
+    return hb;
+  }
+  void SetActive(const std::string& name) {
+    std::lock_guard<std::mutex> l(mutex_);
+    active_[name] = true;
+  }
+
+ private:
+  common::MonotonicClock clock_;
+  mutable std::mutex mutex_;
+  std::map<std::string, bool> active_;
+};
+
+ProcessSpec Shell(const std::string& name, const std::string& script) {
+  ProcessSpec p;
+  p.name = name;
+  p.executable = "sh";
+  p.args = {"-c", script};
+  return p;
+}
+
+struct Outcome {
+  int exit_code;
+  std::string output;
+  LaunchReport report;
+};
+
+Outcome RunStack(std::vector<ProcessSpec> procs, const HeartbeatSource& hb, double max_runtime_s = 20.0) {
+  StackSpec stack;
+  stack.name = "test";
+  stack.processes = std::move(procs);
+  LaunchOptions options;
+  options.max_runtime_s = max_runtime_s;
+  std::FILE* out = std::tmpfile();
+  Launcher launcher(stack, options, hb, out);
+  std::atomic<bool> stop{false};
+  const int rc = launcher.Run(stop);
+  std::rewind(out);
+  std::string text;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof(buf), out)) > 0;) text.append(buf, n);
+  std::fclose(out);
+  return {rc, text, launcher.report()};
+}
+
+TEST(Launcher, PrefixesOutputAndEndsWhenEverythingEnded) {
+  FakeHeartbeats hb;
+  const auto o = RunStack({Shell("first", "echo hello; echo oops >&2"), Shell("second", "echo world")}, hb);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("[first] hello"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("[first] oops"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("[second] world"), std::string::npos) << o.output;
+  EXPECT_EQ(o.report.processes[0].outcome, "succeeded");
+}
+
+TEST(Launcher, RestartsAFailingProcessAndCountsRestarts) {
+  FakeHeartbeats hb;
+  ralc::testing::TempDir dir;
+  // Fails twice, then succeeds: the counter file survives restarts.
+  const std::string counter = dir.path() + "/n";
+  auto p = Shell("flaky", "n=$(cat " + counter + " 2>/dev/null || echo 0); n=$((n+1)); echo $n > " + counter +
+                              "; [ $n -ge 3 ]");
+  p.restart.policy = "on-failure";
+  p.restart.delay_s = 0.05;
+  p.restart.max_retries = 5;
+  const auto o = RunStack({p}, hb);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(o.report.processes[0].starts, 3);
+  EXPECT_EQ(o.report.processes[0].restarts, 2);
+  EXPECT_NE(o.output.find("(restart 2 of 5)"), std::string::npos) << o.output;
+}
+
+TEST(Launcher, RequiredProcessFailingForGoodFailsTheLaunchAndStopsTheOthers) {
+  FakeHeartbeats hb;
+  auto bad = Shell("bad", "exit 4");
+  bad.restart.policy = "on-failure";
+  bad.restart.delay_s = 0.01;
+  bad.restart.max_retries = 1;
+  const auto o = RunStack({Shell("long", "sleep 30"), bad}, hb);
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_EQ(o.report.processes[1].starts, 2);
+  EXPECT_EQ(o.report.processes[1].outcome, "failed");
+  EXPECT_EQ(o.report.processes[0].outcome, "stopped");
+  EXPECT_NE(o.output.find("giving up after 1 restarts"), std::string::npos) << o.output;
+}
+
+TEST(Launcher, OptionalProcessFailureDoesNotFailTheLaunch) {
+  FakeHeartbeats hb;
+  auto opt = Shell("optional", "exit 1");
+  opt.required = false;
+  const auto o = RunStack({opt, Shell("main", "true")}, hb);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(o.report.processes[0].outcome, "failed");
+}
+
+TEST(Launcher, WaitsForReadinessBeforeStartingTheNext) {
+  FakeHeartbeats hb;
+  ralc::testing::TempDir dir;
+  auto first = Shell("first", "sleep 30");
+  first.ready = "heartbeat";
+  auto second = Shell("second", "echo second-started");
+  second.shutdown_on_exit = true;
+  std::thread marker([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    hb.SetActive("first");
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto o = RunStack({first, second}, hb);
+  marker.join();
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(300));
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  const auto ready = o.output.find("first is ready");
+  const auto started = o.output.find("second-started");
+  ASSERT_NE(ready, std::string::npos) << o.output;
+  ASSERT_NE(started, std::string::npos) << o.output;
+  EXPECT_LT(ready, started);
+}
+
+TEST(Launcher, NoHeartbeatWithinTheTimeoutIsAFailure) {
+  FakeHeartbeats hb;
+  auto silent = Shell("silent", "sleep 30");
+  silent.ready = "heartbeat";
+  silent.ready_timeout_s = 0.3;
+  const auto o = RunStack({silent, Shell("never", "echo never-started")}, hb);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_EQ(o.output.find("never-started"), std::string::npos) << o.output;
+  EXPECT_EQ(o.report.processes[1].outcome, "not started");
+  EXPECT_NE(o.output.find("no heartbeat within"), std::string::npos) << o.output;
+}
+
+TEST(Launcher, EscalatesToSigkillWhenSigtermIsIgnored) {
+  FakeHeartbeats hb;
+  auto stubborn = Shell("stubborn", "trap '' TERM; echo armed; while true; do sleep 0.05; done");
+  stubborn.stop_timeout_s = 0.3;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto o = RunStack({stubborn}, hb, /*max_runtime_s=*/0.5);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("did not stop within 0.3 s: SIGKILL"), std::string::npos) << o.output;
+  EXPECT_NE(o.report.processes[0].last_exit.find("signal 9"), std::string::npos) << o.report.processes[0].last_exit;
+}
+
+TEST(Launcher, ShutdownOnExitEndsTheLaunchWithThatResult) {
+  FakeHeartbeats hb;
+  auto main = Shell("main", "exit 2");
+  main.shutdown_on_exit = true;
+  main.required = false;
+  const auto o = RunStack({Shell("server", "sleep 30"), main}, hb);
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_NE(o.output.find("shutting down: main ended (exit code 2)"), std::string::npos) << o.output;
+}
+
+}  // namespace
+}  // namespace ralc::launch

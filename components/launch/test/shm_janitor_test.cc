@@ -1,0 +1,66 @@
+#include "components/launch/core/shm_janitor.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "tests/support/test_support.h"
+
+namespace ralc::launch {
+namespace {
+
+namespace fs = std::filesystem;
+
+void MakeOld(const std::string& path) {
+  const timespec times[2] = {{1, 0}, {1, 0}};  // 1970
+  utimensat(AT_FDCWD, path.c_str(), times, 0);
+}
+
+TEST(ShmJanitor, RemovesZombiesAndKeepsLiveAndFreshFiles) {
+  ralc::testing::TempDir dir;
+  auto touch = [&](const std::string& name, bool old = true) {
+    const auto p = dir.Write(name, "");
+    if (old) MakeOld(p);
+    return p;
+  };
+  // A zombie segment: unlocked lock file.
+  touch("fastrtps_0123456789abcdef");
+  touch("fastrtps_0123456789abcdef_el");
+  // A live port: someone holds its lock.
+  touch("fastrtps_port7411");
+  const auto live_lock = touch("fastrtps_port7411_el");
+  touch("sem.fastrtps_port7411_mutex");
+  const int fd = open(live_lock.c_str(), O_RDONLY);
+  ASSERT_EQ(flock(fd, LOCK_SH), 0);
+  // A zombie port, and an orphan port whose lock file is already gone.
+  touch("fastrtps_port7413");
+  touch("fastrtps_port7413_el");
+  touch("sem.fastrtps_port7413_mutex");
+  touch("fastrtps_port7415");
+  touch("sem.fastrtps_port7415_mutex");
+  // A zombie that was created a moment ago: maybe a participant still starting, left alone.
+  touch("fastrtps_fedcba9876543210", false);
+  touch("fastrtps_fedcba9876543210_el", false);
+  // Not Fast DDS.
+  touch("other_file");
+
+  const auto removed = CleanZombieShm(1.0, dir.path());
+  close(fd);
+  EXPECT_EQ(removed.size(), 7u);
+  for (const char* gone : {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7413",
+                           "fastrtps_port7413_el", "sem.fastrtps_port7413_mutex", "fastrtps_port7415",
+                           "sem.fastrtps_port7415_mutex"}) {
+    EXPECT_FALSE(fs::exists(dir.path() + "/" + gone)) << gone;
+  }
+  for (const char* kept : {"fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex",
+                           "fastrtps_fedcba9876543210", "fastrtps_fedcba9876543210_el", "other_file"}) {
+    EXPECT_TRUE(fs::exists(dir.path() + "/" + kept)) << kept;
+  }
+}
+
+}  // namespace
+}  // namespace ralc::launch

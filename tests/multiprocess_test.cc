@@ -1,0 +1,200 @@
+// Real binaries in separate processes, each test on its own DDS domain, bounded in time, and checked for
+// leftovers (processes and /dev/shm files) afterwards.
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+
+#include "tests/support/test_support.h"
+
+namespace ralc {
+namespace {
+
+using namespace std::chrono_literals;
+using ralc::testing::Bin;
+using ralc::testing::TestDomain;
+
+// Reads a child's merged output as it comes, so a test can wait for a line.
+class OutputWatcher {
+ public:
+  explicit OutputWatcher(launch::ChildProcess& child) : child_(child) {}
+
+  // Waits for a line matching `pattern` after the last match; returns the match groups, empty on timeout.
+  std::smatch WaitFor(const std::string& pattern, std::chrono::milliseconds timeout) {
+    const std::regex re(pattern);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (true) {
+      for (; next_ < lines_.size(); ++next_) {
+        std::smatch m;
+        if (std::regex_search(lines_[next_], m, re)) {
+          held_ = lines_[next_++];
+          std::regex_search(held_, m, re);
+          return m;
+        }
+      }
+      if (std::chrono::steady_clock::now() > deadline) return {};
+      Read(50);
+    }
+  }
+  // Reads whatever is left until the child closes its output.
+  void Drain(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while ((child_.stdout_fd() >= 0 || child_.stderr_fd() >= 0) && std::chrono::steady_clock::now() < deadline) {
+      Read(50);
+    }
+  }
+  std::string Text() const {
+    std::string t;
+    for (const auto& l : lines_) t += l + "\n";
+    return t;
+  }
+
+ private:
+  void Read(int timeout_ms) {
+    pollfd fds[2] = {{child_.stdout_fd(), POLLIN, 0}, {child_.stderr_fd(), POLLIN, 0}};
+    poll(fds, 2, timeout_ms);
+    char buf[4096];
+    for (int i = 0; i < 2; ++i) {
+      if (fds[i].fd < 0 || fds[i].revents == 0) continue;
+      const ssize_t n = read(fds[i].fd, buf, sizeof(buf));
+      if (n > 0) {
+        for (auto& l : (i == 0 ? out_ : err_).Feed(buf, static_cast<std::size_t>(n))) lines_.push_back(l);
+      } else if (n == 0) {
+        i == 0 ? child_.CloseStdout() : child_.CloseStderr();
+      }
+    }
+  }
+  launch::ChildProcess& child_;
+  launch::LineBuffer out_, err_;
+  std::vector<std::string> lines_;
+  std::size_t next_ = 0;
+  std::string held_;
+};
+
+bool Alive(int pid) { return kill(pid, 0) == 0; }
+
+TEST(MultiProcess, AllMessagesArriveIntactBetweenTwoProcesses) {
+  const int domain = TestDomain(0);
+  const auto shm_before = ralc::testing::ShmFiles();
+  const std::string d = std::to_string(domain);
+  launch::RunResult listener, talker;
+  std::thread lt([&] {
+    listener = ralc::testing::Run(Bin("ralc_demo_listener"),
+                                  {"--domain", d, "--set", "expect=200", "--set", "timeout_s=60", "--set",
+                                   "print_every=50", "--max-runtime", "90"},
+                                  100);
+  });
+  std::thread tt([&] {
+    talker = ralc::testing::Run(Bin("ralc_demo_talker"),
+                                {"--domain", d, "--set", "samples=200", "--set", "rate_hz=200", "--set",
+                                 "payload_bytes=20000", "--max-runtime", "90"},
+                                100);
+  });
+  lt.join();
+  tt.join();
+  EXPECT_EQ(listener.status.code, 0) << listener.output;
+  EXPECT_FALSE(listener.timed_out);
+  EXPECT_NE(listener.output.find("received 200/200 intact"), std::string::npos) << listener.output;
+  EXPECT_EQ(listener.output.find("corrupted"), std::string::npos) << listener.output;
+  EXPECT_EQ(talker.status.code, 0) << talker.output;
+  EXPECT_NE(talker.output.find("sent 200/200"), std::string::npos);
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
+}
+
+TEST(MultiProcess, SigtermStopsAComponentCleanly) {
+  const int domain = TestDomain(1);
+  const auto shm_before = ralc::testing::ShmFiles();
+  launch::ChildProcess child({Bin("ralc_demo_listener"), {"--domain", std::to_string(domain), "--set", "expect=0"}, {}});
+  OutputWatcher out(child);
+  ASSERT_FALSE(out.WaitFor("active \\(domain", 20s).empty()) << out.Text();
+  child.Signal(SIGTERM);
+  const auto status = child.Wait(10.0);
+  out.Drain(2s);
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(status->success()) << status->ToString();
+  EXPECT_NE(out.Text().find("stopping: SIGTERM"), std::string::npos) << out.Text();
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
+}
+
+TEST(MultiProcess, LaunchRestartsAKilledChildAndAHungOne) {
+  const int domain = TestDomain(2);
+  const auto shm_before = ralc::testing::ShmFiles();
+  ralc::testing::TempDir dir;
+  const auto stack = dir.Write("stack.yaml", R"(name: restart_test
+processes:
+  - name: listener
+    component: demo_listener
+    args: ["--set", "expect=0"]
+    heartbeat_timeout_s: 2.0
+    stop_timeout_s: 0.5
+    restart: {policy: on-failure, delay_s: 0.2, max_retries: 3}
+  - name: talker
+    component: demo_talker
+    args: ["--set", "samples=0", "--set", "rate_hz=20"]
+)");
+  const std::string report = dir.path() + "/report.json";
+  launch::ChildProcess launcher({Bin("ralc"),
+                                 {"launch", stack, "--domain", std::to_string(domain), "--report", report,
+                                  "--max-runtime", "120"},
+                                 {}});
+  OutputWatcher out(launcher);
+  auto m = out.WaitFor("started listener \\(pid ([0-9]+)\\)", 20s);
+  ASSERT_FALSE(m.empty()) << out.Text();
+  const int first_pid = std::stoi(m[1]);
+  ASSERT_FALSE(out.WaitFor("talker is ready", 20s).empty()) << out.Text();
+
+  // Killed: restarted by policy.
+  kill(first_pid, SIGKILL);
+  ASSERT_FALSE(out.WaitFor("listener failed: killed by signal 9", 10s).empty()) << out.Text();
+  ASSERT_FALSE(out.WaitFor("restarting listener in 0.2 s \\(restart 1 of 3\\)", 10s).empty()) << out.Text();
+  m = out.WaitFor("started listener \\(pid ([0-9]+)\\)", 10s);
+  ASSERT_FALSE(m.empty()) << out.Text();
+  const int second_pid = std::stoi(m[1]);
+  EXPECT_NE(second_pid, first_pid);
+  ASSERT_FALSE(out.WaitFor("listener is ready", 20s).empty()) << out.Text();
+
+  // Hung (stopped): its heartbeat goes silent, the launcher kills and restarts it.
+  kill(second_pid, SIGSTOP);
+  ASSERT_FALSE(out.WaitFor("stopping listener: unresponsive", 15s).empty()) << out.Text();
+  ASSERT_FALSE(out.WaitFor("did not stop within 0.5 s: SIGKILL", 10s).empty()) << out.Text();
+  ASSERT_FALSE(out.WaitFor("restart 2 of 3", 10s).empty()) << out.Text();
+  ASSERT_FALSE(out.WaitFor("listener is ready", 20s).empty()) << out.Text();
+
+  launcher.Signal(SIGTERM);
+  const auto status = launcher.Wait(30.0);
+  out.Drain(5s);
+  ASSERT_TRUE(status.has_value()) << out.Text();
+  EXPECT_EQ(status->code, 0) << out.Text();
+
+  const auto j = nlohmann::json::parse(std::ifstream(report));
+  ASSERT_EQ(j["processes"].size(), 2u);
+  EXPECT_EQ(j["processes"][0]["name"], "listener");
+  EXPECT_EQ(j["processes"][0]["starts"], 3);
+  EXPECT_EQ(j["processes"][0]["restarts"], 2);
+  EXPECT_EQ(j["processes"][1]["starts"], 1);
+  EXPECT_EQ(j["processes"][1]["restarts"], 0);
+  EXPECT_EQ(j["reason"], "interrupted");
+  for (const auto& proc : j["processes"]) {
+    for (const int pid : proc["pids"]) EXPECT_FALSE(Alive(pid)) << "pid " << pid << " outlived the launcher";
+  }
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
+}
+
+TEST(MultiProcess, DemoStackRunsToCompletion) {
+  const int domain = TestDomain(3);
+  const auto r = ralc::testing::Run(Bin("ralc"), {"launch", ralc::testing::SourcePath("deploy/stacks/demo.yaml"),
+                                                  "--domain", std::to_string(domain), "--max-runtime", "60"},
+                                    90);
+  EXPECT_EQ(r.status.code, 0) << r.output;
+  EXPECT_NE(r.output.find("[listener]"), std::string::npos);
+  EXPECT_NE(r.output.find("received 30/30 intact"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("shutting down: listener ended (exit code 0)"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace ralc

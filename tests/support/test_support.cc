@@ -1,0 +1,121 @@
+#include "tests/support/test_support.h"
+
+#include <dirent.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ralc::testing {
+
+namespace fs = std::filesystem;
+
+std::string SourceDir() {
+  if (const char* d = std::getenv("RALC_SOURCE_DIR")) return d;
+  return RALC_TEST_SOURCE_DIR;  // the tree this test was built from
+}
+
+std::string BinDir() {
+  if (const char* d = std::getenv("RALC_BIN_DIR")) return d;
+  return RALC_TEST_BIN_DIR;
+}
+
+std::string SourcePath(const std::string& relative) { return SourceDir() + "/" + relative; }
+std::string Bin(const std::string& name) { return BinDir() + "/" + name; }
+
+int TestDomain(int offset) {
+  const char* d = std::getenv("RALC_TEST_DOMAIN");
+  return (d != nullptr ? std::atoi(d) : 150) + offset;
+}
+
+launch::RunResult Run(const std::string& program, const std::vector<std::string>& args, double timeout_s,
+                      const std::map<std::string, std::string>& env) {
+  launch::SpawnSpec spec;
+  spec.program = program;
+  spec.args = args;
+  spec.env = env;
+  return launch::RunToCompletion(spec, timeout_s);
+}
+
+TempDir::TempDir() {
+  std::string tmpl = (fs::temp_directory_path() / "ralc_test_XXXXXX").string();
+  if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+  path_ = tmpl;
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+std::string TempDir::Write(const std::string& name, const std::string& content) const {
+  const std::string p = path_ + "/" + name;
+  fs::create_directories(fs::path(p).parent_path());
+  std::ofstream(p) << content;
+  return p;
+}
+
+std::set<std::string> ShmFiles() {
+  std::set<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find("fastrtps_") != std::string::npos) out.insert(name);
+  }
+  return out;
+}
+
+namespace {
+
+// True when some live process maps /dev/shm/<name>.
+bool Mapped(const std::string& name) {
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return true;
+  bool found = false;
+  while (dirent* d = readdir(proc)) {
+    if (d->d_name[0] < '0' || d->d_name[0] > '9') continue;
+    std::ifstream maps(std::string("/proc/") + d->d_name + "/maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      if (line.find("/dev/shm/" + name) != std::string::npos) {
+        found = true;
+        break;
+      }
+    }
+    if (found) break;
+  }
+  closedir(proc);
+  return found;
+}
+
+}  // namespace
+
+std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int domain) {
+  std::vector<std::string> out;
+  const int first_port = 7400 + 250 * domain;
+  for (const auto& name : ShmFiles()) {
+    const auto pos = name.find("fastrtps_port");
+    if (pos != std::string::npos) {
+      const int port = std::atoi(name.c_str() + pos + 13);
+      if (port >= first_port && port < first_port + 250) out.push_back(name);
+      continue;
+    }
+    if (before.count(name) != 0) continue;
+    std::string segment = name;
+    if (segment.size() > 3 && segment.compare(segment.size() - 3, 3, "_el") == 0) segment.resize(segment.size() - 3);
+    if (!Mapped(segment)) out.push_back(name);
+  }
+  return out;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+}  // namespace ralc::testing

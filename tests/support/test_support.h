@@ -1,0 +1,49 @@
+#pragma once
+
+// Helpers for tests that start real processes: paths of the build and source trees, the DDS domain id
+// ctest assigned to this test, running a binary with a time bound, and a check that no Fast DDS
+// shared-memory file is left behind.
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "components/launch/core/process.h"
+
+namespace ralc::testing {
+
+// $RALC_SOURCE_DIR and $RALC_BIN_DIR (set by ralc_add_test), with fallbacks for running by hand.
+std::string SourceDir();
+std::string BinDir();
+std::string SourcePath(const std::string& relative);
+std::string Bin(const std::string& name);
+
+// The domain id ctest gave this test ($RALC_TEST_DOMAIN), plus `offset` for tests that need several.
+int TestDomain(int offset = 0);
+
+// Runs a program to completion (killed after `timeout_s`).
+launch::RunResult Run(const std::string& program, const std::vector<std::string>& args, double timeout_s = 60.0,
+                      const std::map<std::string, std::string>& env = {});
+
+// A fresh temporary directory, removed with the object.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::string& path() const { return path_; }
+  std::string Write(const std::string& name, const std::string& content) const;
+
+ private:
+  std::string path_;
+};
+
+// Snapshot of the Fast DDS files in /dev/shm.
+std::set<std::string> ShmFiles();
+// Files Fast DDS left for `domain`: its port files, and segments created since `before` that no live
+// process maps any more.
+std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int domain);
+
+// The lines of `text`.
+std::vector<std::string> Lines(const std::string& text);
+
+}  // namespace ralc::testing
