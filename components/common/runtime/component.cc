@@ -138,7 +138,9 @@ int ComponentRunner::ParseFlags(int argc, char** argv) {
   CLI::App app{info_.description, "ralc_" + info_.name};
   flags_.name = info_.name;
   app.add_option("--config", flags_.config_path, "YAML configuration (keys mirror the component's options)");
-  app.add_option("--set", flags_.overrides, "Override one configuration key: KEY=VALUE (repeatable)");
+  app.add_option("--set", flags_.overrides, "Override one configuration key: KEY=VALUE (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--domain", flags_.domain, "DDS domain id (default $RALC_DOMAIN_ID, else 0)");
   app.add_option("--profile", flags_.profile, "Fast DDS XML profile file (default: localhost-only profile)");
   app.add_option("--name", flags_.name, "Participant and heartbeat name");
