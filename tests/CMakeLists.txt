@@ -38,3 +38,11 @@ ralc_add_test(bench_dds_smoke_test
 add_test(NAME core_layering_test
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_layering.cmake)
 set_tests_properties(core_layering_test PROPERTIES LABELS unit)
+
+# The default profile sends nothing beyond the loopback (network namespaces; root only, else skipped).
+ralc_add_test(localhost_only_test
+  SOURCES localhost_only_test.cc
+  DEPS ralc_test_support
+  LABELS multiprocess
+  TIMEOUT 120
+  DOMAIN 60)
