@@ -1,7 +1,6 @@
-#include "idl/ralc_msgs.h"
-
 #include <mutex>
 
+#include "idl/ralc_msgs.h"
 #include "msgs_commonTypeObject.h"
 #include "msgs_explorationTypeObject.h"
 #include "msgs_mapTypeObject.h"

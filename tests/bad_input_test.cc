@@ -11,7 +11,7 @@ using ralc::testing::TempDir;
 
 struct Case {
   std::string name;
-  std::vector<std::string> args;         // {program, args...}; "@dir" is replaced by the temp dir
+  std::vector<std::string> args;  // {program, args...}; "@dir" is replaced by the temp dir
   std::vector<std::string> must_contain;
 };
 
@@ -41,7 +41,8 @@ TEST_P(BadInput, OneLineExitCodeTwoNothingStarted) {
   const Case& c = GetParam();
   std::vector<std::string> args;
   for (std::size_t i = 1; i < c.args.size(); ++i) args.push_back(Replace(c.args[i], dir.path()));
-  const auto r = ralc::testing::Run(Bin(c.args[0]), args, 30, {{"RALC_DOMAIN_ID", std::to_string(ralc::testing::TestDomain())}});
+  const auto r =
+      ralc::testing::Run(Bin(c.args[0]), args, 30, {{"RALC_DOMAIN_ID", std::to_string(ralc::testing::TestDomain())}});
   EXPECT_FALSE(r.timed_out);
   EXPECT_EQ(r.status.code, 2) << r.output;
   const auto lines = ralc::testing::Lines(r.output);
@@ -53,31 +54,42 @@ TEST_P(BadInput, OneLineExitCodeTwoNothingStarted) {
 
 const Case kCases[] = {
     {"MissingConfigFile", {"ralc_demo_talker", "--config", "@dir/none.yaml"}, {"@dir/none.yaml", "cannot open file"}},
-    {"MalformedYaml", {"ralc_demo_talker", "--config", "@dir/malformed.yaml"}, {"@dir/malformed.yaml:", "malformed YAML"}},
-    {"UnknownKey", {"ralc_demo_talker", "--config", "@dir/unknown_key.yaml"},
+    {"MalformedYaml",
+     {"ralc_demo_talker", "--config", "@dir/malformed.yaml"},
+     {"@dir/malformed.yaml:", "malformed YAML"}},
+    {"UnknownKey",
+     {"ralc_demo_talker", "--config", "@dir/unknown_key.yaml"},
      {"@dir/unknown_key.yaml:2: key 'rate': unknown key"}},
-    {"WrongType", {"ralc_demo_talker", "--config", "@dir/wrong_type.yaml"},
+    {"WrongType",
+     {"ralc_demo_talker", "--config", "@dir/wrong_type.yaml"},
      {"@dir/wrong_type.yaml:1: key 'samples': expected an integer, got 'many'"}},
-    {"OutOfRange", {"ralc_demo_talker", "--config", "@dir/out_of_range.yaml"},
+    {"OutOfRange",
+     {"ralc_demo_talker", "--config", "@dir/out_of_range.yaml"},
      {"@dir/out_of_range.yaml:1: key 'rate_hz': out of range"}},
     {"BadOverride", {"ralc_demo_listener", "--set", "expect=-1"}, {"--set expect=-1", "key 'expect'", "out of range"}},
     {"OverrideWithoutValue", {"ralc_demo_listener", "--set", "expect"}, {"expected key=value"}},
     {"MissingProfile", {"ralc_demo_talker", "--profile", "@dir/none.xml"}, {"@dir/none.xml", "not found"}},
-    {"MalformedProfile", {"ralc_demo_talker", "--profile", "@dir/malformed.xml"},
+    {"MalformedProfile",
+     {"ralc_demo_talker", "--profile", "@dir/malformed.xml"},
      {"@dir/malformed.xml", "not a valid Fast DDS XML profile"}},
     {"DomainOutOfRange", {"ralc_demo_talker", "--domain", "500"}, {"key '--domain'", "out of range"}},
     {"UnknownFlag", {"ralc_demo_talker", "--frobnicate"}, {"frobnicate"}},
     {"BadLogLevel", {"ralc_demo_talker", "--log-level", "loud"}, {"key '--log-level'"}},
     {"MissingStack", {"ralc", "launch", "@dir/none.yaml"}, {"@dir/none.yaml", "cannot open file"}},
-    {"StackUnknownKey", {"ralc", "launch", "@dir/stack_unknown_key.yaml"},
+    {"StackUnknownKey",
+     {"ralc", "launch", "@dir/stack_unknown_key.yaml"},
      {"@dir/stack_unknown_key.yaml:2: key 'process': unknown key"}},
-    {"StackProcessWithBadConfig", {"ralc", "launch", "@dir/stack_bad_config.yaml"},
+    {"StackProcessWithBadConfig",
+     {"ralc", "launch", "@dir/stack_bad_config.yaml"},
      {"process 'listener'", "@dir/bad_config.yaml:1: key 'expect': expected an integer"}},
-    {"StackUnknownComponent", {"ralc", "launch", "@dir/stack_unknown_component.yaml"},
+    {"StackUnknownComponent",
+     {"ralc", "launch", "@dir/stack_unknown_component.yaml"},
      {"key 'processes[0].component'", "unknown component 'no_such_component'"}},
-    {"StackMissingConfig", {"ralc", "launch", "@dir/stack_missing_config.yaml"},
+    {"StackMissingConfig",
+     {"ralc", "launch", "@dir/stack_missing_config.yaml"},
      {"key 'processes[0].config': file not found"}},
-    {"LaunchMissingProfile", {"ralc", "launch", "@dir/stack_unknown_component.yaml", "--profile", "@dir/none.xml"},
+    {"LaunchMissingProfile",
+     {"ralc", "launch", "@dir/stack_unknown_component.yaml", "--profile", "@dir/none.xml"},
      {"@dir/none.xml"}},
     {"ProfileCheckMalformed", {"ralc", "profile", "check", "@dir/malformed.xml"}, {"@dir/malformed.xml"}},
     {"BenchBadRounds", {"ralc", "bench", "dds", "--rounds", "0"}, {"--rounds"}},

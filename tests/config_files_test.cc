@@ -108,7 +108,8 @@ TEST(Topics, NamesAreUniqueAndEveryTopicIsDocumented) {
     EXPECT_NE(it->second.find(std::string(t.type)), std::string::npos) << it->second;
     EXPECT_NE(it->second.find(std::string(t.qos_profile)), std::string::npos) << it->second;
   }
-  for (const auto& [name, row] : rows) EXPECT_EQ(names.count(name), 1u) << "docs/topics.md lists unknown topic " << name;
+  for (const auto& [name, row] : rows)
+    EXPECT_EQ(names.count(name), 1u) << "docs/topics.md lists unknown topic " << name;
 }
 
 }  // namespace

@@ -31,8 +31,9 @@ class NamespacePair {
     vb_ = "rlb" + id;
     ok_ = Ip({"netns", "add", a_}) && Ip({"netns", "add", b_});
     for (const auto& ns : {a_, b_}) {
-      ok_ = ok_ && Exec(ns, {"sh", "-c", "echo 1 > /proc/sys/net/ipv6/conf/all/disable_ipv6; "
-                                         "echo 1 > /proc/sys/net/ipv6/conf/default/disable_ipv6"});
+      ok_ = ok_ && Exec(ns, {"sh", "-c",
+                             "echo 1 > /proc/sys/net/ipv6/conf/all/disable_ipv6; "
+                             "echo 1 > /proc/sys/net/ipv6/conf/default/disable_ipv6"});
     }
     ok_ = ok_ && Ip({"link", "add", va_, "type", "veth", "peer", "name", vb_}) &&
           Ip({"link", "set", va_, "netns", a_}) && Ip({"link", "set", vb_, "netns", b_}) &&
@@ -83,13 +84,14 @@ TEST(LocalhostOnly, DefaultProfileSendsNothingBeyondLoopback) {
 
   launch::RunResult listener, talker;
   std::thread lt([&] {
-    listener = RunInNamespace(ns.a(),
-                              {Bin("ralc_demo_listener"), "--domain", d, "--set", "expect=20", "--max-runtime", "40"}, 60);
+    listener = RunInNamespace(
+        ns.a(), {Bin("ralc_demo_listener"), "--domain", d, "--set", "expect=20", "--max-runtime", "40"}, 60);
   });
   std::thread tt([&] {
-    talker = RunInNamespace(ns.a(), {Bin("ralc_demo_talker"), "--domain", d, "--set", "samples=20", "--set",
-                                     "rate_hz=20", "--max-runtime", "40"},
-                            60);
+    talker = RunInNamespace(
+        ns.a(),
+        {Bin("ralc_demo_talker"), "--domain", d, "--set", "samples=20", "--set", "rate_hz=20", "--max-runtime", "40"},
+        60);
   });
   lt.join();
   tt.join();
@@ -109,13 +111,14 @@ TEST(LocalhostOnly, DefaultProfileSendsNothingBeyondLoopback) {
   xml = std::regex_replace(xml, std::regex("<initialPeersList>[\\s\\S]*?</initialPeersList>"), "");
   const auto open_profile = dir.Write("open.xml", xml);
   const long before_control = ns.RxPackets();
-  const auto control = RunInNamespace(ns.a(),
-                                      {Bin("ralc_demo_talker"), "--domain", d, "--profile", open_profile, "--set",
-                                       "samples=0", "--max-runtime", "1.5"},
-                                      30);
+  const auto control = RunInNamespace(
+      ns.a(),
+      {Bin("ralc_demo_talker"), "--domain", d, "--profile", open_profile, "--set", "samples=0", "--max-runtime", "1.5"},
+      30);
   EXPECT_EQ(control.status.code, 0) << control.output;
   const long after_control = ns.RxPackets();
-  std::cout << "veth peer received " << after_control - before_control << " packet(s) during the open-profile control run\n";
+  std::cout << "veth peer received " << after_control - before_control
+            << " packet(s) during the open-profile control run\n";
   EXPECT_GT(after_control, before_control) << "control run sent nothing: the probe would not see a leak";
 }
 

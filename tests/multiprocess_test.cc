@@ -109,7 +109,8 @@ TEST(MultiProcess, AllMessagesArriveIntactBetweenTwoProcesses) {
 TEST(MultiProcess, SigtermStopsAComponentCleanly) {
   const int domain = TestDomain(1);
   const auto shm_before = ralc::testing::ShmFiles();
-  launch::ChildProcess child({Bin("ralc_demo_listener"), {"--domain", std::to_string(domain), "--set", "expect=0"}, {}});
+  launch::ChildProcess child(
+      {Bin("ralc_demo_listener"), {"--domain", std::to_string(domain), "--set", "expect=0"}, {}});
   OutputWatcher out(child);
   ASSERT_FALSE(out.WaitFor("active \\(domain", 20s).empty()) << out.Text();
   child.Signal(SIGTERM);
@@ -138,10 +139,10 @@ processes:
     args: ["--set", "samples=0", "--set", "rate_hz=20"]
 )");
   const std::string report = dir.path() + "/report.json";
-  launch::ChildProcess launcher({Bin("ralc"),
-                                 {"launch", stack, "--domain", std::to_string(domain), "--report", report,
-                                  "--max-runtime", "120"},
-                                 {}});
+  launch::ChildProcess launcher(
+      {Bin("ralc"),
+       {"launch", stack, "--domain", std::to_string(domain), "--report", report, "--max-runtime", "120"},
+       {}});
   OutputWatcher out(launcher);
   auto m = out.WaitFor("started listener \\(pid ([0-9]+)\\)", 20s);
   ASSERT_FALSE(m.empty()) << out.Text();
@@ -187,8 +188,9 @@ processes:
 
 TEST(MultiProcess, DemoStackRunsToCompletion) {
   const int domain = TestDomain(3);
-  const auto r = ralc::testing::Run(Bin("ralc"), {"launch", ralc::testing::SourcePath("deploy/stacks/demo.yaml"),
-                                                  "--domain", std::to_string(domain), "--max-runtime", "60"},
+  const auto r = ralc::testing::Run(Bin("ralc"),
+                                    {"launch", ralc::testing::SourcePath("deploy/stacks/demo.yaml"), "--domain",
+                                     std::to_string(domain), "--max-runtime", "60"},
                                     90);
   EXPECT_EQ(r.status.code, 0) << r.output;
   EXPECT_NE(r.output.find("[listener]"), std::string::npos);

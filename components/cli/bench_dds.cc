@@ -3,24 +3,25 @@
 // XML profile and QoS profile, for a small and a large payload. The peer process is this executable
 // (`ralc bench dds-peer`), which echoes every ping as a pong.
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/DataReaderListener.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <nlohmann/json.hpp>
 #include <signal.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <iostream>
 #include <limits>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "components/cli/commands.h"
 #include "components/common/core/errors.h"
+#include "components/common/core/process_info.h"
 #include "components/common/core/stats.h"
 #include "components/common/dds/participant.h"
 #include "components/common/dds/pubsub.h"
@@ -83,8 +84,10 @@ class RawEndpoint : public Endpoint, public fdds::DataReaderListener {
     type.register_type(participant_);
     fdds::Publisher* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     fdds::Subscriber* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    fdds::Topic* out = participant_->create_topic(std::string(out_topic.name), type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::Topic* in = participant_->create_topic(std::string(in_topic.name), type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* out =
+        participant_->create_topic(std::string(out_topic.name), type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* in =
+        participant_->create_topic(std::string(in_topic.name), type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     writer_ = pub->create_datawriter_with_profile(out, std::string(out_topic.qos_profile), &writer_listener_);
     reader_ = sub->create_datareader_with_profile(in, std::string(in_topic.qos_profile), this);
     if (writer_ == nullptr || reader_ == nullptr) throw std::runtime_error("raw: cannot create writer/reader");
@@ -147,13 +150,13 @@ int RunPeer(const PeerFlags& flags) {
     std::atomic<Endpoint*> self{nullptr};  // set once constructed; earlier pings are dropped (and retried)
     std::atomic<bool> got_stop{false};
     auto ep = MakeEndpoint(flags.mode, "bench_peer", flags.domain, flags.profile, common::topics::kBenchPong,
-                      common::topics::kBenchPing, [&](const Payload& p) {
-                        if (p.seq() == kStopSeq) {
-                          got_stop = true;
-                          return;
-                        }
-                        if (Endpoint* e = self.load()) e->Write(p);
-                      });
+                           common::topics::kBenchPing, [&](const Payload& p) {
+                             if (p.seq() == kStopSeq) {
+                               got_stop = true;
+                               return;
+                             }
+                             if (Endpoint* e = self.load()) e->Write(p);
+                           });
     self = ep.get();
     const auto deadline = Clock::now() + std::chrono::duration<double>(flags.max_runtime_s);
     while (!stop && !got_stop && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -215,7 +218,7 @@ struct Measurement {
 // One mode, one size: start the peer, ping-pong `n` times after a warm-up, stop the peer.
 Measurement MeasureOnce(const std::string& mode, std::size_t bytes, int n, int domain, const std::string& profile) {
   launch::SpawnSpec spec;
-  spec.program = ExecutablePath();
+  spec.program = common::ExecutablePath();
   spec.args = {"bench", "dds-peer", "--mode", mode, "--domain", std::to_string(domain), "--profile", profile};
   launch::ChildProcess peer(spec);
 
@@ -260,8 +263,8 @@ Measurement MeasureOnce(const std::string& mode, std::size_t bytes, int n, int d
 }
 
 nlohmann::json SummaryJson(const common::SampleSummary& s, int lost) {
-  return {{"n", s.count}, {"median_us", s.median}, {"p99_us", s.p99}, {"min_us", s.min}, {"max_us", s.max},
-          {"mean_us", s.mean}, {"lost", lost}};
+  return {{"n", s.count},    {"median_us", s.median}, {"p99_us", s.p99}, {"min_us", s.min},
+          {"max_us", s.max}, {"mean_us", s.mean},     {"lost", lost}};
 }
 
 int RunBench(const BenchFlags& flags) {
@@ -272,7 +275,8 @@ int RunBench(const BenchFlags& flags) {
     dds::ValidateDomainId(domain);
     profile = dds::ResolveProfileFile(flags.profile);
     dds::LoadProfiles(profile);
-    if (flags.samples_small < 10 || flags.samples_large < 10) throw common::InputError("", "--samples", "must be >= 10");
+    if (flags.samples_small < 10 || flags.samples_large < 10)
+      throw common::InputError("", "--samples", "must be >= 10");
     if (flags.rounds < 1) throw common::InputError("", "--rounds", "must be >= 1");
   } catch (const common::InputError& e) {
     std::cerr << "ralc bench dds: error: " << e.what() << std::endl;
@@ -284,10 +288,12 @@ int RunBench(const BenchFlags& flags) {
     std::size_t bytes;
     int n;
   };
-  const Case cases[] = {{"small", flags.small_bytes, flags.samples_small}, {"large", flags.large_bytes, flags.samples_large}};
+  const Case cases[] = {{"small", flags.small_bytes, flags.samples_small},
+                        {"large", flags.large_bytes, flags.samples_large}};
   nlohmann::json result{{"profile", profile}, {"domain", domain}, {"rounds", flags.rounds}};
   std::printf("ralc bench dds: round trip between two processes, RELIABLE KEEP_LAST 1 (profile ralc.bench)\n");
-  std::printf("profile %s, domain %d, %d round(s) per mode, modes interleaved\n\n", profile.c_str(), domain, flags.rounds);
+  std::printf("profile %s, domain %d, %d round(s) per mode, modes interleaved\n\n", profile.c_str(), domain,
+              flags.rounds);
   std::printf("%-8s %-6s %8s %12s %12s %12s %6s\n", "payload", "mode", "n", "median_us", "p99_us", "max_us", "lost");
   try {
     for (const auto& c : cases) {
@@ -337,7 +343,8 @@ void AddBenchDdsCommand(CLI::App& bench, int& exit_code) {
   auto flags = std::make_shared<BenchFlags>();
   auto* cmd = bench.add_subcommand("dds", "Round-trip latency: typed wrapper vs raw Fast DDS, ~100 B and 1 MiB");
   cmd->add_flag("--json", flags->json, "End with one JSON line (ratio_small, ratio_large, details)");
-  cmd->add_option("--samples", flags->samples_small, "Round trips per mode for the small payload")->capture_default_str();
+  cmd->add_option("--samples", flags->samples_small, "Round trips per mode for the small payload")
+      ->capture_default_str();
   cmd->add_option("--large-samples", flags->samples_large, "Round trips per mode for the large payload")
       ->capture_default_str();
   cmd->add_option("--rounds", flags->rounds, "Interleaved rounds per mode")->capture_default_str();

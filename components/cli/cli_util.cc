@@ -1,7 +1,6 @@
 #include <signal.h>
 
 #include <atomic>
-#include <filesystem>
 #include <functional>
 #include <memory>
 #include <thread>
@@ -9,14 +8,6 @@
 #include "components/cli/commands.h"
 
 namespace ralc::cli {
-
-std::string ExecutablePath() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.string();
-}
-
-std::string ExecutableDir() { return std::filesystem::path(ExecutablePath()).parent_path().string(); }
 
 std::function<void()> WatchStopSignals(std::atomic<bool>& flag) {
   sigset_t set;

@@ -1,11 +1,11 @@
-#include <nlohmann/json.hpp>
-
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "components/cli/commands.h"
 #include "components/common/core/errors.h"
+#include "components/common/core/process_info.h"
 #include "components/common/dds/participant.h"
 #include "components/launch/core/launcher.h"
 #include "components/launch/node/dds_heartbeats.h"
@@ -32,8 +32,8 @@ void WriteReport(const std::string& path, const launch::LaunchReport& report) {
                      {"last_exit", p.last_exit},
                      {"outcome", p.outcome}});
   }
-  nlohmann::json j{{"stack", report.stack}, {"exit_code", report.exit_code}, {"reason", report.reason},
-                   {"processes", procs}};
+  nlohmann::json j{
+      {"stack", report.stack}, {"exit_code", report.exit_code}, {"reason", report.reason}, {"processes", procs}};
   std::ofstream out(path);
   out << j.dump(2) << "\n";
 }
@@ -50,7 +50,7 @@ int RunLaunch(const LaunchFlags& flags) {
     if (const char* bin = std::getenv("RALC_BIN_DIR"); bin != nullptr && *bin != '\0') {
       options.bin_dir = bin;
     } else {
-      options.bin_dir = ExecutableDir();
+      options.bin_dir = common::ExecutableDir();
     }
     if (flags.max_runtime_s < 0) throw common::InputError("", "--max-runtime", "must be >= 0");
     options.max_runtime_s = flags.max_runtime_s;

@@ -1,8 +1,8 @@
 #include <fastcdr/config.h>
 #include <fastrtps/config.h>
-#include <nlohmann/json.hpp>
 
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "components/cli/commands.h"
 
@@ -16,9 +16,8 @@ void AddVersionCommand(CLI::App& parent, int& exit_code) {
     const std::string fastcdr = std::to_string(FASTCDR_VERSION_MAJOR) + "." + std::to_string(FASTCDR_VERSION_MINOR) +
                                 "." + std::to_string(FASTCDR_VERSION_MICRO);
     if (*json) {
-      nlohmann::json j{{"ralc", RALC_VERSION},       {"commit", RALC_GIT_COMMIT}, {"build_type", RALC_BUILD_TYPE},
-                       {"compiler", __VERSION__},    {"fastdds", FASTRTPS_VERSION_STR},
-                       {"fastcdr", fastcdr}};
+      nlohmann::json j{{"ralc", RALC_VERSION},    {"commit", RALC_GIT_COMMIT},       {"build_type", RALC_BUILD_TYPE},
+                       {"compiler", __VERSION__}, {"fastdds", FASTRTPS_VERSION_STR}, {"fastcdr", fastcdr}};
       std::cout << j.dump() << "\n";
     } else {
       std::cout << "ralc " << RALC_VERSION << " (commit " << RALC_GIT_COMMIT << ", " << RALC_BUILD_TYPE << ")\n"

@@ -4,7 +4,6 @@
 // subcommand runs, stores the process exit code in `exit_code`.
 
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <functional>
 #include <string>
@@ -16,10 +15,6 @@ void AddLaunchCommand(CLI::App& parent, int& exit_code);
 void AddProfileCommand(CLI::App& parent, int& exit_code);
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
-
-// The directory of the running executable (for sibling binaries).
-std::string ExecutableDir();
-std::string ExecutablePath();
 
 // Blocks SIGINT/SIGTERM in the calling thread (before any other thread exists) and starts a thread that
 // sets `flag` when one arrives. Returns a function that stops that thread.

@@ -1,8 +1,7 @@
 // ralc: the umbrella command line, in the spirit of `ros2 <verb>`.
-#include <CLI/CLI.hpp>
-
 #include <signal.h>
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "components/cli/commands.h"

@@ -8,6 +8,7 @@ ralc_add_core_library(ralc_common_core
     core/errors.cc
     core/logging.cc
     core/payload.cc
+    core/process_info.cc
     core/stats.cc
     core/status.cc
     core/timer_queue.cc
@@ -15,7 +16,7 @@ ralc_add_core_library(ralc_common_core
 
 # Fast DDS adapters: participant from XML profiles, typed publisher/subscriber, strand.
 ralc_add_library(ralc_dds
-  SOURCES dds/participant.cc dds/log_bridge.cc
+  SOURCES dds/participant.cc dds/log_bridge.cc dds/status_conversion.cc
   DEPS ralc_common_core ralc_idl fastrtps)
 target_compile_definitions(ralc_dds PRIVATE RALC_SOURCE_PROFILE_DIR="${CMAKE_SOURCE_DIR}/deploy/profiles")
 

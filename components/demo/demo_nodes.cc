@@ -28,8 +28,7 @@ const common::config::Schema<ListenerOptions>& ListenerOptions::Schema() {
           .Field("expect", &ListenerOptions::expect, "stop after this many intact messages (0: forever)",
                  Range<std::int64_t>{0, 1'000'000'000})
           .Field("timeout_s", &ListenerOptions::timeout_s,
-                 "fail if the expected messages did not arrive within this many seconds",
-                 Range<double>{0.1, 86400.0})
+                 "fail if the expected messages did not arrive within this many seconds", Range<double>{0.1, 86400.0})
           .Field("print_every", &ListenerOptions::print_every, "log every N-th message",
                  Range<std::int64_t>{1, 1'000'000});
   return schema;
@@ -43,7 +42,8 @@ TalkerNode::TalkerNode(runtime::NodeContext& ctx, const TalkerOptions& options)
 void TalkerNode::Tick() {
   if (done_) return;
   if (pub_->MatchedCount() < options_.wait_for_listeners) {
-    if (!waiting_logged_) ctx_.log().info("waiting for {} listener(s) on {}", options_.wait_for_listeners, pub_->topic_name());
+    if (!waiting_logged_)
+      ctx_.log().info("waiting for {} listener(s) on {}", options_.wait_for_listeners, pub_->topic_name());
     waiting_logged_ = true;
     return;
   }
@@ -72,13 +72,13 @@ void TalkerNode::Tick() {
   }
 }
 
-ListenerNode::ListenerNode(runtime::NodeContext& ctx, const ListenerOptions& options)
-    : ctx_(ctx), options_(options) {
+ListenerNode::ListenerNode(runtime::NodeContext& ctx, const ListenerOptions& options) : ctx_(ctx), options_(options) {
   sub_ = ctx_.Subscribe<ralc_msgs::BenchPayload>(common::topics::kDemoChatter,
-                                                  [this](const ralc_msgs::BenchPayload& m) { OnMessage(m); });
+                                                 [this](const ralc_msgs::BenchPayload& m) { OnMessage(m); });
   if (options_.expect > 0) {
     // A wall timer that fires once: the deadline for the expected messages.
-    ctx_.AddTimer(options_.timeout_s, [this] { OnTimeout(); }, common::TimerClock::kWall);
+    ctx_.AddTimer(
+        options_.timeout_s, [this] { OnTimeout(); }, common::TimerClock::kWall);
   }
 }
 

@@ -14,19 +14,19 @@
 namespace ralc::demo {
 
 struct TalkerOptions {
-  double rate_hz = 10.0;          // messages per second of the component clock
-  std::int64_t samples = 20;      // messages to send, then stop (0: forever)
+  double rate_hz = 10.0;      // messages per second of the component clock
+  std::int64_t samples = 20;  // messages to send, then stop (0: forever)
   std::int64_t payload_bytes = 64;
   std::int64_t wait_for_listeners = 1;  // start sending once this many listeners matched
-  double ack_timeout_s = 5.0;     // after the last message, wait this long for listeners to acknowledge
+  double ack_timeout_s = 5.0;           // after the last message, wait this long for listeners to acknowledge
 
   static const common::config::Schema<TalkerOptions>& Schema();
 };
 
 struct ListenerOptions {
-  std::int64_t expect = 20;       // stop (exit 0) after this many intact messages (0: forever)
-  double timeout_s = 30.0;        // fail (exit 1) if `expect` messages did not arrive within this time
-  std::int64_t print_every = 1;   // log every N-th message
+  std::int64_t expect = 20;      // stop (exit 0) after this many intact messages (0: forever)
+  double timeout_s = 30.0;       // fail (exit 1) if `expect` messages did not arrive within this time
+  std::int64_t print_every = 1;  // log every N-th message
 
   static const common::config::Schema<ListenerOptions>& Schema();
 };

@@ -168,11 +168,12 @@ class Schema {
   // A plain field: bool, integer, floating point, string, or a std::vector of those.
   template <class V>
   Schema& Field(const std::string& key, V T::*member, std::string doc) {
-    AddEntry(key, std::move(doc),
-             [member, key](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
-               t.*member = detail::Convert<V>(n, file, detail::Join(prefix, key));
-             },
-             [member](YAML::Emitter& out, const T& t) { detail::EmitValue(out, t.*member); });
+    AddEntry(
+        key, std::move(doc),
+        [member, key](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          t.*member = detail::Convert<V>(n, file, detail::Join(prefix, key));
+        },
+        [member](YAML::Emitter& out, const T& t) { detail::EmitValue(out, t.*member); });
     return *this;
   }
 
@@ -180,101 +181,103 @@ class Schema {
   template <class V, class B>
   Schema& Field(const std::string& key, V T::*member, std::string doc, Range<B> range) {
     doc += " " + detail::RangeText(range);
-    AddEntry(key, std::move(doc),
-             [member, key, range](T& t, const YAML::Node& n, const std::string& file,
-                                  const std::string& prefix) {
-               const std::string full = detail::Join(prefix, key);
-               V value = detail::Convert<V>(n, file, full);
-               auto check = [&](B v, const YAML::Node& where, const std::string& where_key) {
-                 if (!(v >= range.min && v <= range.max)) {
-                   detail::Fail(file, where_key, where,
-                                "out of range " + detail::RangeText(range) + ", got " + detail::Describe(where));
-                 }
-               };
-               if constexpr (detail::IsVector<V>::value) {
-                 for (std::size_t i = 0; i < value.size(); ++i) {
-                   check(static_cast<B>(value[i]), n[i], full + "[" + std::to_string(i) + "]");
-                 }
-               } else {
-                 check(static_cast<B>(value), n, full);
-               }
-               t.*member = std::move(value);
-             },
-             [member](YAML::Emitter& out, const T& t) { detail::EmitValue(out, t.*member); });
+    AddEntry(
+        key, std::move(doc),
+        [member, key, range](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          const std::string full = detail::Join(prefix, key);
+          V value = detail::Convert<V>(n, file, full);
+          auto check = [&](B v, const YAML::Node& where, const std::string& where_key) {
+            if (!(v >= range.min && v <= range.max)) {
+              detail::Fail(file, where_key, where,
+                           "out of range " + detail::RangeText(range) + ", got " + detail::Describe(where));
+            }
+          };
+          if constexpr (detail::IsVector<V>::value) {
+            for (std::size_t i = 0; i < value.size(); ++i) {
+              check(static_cast<B>(value[i]), n[i], full + "[" + std::to_string(i) + "]");
+            }
+          } else {
+            check(static_cast<B>(value), n, full);
+          }
+          t.*member = std::move(value);
+        },
+        [member](YAML::Emitter& out, const T& t) { detail::EmitValue(out, t.*member); });
     return *this;
   }
 
   // A string field restricted to a set of choices.
-  Schema& Choice(const std::string& key, std::string T::*member, std::string doc,
-                 std::vector<std::string> choices) {
+  Schema& Choice(const std::string& key, std::string T::*member, std::string doc, std::vector<std::string> choices) {
     std::string list;
     for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
     doc += " (" + list + ")";
-    AddEntry(key, std::move(doc),
-             [member, key, choices, list](T& t, const YAML::Node& n, const std::string& file,
-                                          const std::string& prefix) {
-               const std::string full = detail::Join(prefix, key);
-               std::string value = detail::Convert<std::string>(n, file, full);
-               bool ok = false;
-               for (const auto& c : choices) ok = ok || c == value;
-               if (!ok) detail::Fail(file, full, n, "expected one of " + list + ", got " + detail::Describe(n));
-               t.*member = std::move(value);
-             },
-             [member](YAML::Emitter& out, const T& t) { out << t.*member; });
+    AddEntry(
+        key, std::move(doc),
+        [member, key, choices, list](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          const std::string full = detail::Join(prefix, key);
+          std::string value = detail::Convert<std::string>(n, file, full);
+          bool ok = false;
+          for (const auto& c : choices) ok = ok || c == value;
+          if (!ok) detail::Fail(file, full, n, "expected one of " + list + ", got " + detail::Describe(n));
+          t.*member = std::move(value);
+        },
+        [member](YAML::Emitter& out, const T& t) { out << t.*member; });
     return *this;
   }
 
   // A nested section with its own schema.
   template <class S>
   Schema& Nested(const std::string& key, S T::*member, const Schema<S>& sub, std::string doc) {
-    AddEntry(key, std::move(doc),
-             [member, key, sub](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
-               t.*member = sub.Load(n, file, t.*member, detail::Join(prefix, key));
-             },
-             [member, sub](YAML::Emitter& out, const T& t) { sub.Emit(out, t.*member); });
+    AddEntry(
+        key, std::move(doc),
+        [member, key, sub](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          t.*member = sub.Load(n, file, t.*member, detail::Join(prefix, key));
+        },
+        [member, sub](YAML::Emitter& out, const T& t) { sub.Emit(out, t.*member); });
     return *this;
   }
 
   // A list of sections, each read with `sub` (e.g. the processes of a stack file).
   template <class S>
   Schema& ObjectList(const std::string& key, std::vector<S> T::*member, const Schema<S>& sub, std::string doc) {
-    AddEntry(key, std::move(doc),
-             [member, key, sub](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
-               const std::string full = detail::Join(prefix, key);
-               if (!n.IsSequence()) detail::Fail(file, full, n, "expected a list, got " + detail::Describe(n));
-               std::vector<S> out;
-               for (std::size_t i = 0; i < n.size(); ++i) {
-                 out.push_back(sub.Load(n[i], file, S{}, full + "[" + std::to_string(i) + "]"));
-               }
-               t.*member = std::move(out);
-             },
-             [member, sub](YAML::Emitter& out, const T& t) {
-               out << YAML::BeginSeq;
-               for (const auto& e : t.*member) sub.Emit(out, e);
-               out << YAML::EndSeq;
-             });
+    AddEntry(
+        key, std::move(doc),
+        [member, key, sub](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          const std::string full = detail::Join(prefix, key);
+          if (!n.IsSequence()) detail::Fail(file, full, n, "expected a list, got " + detail::Describe(n));
+          std::vector<S> out;
+          for (std::size_t i = 0; i < n.size(); ++i) {
+            out.push_back(sub.Load(n[i], file, S{}, full + "[" + std::to_string(i) + "]"));
+          }
+          t.*member = std::move(out);
+        },
+        [member, sub](YAML::Emitter& out, const T& t) {
+          out << YAML::BeginSeq;
+          for (const auto& e : t.*member) sub.Emit(out, e);
+          out << YAML::EndSeq;
+        });
     return *this;
   }
 
   // A map of string keys to string values (e.g. environment variables).
   Schema& StringMap(const std::string& key, std::map<std::string, std::string> T::*member, std::string doc) {
-    AddEntry(key, std::move(doc),
-             [member, key](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
-               const std::string full = detail::Join(prefix, key);
-               if (n.IsNull()) return;
-               if (!n.IsMap()) detail::Fail(file, full, n, "expected a map, got " + detail::Describe(n));
-               std::map<std::string, std::string> out;
-               for (const auto& kv : n) {
-                 const std::string k = kv.first.as<std::string>();
-                 out[k] = detail::Convert<std::string>(kv.second, file, full + "." + k);
-               }
-               t.*member = std::move(out);
-             },
-             [member](YAML::Emitter& out, const T& t) {
-               out << YAML::BeginMap;
-               for (const auto& [k, v] : t.*member) out << YAML::Key << k << YAML::Value << v;
-               out << YAML::EndMap;
-             });
+    AddEntry(
+        key, std::move(doc),
+        [member, key](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          const std::string full = detail::Join(prefix, key);
+          if (n.IsNull()) return;
+          if (!n.IsMap()) detail::Fail(file, full, n, "expected a map, got " + detail::Describe(n));
+          std::map<std::string, std::string> out;
+          for (const auto& kv : n) {
+            const std::string k = kv.first.as<std::string>();
+            out[k] = detail::Convert<std::string>(kv.second, file, full + "." + k);
+          }
+          t.*member = std::move(out);
+        },
+        [member](YAML::Emitter& out, const T& t) {
+          out << YAML::BeginMap;
+          for (const auto& [k, v] : t.*member) out << YAML::Key << k << YAML::Value << v;
+          out << YAML::EndMap;
+        });
     return *this;
   }
 
@@ -309,8 +312,7 @@ class Schema {
   }
 
   // Reads a YAML file (empty path: defaults only), then applies "key=value" overrides on top.
-  T LoadFileWithOverrides(const std::string& path, const std::vector<std::string>& overrides,
-                          T base = T{}) const {
+  T LoadFileWithOverrides(const std::string& path, const std::vector<std::string>& overrides, T base = T{}) const {
     if (!path.empty()) base = Load(LoadYamlFile(path), path, base);
     for (const auto& assignment : overrides) base = Load(ParseAssignment(assignment), "--set " + assignment, base);
     return base;

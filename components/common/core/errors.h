@@ -18,8 +18,7 @@ class InputError : public std::runtime_error {
   int line() const { return line_; }
 
  private:
-  static std::string Format(const std::string& file, const std::string& key, const std::string& message,
-                            int line);
+  static std::string Format(const std::string& file, const std::string& key, const std::string& message, int line);
 
   std::string file_;
   std::string key_;

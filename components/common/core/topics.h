@@ -24,8 +24,8 @@ inline constexpr std::string_view kQosCommand = "ralc.command";  // reliable, vo
 inline constexpr std::string_view kQosStatus = "ralc.status";    // reliable, transient local, keep last 1
 inline constexpr std::string_view kQosBench = "ralc.bench";      // reliable, volatile, keep last 1
 
-inline constexpr std::string_view kQosProfiles[] = {kQosSensor, kQosEvent,   kQosStream, kQosLatched,
-                                                                 kQosCommand, kQosStatus, kQosBench};
+inline constexpr std::string_view kQosProfiles[] = {kQosSensor,  kQosEvent,  kQosStream, kQosLatched,
+                                                    kQosCommand, kQosStatus, kQosBench};
 
 // Simulator.
 inline constexpr TopicInfo kDepth{"sensors/depth", "ralc_msgs::DepthScan", kQosSensor, "10 Hz"};
@@ -40,29 +40,26 @@ inline constexpr TopicInfo kGroundTruth{"sim/ground_truth", "ralc_msgs::PoseStam
 // SLAM.
 inline constexpr TopicInfo kOdometry{"slam/odometry", "ralc_msgs::Odometry", kQosSensor, "50 Hz"};
 inline constexpr TopicInfo kKeyframe{"slam/keyframe", "ralc_msgs::Keyframe", kQosStream, "~1 Hz (on motion)"};
-inline constexpr TopicInfo kPoseGraph{"slam/pose_graph", "ralc_msgs::PoseGraph", kQosLatched,
-                                      "on optimization"};
-inline constexpr TopicInfo kCovarianceRequest{"slam/covariance_request", "ralc_msgs::CovarianceRequest",
-                                              kQosEvent, "1 Hz (planning cycle)"};
+inline constexpr TopicInfo kPoseGraph{"slam/pose_graph", "ralc_msgs::PoseGraph", kQosLatched, "on optimization"};
+inline constexpr TopicInfo kCovarianceRequest{"slam/covariance_request", "ralc_msgs::CovarianceRequest", kQosEvent,
+                                              "1 Hz (planning cycle)"};
 inline constexpr TopicInfo kCovarianceReply{"slam/covariance_reply", "ralc_msgs::CovarianceReply", kQosEvent,
                                             "1 per request"};
-inline constexpr TopicInfo kMarginalizeRequest{"slam/marginalize_request", "ralc_msgs::MarginalizeRequest",
-                                               kQosEvent, "on region completion"};
-inline constexpr TopicInfo kMarginalizeResult{"slam/marginalize_result", "ralc_msgs::MarginalizeResult",
-                                              kQosEvent, "1 per request"};
+inline constexpr TopicInfo kMarginalizeRequest{"slam/marginalize_request", "ralc_msgs::MarginalizeRequest", kQosEvent,
+                                               "on region completion"};
+inline constexpr TopicInfo kMarginalizeResult{"slam/marginalize_result", "ralc_msgs::MarginalizeResult", kQosEvent,
+                                              "1 per request"};
 
 // Mapping.
 inline constexpr TopicInfo kSubmap{"mapping/submap", "ralc_msgs::Submap", kQosStream, "1 per keyframe"};
 inline constexpr TopicInfo kGlobalMap{"mapping/global_map", "ralc_msgs::OccupancyGrid", kQosLatched, "1 Hz"};
 
 // Exploration.
-inline constexpr TopicInfo kRegions{"exploration/regions", "ralc_msgs::RegionArray", kQosLatched,
-                                    "on change"};
+inline constexpr TopicInfo kRegions{"exploration/regions", "ralc_msgs::RegionArray", kQosLatched, "on change"};
 inline constexpr TopicInfo kProposals{"exploration/proposals", "ralc_msgs::PlannerProposal", kQosEvent,
                                       "1 Hz per planner"};
 inline constexpr TopicInfo kGoal{"exploration/goal", "ralc_msgs::ExplorationGoal", kQosLatched, "on decision"};
-inline constexpr TopicInfo kExplorationState{"exploration/state", "ralc_msgs::ExplorationState", kQosLatched,
-                                             "1 Hz"};
+inline constexpr TopicInfo kExplorationState{"exploration/state", "ralc_msgs::ExplorationState", kQosLatched, "1 Hz"};
 
 // Navigation and control.
 inline constexpr TopicInfo kNavigationStatus{"navigation/status", "ralc_msgs::NavigationStatus", kQosLatched,
@@ -72,17 +69,36 @@ inline constexpr TopicInfo kCmdVel{"control/cmd_vel", "ralc_msgs::TwistStamped2D
 // System.
 inline constexpr TopicInfo kStatus{"system/status", "ralc_msgs::ComponentStatus", kQosStatus,
                                    "1 Hz per process (wall time)"};
-inline constexpr TopicInfo kDemoChatter{"demo/chatter", "ralc_msgs::BenchPayload", kQosStream,
-                                        "configurable (demo)"};
+inline constexpr TopicInfo kDemoChatter{"demo/chatter", "ralc_msgs::BenchPayload", kQosStream, "configurable (demo)"};
 inline constexpr TopicInfo kBenchPing{"bench/ping", "ralc_msgs::BenchPayload", kQosBench, "ping-pong"};
 inline constexpr TopicInfo kBenchPong{"bench/pong", "ralc_msgs::BenchPayload", kQosBench, "ping-pong"};
 
 // Every topic above, once (a test checks names are unique and documented).
-inline constexpr TopicInfo kAllTopics[] = {
-    kDepth,          kImu,           kWheel,          kFeatures,          kSimClock,         kLockstepAck,
-    kGroundTruth,    kOdometry,      kKeyframe,       kPoseGraph,         kCovarianceRequest, kCovarianceReply,
-    kMarginalizeRequest, kMarginalizeResult, kSubmap, kGlobalMap,         kRegions,          kProposals,
-    kGoal,           kExplorationState, kNavigationStatus, kCmdVel,       kStatus,           kDemoChatter,
-    kBenchPing,      kBenchPong};
+inline constexpr TopicInfo kAllTopics[] = {kDepth,
+                                           kImu,
+                                           kWheel,
+                                           kFeatures,
+                                           kSimClock,
+                                           kLockstepAck,
+                                           kGroundTruth,
+                                           kOdometry,
+                                           kKeyframe,
+                                           kPoseGraph,
+                                           kCovarianceRequest,
+                                           kCovarianceReply,
+                                           kMarginalizeRequest,
+                                           kMarginalizeResult,
+                                           kSubmap,
+                                           kGlobalMap,
+                                           kRegions,
+                                           kProposals,
+                                           kGoal,
+                                           kExplorationState,
+                                           kNavigationStatus,
+                                           kCmdVel,
+                                           kStatus,
+                                           kDemoChatter,
+                                           kBenchPing,
+                                           kBenchPong};
 
 }  // namespace ralc::common::topics

@@ -1,8 +1,8 @@
 #include "components/common/dds/log_bridge.h"
 
-#include <fastdds/dds/log/Log.hpp>
 #include <spdlog/spdlog.h>
 
+#include <fastdds/dds/log/Log.hpp>
 #include <memory>
 #include <mutex>
 

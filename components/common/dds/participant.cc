@@ -1,16 +1,16 @@
 #include "components/common/dds/participant.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
-#include <unistd.h>
 
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 
 #include "components/common/core/errors.h"
+#include "components/common/core/process_info.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/log_bridge.h"
 #include "idl/ralc_msgs.h"
@@ -21,12 +21,6 @@ namespace ralc::dds {
 namespace {
 
 using common::InputError;
-
-std::string ExecutableDir() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.parent_path().string();
-}
 
 std::mutex& ProfilesMutex() {
   static std::mutex m;
@@ -45,11 +39,12 @@ std::string ResolveProfileFile(const std::string& explicit_path) {
     }
   }
   if (!path.empty()) {
-    if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "DDS profile file not found (from " + origin + ")");
+    if (!std::filesystem::is_regular_file(path))
+      throw InputError(path, "", "DDS profile file not found (from " + origin + ")");
     return path;
   }
   std::vector<std::string> candidates;
-  const std::string exe_dir = ExecutableDir();
+  const std::string exe_dir = common::ExecutableDir();
   if (!exe_dir.empty()) {
     candidates.push_back(exe_dir + "/../share/ralc/profiles/" + kDefaultProfileName);
     candidates.push_back(exe_dir + "/../../deploy/profiles/" + kDefaultProfileName);
@@ -74,8 +69,8 @@ void LoadProfiles(const std::string& path) {
   LogCapture capture;
   if (factory->load_XML_profiles_file(canonical) != ReturnCode_t::RETCODE_OK) {
     const auto entries = capture.Entries();
-    throw InputError(path, "", "not a valid Fast DDS XML profile file" +
-                                   (entries.empty() ? std::string() : ": " + entries.front()));
+    throw InputError(
+        path, "", "not a valid Fast DDS XML profile file" + (entries.empty() ? std::string() : ": " + entries.front()));
   }
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(kParticipantProfile, qos) != ReturnCode_t::RETCODE_OK) {
@@ -104,7 +99,8 @@ int DefaultDomainId() {
   if (const char* env = std::getenv("RALC_DOMAIN_ID"); env != nullptr && *env != '\0') {
     char* end = nullptr;
     const long v = std::strtol(env, &end, 10);
-    if (end == env || *end != '\0') throw InputError("", "RALC_DOMAIN_ID", std::string("not an integer: '") + env + "'");
+    if (end == env || *end != '\0')
+      throw InputError("", "RALC_DOMAIN_ID", std::string("not an integer: '") + env + "'");
     ValidateDomainId(static_cast<int>(v), "RALC_DOMAIN_ID");
     return static_cast<int>(v);
   }
@@ -113,8 +109,8 @@ int DefaultDomainId() {
 
 void ValidateDomainId(int domain, const std::string& flag) {
   if (domain < 0 || domain > kMaxDomainId) {
-    throw InputError("", flag, "domain id out of range [0, " + std::to_string(kMaxDomainId) + "], got " +
-                                   std::to_string(domain));
+    throw InputError("", flag,
+                     "domain id out of range [0, " + std::to_string(kMaxDomainId) + "], got " + std::to_string(domain));
   }
 }
 
@@ -152,8 +148,8 @@ fdds::Topic* Participant::AcquireTopic(const std::string& name, const std::strin
   auto it = topics_.find(name);
   if (it != topics_.end()) {
     if (it->second.type_name != type_name) {
-      throw std::logic_error("topic '" + name + "' already exists with type " + it->second.type_name +
-                             ", not " + type_name);
+      throw std::logic_error("topic '" + name + "' already exists with type " + it->second.type_name + ", not " +
+                             type_name);
     }
     ++it->second.refs;
     return it->second.topic;

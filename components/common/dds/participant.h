@@ -10,7 +10,6 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
 #include <map>
 #include <memory>
 #include <mutex>
@@ -47,7 +46,7 @@ int DefaultDomainId();
 void ValidateDomainId(int domain, const std::string& flag = "--domain");
 
 struct ParticipantOptions {
-  std::string name;          // participant name, as discovery tools show it
+  std::string name;  // participant name, as discovery tools show it
   int domain = 0;
   std::string profile_file;  // resolved path (see ResolveProfileFile)
 };

@@ -4,6 +4,8 @@
 // XML profile the topic names (topics.h), never from code. A topic whose declared IDL type differs from
 // the C++ type is refused at construction.
 
+#include <chrono>
+#include <condition_variable>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -11,9 +13,6 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-
-#include <chrono>
-#include <condition_variable>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -58,8 +57,8 @@ template <class T>
 eprosima::fastdds::dds::Topic* AcquireTypedTopic(Participant& participant, const common::topics::TopicInfo& info) {
   const std::string type_name = ralc_msgs::TypeSupport<T>::kName;
   if (info.type != type_name) {
-    throw std::logic_error("topic '" + std::string(info.name) + "' carries " + std::string(info.type) +
-                           ", not " + type_name);
+    throw std::logic_error("topic '" + std::string(info.name) + "' carries " + std::string(info.type) + ", not " +
+                           type_name);
   }
   return participant.AcquireTopic(std::string(info.name), type_name,
                                   [] { return new typename ralc_msgs::TypeSupport<T>::PubSubType(); });
@@ -75,8 +74,8 @@ class Publisher {
       : participant_(participant), name_(topic.name) {
     topic_ = detail::AcquireTypedTopic<T>(participant, topic);
     try {
-      writer_ = participant.publisher()->create_datawriter(topic_, participant.WriterQos(std::string(topic.qos_profile)),
-                                                           &listener_);
+      writer_ = participant.publisher()->create_datawriter(
+          topic_, participant.WriterQos(std::string(topic.qos_profile)), &listener_);
     } catch (...) {
       participant.ReleaseTopic(topic_);
       throw;
@@ -139,8 +138,8 @@ class Subscriber {
       : participant_(participant), name_(topic.name), listener_(std::move(callback), std::move(strand)) {
     topic_ = detail::AcquireTypedTopic<T>(participant, topic);
     try {
-      reader_ = participant.subscriber()->create_datareader(topic_, participant.ReaderQos(std::string(topic.qos_profile)),
-                                                            &listener_);
+      reader_ = participant.subscriber()->create_datareader(
+          topic_, participant.ReaderQos(std::string(topic.qos_profile)), &listener_);
     } catch (...) {
       participant.ReleaseTopic(topic_);
       throw;

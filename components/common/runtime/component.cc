@@ -1,9 +1,9 @@
 #include "components/common/runtime/component.h"
 
-#include <CLI/CLI.hpp>
 #include <signal.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -11,40 +11,16 @@
 #include <thread>
 
 #include "components/common/core/logging.h"
+#include "components/common/core/process_info.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/participant.h"
+#include "components/common/dds/status_conversion.h"
 #include "idl/ralc_msgs.h"
 
 namespace ralc::runtime {
 namespace {
 
 using common::InputError;
-
-std::string HostName() {
-  char buf[256] = {0};
-  if (gethostname(buf, sizeof(buf) - 1) != 0) return "unknown";
-  return buf;
-}
-
-ralc_msgs::ComponentState ToMsg(common::ComponentState s) {
-  switch (s) {
-    case common::ComponentState::kStarting: return ralc_msgs::COMPONENT_STARTING;
-    case common::ComponentState::kActive: return ralc_msgs::COMPONENT_ACTIVE;
-    case common::ComponentState::kStopping: return ralc_msgs::COMPONENT_STOPPING;
-    case common::ComponentState::kStopped: return ralc_msgs::COMPONENT_STOPPED;
-  }
-  return ralc_msgs::COMPONENT_STARTING;
-}
-
-ralc_msgs::Severity ToMsg(common::Severity s) {
-  switch (s) {
-    case common::Severity::kOk: return ralc_msgs::SEVERITY_OK;
-    case common::Severity::kWarn: return ralc_msgs::SEVERITY_WARN;
-    case common::Severity::kError: return ralc_msgs::SEVERITY_ERROR;
-    case common::Severity::kFatal: return ralc_msgs::SEVERITY_FATAL;
-  }
-  return ralc_msgs::SEVERITY_OK;
-}
 
 // Where the process is asked to stop from: signals, --max-runtime, the node.
 class StopSignal {
@@ -203,7 +179,7 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
     });
     TimerService timers(clock, strand);
 
-    const std::string host = HostName();
+    const std::string host = common::HostName();
     const auto pid = static_cast<std::uint32_t>(getpid());
     std::uint64_t heartbeat_seq = 0;
     dds::Publisher<ralc_msgs::ComponentStatus> status_pub(*participant, common::topics::kStatus);
@@ -215,9 +191,9 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
       msg.name(flags_.name);
       msg.host(host);
       msg.pid(pid);
-      msg.state(ToMsg(state));
+      msg.state(dds::ToMsg(state));
       const auto h = health.Get();
-      msg.severity(ToMsg(h.severity));
+      msg.severity(dds::ToMsg(h.severity));
       msg.message(h.message);
       msg.uptime_s(common::NsToSeconds(monotonic.Now() - started));
       status_pub.Write(msg);
@@ -225,11 +201,11 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
 
     std::unique_ptr<dds::Subscriber<ralc_msgs::SimClock>> clock_sub;
     if (flags_.sim_time) {
-      clock_sub = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(
-          *participant, common::topics::kSimClock, [&](const ralc_msgs::SimClock& c) {
-            sim_clock.Set(c.sim_time_ns());
-            timers.Notify();
-          });
+      clock_sub = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(*participant, common::topics::kSimClock,
+                                                                         [&](const ralc_msgs::SimClock& c) {
+                                                                           sim_clock.Set(c.sim_time_ns());
+                                                                           timers.Notify();
+                                                                         });
     }
 
     auto request_stop = [&](int code, const std::string& reason) { stop.Request(code, reason); };

@@ -2,8 +2,8 @@
 
 namespace ralc::runtime {
 
-using common::TimerClock;
 using common::TimeNs;
+using common::TimerClock;
 
 TimerService::TimerService(const common::Clock& component_clock, std::shared_ptr<dds::Strand> strand)
     : component_clock_(component_clock), strand_(std::move(strand)), thread_([this] { Loop(); }) {}

@@ -28,19 +28,18 @@ struct Opts {
   std::vector<double> weights{1.0, 2.0};
   Inner inner;
   static const config::Schema<Opts>& Schema() {
-    static const auto s =
-        config::Schema<Opts>()
-            .Field("rate_hz", &Opts::rate_hz, "rate", Range<double>{0.1, 100.0})
-            .Field("count", &Opts::count, "count", Range<int>{0, 10})
-            .Field("size", &Opts::size, "size")
-            .Field("enabled", &Opts::enabled, "on/off")
-            .Field("name", &Opts::name, "name")
-            .Field("weights", &Opts::weights, "weights", Range<double>{0.0, 5.0})
-            .Nested("inner", &Opts::inner, Inner::Get(), "inner section")
-            .Check([](const Opts& o) -> std::optional<Violation> {
-              if (o.enabled && o.count == 0) return Violation{"count", "must be > 0 when enabled"};
-              return std::nullopt;
-            });
+    static const auto s = config::Schema<Opts>()
+                              .Field("rate_hz", &Opts::rate_hz, "rate", Range<double>{0.1, 100.0})
+                              .Field("count", &Opts::count, "count", Range<int>{0, 10})
+                              .Field("size", &Opts::size, "size")
+                              .Field("enabled", &Opts::enabled, "on/off")
+                              .Field("name", &Opts::name, "name")
+                              .Field("weights", &Opts::weights, "weights", Range<double>{0.0, 5.0})
+                              .Nested("inner", &Opts::inner, Inner::Get(), "inner section")
+                              .Check([](const Opts& o) -> std::optional<Violation> {
+                                if (o.enabled && o.count == 0) return Violation{"count", "must be > 0 when enabled"};
+                                return std::nullopt;
+                              });
     return s;
   }
 };

@@ -169,9 +169,10 @@ TEST(Strand, SerializesCallbacksOfSeveralSubscribers) {
     --inside;
     ++calls;
   };
-  Subscriber<ralc_msgs::Imu> s1(b, common::topics::kImu, [&](const ralc_msgs::Imu&) { body(); }, strand);
-  Subscriber<ralc_msgs::WheelTicks> s2(b, common::topics::kWheel, [&](const ralc_msgs::WheelTicks&) { body(); },
-                                       strand);
+  Subscriber<ralc_msgs::Imu> s1(
+      b, common::topics::kImu, [&](const ralc_msgs::Imu&) { body(); }, strand);
+  Subscriber<ralc_msgs::WheelTicks> s2(
+      b, common::topics::kWheel, [&](const ralc_msgs::WheelTicks&) { body(); }, strand);
   Publisher<ralc_msgs::Imu> p1(a, common::topics::kImu);
   Publisher<ralc_msgs::WheelTicks> p2(a, common::topics::kWheel);
   ASSERT_TRUE(p1.WaitForMatched(1, 10s) && p2.WaitForMatched(1, 10s));

@@ -197,8 +197,8 @@ void Launcher::HandleExit(Proc& p, const ExitStatus& status, TimeNs now) {
   if (failed && p.spec.required) {
     BeginShutdown(common::kExitFailure, "required process " + p.spec.name + " failed (" + status.ToString() + ")", now);
   } else if (p.spec.shutdown_on_exit) {
-    BeginShutdown(failed ? common::kExitFailure : common::kExitOk,
-                  p.spec.name + " ended (" + status.ToString() + ")", now);
+    BeginShutdown(failed ? common::kExitFailure : common::kExitOk, p.spec.name + " ended (" + status.ToString() + ")",
+                  now);
   } else if (failed) {
     Log("%s failed for good (not required: the launch goes on)", p.spec.name.c_str());
   }
@@ -336,8 +336,7 @@ int Launcher::Run(const std::atomic<bool>& stop) {
   for (const auto& p : procs_) report_.processes.push_back(p.report);
   for (const auto& p : procs_) {
     Log("summary: %-16s %-12s starts %d, restarts %d%s%s", p.spec.name.c_str(), p.report.outcome.c_str(),
-        p.report.starts, p.report.restarts, p.report.last_exit.empty() ? "" : ", last ",
-        p.report.last_exit.c_str());
+        p.report.starts, p.report.restarts, p.report.last_exit.empty() ? "" : ", last ", p.report.last_exit.c_str());
   }
   Log("exit code %d (%s)", report_.exit_code, report_.reason.c_str());
   return report_.exit_code;

@@ -37,9 +37,9 @@ class HeartbeatSource {
 
 struct LaunchOptions {
   int domain = 0;
-  std::string profile;     // resolved XML profile passed to every component
-  std::string bin_dir;     // where ralc_<component> executables are
-  double max_runtime_s = 0;  // 0: no limit
+  std::string profile;           // resolved XML profile passed to every component
+  std::string bin_dir;           // where ralc_<component> executables are
+  double max_runtime_s = 0;      // 0: no limit
   bool validate_configs = true;  // run every component with --check-config before starting anything
 };
 

@@ -164,7 +164,8 @@ RunResult RunToCompletion(const SpawnSpec& spec, double timeout_s) {
   char buf[4096];
   while (child.stdout_fd() >= 0 || child.stderr_fd() >= 0) {
     pollfd fds[2] = {{child.stdout_fd(), POLLIN, 0}, {child.stderr_fd(), POLLIN, 0}};
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
       result.timed_out = true;
       break;

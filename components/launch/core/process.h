@@ -13,8 +13,8 @@
 namespace ralc::launch {
 
 struct SpawnSpec {
-  std::string program;             // a path, or a name looked up on PATH
-  std::vector<std::string> args;   // argv[1..]
+  std::string program;                     // a path, or a name looked up on PATH
+  std::vector<std::string> args;           // argv[1..]
   std::map<std::string, std::string> env;  // added to (or replacing in) the parent's environment
 };
 

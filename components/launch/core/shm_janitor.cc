@@ -86,7 +86,8 @@ std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir
   for (const auto& name : names) {
     if (!std::regex_match(name, port_data)) continue;
     const fs::path base = fs::path(dir) / name;
-    if (!fs::exists(base, ec) || fs::exists(base.string() + "_el", ec) || fs::exists(base.string() + "_sl", ec)) continue;
+    if (!fs::exists(base, ec) || fs::exists(base.string() + "_el", ec) || fs::exists(base.string() + "_sl", ec))
+      continue;
     if (AgeSeconds(base.string()) < min_age_s) continue;
     if (!scanned) {
       mapped = MappedShmFiles(dir);

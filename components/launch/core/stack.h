@@ -40,8 +40,8 @@ struct ProcessSpec {
   std::string config;      // component YAML, relative to the stack file
   std::vector<std::string> args;
   std::map<std::string, std::string> env;
-  bool required = true;          // failing for good fails the whole launch
-  std::string ready = "auto";    // auto | heartbeat | started (auto: heartbeat for components)
+  bool required = true;        // failing for good fails the whole launch
+  std::string ready = "auto";  // auto | heartbeat | started (auto: heartbeat for components)
   double ready_timeout_s = 20.0;
   double heartbeat_timeout_s = 10.0;  // a ready component silent this long is restarted (0: never)
   double stop_timeout_s = 5.0;        // SIGTERM, then SIGKILL after this long
@@ -57,8 +57,8 @@ struct ProcessSpec {
 struct StackSpec {
   std::string name;
   std::string description;
-  int domain = -1;       // -1: from --domain / $RALC_DOMAIN_ID / 0
-  std::string profile;   // XML profile, relative to the stack file ("" : the default localhost profile)
+  int domain = -1;      // -1: from --domain / $RALC_DOMAIN_ID / 0
+  std::string profile;  // XML profile, relative to the stack file ("" : the default localhost profile)
   std::vector<ProcessSpec> processes;
 
   std::string file;      // the file it was read from (not a key)

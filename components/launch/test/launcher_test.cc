@@ -83,8 +83,8 @@ TEST(Launcher, RestartsAFailingProcessAndCountsRestarts) {
   ralc::testing::TempDir dir;
   // Fails twice, then succeeds: the counter file survives restarts.
   const std::string counter = dir.path() + "/n";
-  auto p = Shell("flaky", "n=$(cat " + counter + " 2>/dev/null || echo 0); n=$((n+1)); echo $n > " + counter +
-                              "; [ $n -ge 3 ]");
+  auto p = Shell("flaky",
+                 "n=$(cat " + counter + " 2>/dev/null || echo 0); n=$((n+1)); echo $n > " + counter + "; [ $n -ge 3 ]");
   p.restart.policy = "on-failure";
   p.restart.delay_s = 0.05;
   p.restart.max_retries = 5;

@@ -51,9 +51,9 @@ TEST(ShmJanitor, RemovesZombiesAndKeepsLiveAndFreshFiles) {
   const auto removed = CleanZombieShm(1.0, dir.path());
   close(fd);
   EXPECT_EQ(removed.size(), 7u);
-  for (const char* gone : {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7413",
-                           "fastrtps_port7413_el", "sem.fastrtps_port7413_mutex", "fastrtps_port7415",
-                           "sem.fastrtps_port7415_mutex"}) {
+  for (const char* gone :
+       {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7413", "fastrtps_port7413_el",
+        "sem.fastrtps_port7413_mutex", "fastrtps_port7415", "sem.fastrtps_port7415_mutex"}) {
     EXPECT_FALSE(fs::exists(dir.path() + "/" + gone)) << gone;
   }
   for (const char* kept : {"fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex",
