@@ -6,7 +6,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <chrono>
 #include <sstream>
+#include <thread>
 
 namespace ralc::testing {
 
@@ -92,7 +95,9 @@ bool Mapped(const std::string& name) {
 
 }  // namespace
 
-std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int domain) {
+namespace {
+
+std::vector<std::string> LeftoversOnce(const std::set<std::string>& before, int domain) {
   std::vector<std::string> out;
   const int first_port = 7400 + 250 * domain;
   for (const auto& name : ShmFiles()) {
@@ -108,6 +113,23 @@ std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int d
     if (!Mapped(segment)) out.push_back(name);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int domain) {
+  // Tests running in parallel create and delete segments all the time; one of theirs caught between
+  // creation and mapping, or between unmapping and unlinking, is not a leftover. Only what is still there
+  // a moment later counts.
+  auto first = LeftoversOnce(before, domain);
+  if (first.empty()) return first;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto second = LeftoversOnce(before, domain);
+  std::vector<std::string> both;
+  for (const auto& f : first) {
+    if (std::find(second.begin(), second.end(), f) != second.end()) both.push_back(f);
+  }
+  return both;
 }
 
 std::vector<std::string> Lines(const std::string& text) {

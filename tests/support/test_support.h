@@ -40,7 +40,8 @@ class TempDir {
 // Snapshot of the Fast DDS files in /dev/shm.
 std::set<std::string> ShmFiles();
 // Files Fast DDS left for `domain`: its port files, and segments created since `before` that no live
-// process maps any more.
+// process maps, still there after a short re-check (so a parallel test's segment in mid-creation or
+// mid-deletion does not count).
 std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int domain);
 
 // The lines of `text`.

@@ -27,6 +27,23 @@ std::mutex& ProfilesMutex() {
   return m;
 }
 
+// Participant ids to try, lowest first, skipping those whose shared-memory ports exist in /dev/shm: a live
+// participant's, or the zombie of a killed one. Fast DDS would otherwise give a restarted process the
+// killed one's id, and with it the killed one's ports, which live peers still have mapped: they keep
+// pushing into the dead ring buffer, and the restarted process stays deaf to them until that fills up.
+std::vector<int> CandidateParticipantIds(int domain, const eprosima::fastrtps::rtps::PortParameters& port) {
+  constexpr int kMaxIds = 120;  // 10 + 2 * 120 stays inside one domain's 250 ports
+  std::vector<int> ids;
+  for (int id = 0; id < kMaxIds && ids.size() < 8; ++id) {
+    const int meta = port.portBase + port.domainIDGain * domain + port.offsetd1 + port.participantIDGain * id;
+    const int user = port.portBase + port.domainIDGain * domain + port.offsetd3 + port.participantIDGain * id;
+    const bool taken = std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(meta)) ||
+                       std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(user));
+    if (!taken) ids.push_back(id);
+  }
+  return ids;
+}
+
 }  // namespace
 
 std::string ResolveProfileFile(const std::string& explicit_path) {
@@ -124,7 +141,19 @@ Participant::Participant(const ParticipantOptions& options)
   fdds::DomainParticipantQos qos;
   factory->get_participant_qos_from_profile(kParticipantProfile, qos);
   qos.name(name_);
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
+  if (qos.wire_protocol().participant_id < 0) {
+    // Two processes starting at once may pick the same id: the second fails to bind and tries the next.
+    LogCapture quiet;
+    for (const int id : CandidateParticipantIds(domain_, qos.wire_protocol().port)) {
+      qos.wire_protocol().participant_id = id;
+      participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
+      if (participant_ != nullptr) break;
+    }
+    qos.wire_protocol().participant_id = -1;
+  }
+  if (participant_ == nullptr) {
+    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
+  }
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant '" + name_ + "' on domain " + std::to_string(domain_));
   }

@@ -67,6 +67,17 @@ std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir
   auto remove = [&](const std::string& name) {
     if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
   };
+  // Built lazily: reading every process's memory map is the expensive part, done only when some lock file
+  // is found free.
+  std::set<std::string> mapped;
+  bool scanned = false;
+  auto mapped_by_someone = [&](const std::string& name) {
+    if (!scanned) {
+      mapped = MappedShmFiles(dir);
+      scanned = true;
+    }
+    return mapped.count(name) != 0;
+  };
   for (const auto& name : names) {
     const bool segment = std::regex_match(name, segment_lock);
     const bool port = !segment && std::regex_match(name, port_lock);
@@ -74,6 +85,9 @@ std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir
     const std::string lock = (fs::path(dir) / name).string();
     if (AgeSeconds(lock) < min_age_s || Locked(lock)) continue;
     const std::string base = name.substr(0, name.size() - 3);
+    // Live processes that sent to a dead listener's port still map it; Fast DDS re-initializes such a port
+    // in place when the listener comes back, so unlinking it now would cut them off.
+    if (mapped_by_someone(base) || (port && mapped_by_someone("sem." + base + "_mutex"))) continue;
     remove(base);
     remove(name);
     if (port) remove("sem." + base + "_mutex");
@@ -81,20 +95,14 @@ std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir
   // A port whose lock file is already gone (a participant that reopened a zombie port removes it when it
   // exits) but whose data and mutex files stayed behind: removed when no live process maps them.
   static const std::regex port_data("^fastrtps_port[0-9]{1,5}$");
-  std::set<std::string> mapped;
-  bool scanned = false;
   for (const auto& name : names) {
     if (!std::regex_match(name, port_data)) continue;
     const fs::path base = fs::path(dir) / name;
     if (!fs::exists(base, ec) || fs::exists(base.string() + "_el", ec) || fs::exists(base.string() + "_sl", ec))
       continue;
     if (AgeSeconds(base.string()) < min_age_s) continue;
-    if (!scanned) {
-      mapped = MappedShmFiles(dir);
-      scanned = true;
-    }
     const std::string mutex = "sem." + name + "_mutex";
-    if (mapped.count(name) != 0 || mapped.count(mutex) != 0) continue;
+    if (mapped_by_someone(name) || mapped_by_someone(mutex)) continue;
     remove(name);
     remove(mutex);
   }

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -45,11 +46,20 @@ TEST(ShmJanitor, RemovesZombiesAndKeepsLiveAndFreshFiles) {
   // A zombie that was created a moment ago: maybe a participant still starting, left alone.
   touch("fastrtps_fedcba9876543210", false);
   touch("fastrtps_fedcba9876543210_el", false);
+  // A dead listener's port that a live sender still maps: Fast DDS reuses it in place, so it stays.
+  const auto mapped_port = dir.Write("fastrtps_port7417", std::string(4096, '\0'));
+  MakeOld(mapped_port);
+  touch("fastrtps_port7417_el");
+  const int mfd = open(mapped_port.c_str(), O_RDONLY);
+  void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, mfd, 0);
+  ASSERT_NE(map, MAP_FAILED);
   // Not Fast DDS.
   touch("other_file");
 
   const auto removed = CleanZombieShm(1.0, dir.path());
   close(fd);
+  munmap(map, 4096);
+  close(mfd);
   EXPECT_EQ(removed.size(), 7u);
   for (const char* gone :
        {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7413", "fastrtps_port7413_el",
@@ -57,7 +67,8 @@ TEST(ShmJanitor, RemovesZombiesAndKeepsLiveAndFreshFiles) {
     EXPECT_FALSE(fs::exists(dir.path() + "/" + gone)) << gone;
   }
   for (const char* kept : {"fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex",
-                           "fastrtps_fedcba9876543210", "fastrtps_fedcba9876543210_el", "other_file"}) {
+                           "fastrtps_fedcba9876543210", "fastrtps_fedcba9876543210_el", "fastrtps_port7417",
+                           "fastrtps_port7417_el", "other_file"}) {
     EXPECT_TRUE(fs::exists(dir.path() + "/" + kept)) << kept;
   }
 }
