@@ -22,6 +22,7 @@
 #include "components/cli/commands.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/process_info.h"
+#include "components/common/core/signals.h"
 #include "components/common/core/stats.h"
 #include "components/common/dds/participant.h"
 #include "components/common/dds/pubsub.h"
@@ -144,7 +145,7 @@ struct PeerFlags {
 // The echo side: every ping goes back as a pong, until the stop ping, a signal or max runtime.
 int RunPeer(const PeerFlags& flags) {
   std::atomic<bool> stop{false};
-  auto stop_watching = WatchStopSignals(stop);
+  common::SignalWatcher signals([&](const char*) { stop = true; });
   int rc = 0;
   try {
     std::atomic<Endpoint*> self{nullptr};  // set once constructed; earlier pings are dropped (and retried)
@@ -166,7 +167,6 @@ int RunPeer(const PeerFlags& flags) {
     std::cerr << "bench peer: " << e.what() << std::endl;
     rc = 1;
   }
-  stop_watching();
   return rc;
 }
 

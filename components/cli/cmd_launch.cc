@@ -6,6 +6,7 @@
 #include "components/cli/commands.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/process_info.h"
+#include "components/common/core/signals.h"
 #include "components/common/dds/participant.h"
 #include "components/launch/core/launcher.h"
 #include "components/launch/node/dds_heartbeats.h"
@@ -60,7 +61,7 @@ int RunLaunch(const LaunchFlags& flags) {
   }
 
   std::atomic<bool> stop{false};
-  auto stop_watching = WatchStopSignals(stop);
+  common::SignalWatcher signals([&](const char*) { stop = true; });
   int rc = 0;
   {
     std::unique_ptr<dds::Participant> participant;
@@ -87,7 +88,6 @@ int RunLaunch(const LaunchFlags& flags) {
     heartbeats.reset();
     participant.reset();
   }
-  stop_watching();
   return rc;
 }
 

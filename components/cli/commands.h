@@ -4,8 +4,6 @@
 // subcommand runs, stores the process exit code in `exit_code`.
 
 #include <CLI/CLI.hpp>
-#include <atomic>
-#include <functional>
 #include <string>
 
 namespace ralc::cli {
@@ -15,9 +13,5 @@ void AddLaunchCommand(CLI::App& parent, int& exit_code);
 void AddProfileCommand(CLI::App& parent, int& exit_code);
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
-
-// Blocks SIGINT/SIGTERM in the calling thread (before any other thread exists) and starts a thread that
-// sets `flag` when one arrives. Returns a function that stops that thread.
-std::function<void()> WatchStopSignals(std::atomic<bool>& flag);
 
 }  // namespace ralc::cli

@@ -1,20 +1,15 @@
 // ralc: the umbrella command line, in the spirit of `ros2 <verb>`.
-#include <signal.h>
-
 #include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "components/cli/commands.h"
 #include "components/common/core/errors.h"
+#include "components/common/core/signals.h"
 
 int main(int argc, char** argv) {
-  // SIGINT/SIGTERM are handled by a watcher thread (see WatchStopSignals); block them before any thread
+  // SIGINT/SIGTERM are handled by a watcher thread (common::SignalWatcher); block them before any thread
   // (Fast DDS's included) exists, so that every thread inherits the mask.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  ralc::common::BlockStopSignals();
 
   CLI::App app{"ralc: region-based SLAM-aware exploration with active loop closure", "ralc"};
   app.require_subcommand(1);

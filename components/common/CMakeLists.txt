@@ -9,6 +9,7 @@ ralc_add_core_library(ralc_common_core
     core/logging.cc
     core/payload.cc
     core/process_info.cc
+    core/signals.cc
     core/stats.cc
     core/status.cc
     core/timer_queue.cc

@@ -1,17 +1,15 @@
 #include "components/common/runtime/component.h"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
-#include <thread>
 
 #include "components/common/core/logging.h"
 #include "components/common/core/process_info.h"
+#include "components/common/core/signals.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/participant.h"
 #include "components/common/dds/status_conversion.h"
@@ -48,10 +46,6 @@ class StopSignal {
       cv_.wait(lock, [&] { return requested_; });
     }
   }
-  bool requested() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return requested_;
-  }
   int exit_code() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return exit_code_;
@@ -69,32 +63,6 @@ class StopSignal {
   std::string reason_;
 };
 
-// Waits for SIGINT/SIGTERM (blocked in every thread) and turns them into a stop request.
-class SignalWatcher {
- public:
-  explicit SignalWatcher(StopSignal& stop) : stop_(stop), thread_([this] { Loop(); }) {}
-  ~SignalWatcher() {
-    done_ = true;
-    thread_.join();
-  }
-
- private:
-  void Loop() {
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGTERM);
-    const timespec period{0, 50'000'000};
-    while (!done_) {
-      const int sig = sigtimedwait(&set, nullptr, &period);
-      if (sig == SIGINT || sig == SIGTERM) stop_.Request(common::kExitOk, sig == SIGINT ? "SIGINT" : "SIGTERM");
-    }
-  }
-  StopSignal& stop_;
-  std::atomic<bool> done_{false};
-  std::thread thread_;
-};
-
 }  // namespace
 
 ComponentRunner::ComponentRunner(ComponentInfo info) : info_(std::move(info)) {}
@@ -105,11 +73,7 @@ int ComponentRunner::BadInput(const std::string& message) const {
 }
 
 int ComponentRunner::ParseFlags(int argc, char** argv) {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  common::BlockStopSignals();
 
   CLI::App app{info_.description, "ralc_" + info_.name};
   flags_.name = info_.name;
@@ -152,7 +116,7 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
   auto logger = common::SetUpLogging(flags_.name, common::ParseLogLevel(flags_.log_level));
 
   StopSignal stop;
-  SignalWatcher signals(stop);
+  common::SignalWatcher signals([&](const char* name) { stop.Request(common::kExitOk, name); });
   common::HealthReport health;
   common::ComponentState state = common::ComponentState::kStarting;
   const common::MonotonicClock monotonic;
