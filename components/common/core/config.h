@@ -161,6 +161,13 @@ std::string RangeText(const Range<V>& r) {
 
 }  // namespace detail
 
+// Reads one value of type V (bool, integer, floating point, string, or a std::vector of those) with the
+// same checks and messages as a Schema field; for formats whose keys are not a Schema (e.g. map_server).
+template <class V>
+V ReadValue(const YAML::Node& node, const std::string& file, const std::string& key) {
+  return detail::Convert<V>(node, file, key);
+}
+
 // The declared keys of one Options struct T.
 template <class T>
 class Schema {
