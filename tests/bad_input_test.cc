@@ -36,6 +36,7 @@ TEST_P(BadInput, OneLineExitCodeTwoNothingStarted) {
             "processes:\n  - {name: listener, component: demo_listener, config: bad_config.yaml}\n"
             "  - {name: talker, component: demo_talker}\n");
   dir.Write("stack_unknown_component.yaml", "processes:\n  - {name: a, component: no_such_component}\n");
+  dir.Write("no_image.yaml", "image: none.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
   dir.Write("stack_missing_config.yaml", "processes:\n  - {name: a, component: demo_talker, config: nope.yaml}\n");
 
   const Case& c = GetParam();
@@ -94,6 +95,15 @@ const Case kCases[] = {
     {"ProfileCheckMalformed", {"ralc", "profile", "check", "@dir/malformed.xml"}, {"@dir/malformed.xml"}},
     {"BenchBadRounds", {"ralc", "bench", "dds", "--rounds", "0"}, {"--rounds"}},
     {"NoSubcommand", {"ralc"}, {"subcommand"}},
+    {"SimRenderUnknownPlan",
+     {"ralc", "sim", "render", "--plan", "castle", "-o", "@dir/x.png"},
+     {"castle", "not a built-in plan"}},
+    {"SimRenderMissingImage",
+     {"ralc", "sim", "render", "--plan", "@dir/no_image.yaml", "-o", "@dir/x.png"},
+     {"@dir/no_image.yaml", "key 'image'", "image file not found"}},
+    {"SimRenderDockInWall",
+     {"ralc", "sim", "render", "--plan", "home", "--dock", "0,0,0", "-o", "@dir/x.png"},
+     {"key 'dock'", "inside or against a wall"}},
 };
 
 INSTANTIATE_TEST_SUITE_P(All, BadInput, ::testing::ValuesIn(kCases),

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   ralc::cli::AddVersionCommand(app, exit_code);
   ralc::cli::AddLaunchCommand(app, exit_code);
   ralc::cli::AddProfileCommand(app, exit_code);
+  ralc::cli::AddSimCommand(app, exit_code);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures (dds; later pgo, sim, explore)");
   bench->require_subcommand(1);
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);

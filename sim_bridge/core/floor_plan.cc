@@ -78,7 +78,8 @@ GreyImage ReadPgm(const std::string& path) {
   const int maxval = PgmInt(in, path, "maxval");
   if (maxval > 65535) throw InputError(path, "", "malformed PGM header: maxval > 65535");
   if (static_cast<long long>(img.width) * img.height > 400'000'000LL) {
-    throw InputError(path, "", "image too large (" + std::to_string(img.width) + "x" + std::to_string(img.height) + ")");
+    throw InputError(path, "",
+                     "image too large (" + std::to_string(img.width) + "x" + std::to_string(img.height) + ")");
   }
   const std::size_t n = static_cast<std::size_t>(img.width) * img.height;
   img.pixels.resize(n);
@@ -88,8 +89,9 @@ GreyImage ReadPgm(const std::string& path) {
     std::vector<unsigned char> raw(n * bpp);
     in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
     if (static_cast<std::size_t>(in.gcount()) != raw.size()) {
-      throw InputError(path, "", "truncated PGM: expected " + std::to_string(raw.size()) + " bytes of pixels, got " +
-                                     std::to_string(in.gcount()));
+      throw InputError(path, "",
+                       "truncated PGM: expected " + std::to_string(raw.size()) + " bytes of pixels, got " +
+                           std::to_string(in.gcount()));
     }
     for (std::size_t i = 0; i < n; ++i) {
       const int v = bpp == 1 ? raw[i] : (raw[2 * i] << 8) | raw[2 * i + 1];
@@ -153,8 +155,8 @@ GreyImage ReadImage(const std::string& path) {
 FloorPlan LoadMapServer(const std::string& yaml_path) {
   const YAML::Node root = common::config::LoadYamlFile(yaml_path);
   if (!root.IsMap()) throw InputError(yaml_path, "", "expected a map_server YAML map");
-  static const char* const kKnown[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh",
-                                       "mode"};
+  static const char* const kKnown[] = {"image",           "resolution",  "origin", "negate",
+                                       "occupied_thresh", "free_thresh", "mode"};
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     bool known = false;
@@ -172,7 +174,8 @@ FloorPlan LoadMapServer(const std::string& yaml_path) {
   plan.origin_x = origin[0];
   plan.origin_y = origin[1];
   plan.origin_yaw = origin[2];
-  if (std::abs(plan.origin_yaw) > 1e-9) throw InputError(yaml_path, "origin", "a rotated origin (yaw != 0) is not supported");
+  if (std::abs(plan.origin_yaw) > 1e-9)
+    throw InputError(yaml_path, "origin", "a rotated origin (yaw != 0) is not supported");
   MapServerSemantics sem;
   if (root["negate"]) sem.negate = Scalar<int>(root, "negate", yaml_path) != 0;
   if (root["occupied_thresh"]) sem.occupied_thresh = Scalar<double>(root, "occupied_thresh", yaml_path);
@@ -225,7 +228,8 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
       throw InputError(json_path, "verts[" + std::to_string(i) + "]", "expected [x, y] in metres");
     }
     const double x = v[0].get<double>(), y = v[1].get<double>();
-    if (!std::isfinite(x) || !std::isfinite(y)) throw InputError(json_path, "verts[" + std::to_string(i) + "]", "not finite");
+    if (!std::isfinite(x) || !std::isfinite(y))
+      throw InputError(json_path, "verts[" + std::to_string(i) + "]", "not finite");
     poly.emplace_back(x, y);
     min_x = std::min(min_x, x);
     min_y = std::min(min_y, y);
@@ -235,14 +239,16 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
   if (!(resolution_m > 0)) throw InputError(json_path, "", "resolution must be > 0");
   FloorPlan plan;
   plan.source = json_path;
-  plan.name = j.contains("id") && j["id"].is_string() ? j["id"].get<std::string>() : fs::path(json_path).stem().string();
+  plan.name =
+      j.contains("id") && j["id"].is_string() ? j["id"].get<std::string>() : fs::path(json_path).stem().string();
   plan.resolution_m = resolution_m;
   const double margin = 0.5;
   plan.origin_x = std::floor((min_x - margin) / resolution_m) * resolution_m;
   plan.origin_y = std::floor((min_y - margin) / resolution_m) * resolution_m;
   plan.width = static_cast<int>(std::ceil((max_x + margin - plan.origin_x) / resolution_m));
   plan.height = static_cast<int>(std::ceil((max_y + margin - plan.origin_y) / resolution_m));
-  if (static_cast<long long>(plan.width) * plan.height > 400'000'000LL) throw InputError(json_path, "verts", "plan too large");
+  if (static_cast<long long>(plan.width) * plan.height > 400'000'000LL)
+    throw InputError(json_path, "verts", "plan too large");
   plan.cells.assign(static_cast<std::size_t>(plan.width) * plan.height, Cell::kOccupied);
   // Scanline fill (even-odd) at each row's cell centres.
   std::vector<double> xs;
@@ -257,7 +263,8 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
     std::sort(xs.begin(), xs.end());
     for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
       const int c0 = std::max(0, static_cast<int>(std::ceil((xs[k] - plan.origin_x) / resolution_m - 0.5)));
-      const int c1 = std::min(plan.width - 1, static_cast<int>(std::floor((xs[k + 1] - plan.origin_x) / resolution_m - 0.5)));
+      const int c1 =
+          std::min(plan.width - 1, static_cast<int>(std::floor((xs[k + 1] - plan.origin_x) / resolution_m - 0.5)));
       for (int c = c0; c <= c1; ++c) plan.cells[static_cast<std::size_t>(r) * plan.width + c] = Cell::kFree;
     }
   }
@@ -279,7 +286,8 @@ FloorPlan LoadPlan(const std::string& name_or_file, const std::string& plans_dir
   if (HasExtension(name_or_file, ".yaml") || HasExtension(name_or_file, ".yml")) return LoadMapServer(name_or_file);
   std::string names;
   for (const auto& b : BuiltinPlans()) names += (names.empty() ? "" : ", ") + b;
-  throw InputError(name_or_file, "", "not a built-in plan (" + names + ") nor a .yaml (map_server) or .json (HouseExpo) file");
+  throw InputError(name_or_file, "",
+                   "not a built-in plan (" + names + ") nor a .yaml (map_server) or .json (HouseExpo) file");
 }
 
 void ValidatePlan(const FloorPlan& plan) {

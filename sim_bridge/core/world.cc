@@ -88,8 +88,9 @@ SimWorld::SimWorld(const FloorPlan& plan, const RobotOptions& robot, const Pose2
   }
 
   if (!IsFree(dock.x, dock.y, robot_.radius_m)) {
-    throw InputError(plan_.source, "dock",
-                     "dock (" + std::to_string(dock.x) + ", " + std::to_string(dock.y) + ") is inside or against a wall");
+    throw InputError(
+        plan_.source, "dock",
+        "dock (" + std::to_string(dock.x) + ", " + std::to_string(dock.y) + ") is inside or against a wall");
   }
   b2BodyDef body_def;
   body_def.type = b2_dynamicBody;
@@ -229,7 +230,8 @@ class AnyOverlap : public b2QueryCallback {
 
 std::optional<double> SimWorld::RayCast(double x, double y, double angle, double max_range_m) const {
   const b2Vec2 p1(static_cast<float>(x), static_cast<float>(y));
-  const b2Vec2 p2(static_cast<float>(x + max_range_m * std::cos(angle)), static_cast<float>(y + max_range_m * std::sin(angle)));
+  const b2Vec2 p2(static_cast<float>(x + max_range_m * std::cos(angle)),
+                  static_cast<float>(y + max_range_m * std::sin(angle)));
   ClosestHit cb;
   world_->RayCast(&cb, p1, p2);
   if (cb.best > 1.0f) return std::nullopt;
@@ -258,7 +260,9 @@ std::vector<float> ClearanceMap(const FloorPlan& plan) {
     for (int c = 0; c < w; ++c) d[static_cast<std::size_t>(r) * w + c] = plan.Solid(c, r) ? 0.0f : big;
   }
   const float a = 1.0f, b = 1.41421356f;
-  auto at = [&](int c, int r) -> float { return (c < 0 || r < 0 || c >= w || r >= h) ? 0.0f : d[static_cast<std::size_t>(r) * w + c]; };
+  auto at = [&](int c, int r) -> float {
+    return (c < 0 || r < 0 || c >= w || r >= h) ? 0.0f : d[static_cast<std::size_t>(r) * w + c];
+  };
   for (int r = 0; r < h; ++r) {
     for (int c = 0; c < w; ++c) {
       float& x = d[static_cast<std::size_t>(r) * w + c];

@@ -25,7 +25,7 @@ struct Pose2 {
 
 struct RobotOptions {
   double radius_m = 0.17;
-  double wheel_base_m = 0.23;           // distance between the wheels
+  double wheel_base_m = 0.23;  // distance between the wheels
   double wheel_radius_m = 0.035;
   double max_wheel_speed_rad_s = 16.0;  // 0.56 m/s at the rim
   double max_linear_speed_m_s = 0.5;
@@ -58,10 +58,10 @@ class SimWorld {
   // Advances the physics by `dt_s`, in `substeps` equal steps.
   void Step(double dt_s, int substeps);
 
-  Pose2 RobotPose() const;        // T_map_base
-  double LinearSpeed() const;     // body-frame forward speed actually achieved, m/s
-  double AngularSpeed() const;    // rad/s
-  double LinearAccel() const;     // body-frame forward acceleration over the last step, m/s^2
+  Pose2 RobotPose() const;      // T_map_base
+  double LinearSpeed() const;   // body-frame forward speed actually achieved, m/s
+  double AngularSpeed() const;  // rad/s
+  double LinearAccel() const;   // body-frame forward acceleration over the last step, m/s^2
   const WheelState& wheels() const { return wheels_; }
   int collisions() const { return collisions_; }
   bool InContact() const { return contacts_ > 0; }

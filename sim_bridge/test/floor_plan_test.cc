@@ -111,14 +111,17 @@ TEST(MapServer, BadInputNamesFileAndProblem) {
   dir.Write("hdr.pgm", "P5\nfour 4\n255\n");
   auto yaml = [&](const std::string& name, const std::string& body) { return dir.Write(name, body); };
   const std::string base = "resolution: 0.1\norigin: [0, 0, 0]\n";
-  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("a.yaml", "image: [ok.pgm\n")); }).find("malformed YAML"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("a.yaml", "image: [ok.pgm\n")); }).find("malformed YAML"),
+            std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("b.yaml", "image: none.pgm\n" + base)); }).find("image file not found"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("c.yaml", "image: ok.pgm\nresolution: 0\norigin: [0, 0, 0]\n")); })
-                .find("key 'resolution': must be > 0"),
+  EXPECT_NE(ErrorOf([&] {
+              LoadMapServer(yaml("c.yaml", "image: ok.pgm\nresolution: 0\norigin: [0, 0, 0]\n"));
+            }).find("key 'resolution': must be > 0"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("d.yaml", "image: ok.pgm\nresolution: -0.05\norigin: [0, 0, 0]\n")); })
-                .find("must be > 0"),
+  EXPECT_NE(ErrorOf([&] {
+              LoadMapServer(yaml("d.yaml", "image: ok.pgm\nresolution: -0.05\norigin: [0, 0, 0]\n"));
+            }).find("must be > 0"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("e.yaml", "image: walls.pgm\n" + base)); }).find("no free cell"),
             std::string::npos);
@@ -128,17 +131,21 @@ TEST(MapServer, BadInputNamesFileAndProblem) {
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("h.yaml", "image: hdr.pgm\n" + base)); }).find("bad width"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("i.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0]\n")); })
-                .find("key 'origin'"),
+  EXPECT_NE(ErrorOf([&] {
+              LoadMapServer(yaml("i.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0]\n"));
+            }).find("key 'origin'"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("j.yaml", "image: ok.pgm\n" + base + "colour: red\n")); })
-                .find("key 'colour': unknown key"),
+  EXPECT_NE(ErrorOf([&] {
+              LoadMapServer(yaml("j.yaml", "image: ok.pgm\n" + base + "colour: red\n"));
+            }).find("key 'colour': unknown key"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("k.yaml", "resolution: 0.1\norigin: [0, 0, 0]\n")); })
-                .find("key 'image': missing"),
+  EXPECT_NE(ErrorOf([&] {
+              LoadMapServer(yaml("k.yaml", "resolution: 0.1\norigin: [0, 0, 0]\n"));
+            }).find("key 'image': missing"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("l.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0.5]\n")); })
-                .find("rotated origin"),
+  EXPECT_NE(ErrorOf([&] {
+              LoadMapServer(yaml("l.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0.5]\n"));
+            }).find("rotated origin"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadMapServer(dir.path() + "/none.yaml"); }).find("cannot open file"), std::string::npos);
   const std::string e = ErrorOf([&] { LoadMapServer(yaml("m.yaml", "image: none.pgm\n" + base)); });
@@ -161,8 +168,9 @@ TEST(HouseExpo, FillsTheOuterPolygonAndRejectsBadJson) {
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadHouseExpo(dir.Write("c.json", "{\"verts\": [[0,0],[1,0],[1]]}")); }).find("verts[2]"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { LoadHouseExpo(dir.Write("d.json", "{\"verts\": [[0,0],[1,0],[2,0]]}")); }).find("no free cell"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] { LoadHouseExpo(dir.Write("d.json", "{\"verts\": [[0,0],[1,0],[2,0]]}")); }).find("no free cell"),
+      std::string::npos);
 }
 
 TEST(HouseExpo, SharedPlanHasItsDocumentedFloorArea) {
@@ -197,7 +205,8 @@ TEST(MapServer, ExploreBenchMapsLoadAsTheyAre) {
 
 TEST(LoadPlan, ResolvesBuiltinsAndFileTypes) {
   TempDir dir;
-  EXPECT_NE(ErrorOf([&] { LoadPlan("castle", dir.path()); }).find("not a built-in plan (home, office)"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { LoadPlan("castle", dir.path()); }).find("not a built-in plan (home, office)"),
+            std::string::npos);
   const auto f = dir.Write("l.json", R"({"verts": [[0,0],[2,0],[2,2],[0,2]]})");
   EXPECT_NEAR(LoadPlan(f, dir.path()).FreeArea_m2(), 4.0, 0.05);
 }
