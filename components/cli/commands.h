@@ -17,5 +17,6 @@ void AddSimCommand(CLI::App& parent, int& exit_code);
 std::string PlansDir();
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
+void AddBenchSimCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace ralc::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures (dds; later pgo, sim, explore)");
   bench->require_subcommand(1);
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);
+  ralc::cli::AddBenchSimCommand(*bench, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -60,7 +60,8 @@ const common::config::Schema<DepthOptions>& DepthOptions::Schema() {
           .Field("dropout_prob", &DepthOptions::dropout_prob, "probability a ray reads NaN", Range<double>{0.0, 1.0})
           .Field("mount", &DepthOptions::mount, "sensor frame in the base frame: [x, y, yaw]")
           .Check([](const DepthOptions& o) -> std::optional<common::config::Violation> {
-            if (o.min_range_m >= o.max_range_m) return common::config::Violation{"min_range_m", "must be < max_range_m"};
+            if (o.min_range_m >= o.max_range_m)
+              return common::config::Violation{"min_range_m", "must be < max_range_m"};
             return CheckMount(o.mount);
           });
   return schema;
@@ -77,7 +78,8 @@ const common::config::Schema<WheelOptions>& WheelOptions::Schema() {
                  Range<double>{-0.2, 0.2})
           .Field("right_radius_error", &WheelOptions::right_radius_error, "true/nominal radius - 1, right",
                  Range<double>{-0.2, 0.2})
-          .Field("slip_sigma", &WheelOptions::slip_sigma, "relative rotation noise per sample", Range<double>{0.0, 1.0});
+          .Field("slip_sigma", &WheelOptions::slip_sigma, "relative rotation noise per sample",
+                 Range<double>{0.0, 1.0});
   return schema;
 }
 
@@ -107,22 +109,24 @@ const common::config::Schema<FeatureOptions>& FeatureOptions::Schema() {
                  Range<double>{0.05, 10.0})
           .Field("poor_wall_fraction", &FeatureOptions::poor_wall_fraction, "share of nearly featureless 2 m blocks",
                  Range<double>{0.0, 1.0})
-          .Field("repeated_fraction", &FeatureOptions::repeated_fraction, "share of landmarks with a repeated descriptor",
-                 Range<double>{0.0, 1.0})
+          .Field("repeated_fraction", &FeatureOptions::repeated_fraction,
+                 "share of landmarks with a repeated descriptor", Range<double>{0.0, 1.0})
           .Field("repeated_descriptors", &FeatureOptions::repeated_descriptors, "distinct repeated descriptors",
                  Range<int>{1, 100000})
           .Field("fov_deg", &FeatureOptions::fov_deg, "camera field of view", Range<double>{1.0, 360.0})
           .Field("max_range_m", &FeatureOptions::max_range_m, "farthest usable stereo range", Range<double>{0.1, 50.0})
           .Field("min_range_m", &FeatureOptions::min_range_m, "closest usable stereo range", Range<double>{0.0, 10.0})
           .Field("bearing_sigma_rad", &FeatureOptions::bearing_sigma_rad, "bearing noise", Range<double>{0.0, 1.0})
-          .Field("range_sigma_base_m", &FeatureOptions::range_sigma_base_m, "range noise at 0 m", Range<double>{0.0, 1.0})
+          .Field("range_sigma_base_m", &FeatureOptions::range_sigma_base_m, "range noise at 0 m",
+                 Range<double>{0.0, 1.0})
           .Field("range_sigma_prop", &FeatureOptions::range_sigma_prop, "range noise growth per metre",
                  Range<double>{0.0, 1.0})
           .Field("detection_prob", &FeatureOptions::detection_prob, "probability a visible landmark is detected",
                  Range<double>{0.0, 1.0})
           .Field("mount", &FeatureOptions::mount, "camera frame in the base frame: [x, y, yaw]")
           .Check([](const FeatureOptions& o) -> std::optional<common::config::Violation> {
-            if (o.min_range_m >= o.max_range_m) return common::config::Violation{"min_range_m", "must be < max_range_m"};
+            if (o.min_range_m >= o.max_range_m)
+              return common::config::Violation{"min_range_m", "must be < max_range_m"};
             return CheckMount(o.mount);
           });
   return schema;
@@ -242,7 +246,8 @@ std::vector<Landmark> PlaceLandmarks(const FloorPlan& plan, const FeatureOptions
         // A face of a solid cell that looks into free space: the landmark sits 2 cm in front of it.
         const double x = plan.CellX(c) + dc[k] * (res / 2 + 0.02);
         const double y = plan.CellY(r) + dr[k] * (res / 2 + 0.02);
-        const int bi = static_cast<int>((x - plan.origin_x) / block_m), bj = static_cast<int>((y - plan.origin_y) / block_m);
+        const int bi = static_cast<int>((x - plan.origin_x) / block_m),
+                  bj = static_cast<int>((y - plan.origin_y) / block_m);
         const double p = accept * density[static_cast<std::size_t>(bj) * bw + bi];
         if (u(rng) >= p) continue;
         Landmark l;

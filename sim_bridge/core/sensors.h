@@ -37,9 +37,9 @@ struct DepthOptions {
   int rays = 88;
   double min_range_m = 0.2;
   double max_range_m = 4.0;
-  double noise_base_m = 0.002;       // sigma(r) = base + quad * r^2 (stereo-depth-like growth)
+  double noise_base_m = 0.002;  // sigma(r) = base + quad * r^2 (stereo-depth-like growth)
   double noise_quad_per_m = 0.0025;
-  double dropout_prob = 0.01;        // a ray reads NaN
+  double dropout_prob = 0.01;                 // a ray reads NaN
   std::vector<double> mount{0.12, 0.0, 0.0};  // x, y, yaw in the base frame
 
   double Sigma(double range_m) const { return noise_base_m + noise_quad_per_m * range_m * range_m; }
@@ -71,9 +71,9 @@ struct WheelOptions {
   bool enabled = true;
   double rate_hz = 50.0;
   int ticks_per_revolution = 4096;
-  double left_radius_error = 0.004;   // the true wheel is this fraction larger than the nominal radius
+  double left_radius_error = 0.004;  // the true wheel is this fraction larger than the nominal radius
   double right_radius_error = -0.003;
-  double slip_sigma = 0.01;           // relative noise on each interval's rotation (slip, backlash)
+  double slip_sigma = 0.01;  // relative noise on each interval's rotation (slip, backlash)
 
   static const common::config::Schema<WheelOptions>& Schema();
 };
@@ -102,10 +102,10 @@ class WheelEncoders {
 struct ImuOptions {
   bool enabled = true;
   double rate_hz = 100.0;
-  double gyro_noise_density = 0.004;     // rad/s/sqrt(Hz): white noise sigma = density * sqrt(rate)
-  double gyro_bias_random_walk = 0.0004; // rad/s^2/sqrt(Hz): bias sigma grows as walk * sqrt(t)
-  double gyro_initial_bias = 0.002;      // rad/s, z axis
-  double accel_noise_density = 0.02;     // m/s^2/sqrt(Hz)
+  double gyro_noise_density = 0.004;      // rad/s/sqrt(Hz): white noise sigma = density * sqrt(rate)
+  double gyro_bias_random_walk = 0.0004;  // rad/s^2/sqrt(Hz): bias sigma grows as walk * sqrt(t)
+  double gyro_initial_bias = 0.002;       // rad/s, z axis
+  double accel_noise_density = 0.02;      // m/s^2/sqrt(Hz)
   double gravity_m_s2 = 9.81;
 
   static const common::config::Schema<ImuOptions>& Schema();
@@ -136,17 +136,17 @@ class Imu {
 struct FeatureOptions {
   bool enabled = true;
   double rate_hz = 10.0;
-  double mean_spacing_m = 0.35;        // along walls and furniture, before the density variation
-  double poor_wall_fraction = 0.3;     // share of 2 m wall blocks that are nearly featureless
-  double repeated_fraction = 0.15;     // share of landmarks whose descriptor repeats elsewhere
-  int repeated_descriptors = 12;       // how many descriptors are shared by the repeated landmarks
+  double mean_spacing_m = 0.2;      // along walls and furniture, before the density variation
+  double poor_wall_fraction = 0.3;  // share of 2 m wall blocks that are nearly featureless
+  double repeated_fraction = 0.15;  // share of landmarks whose descriptor repeats elsewhere
+  int repeated_descriptors = 12;    // how many descriptors are shared by the repeated landmarks
   double fov_deg = 90.0;
   double max_range_m = 5.0;
   double min_range_m = 0.3;
   double bearing_sigma_rad = 0.005;
-  double range_sigma_base_m = 0.01;    // sigma(r) = base + prop * r
+  double range_sigma_base_m = 0.01;  // sigma(r) = base + prop * r
   double range_sigma_prop = 0.02;
-  double detection_prob = 0.9;         // a visible landmark is detected in a frame
+  double detection_prob = 0.9;  // a visible landmark is detected in a frame
   std::vector<double> mount{0.1, 0.0, 0.0};
 
   static const common::config::Schema<FeatureOptions>& Schema();

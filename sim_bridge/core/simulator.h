@@ -15,10 +15,10 @@ namespace ralc::sim {
 
 struct SimOptions {
   std::int64_t seed = 1;
-  double tick_s = 0.05;            // simulated time per tick
-  int substeps = 5;                // physics steps per tick
-  double cmd_timeout_s = 0.5;      // the robot stops when no command arrived for this long (sim time)
-  std::vector<double> dock;        // [x, y, yaw] in the map frame; empty: chosen far from walls
+  double tick_s = 0.05;        // simulated time per tick
+  int substeps = 5;            // physics steps per tick
+  double cmd_timeout_s = 0.5;  // the robot stops when no command arrived for this long (sim time)
+  std::vector<double> dock;    // [x, y, yaw] in the map frame; empty: chosen far from walls
   double ground_truth_rate_hz = 50.0;
   RobotOptions robot;
   DepthOptions depth;

@@ -156,8 +156,9 @@ TEST(Landmarks, DensityRepeatsAndDeterminism) {
   const auto b = PlaceLandmarks(room, o, 4);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].descriptor_id, b[i].descriptor_id);
-  // 80 m of wall / 0.35 m, times the mean density factor (0.3 * 0.05 + 0.7 * 1.0 = 0.715).
-  EXPECT_NEAR(static_cast<double>(a.size()), 80 / 0.35 * 0.715, 80 / 0.35 * 0.3);
+  // 80 m of wall / spacing, times the mean density factor (0.3 * 0.05 + 0.7 * 1.0 = 0.715).
+  const double expected = 80 / o.mean_spacing_m * 0.715;
+  EXPECT_NEAR(static_cast<double>(a.size()), expected, 0.3 * expected);
   std::size_t repeated = 0;
   for (const auto& l : a) repeated += l.descriptor_id <= static_cast<std::uint32_t>(o.repeated_descriptors) ? 1 : 0;
   EXPECT_NEAR(static_cast<double>(repeated) / a.size(), o.repeated_fraction, 0.07);

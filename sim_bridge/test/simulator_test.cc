@@ -32,7 +32,8 @@ Recording RunScripted(std::int64_t seed, int ticks) {
   for (int t = 0; t < ticks; ++t) {
     Script(sim, t);
     const TickOutput out = sim.Tick();
-    for (const auto& g : out.ground_truth) r.ground_truth.append(reinterpret_cast<const char*>(&g.pose), sizeof(g.pose));
+    for (const auto& g : out.ground_truth)
+      r.ground_truth.append(reinterpret_cast<const char*>(&g.pose), sizeof(g.pose));
     for (const auto& d : out.depth) {
       r.depth.append(reinterpret_cast<const char*>(d.ranges.data()), d.ranges.size() * sizeof(float));
     }
