@@ -25,7 +25,7 @@ int RunBenchSim(const BenchSimFlags& flags) {
   sim::FloorPlan plan;
   try {
     if (!(flags.sim_seconds > 0)) throw common::InputError("", "--seconds", "must be > 0");
-    plan = sim::LoadPlan(flags.plan, PlansDir());
+    plan = sim::LoadPlan(flags.plan, sim::DefaultPlansDir());
   } catch (const common::InputError& e) {
     std::cerr << "ralc bench sim: error: " << e.what() << std::endl;
     return common::kExitBadInput;

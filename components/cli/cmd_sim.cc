@@ -15,13 +15,6 @@
 
 namespace ralc::cli {
 
-std::string PlansDir() {
-  if (const char* d = std::getenv("RALC_PLANS_DIR"); d != nullptr && *d != '\0') return d;
-  const std::string installed = common::ExecutableDir() + "/../share/ralc/plans";
-  if (std::filesystem::is_directory(installed)) return installed;
-  return std::string(RALC_SOURCE_DIR) + "/sim_bridge/plans";
-}
-
 namespace {
 
 struct RenderFlags {
@@ -36,7 +29,7 @@ int RunRender(const RenderFlags& flags) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   try {
-    const sim::FloorPlan plan = sim::LoadPlan(flags.plan, PlansDir());
+    const sim::FloorPlan plan = sim::LoadPlan(flags.plan, sim::DefaultPlansDir());
     const auto t_load = Clock::now();
     sim::Pose2 dock;
     if (flags.dock.empty()) {

@@ -13,8 +13,6 @@ void AddLaunchCommand(CLI::App& parent, int& exit_code);
 void AddProfileCommand(CLI::App& parent, int& exit_code);
 void AddSimCommand(CLI::App& parent, int& exit_code);
 
-// Where the built-in floor plans are: $RALC_PLANS_DIR, beside the installed binary, or the source tree.
-std::string PlansDir();
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
 void AddBenchSimCommand(CLI::App& bench, int& exit_code);

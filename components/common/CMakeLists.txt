@@ -23,7 +23,7 @@ target_compile_definitions(ralc_dds PRIVATE RALC_SOURCE_PROFILE_DIR="${CMAKE_SOU
 
 # Component runner: flags, config, clock, heartbeat, signals, clean shutdown.
 ralc_add_library(ralc_runtime
-  SOURCES runtime/component.cc runtime/node_context.cc
+  SOURCES runtime/component.cc runtime/node_context.cc runtime/lockstep_client.cc
   DEPS ralc_dds CLI11::CLI11)
 
 if(RALC_BUILD_TESTS)

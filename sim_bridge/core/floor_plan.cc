@@ -11,6 +11,7 @@
 
 #include "components/common/core/config.h"
 #include "components/common/core/errors.h"
+#include "components/common/core/process_info.h"
 
 namespace ralc::sim {
 
@@ -273,6 +274,13 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
 }
 
 std::vector<std::string> BuiltinPlans() { return {"home", "office"}; }
+
+std::string DefaultPlansDir() {
+  if (const char* d = std::getenv("RALC_PLANS_DIR"); d != nullptr && *d != '\0') return d;
+  const std::string installed = common::ExecutableDir() + "/../share/ralc/plans";
+  if (fs::is_directory(installed)) return installed;
+  return RALC_SOURCE_PLANS_DIR;
+}
 
 FloorPlan LoadPlan(const std::string& name_or_file, const std::string& plans_dir) {
   for (const auto& b : BuiltinPlans()) {

@@ -78,6 +78,10 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m = 0.05
 FloorPlan LoadPlan(const std::string& name_or_file, const std::string& plans_dir);
 std::vector<std::string> BuiltinPlans();
 
+// Where the built-in plans are: $RALC_PLANS_DIR, else share/ralc/plans beside the executable's directory,
+// else the source tree this was built from.
+std::string DefaultPlansDir();
+
 // Checks that the plan can host a robot: non-empty, at least one free cell. InputError otherwise.
 void ValidatePlan(const FloorPlan& plan);
 

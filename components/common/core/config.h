@@ -237,9 +237,12 @@ class Schema {
     AddEntry(
         key, std::move(doc),
         [member, key, sub](T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
-          t.*member = sub.Load(n, file, t.*member, detail::Join(prefix, key));
+          t.*member = sub.Load(n, file, t.*member, detail::Join(prefix, key), /*validate=*/false);
         },
-        [member, sub](YAML::Emitter& out, const T& t) { sub.Emit(out, t.*member); });
+        [member, sub](YAML::Emitter& out, const T& t) { sub.Emit(out, t.*member); },
+        [member, key, sub](const T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          sub.Validate(t.*member, n && n.IsMap() ? n[key] : YAML::Node(), file, detail::Join(prefix, key));
+        });
     return *this;
   }
 
@@ -253,7 +256,7 @@ class Schema {
           if (!n.IsSequence()) detail::Fail(file, full, n, "expected a list, got " + detail::Describe(n));
           std::vector<S> out;
           for (std::size_t i = 0; i < n.size(); ++i) {
-            out.push_back(sub.Load(n[i], file, S{}, full + "[" + std::to_string(i) + "]"));
+            out.push_back(sub.Load(n[i], file, S{}, full + "[" + std::to_string(i) + "]", /*validate=*/false));
           }
           t.*member = std::move(out);
         },
@@ -261,6 +264,14 @@ class Schema {
           out << YAML::BeginSeq;
           for (const auto& e : t.*member) sub.Emit(out, e);
           out << YAML::EndSeq;
+        },
+        [member, key, sub](const T& t, const YAML::Node& n, const std::string& file, const std::string& prefix) {
+          const YAML::Node list = n && n.IsMap() ? n[key] : YAML::Node();
+          const auto& items = t.*member;
+          for (std::size_t i = 0; i < items.size(); ++i) {
+            const YAML::Node item = list && list.IsSequence() && i < list.size() ? list[i] : YAML::Node();
+            sub.Validate(items[i], item, file, detail::Join(prefix, key) + "[" + std::to_string(i) + "]");
+          }
         });
     return *this;
   }
@@ -294,8 +305,10 @@ class Schema {
     return *this;
   }
 
-  // Reads `node` (a map, or null for "all defaults") over `base`. `file` names the source in errors.
-  T Load(const YAML::Node& node, const std::string& file, T base = T{}, const std::string& prefix = "") const {
+  // Reads `node` (a map, or null for "all defaults") over `base`. `file` names the source in errors. With
+  // `validate`, the cross-field checks (this schema's and its sections') run at the end.
+  T Load(const YAML::Node& node, const std::string& file, T base = T{}, const std::string& prefix = "",
+         bool validate = true) const {
     if (node && !node.IsNull()) {
       if (!node.IsMap()) {
         detail::Fail(file, prefix, node, "expected a map of keys, got " + detail::Describe(node));
@@ -309,19 +322,38 @@ class Schema {
         entries_[it->second].load(base, kv.second, file, prefix);
       }
     }
+    if (validate) Validate(base, node, file, prefix);
+    return base;
+  }
+
+  // Runs the cross-field checks on a loaded value; `node` (may be null) only gives line numbers.
+  void Validate(const T& value, const YAML::Node& node, const std::string& file, const std::string& prefix = "") const {
+    for (const auto& e : entries_) {
+      if (e.check) e.check(value, node, file, prefix);
+    }
     for (const auto& check : checks_) {
-      if (auto v = check(base)) {
+      if (auto v = check(value)) {
         const YAML::Node where = (node && node.IsMap() && node[v->key]) ? node[v->key] : YAML::Node();
         detail::Fail(file, detail::Join(prefix, v->key), where, v->message);
       }
     }
-    return base;
   }
 
-  // Reads a YAML file (empty path: defaults only), then applies "key=value" overrides on top.
+  // Reads a YAML file (empty path: defaults only), then applies "key=value" overrides on top; the
+  // cross-field checks run once, on the result.
   T LoadFileWithOverrides(const std::string& path, const std::vector<std::string>& overrides, T base = T{}) const {
-    if (!path.empty()) base = Load(LoadYamlFile(path), path, base);
-    for (const auto& assignment : overrides) base = Load(ParseAssignment(assignment), "--set " + assignment, base);
+    YAML::Node file_node;
+    if (!path.empty()) {
+      file_node = LoadYamlFile(path);
+      base = Load(file_node, path, base, "", /*validate=*/false);
+    }
+    for (const auto& assignment : overrides) {
+      base = Load(ParseAssignment(assignment), "--set " + assignment, base, "", /*validate=*/false);
+    }
+    const std::string source = overrides.empty()
+                                   ? (path.empty() ? std::string("defaults") : path)
+                                   : (path.empty() ? std::string("--set overrides") : path + " with --set overrides");
+    Validate(base, file_node, source);
     return base;
   }
 
@@ -351,17 +383,19 @@ class Schema {
  private:
   using Loader = std::function<void(T&, const YAML::Node&, const std::string&, const std::string&)>;
   using Emitter = std::function<void(YAML::Emitter&, const T&)>;
+  using Checker = std::function<void(const T&, const YAML::Node&, const std::string&, const std::string&)>;
   struct Entry {
     std::string key;
     std::string doc;
     Loader load;
     Emitter emit;
+    Checker check;  // sections: their own cross-field checks
   };
 
-  void AddEntry(const std::string& key, std::string doc, Loader load, Emitter emit) {
+  void AddEntry(const std::string& key, std::string doc, Loader load, Emitter emit, Checker check = nullptr) {
     if (index_.count(key) != 0) throw std::logic_error("config key declared twice: " + key);
     index_[key] = entries_.size();
-    entries_.push_back(Entry{key, std::move(doc), std::move(load), std::move(emit)});
+    entries_.push_back(Entry{key, std::move(doc), std::move(load), std::move(emit), std::move(check)});
   }
 
   std::string KnownKeys() const {

@@ -36,6 +36,8 @@ inline constexpr TopicInfo kSimClock{"sim/clock", "ralc_msgs::SimClock", kQosSen
 inline constexpr TopicInfo kLockstepAck{"sim/lockstep_ack", "ralc_msgs::LockstepAck", kQosStream,
                                         "1 per sim tick per component"};
 inline constexpr TopicInfo kGroundTruth{"sim/ground_truth", "ralc_msgs::PoseStamped2D", kQosSensor, "50 Hz"};
+inline constexpr TopicInfo kTeleport{"sim/teleport", "ralc_msgs::SimTeleport", kQosEvent, "on request"};
+inline constexpr TopicInfo kObstacles{"sim/obstacles", "ralc_msgs::SimObstacle", kQosEvent, "on request"};
 
 // SLAM.
 inline constexpr TopicInfo kOdometry{"slam/odometry", "ralc_msgs::Odometry", kQosSensor, "50 Hz"};
@@ -81,6 +83,8 @@ inline constexpr TopicInfo kAllTopics[] = {kDepth,
                                            kSimClock,
                                            kLockstepAck,
                                            kGroundTruth,
+                                           kTeleport,
+                                           kObstacles,
                                            kOdometry,
                                            kKeyframe,
                                            kPoseGraph,

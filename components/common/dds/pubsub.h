@@ -18,6 +18,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "components/common/core/topics.h"
 #include "components/common/dds/participant.h"
@@ -64,7 +65,17 @@ eprosima::fastdds::dds::Topic* AcquireTypedTopic(Participant& participant, const
                                   [] { return new typename ralc_msgs::TypeSupport<T>::PubSubType(); });
 }
 
+// True for message types with a Header (header().seq()).
+template <class T, class = void>
+struct HasHeader : std::false_type {};
+template <class T>
+struct HasHeader<T, std::void_t<decltype(std::declval<const T&>().header().seq())>> : std::true_type {};
+
 }  // namespace detail
+
+// Called with the Header.seq of each message written or taken (types with a Header only); the lockstep
+// client uses it to know what a component has published and received.
+using SeqHook = std::function<void(std::uint64_t seq)>;
 
 // Publishes messages of type T on one topic.
 template <class T>
@@ -94,7 +105,15 @@ class Publisher {
   Publisher& operator=(const Publisher&) = delete;
 
   // Sends one message. False when Fast DDS refused it (e.g. history full under KEEP_ALL for too long).
-  bool Write(const T& message) { return writer_->write(const_cast<T*>(&message)); }
+  bool Write(const T& message) {
+    const bool ok = writer_->write(const_cast<T*>(&message));
+    if constexpr (detail::HasHeader<T>::value) {
+      if (ok && write_hook_) write_hook_(message.header().seq());
+    }
+    return ok;
+  }
+
+  void SetWriteHook(SeqHook hook) { write_hook_ = std::move(hook); }
 
   int MatchedCount() const { return listener_.matched.Get(); }
   // Waits until at least `n` readers matched. False on timeout.
@@ -121,6 +140,7 @@ class Publisher {
   Participant& participant_;
   std::string name_;
   Listener listener_;
+  SeqHook write_hook_;
   eprosima::fastdds::dds::Topic* topic_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
@@ -133,9 +153,12 @@ class Subscriber {
   using Callback = std::function<void(const T&)>;
 
   // With no strand, the subscriber uses one of its own (its callbacks are still serialized).
+  // `receive_hook` runs under the strand after the callback of every message (types with a Header).
   Subscriber(Participant& participant, const common::topics::TopicInfo& topic, Callback callback,
-             std::shared_ptr<Strand> strand = nullptr)
-      : participant_(participant), name_(topic.name), listener_(std::move(callback), std::move(strand)) {
+             std::shared_ptr<Strand> strand = nullptr, SeqHook receive_hook = nullptr)
+      : participant_(participant),
+        name_(topic.name),
+        listener_(std::move(callback), std::move(strand), std::move(receive_hook)) {
     topic_ = detail::AcquireTypedTopic<T>(participant, topic);
     try {
       reader_ = participant.subscriber()->create_datareader(
@@ -167,14 +190,20 @@ class Subscriber {
 
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
-    Listener(Callback cb, std::shared_ptr<Strand> s)
-        : callback(std::move(cb)), strand(s ? std::move(s) : std::make_shared<Strand>()) {}
+    Listener(Callback cb, std::shared_ptr<Strand> s, SeqHook hook)
+        : callback(std::move(cb)),
+          receive_hook(std::move(hook)),
+          strand(s ? std::move(s) : std::make_shared<Strand>()) {}
 
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
       strand->Run([&] {
         eprosima::fastdds::dds::SampleInfo info;
         while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-          if (info.valid_data) callback(sample);
+          if (!info.valid_data) continue;
+          callback(sample);
+          if constexpr (detail::HasHeader<T>::value) {
+            if (receive_hook) receive_hook(sample.header().seq());
+          }
         }
       });
     }
@@ -184,6 +213,7 @@ class Subscriber {
     }
 
     Callback callback;
+    SeqHook receive_hook;
     std::shared_ptr<Strand> strand;
     T sample;  // reused between takes, so large sequences keep their capacity
     detail::MatchCounter matched;

@@ -13,6 +13,7 @@
 #include "components/common/core/topics.h"
 #include "components/common/dds/participant.h"
 #include "components/common/dds/status_conversion.h"
+#include "components/common/runtime/lockstep_client.h"
 #include "idl/ralc_msgs.h"
 
 namespace ralc::runtime {
@@ -87,6 +88,7 @@ int ComponentRunner::ParseFlags(int argc, char** argv) {
   app.add_option("--max-runtime", flags_.max_runtime_s, "Stop cleanly after this many wall seconds (0: never)");
   app.add_option("--log-level", flags_.log_level, "trace|debug|info|warn|error|critical|off");
   app.add_flag("--sim-time", flags_.sim_time, "Follow the simulator clock (sim/clock)");
+  app.add_flag("--lockstep", flags_.lockstep, "Take part in the simulator's lockstep (implies --sim-time)");
   app.add_flag("--check-config", flags_.check_config, "Validate the configuration and exit");
   app.add_flag("--print-config", flags_.print_config, "Print the effective configuration and exit");
   try {
@@ -96,6 +98,7 @@ int ComponentRunner::ParseFlags(int argc, char** argv) {
     common::ParseLogLevel(flags_.log_level);
     if (flags_.max_runtime_s < 0) throw InputError("", "--max-runtime", "must be >= 0");
     if (flags_.name.empty()) throw InputError("", "--name", "must not be empty");
+    if (flags_.lockstep) flags_.sim_time = true;
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     return BadInput(e.what());
@@ -141,7 +144,7 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
       logger->error("callback failed: {}", what);
       health.Set(common::Severity::kError, "callback failed: " + what);
     });
-    TimerService timers(clock, strand);
+    TimerService timers(clock, strand, /*manual_component=*/flags_.lockstep);
 
     const std::string host = common::HostName();
     const auto pid = static_cast<std::uint32_t>(getpid());
@@ -164,7 +167,10 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
     };
 
     std::unique_ptr<dds::Subscriber<ralc_msgs::SimClock>> clock_sub;
-    if (flags_.sim_time) {
+    std::unique_ptr<LockstepClient> lockstep;
+    if (flags_.lockstep) {
+      lockstep = std::make_unique<LockstepClient>(flags_.name, *participant, sim_clock, timers, strand);
+    } else if (flags_.sim_time) {
       clock_sub = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(*participant, common::topics::kSimClock,
                                                                          [&](const ralc_msgs::SimClock& c) {
                                                                            sim_clock.Set(c.sim_time_ns());
@@ -173,7 +179,7 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
     }
 
     auto request_stop = [&](int code, const std::string& reason) { stop.Request(code, reason); };
-    NodeContext ctx(flags_.name, *participant, clock, strand, timers, health, logger, request_stop);
+    NodeContext ctx(flags_.name, *participant, clock, strand, timers, health, logger, request_stop, lockstep.get());
     std::unique_ptr<Node> node;
     try {
       node = make_node(ctx);
@@ -186,6 +192,7 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
       return common::kExitFailure;
     }
 
+    if (lockstep) lockstep->Start();
     state = common::ComponentState::kActive;
     strand->Run(publish_status);
     timers.Add(1.0, publish_status, common::TimerClock::kWall);
@@ -203,6 +210,7 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
     strand->Close();
     node.reset();
     clock_sub.reset();
+    lockstep.reset();
     state = common::ComponentState::kStopped;
     publish_status();
   }

@@ -16,6 +16,7 @@
 //   --max-runtime S   stop cleanly after S wall seconds (0: run until SIGINT/SIGTERM)
 //   --log-level L     trace|debug|info|warn|error|critical|off
 //   --sim-time        follow the simulator's clock (sim/clock) instead of wall time
+//   --lockstep        take part in the simulator's lockstep (implies --sim-time; docs/lockstep.md)
 //   --check-config    validate the configuration and exit
 //   --print-config    print the effective configuration (with documentation) and exit
 //
@@ -48,6 +49,7 @@ struct RunnerFlags {
   int domain = 0;
   double max_runtime_s = 0;
   bool sim_time = false;
+  bool lockstep = false;
   bool check_config = false;
   bool print_config = false;
 };

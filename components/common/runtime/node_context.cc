@@ -1,12 +1,20 @@
 #include "components/common/runtime/node_context.h"
 
+#include <limits>
+
+#include "components/common/runtime/lockstep_client.h"
+
 namespace ralc::runtime {
 
 using common::TimeNs;
 using common::TimerClock;
 
-TimerService::TimerService(const common::Clock& component_clock, std::shared_ptr<dds::Strand> strand)
-    : component_clock_(component_clock), strand_(std::move(strand)), thread_([this] { Loop(); }) {}
+TimerService::TimerService(const common::Clock& component_clock, std::shared_ptr<dds::Strand> strand,
+                           bool manual_component)
+    : component_clock_(component_clock),
+      strand_(std::move(strand)),
+      manual_component_(manual_component),
+      thread_([this] { Loop(); }) {}
 
 TimerService::~TimerService() { Stop(); }
 
@@ -49,10 +57,23 @@ void TimerService::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
+void TimerService::RunDueComponentTimers() {
+  std::vector<std::shared_ptr<std::function<void()>>> run;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto id : queue_.PopDue(std::numeric_limits<TimeNs>::min(), component_clock_.Now())) {
+      auto it = callbacks_.find(id);
+      if (it != callbacks_.end()) run.push_back(it->second);
+    }
+  }
+  for (auto& cb : run) (*cb)();
+}
+
 void TimerService::Loop() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stop_) {
-    const auto due = queue_.PopDue(wall_.Now(), component_clock_.Now());
+    const TimeNs component_now = manual_component_ ? std::numeric_limits<TimeNs>::min() : component_clock_.Now();
+    const auto due = queue_.PopDue(wall_.Now(), component_now);
     if (!due.empty()) {
       std::vector<std::shared_ptr<std::function<void()>>> run;
       for (auto id : due) {
@@ -68,7 +89,7 @@ void TimerService::Loop() {
     // or a Notify(). The two clocks have different epochs, so compare delays, not deadlines.
     std::optional<TimeNs> delay_ns;
     if (auto w = queue_.NextDeadline(TimerClock::kWall)) delay_ns = *w - wall_.Now();
-    if (!component_clock_.IsSimulated()) {
+    if (!component_clock_.IsSimulated() && !manual_component_) {
       if (auto c = queue_.NextDeadline(TimerClock::kComponent)) {
         const TimeNs d = *c - component_clock_.Now();
         if (!delay_ns || d < *delay_ns) delay_ns = d;
@@ -87,7 +108,7 @@ void TimerService::Loop() {
 NodeContext::NodeContext(std::string name, dds::Participant& participant, const common::Clock& clock,
                          std::shared_ptr<dds::Strand> strand, TimerService& timers, common::HealthReport& health,
                          std::shared_ptr<spdlog::logger> logger,
-                         std::function<void(int, const std::string&)> request_stop)
+                         std::function<void(int, const std::string&)> request_stop, LockstepClient* lockstep)
     : name_(std::move(name)),
       participant_(participant),
       clock_(clock),
@@ -95,6 +116,16 @@ NodeContext::NodeContext(std::string name, dds::Participant& participant, const 
       timers_(timers),
       health_(health),
       logger_(std::move(logger)),
-      request_stop_(std::move(request_stop)) {}
+      request_stop_(std::move(request_stop)),
+      lockstep_(lockstep) {}
+
+dds::SeqHook NodeContext::PublishedHook(const std::string& topic) {
+  return [client = lockstep_, topic](std::uint64_t seq) { client->Published(topic, seq); };
+}
+
+dds::SeqHook NodeContext::ReceivedHook(const std::string& topic) {
+  lockstep_->Subscribed(topic);
+  return [client = lockstep_, topic](std::uint64_t seq) { client->Received(topic, seq); };
+}
 
 }  // namespace ralc::runtime

@@ -24,10 +24,12 @@
 namespace ralc::runtime {
 
 // Runs timer callbacks on one thread, under a strand, against wall time and a component clock. When the
-// component clock is simulated, Notify() must be called whenever it advances.
+// component clock is simulated, Notify() must be called whenever it advances. With `manual_component`
+// (lockstep), component-clock timers only run when RunDueComponentTimers() is called.
 class TimerService {
  public:
-  TimerService(const common::Clock& component_clock, std::shared_ptr<dds::Strand> strand);
+  TimerService(const common::Clock& component_clock, std::shared_ptr<dds::Strand> strand,
+               bool manual_component = false);
   ~TimerService();
   TimerService(const TimerService&) = delete;
   TimerService& operator=(const TimerService&) = delete;
@@ -39,6 +41,8 @@ class TimerService {
   void Notify();
   // Stops the thread; no callback runs after this returns.
   void Stop();
+  // Runs the component-clock timers due now, in the calling thread (which must hold the strand).
+  void RunDueComponentTimers();
 
  private:
   void Loop();
@@ -51,16 +55,21 @@ class TimerService {
   common::TimerQueue queue_;
   std::map<common::TimerQueue::Id, std::shared_ptr<std::function<void()>>> callbacks_;
   bool stop_ = false;
+  bool manual_component_;
   std::uint64_t generation_ = 0;
   std::thread thread_;
 };
 
+class LockstepClient;
+
 class NodeContext {
  public:
-  // `request_stop(exit_code, reason)` ends the hosting process (or container) cleanly.
+  // `request_stop(exit_code, reason)` ends the hosting process (or container) cleanly. With a lockstep
+  // client, every publisher and subscription reports its messages to it.
   NodeContext(std::string name, dds::Participant& participant, const common::Clock& clock,
               std::shared_ptr<dds::Strand> strand, TimerService& timers, common::HealthReport& health,
-              std::shared_ptr<spdlog::logger> logger, std::function<void(int, const std::string&)> request_stop);
+              std::shared_ptr<spdlog::logger> logger, std::function<void(int, const std::string&)> request_stop,
+              LockstepClient* lockstep = nullptr);
 
   const std::string& name() const { return name_; }
   dds::Participant& participant() { return participant_; }
@@ -70,15 +79,21 @@ class NodeContext {
 
   template <class T>
   std::unique_ptr<dds::Publisher<T>> Advertise(const common::topics::TopicInfo& topic) {
-    return std::make_unique<dds::Publisher<T>>(participant_, topic);
+    auto pub = std::make_unique<dds::Publisher<T>>(participant_, topic);
+    if (lockstep_ != nullptr) pub->SetWriteHook(PublishedHook(std::string(topic.name)));
+    return pub;
   }
 
   // Subscribes with a callback that runs under the component's strand.
   template <class T>
   std::unique_ptr<dds::Subscriber<T>> Subscribe(const common::topics::TopicInfo& topic,
                                                 std::function<void(const T&)> callback) {
-    return std::make_unique<dds::Subscriber<T>>(participant_, topic, std::move(callback), strand_);
+    dds::SeqHook hook = lockstep_ != nullptr ? ReceivedHook(std::string(topic.name)) : nullptr;
+    return std::make_unique<dds::Subscriber<T>>(participant_, topic, std::move(callback), strand_, std::move(hook));
   }
+
+  // Under lockstep: the client this context reports to (null otherwise).
+  LockstepClient* lockstep() { return lockstep_; }
 
   // A periodic timer on the component clock (or wall time), run under the strand.
   common::TimerQueue::Id AddTimer(double period_s, std::function<void()> callback,
@@ -100,8 +115,12 @@ class NodeContext {
   std::shared_ptr<dds::Strand> strand_;
   TimerService& timers_;
   common::HealthReport& health_;
+  dds::SeqHook PublishedHook(const std::string& topic);
+  dds::SeqHook ReceivedHook(const std::string& topic);
+
   std::shared_ptr<spdlog::logger> logger_;
   std::function<void(int, const std::string&)> request_stop_;
+  LockstepClient* lockstep_;
 };
 
 // Base of every node: it owns its publishers, subscribers and timers and is destroyed after the strand is

@@ -1,0 +1,76 @@
+#include "components/common/runtime/lockstep_client.h"
+
+#include "components/common/core/topics.h"
+#include "components/common/runtime/node_context.h"
+
+namespace ralc::runtime {
+
+LockstepClient::LockstepClient(std::string name, dds::Participant& participant, common::ManualClock& clock,
+                               TimerService& timers, std::shared_ptr<dds::Strand> strand)
+    : name_(std::move(name)), clock_(clock), timers_(timers), strand_(std::move(strand)) {
+  ack_pub_ = std::make_unique<dds::Publisher<ralc_msgs::LockstepAck>>(participant, common::topics::kLockstepAck);
+  clock_sub_ = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(
+      participant, common::topics::kSimClock, [this](const ralc_msgs::SimClock& c) { OnClock(c); }, strand_);
+}
+
+void LockstepClient::Subscribed(const std::string& topic) { subscribed_.insert(topic); }
+
+void LockstepClient::Received(const std::string& topic, std::uint64_t seq) {
+  auto& last = received_[topic];
+  last = std::max(last, seq);
+  TryAck();
+}
+
+void LockstepClient::Published(const std::string& topic, std::uint64_t seq) {
+  auto& last = published_[topic];
+  last = std::max(last, seq);
+}
+
+void LockstepClient::Start() {
+  strand_->Run([this] {
+    started_ = true;
+    TryAck();
+  });
+}
+
+void LockstepClient::OnClock(const ralc_msgs::SimClock& clock) {
+  // The simulator repeats a tick while it waits: a tick already acknowledged is acknowledged again (the
+  // ack may have been missed); an older one is ignored; a newer one replaces whatever was pending.
+  if (last_acked_tick_ && clock.tick() <= *last_acked_tick_) {
+    if (clock.tick() == *last_acked_tick_) SendAck(clock.tick());
+    return;
+  }
+  pending_ = clock;
+  TryAck();
+}
+
+void LockstepClient::TryAck() {
+  if (!started_ || !pending_) return;
+  for (const auto& w : pending_->watermarks()) {
+    if (subscribed_.count(w.topic()) == 0) continue;
+    auto it = received_.find(w.topic());
+    if (it == received_.end() || it->second < w.last_seq()) return;  // still in flight
+  }
+  const ralc_msgs::SimClock tick = *pending_;
+  pending_.reset();
+  clock_.Set(tick.sim_time_ns());
+  timers_.RunDueComponentTimers();
+  SendAck(tick.tick());
+  last_acked_tick_ = tick.tick();
+  ++acked_;
+}
+
+void LockstepClient::SendAck(std::uint64_t tick) {
+  ralc_msgs::LockstepAck ack;
+  ack.component_name(name_);
+  ack.tick(tick);
+  for (const auto& [topic, seq] : published_) {
+    ralc_msgs::TopicWatermark w;
+    w.topic(topic);
+    w.last_seq(seq);
+    ack.published().push_back(w);
+  }
+  ack_pub_->Write(ack);
+}
+
+}  // namespace ralc::runtime

@@ -1,0 +1,60 @@
+#pragma once
+
+// The component side of the simulator's lockstep protocol (docs/lockstep.md). For every sim/clock tick,
+// the client waits until the component has received (and, callbacks being serialized, processed) the
+// simulator's last message on every sim topic it subscribes to, advances the component clock, runs the
+// component-clock timers due, and acknowledges the tick with the last message it published on each topic.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "components/common/core/clock.h"
+#include "components/common/dds/pubsub.h"
+#include "idl/ralc_msgs.h"
+
+namespace ralc::runtime {
+
+class TimerService;
+
+class LockstepClient {
+ public:
+  // Everything runs under `strand` (the component's). Acks carry `name`.
+  LockstepClient(std::string name, dds::Participant& participant, common::ManualClock& clock, TimerService& timers,
+                 std::shared_ptr<dds::Strand> strand);
+
+  // Called by NodeContext (under the strand, or before Start()).
+  void Subscribed(const std::string& topic);
+  void Received(const std::string& topic, std::uint64_t seq);
+  void Published(const std::string& topic, std::uint64_t seq);
+
+  // Acks start once the node exists: a tick seen before is held until then.
+  void Start();
+
+  std::uint64_t acked_ticks() const { return acked_; }
+
+ private:
+  void OnClock(const ralc_msgs::SimClock& clock);
+  void TryAck();
+  void SendAck(std::uint64_t tick);
+
+  std::string name_;
+  common::ManualClock& clock_;
+  TimerService& timers_;
+  std::shared_ptr<dds::Strand> strand_;
+  std::set<std::string> subscribed_;
+  std::map<std::string, std::uint64_t> received_;   // topic -> last seq received
+  std::map<std::string, std::uint64_t> published_;  // topic -> last seq published
+  std::optional<ralc_msgs::SimClock> pending_;
+  std::optional<std::uint64_t> last_acked_tick_;
+  bool started_ = false;
+  std::uint64_t acked_ = 0;
+  std::unique_ptr<dds::Publisher<ralc_msgs::LockstepAck>> ack_pub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::SimClock>> clock_sub_;
+};
+
+}  // namespace ralc::runtime

@@ -1,0 +1,36 @@
+#include "sim_bridge/core/bridge_options.h"
+
+namespace ralc::sim {
+
+using common::config::Range;
+using common::config::Violation;
+
+const common::config::Schema<LockstepOptions>& LockstepOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<LockstepOptions>()
+          .Field("enabled", &LockstepOptions::enabled, "advance only when every component acknowledged the tick")
+          .Field("components", &LockstepOptions::components, "components that must acknowledge each tick")
+          .Field("warn_after_s", &LockstepOptions::warn_after_s, "warn when acks are missing this long (wall)",
+                 Range<double>{0.1, 3600.0})
+          .Check([](const LockstepOptions& o) -> std::optional<Violation> {
+            if (o.enabled && o.components.empty())
+              return Violation{"components", "lockstep needs at least one component"};
+            return std::nullopt;
+          });
+  return schema;
+}
+
+const common::config::Schema<BridgeOptions>& BridgeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<BridgeOptions>()
+          .Field("plan", &BridgeOptions::plan, "built-in plan (home, office) or a .yaml / .json floor plan")
+          .Field("real_time_factor", &BridgeOptions::real_time_factor,
+                 "free running: sim seconds per wall second (0: as fast as possible)", Range<double>{0.0, 100000.0})
+          .Field("max_sim_time_s", &BridgeOptions::max_sim_time_s, "stop at this sim time (0: never)",
+                 Range<double>{0.0, 1e9})
+          .Nested("lockstep", &BridgeOptions::lockstep, LockstepOptions::Schema(), "lockstep protocol")
+          .Nested("sim", &BridgeOptions::sim, SimOptions::Schema(), "the simulated world and sensors");
+  return schema;
+}
+
+}  // namespace ralc::sim

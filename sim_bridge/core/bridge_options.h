@@ -1,0 +1,32 @@
+#pragma once
+
+// Options of the sim_bridge component (deploy/config/sim_bridge*.yaml): which plan, how time runs, and the
+// simulator itself.
+
+#include <string>
+#include <vector>
+
+#include "components/common/core/config.h"
+#include "sim_bridge/core/simulator.h"
+
+namespace ralc::sim {
+
+struct LockstepOptions {
+  bool enabled = false;
+  std::vector<std::string> components;  // heartbeat names of the components that must acknowledge each tick
+  double warn_after_s = 5.0;            // wall seconds without all acks before warning (and marking health)
+
+  static const common::config::Schema<LockstepOptions>& Schema();
+};
+
+struct BridgeOptions {
+  std::string plan = "home";      // built-in plan name, or a map_server .yaml / HouseExpo .json file
+  double real_time_factor = 1.0;  // free running: sim seconds per wall second (0: as fast as possible)
+  double max_sim_time_s = 0.0;    // stop (exit 0) at this sim time (0: never)
+  LockstepOptions lockstep;
+  SimOptions sim;
+
+  static const common::config::Schema<BridgeOptions>& Schema();
+};
+
+}  // namespace ralc::sim

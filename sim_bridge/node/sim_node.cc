@@ -1,0 +1,203 @@
+#include "sim_bridge/node/sim_node.h"
+
+#include <chrono>
+
+#include "components/common/core/topics.h"
+#include "sim_bridge/node/conversions.h"
+
+namespace ralc::sim {
+
+namespace topics = common::topics;
+using Clock = std::chrono::steady_clock;
+
+SimBridgeNode::SimBridgeNode(runtime::NodeContext& ctx, const BridgeOptions& options, const FloorPlan& plan)
+    : ctx_(ctx), options_(options), sim_(plan, options.sim) {
+  depth_pub_ = ctx_.Advertise<ralc_msgs::DepthScan>(topics::kDepth);
+  imu_pub_ = ctx_.Advertise<ralc_msgs::Imu>(topics::kImu);
+  wheel_pub_ = ctx_.Advertise<ralc_msgs::WheelTicks>(topics::kWheel);
+  features_pub_ = ctx_.Advertise<ralc_msgs::FeatureFrame>(topics::kFeatures);
+  gt_pub_ = ctx_.Advertise<ralc_msgs::PoseStamped2D>(topics::kGroundTruth);
+  clock_pub_ = ctx_.Advertise<ralc_msgs::SimClock>(topics::kSimClock);
+  auto note = [this](const char* topic, std::uint64_t seq) {
+    auto& last = inputs_received_[topic];
+    last = std::max(last, seq);
+  };
+  cmd_sub_ =
+      ctx_.Subscribe<ralc_msgs::TwistStamped2D>(topics::kCmdVel, [this, note](const ralc_msgs::TwistStamped2D& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        command_ = std::make_pair(m.twist().vx(), m.twist().wz());
+        note(topics::kCmdVel.name.data(), m.header().seq());
+        cv_.notify_all();
+      });
+  teleport_sub_ =
+      ctx_.Subscribe<ralc_msgs::SimTeleport>(topics::kTeleport, [this, note](const ralc_msgs::SimTeleport& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        teleports_.push_back(FromMsg(m.pose()));
+        note(topics::kTeleport.name.data(), m.header().seq());
+        cv_.notify_all();
+      });
+  obstacle_sub_ =
+      ctx_.Subscribe<ralc_msgs::SimObstacle>(topics::kObstacles, [this, note](const ralc_msgs::SimObstacle& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        obstacle_requests_.push_back({m.action(), m.id(), FromMsg(m.pose()), m.half_width_m(), m.half_height_m()});
+        note(topics::kObstacles.name.data(), m.header().seq());
+        cv_.notify_all();
+      });
+  if (options_.lockstep.enabled) {
+    ack_sub_ = ctx_.Subscribe<ralc_msgs::LockstepAck>(topics::kLockstepAck, [this](const ralc_msgs::LockstepAck& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      Ack& a = acks_[m.component_name()];
+      a.tick = std::max(a.tick, m.tick());
+      for (const auto& w : m.published()) a.published[w.topic()] = w.last_seq();
+      cv_.notify_all();
+    });
+  }
+  const Pose2 dock = sim_.dock();
+  ctx_.log().info("plan {} ({:.1f} m^2 free, {} landmarks), dock ({:.2f}, {:.2f}, {:.2f}), {}", plan.name,
+                  plan.FreeArea_m2(), sim_.landmarks().size(), dock.x, dock.y, dock.yaw,
+                  options_.lockstep.enabled ? "lockstep" : "free running");
+  thread_ = std::thread([this] { Loop(); });
+}
+
+SimBridgeNode::~SimBridgeNode() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void SimBridgeNode::ApplyInputs() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (command_) sim_.Command(command_->first, command_->second);
+  command_.reset();
+  for (const Pose2& p : teleports_) {
+    if (!sim_.world().Teleport(p)) ctx_.log().warn("teleport to ({:.2f}, {:.2f}) refused: blocked", p.x, p.y);
+  }
+  teleports_.clear();
+  auto& ids = obstacle_ids_;  // requester ids -> the world's obstacle ids
+  for (const auto& r : obstacle_requests_) {
+    if (r.action == ralc_msgs::OBSTACLE_ADD) {
+      if (ids.count(r.id) != 0) sim_.world().RemoveObstacle(ids[r.id]);
+      ids[r.id] = sim_.world().AddObstacle(r.pose.x, r.pose.y, r.half_w, r.half_h, r.pose.yaw);
+    } else if (r.action == ralc_msgs::OBSTACLE_REMOVE) {
+      if (ids.count(r.id) != 0) sim_.world().RemoveObstacle(ids[r.id]);
+      ids.erase(r.id);
+    } else {
+      for (const auto& [req, id] : ids) sim_.world().RemoveObstacle(id);
+      ids.clear();
+    }
+  }
+  obstacle_requests_.clear();
+}
+
+void SimBridgeNode::Publish(const TickOutput& out) {
+  auto seq = [this](const char* topic) { return seq_[topic]++; };
+  for (const auto& d : out.imu) imu_pub_->Write(ToMsg(d, seq(topics::kImu.name.data())));
+  for (const auto& d : out.wheels) wheel_pub_->Write(ToMsg(d, seq(topics::kWheel.name.data())));
+  for (const auto& d : out.depth) depth_pub_->Write(ToMsg(d, seq(topics::kDepth.name.data())));
+  for (const auto& d : out.features) features_pub_->Write(ToMsg(d, seq(topics::kFeatures.name.data())));
+  for (const auto& d : out.ground_truth) gt_pub_->Write(ToMsg(d, seq(topics::kGroundTruth.name.data())));
+}
+
+void SimBridgeNode::PublishClock(std::uint64_t tick, common::TimeNs t) {
+  ralc_msgs::SimClock c;
+  c.sim_time_ns(t);
+  c.tick(tick);
+  c.lockstep(options_.lockstep.enabled);
+  c.real_time_factor(options_.real_time_factor);
+  for (const auto& [topic, next] : seq_) {
+    ralc_msgs::TopicWatermark w;
+    w.topic(topic);
+    w.last_seq(next - 1);
+    c.watermarks().push_back(w);
+  }
+  clock_pub_->Write(c);
+}
+
+bool SimBridgeNode::AllAcked(std::uint64_t tick) const { return MissingAcks(tick).empty(); }
+
+std::vector<std::string> SimBridgeNode::MissingAcks(std::uint64_t tick) const {
+  std::vector<std::string> missing;
+  for (const auto& name : options_.lockstep.components) {
+    auto it = acks_.find(name);
+    bool ok = it != acks_.end() && it->second.tick >= tick;
+    // What the component published before acknowledging must have arrived too (commands for next tick).
+    if (ok) {
+      for (const auto& [topic, seq] : it->second.published) {
+        auto in = inputs_received_.find(topic);
+        const bool read_here =
+            topic == topics::kCmdVel.name || topic == topics::kTeleport.name || topic == topics::kObstacles.name;
+        if (read_here && (in == inputs_received_.end() || in->second < seq)) ok = false;
+      }
+    }
+    if (!ok) missing.push_back(name);
+  }
+  return missing;
+}
+
+void SimBridgeNode::WaitForAcks(std::uint64_t tick, common::TimeNs t) {
+  const auto started = Clock::now();
+  auto last_warn = started;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stop_ && !AllAcked(tick)) {
+    // Re-announce the tick now and then: a component that joins late (or missed it) still gets it.
+    if (cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stop_ || AllAcked(tick); })) break;
+    lock.unlock();
+    PublishClock(tick, t);
+    lock.lock();
+    if (Clock::now() - last_warn > std::chrono::duration<double>(options_.lockstep.warn_after_s)) {
+      std::string names;
+      for (const auto& n : MissingAcks(tick)) names += (names.empty() ? "" : ", ") + n;
+      ctx_.log().warn("lockstep: tick {} waiting {:.1f} s for {}", tick,
+                      std::chrono::duration<double>(Clock::now() - started).count(), names);
+      ctx_.SetHealth(common::Severity::kWarn, "lockstep waiting for " + names);
+      last_warn = Clock::now();
+    }
+  }
+  if (last_warn != started) ctx_.SetHealth(common::Severity::kOk, "");
+}
+
+void SimBridgeNode::Loop() {
+  const bool lockstep = options_.lockstep.enabled;
+  // Tick 0 (t = 0) starts the run: under lockstep every component acknowledges it first.
+  PublishClock(0, 0);
+  if (lockstep) WaitForAcks(0, 0);
+  const auto wall0 = Clock::now();
+  auto report = wall0;
+  while (true) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stop_) return;
+    }
+    ApplyInputs();
+    const TickOutput out = sim_.Tick();
+    Publish(out);
+    PublishClock(out.tick, out.sim_time_ns);
+    const double sim_s = common::NsToSeconds(out.sim_time_ns);
+    if (lockstep) {
+      WaitForAcks(out.tick, out.sim_time_ns);
+    } else if (options_.real_time_factor > 0) {
+      const auto target = wall0 + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(sim_s / options_.real_time_factor));
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait_until(lock, target, [&] { return stop_; });
+    }
+    if (Clock::now() - report > std::chrono::seconds(10)) {
+      const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+      ctx_.log().info("sim t = {:.1f} s, real-time factor {:.1f}, {} collisions", sim_s, sim_s / wall_s,
+                      sim_.world().collisions());
+      report = Clock::now();
+    }
+    if (options_.max_sim_time_s > 0 && sim_s >= options_.max_sim_time_s) {
+      const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+      ctx_.log().info("max sim time reached: {:.1f} s simulated in {:.2f} s wall ({:.1f}x), {} collisions", sim_s,
+                      wall_s, sim_s / std::max(wall_s, 1e-9), sim_.world().collisions());
+      ctx_.RequestStop(common::kExitOk, "max sim time reached");
+      return;
+    }
+  }
+}
+
+}  // namespace ralc::sim
