@@ -1,5 +1,9 @@
 # All topic types: one fastddsgen call at build time into one static library (ralc_idl).
 # fastddsgen rewrites every included IDL and writes flat includes, so every file goes in one call.
+# No -typeobject: fastddsgen 2.3 then makes every message constructor re-register every TypeObject of its
+# file (no once-guard), which cost ~70 us per constructed message (measured: sim_bridge free running went
+# from 41-57x to the numbers in docs/benchmarks.md without it). Generic tools use ralc's own compiled types
+# or the raw serialized payload instead of dynamic types.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set(RALC_IDL_FILES msgs_common msgs_sensors msgs_slam msgs_map msgs_exploration msgs_system)
@@ -9,7 +13,7 @@ set(gen_sources "")
 set(gen_headers "")
 foreach(f ${RALC_IDL_FILES})
   list(APPEND idl_paths ${CMAKE_CURRENT_SOURCE_DIR}/${f}.idl)
-  foreach(suffix "" PubSubTypes TypeObject)
+  foreach(suffix "" PubSubTypes)
     list(APPEND gen_sources ${gen_dir}/${f}${suffix}.cxx)
     list(APPEND gen_headers ${gen_dir}/${f}${suffix}.h)
   endforeach()
@@ -18,13 +22,13 @@ endforeach()
 add_custom_command(
   OUTPUT ${gen_sources} ${gen_headers}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-  COMMAND ${FASTDDSGEN} -replace -cs -typeobject -d ${gen_dir} ${idl_paths} > ${gen_dir}/fastddsgen.log
+  COMMAND ${FASTDDSGEN} -replace -cs -d ${gen_dir} ${idl_paths} > ${gen_dir}/fastddsgen.log
   DEPENDS ${idl_paths}
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
   COMMENT "fastddsgen: generating ralc_msgs types"
   VERBATIM)
 
-add_library(ralc_idl STATIC ${gen_sources} register_types.cc)
+add_library(ralc_idl STATIC ${gen_sources})
 target_include_directories(ralc_idl SYSTEM PUBLIC ${gen_dir} ${CMAKE_BINARY_DIR}/generated)
 target_include_directories(ralc_idl PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ralc_idl PUBLIC fastrtps fastcdr)

@@ -14,11 +14,3 @@
 #include "msgs_slamPubSubTypes.h"
 #include "msgs_system.h"
 #include "msgs_systemPubSubTypes.h"
-
-namespace ralc_msgs {
-
-// Registers the TypeObjects of every ralc type with Fast DDS so that generic tools (monitors, recorders)
-// can discover types at run time. Idempotent and thread-safe.
-void register_all_type_objects();
-
-}  // namespace ralc_msgs

@@ -46,3 +46,11 @@ ralc_add_test(localhost_only_test
   LABELS multiprocess
   TIMEOUT 120
   DOMAIN 60)
+
+# The simulator as a process: lockstep determinism, real-time factor, teleport and obstacles over DDS.
+ralc_add_test(sim_multiprocess_test
+  SOURCES sim_multiprocess_test.cc
+  DEPS ralc_test_support ralc_dds
+  LABELS multiprocess
+  TIMEOUT 240
+  DOMAIN 70)

@@ -66,6 +66,14 @@ SimBridgeNode::~SimBridgeNode() {
   }
   cv_.notify_all();
   thread_.join();
+  const double wall_s = std::chrono::duration<double>(loop_wall_).count();
+  if (ticks_run_ > 0) {
+    ctx_.log().info(
+        "ran {} ticks ({:.1f} s sim) in {:.2f} s wall: {:.0f} us per tick, of which {:.0f} us waiting for "
+        "lockstep acks",
+        ticks_run_, common::NsToSeconds(sim_.now_ns()), wall_s, 1e6 * wall_s / ticks_run_,
+        1e6 * std::chrono::duration<double>(ack_wait_).count() / ticks_run_);
+  }
 }
 
 void SimBridgeNode::ApplyInputs() {
@@ -167,6 +175,7 @@ void SimBridgeNode::Loop() {
   const auto wall0 = Clock::now();
   auto report = wall0;
   while (true) {
+    loop_wall_ = Clock::now() - wall0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stop_) return;
@@ -176,8 +185,11 @@ void SimBridgeNode::Loop() {
     Publish(out);
     PublishClock(out.tick, out.sim_time_ns);
     const double sim_s = common::NsToSeconds(out.sim_time_ns);
+    ++ticks_run_;
     if (lockstep) {
+      const auto before = Clock::now();
       WaitForAcks(out.tick, out.sim_time_ns);
+      ack_wait_ += Clock::now() - before;
     } else if (options_.real_time_factor > 0) {
       const auto target = wall0 + std::chrono::duration_cast<Clock::duration>(
                                       std::chrono::duration<double>(sim_s / options_.real_time_factor));

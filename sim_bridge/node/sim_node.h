@@ -6,6 +6,7 @@
 // applied at the next tick boundary.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -54,8 +55,11 @@ class SimBridgeNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::SimTeleport>> teleport_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::SimObstacle>> obstacle_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::LockstepAck>> ack_sub_;
-  std::map<std::string, std::uint64_t> seq_;   // next Header.seq per published topic (sim thread only)
-  std::map<std::uint32_t, int> obstacle_ids_;  // requester obstacle id -> world obstacle id (sim thread only)
+  std::map<std::string, std::uint64_t> seq_;  // next Header.seq per published topic (sim thread only)
+  std::map<std::uint32_t, int> obstacle_ids_;
+  std::uint64_t ticks_run_ = 0;  // statistics (sim thread, read after join)
+  std::chrono::steady_clock::duration ack_wait_{0};
+  std::chrono::steady_clock::duration loop_wall_{0};  // requester obstacle id -> world obstacle id (sim thread only)
 
   mutable std::mutex mutex_;  // guards everything below: callbacks write, the sim thread reads
   std::condition_variable cv_;

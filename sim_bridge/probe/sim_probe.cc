@@ -30,6 +30,8 @@ SimProbeNode::SimProbeNode(runtime::NodeContext& ctx, const ProbeOptions& option
   }
   cmd_pub_ = ctx_.Advertise<ralc_msgs::TwistStamped2D>(topics::kCmdVel);
   gt_sub_ = ctx_.Subscribe<ralc_msgs::PoseStamped2D>(topics::kGroundTruth, [this](const ralc_msgs::PoseStamped2D& m) {
+    // The run is [0, duration]: what arrives while the process winds down is not part of it.
+    if (options_.duration_s > 0 && m.header().stamp_ns() > common::SecondsToNs(options_.duration_s)) return;
     ++gt_;
     if (csv_ != nullptr) {
       std::fprintf(csv_, "%lld,%.17g,%.17g,%.17g\n", static_cast<long long>(m.header().stamp_ns()), m.pose().x(),

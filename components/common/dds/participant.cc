@@ -136,7 +136,6 @@ Participant::Participant(const ParticipantOptions& options)
   ValidateDomainId(domain_);
   InstallLogBridge();
   LoadProfiles(profile_file_);
-  ralc_msgs::register_all_type_objects();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   factory->get_participant_qos_from_profile(kParticipantProfile, qos);
