@@ -27,14 +27,16 @@ bool Locked(const std::string& path) {
   return locked;
 }
 
-// Every /dev/shm file some live process has mapped (from /proc/*/maps).
+// Every /dev/shm file some other live process has mapped (from /proc/*/maps). This process is left out: Fast
+// DDS keeps the segments of peers it heard from mapped until exit, even after its participants are gone.
 std::set<std::string> MappedShmFiles(const std::string& dir) {
   std::set<std::string> out;
   std::error_code ec;
   const std::string prefix = dir + "/";
+  const std::string self = std::to_string(getpid());
   for (const auto& e : fs::directory_iterator("/proc", ec)) {
     const std::string pid = e.path().filename().string();
-    if (pid.empty() || !std::isdigit(static_cast<unsigned char>(pid[0]))) continue;
+    if (pid.empty() || !std::isdigit(static_cast<unsigned char>(pid[0])) || pid == self) continue;
     std::ifstream maps(e.path() / "maps");
     for (std::string line; std::getline(maps, line);) {
       const auto pos = line.find(prefix);

@@ -2,9 +2,11 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -46,29 +48,41 @@ TEST(ShmJanitor, RemovesZombiesAndKeepsLiveAndFreshFiles) {
   // A zombie that was created a moment ago: maybe a participant still starting, left alone.
   touch("fastrtps_fedcba9876543210", false);
   touch("fastrtps_fedcba9876543210_el", false);
-  // A dead listener's port that a live sender still maps: Fast DDS reuses it in place, so it stays.
+  // A dead listener's port that a live sender (another process) still maps: Fast DDS reuses it in place,
+  // so it stays.
   const auto mapped_port = dir.Write("fastrtps_port7417", std::string(4096, '\0'));
   MakeOld(mapped_port);
   touch("fastrtps_port7417_el");
-  const int mfd = open(mapped_port.c_str(), O_RDONLY);
-  void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, mfd, 0);
-  ASSERT_NE(map, MAP_FAILED);
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t sender = fork();
+  if (sender == 0) {
+    const int mfd = open(mapped_port.c_str(), O_RDONLY);
+    void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, mfd, 0);
+    const char ok = map == MAP_FAILED ? 'n' : 'y';
+    (void)!write(ready[1], &ok, 1);
+    pause();
+    _exit(0);
+  }
+  char ok = 0;
+  ASSERT_EQ(read(ready[0], &ok, 1), 1);
+  ASSERT_EQ(ok, 'y');
   // Not Fast DDS.
   touch("other_file");
 
   const auto removed = CleanZombieShm(1.0, dir.path());
   close(fd);
-  munmap(map, 4096);
-  close(mfd);
+  kill(sender, SIGKILL);
+  waitpid(sender, nullptr, 0);
   EXPECT_EQ(removed.size(), 7u);
   for (const char* gone :
        {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7413", "fastrtps_port7413_el",
         "sem.fastrtps_port7413_mutex", "fastrtps_port7415", "sem.fastrtps_port7415_mutex"}) {
     EXPECT_FALSE(fs::exists(dir.path() + "/" + gone)) << gone;
   }
-  for (const char* kept : {"fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex",
-                           "fastrtps_fedcba9876543210", "fastrtps_fedcba9876543210_el", "fastrtps_port7417",
-                           "fastrtps_port7417_el", "other_file"}) {
+  for (const char* kept :
+       {"fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex", "fastrtps_fedcba9876543210",
+        "fastrtps_fedcba9876543210_el", "fastrtps_port7417", "fastrtps_port7417_el", "other_file"}) {
     EXPECT_TRUE(fs::exists(dir.path() + "/" + kept)) << kept;
   }
 }
