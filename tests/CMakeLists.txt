@@ -54,3 +54,9 @@ ralc_add_test(sim_multiprocess_test
   LABELS multiprocess
   TIMEOUT 240
   DOMAIN 70)
+
+# `ralc bench sim` end to end, short.
+ralc_add_test(bench_sim_smoke_test
+  SOURCES bench_sim_smoke_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  TIMEOUT 120)

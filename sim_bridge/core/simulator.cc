@@ -1,6 +1,7 @@
 #include "sim_bridge/core/simulator.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "components/common/core/errors.h"
 
@@ -34,7 +35,9 @@ const common::config::Schema<SimOptions>& SimOptions::Schema() {
                                           {"features.rate_hz", o.features.rate_hz},
                                           {"ground_truth_rate_hz", o.ground_truth_rate_hz}}) {
               if (hz > sub_hz + 1e-9) {
-                return Violation{key, "faster than the physics substep rate (" + std::to_string(sub_hz) +
+                char rate[32];
+                std::snprintf(rate, sizeof(rate), "%g", sub_hz);
+                return Violation{key, std::string("faster than the physics substep rate (") + rate +
                                           " Hz): raise substeps or lower the rate"};
               }
             }

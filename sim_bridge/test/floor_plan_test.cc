@@ -148,6 +148,9 @@ TEST(MapServer, BadInputNamesFileAndProblem) {
             }).find("rotated origin"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadMapServer(dir.path() + "/none.yaml"); }).find("cannot open file"), std::string::npos);
+  dir.Write("garbage.png", "\x89PNG this is not a PNG");
+  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("n.yaml", "image: garbage.png\n" + base)); }).find("PNG"),
+            std::string::npos);
   const std::string e = ErrorOf([&] { LoadMapServer(yaml("m.yaml", "image: none.pgm\n" + base)); });
   EXPECT_NE(e.find("m.yaml"), std::string::npos) << e;
 }
