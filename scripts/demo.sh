@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# The main job: installs the dependencies if missing, builds, and runs the demo stack (two components
-# exchanging checked messages over Fast DDS on this host only). Extra arguments go to `ralc launch`.
+# The main job: installs the dependencies if missing, builds, and runs
+#   1. the demo stack: two components exchanging checked messages over Fast DDS (this host only);
+#   2. the simulator stack: the simulated robot in the built-in home, driven in lockstep for 30 s of sim
+#      time (same seed, same trajectory).
+# Extra arguments go to both `ralc launch` calls.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
 build="${RALC_BUILD_DIR:-$root/build}"
-exec "$build/bin/ralc" launch "$root/deploy/stacks/demo.yaml" --max-runtime 120 "$@"
+"$build/bin/ralc" launch "$root/deploy/stacks/demo.yaml" --max-runtime 120 "$@"
+exec "$build/bin/ralc" launch "$root/deploy/stacks/sim_lockstep.yaml" --max-runtime 120 "$@"

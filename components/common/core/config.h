@@ -370,6 +370,8 @@ class Schema {
 
   std::string Dump(const T& value) const {
     YAML::Emitter out;
+    out.SetDoublePrecision(15);  // 0.05, not 0.050000000000000003
+    out.SetFloatPrecision(7);
     Emit(out, value);
     return std::string(out.c_str()) + "\n";
   }
