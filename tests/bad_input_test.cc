@@ -37,6 +37,12 @@ TEST_P(BadInput, OneLineExitCodeTwoNothingStarted) {
             "  - {name: talker, component: demo_talker}\n");
   dir.Write("stack_unknown_component.yaml", "processes:\n  - {name: a, component: no_such_component}\n");
   dir.Write("no_image.yaml", "image: none.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  dir.Write("broken.json", "{\"verts\": [[0, 0], [1, 0]");
+  dir.Write("walls.pgm", std::string("P5\n2 1\n255\n") + '\0' + '\0');
+  dir.Write("zero_res.yaml", "image: walls.pgm\nresolution: 0\norigin: [0, 0, 0]\n");
+  dir.Write("all_walls.yaml", "image: walls.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  dir.Write("short.pgm", "P5\n8 8\n255\nxy");
+  dir.Write("bad_pgm.yaml", "image: short.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
   dir.Write("stack_missing_config.yaml", "processes:\n  - {name: a, component: demo_talker, config: nope.yaml}\n");
 
   const Case& c = GetParam();
@@ -107,6 +113,18 @@ const Case kCases[] = {
     {"SimBridgeLockstepWithoutComponents",
      {"ralc_sim_bridge", "--set", "lockstep.enabled=true"},
      {"key 'lockstep.components'", "at least one component"}},
+    {"SimRenderMalformedJson",
+     {"ralc", "sim", "render", "--plan", "@dir/broken.json", "-o", "@dir/x.png"},
+     {"@dir/broken.json", "malformed JSON"}},
+    {"SimRenderZeroResolution",
+     {"ralc", "sim", "render", "--plan", "@dir/zero_res.yaml", "-o", "@dir/x.png"},
+     {"@dir/zero_res.yaml", "key 'resolution': must be > 0"}},
+    {"SimRenderNoFreeCell",
+     {"ralc", "sim", "render", "--plan", "@dir/all_walls.yaml", "-o", "@dir/x.png"},
+     {"@dir/all_walls.yaml", "no free cell"}},
+    {"SimRenderMalformedPgm",
+     {"ralc", "sim", "render", "--plan", "@dir/bad_pgm.yaml", "-o", "@dir/x.png"},
+     {"@dir/bad_pgm.yaml", "truncated PGM"}},
     {"SimRenderUnknownPlan",
      {"ralc", "sim", "render", "--plan", "castle", "-o", "@dir/x.png"},
      {"castle", "not a built-in plan"}},
