@@ -42,7 +42,7 @@ set_tests_properties(core_layering_test PROPERTIES LABELS unit)
 # The default profile sends nothing beyond the loopback (network namespaces; root only, else skipped).
 ralc_add_test(localhost_only_test
   SOURCES localhost_only_test.cc
-  DEPS ralc_test_support
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
   LABELS multiprocess
   TIMEOUT 120
   DOMAIN 60)

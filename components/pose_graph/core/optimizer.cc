@@ -1,0 +1,132 @@
+#include "components/pose_graph/core/optimizer.h"
+
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <set>
+#include <unordered_map>
+
+#include "components/pose_graph/core/initialization.h"
+#include "components/pose_graph/core/relative_pose_cost.h"
+
+namespace ralc::pose_graph {
+
+using common::config::Range;
+
+const common::config::Schema<OptimizerOptions>& OptimizerOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<OptimizerOptions>()
+          .Field("max_iterations", &OptimizerOptions::max_iterations, "iteration limit", Range<int>{1, 100000})
+          .Field("function_tolerance", &OptimizerOptions::function_tolerance, "relative cost decrease to stop",
+                 Range<double>{0.0, 1.0})
+          .Field("gradient_tolerance", &OptimizerOptions::gradient_tolerance, "gradient norm to stop",
+                 Range<double>{0.0, 1.0})
+          .Field("parameter_tolerance", &OptimizerOptions::parameter_tolerance, "relative step size to stop",
+                 Range<double>{0.0, 1.0})
+          .Field("initial_trust_region_radius", &OptimizerOptions::initial_trust_region_radius,
+                 "initial trust region (large: Gauss-Newton-like)", Range<double>{1e-6, 1e16})
+          .Field("num_threads", &OptimizerOptions::num_threads, "threads for Jacobians and factorization",
+                 Range<int>{1, 64});
+  return schema;
+}
+
+namespace {
+
+// (x, y, theta) of every node, in a stable block per node.
+struct PoseBlock {
+  double v[3];
+};
+
+ceres::LossFunction* MakeLoss(const RelativeFactor& f) {
+  // Ceres' losses act on the squared whitened norm s; the kernel width is in units of the norm.
+  switch (f.kernel) {
+    case RobustKernel::kNone: return nullptr;
+    case RobustKernel::kHuber: return new ceres::HuberLoss(f.kernel_width);
+    case RobustKernel::kCauchy: return new ceres::CauchyLoss(f.kernel_width);
+  }
+  return nullptr;
+}
+
+// A prior: e = (Z^-1 T) as (x, y, theta).
+struct PriorAutoDiff {
+  PriorAutoDiff(const Pose2& m, const Eigen::Matrix3d& info) : rel(Pose2{}, info), z(m) {}
+  template <class T>
+  bool operator()(const T* p, T* residual) const {
+    // Z^-1 T = pose of T in Z's frame: the relative residual from Z (as a constant) to T with identity.
+    const T zi[3] = {T(z.x), T(z.y), T(z.theta)};
+    return rel(zi, p, residual);
+  }
+  RelativePoseAutoDiff rel;
+  Pose2 z;
+};
+
+}  // namespace
+
+OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  OptimizationReport report;
+  report.chi2_initial = graph.Chi2();
+  std::unordered_map<NodeId, PoseBlock> blocks;
+  blocks.reserve(graph.num_nodes());
+  for (const auto& [id, n] : graph.nodes()) blocks[id] = PoseBlock{{n.pose.x, n.pose.y, n.pose.theta}};
+
+  ceres::Problem::Options popt;
+  popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  popt.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+  for (const auto& f : graph.relatives()) {
+    problem.AddResidualBlock(new RelativePoseCost(f.measurement, f.information), MakeLoss(f), blocks[f.from].v,
+                             blocks[f.to].v);
+  }
+  for (const auto& p : graph.priors()) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PriorAutoDiff, 3, 3>(new PriorAutoDiff(p.measurement, p.information)), nullptr,
+        blocks[p.node].v);
+  }
+  std::set<NodeId> constant;
+  for (const auto& [id, n] : graph.nodes()) {
+    if (n.fixed) constant.insert(id);
+  }
+  // Without priors the graph has a free gauge per component: hold its anchor.
+  if (graph.priors().empty()) {
+    for (const NodeId a : ChooseAnchors(graph)) constant.insert(a);
+  }
+  for (const NodeId id : constant) {
+    if (problem.HasParameterBlock(blocks[id].v)) problem.SetParameterBlockConstant(blocks[id].v);
+  }
+  if (problem.NumResidualBlocks() == 0) {
+    report.converged = true;
+    report.chi2_final = report.chi2_initial;
+    report.message = "no factors";
+    return report;
+  }
+
+  ceres::Solver::Options sopt;
+  sopt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  sopt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  sopt.minimizer_type = ceres::TRUST_REGION;
+  sopt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  sopt.initial_trust_region_radius = options.initial_trust_region_radius;
+  sopt.max_num_iterations = options.max_iterations;
+  sopt.function_tolerance = options.function_tolerance;
+  sopt.gradient_tolerance = options.gradient_tolerance;
+  sopt.parameter_tolerance = options.parameter_tolerance;
+  sopt.num_threads = options.num_threads;
+  sopt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(sopt, &problem, &summary);
+
+  for (auto& [id, n] : graph.nodes()) {
+    (void)n;
+    const PoseBlock& b = blocks[id];
+    graph.node(id).pose = Pose2{b.v[0], b.v[1], WrapAngle(b.v[2])};
+  }
+  report.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  report.converged = summary.termination_type == ceres::CONVERGENCE;
+  report.message = summary.message;
+  report.chi2_final = graph.Chi2();
+  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace ralc::pose_graph

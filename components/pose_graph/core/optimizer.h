@@ -1,0 +1,37 @@
+#pragma once
+
+// Nonlinear least squares on a pose graph with Ceres: analytic Jacobians, sparse normal Cholesky
+// (SuiteSparse), a trust region that starts wide (Gauss-Newton steps from a good initialization), the gauge
+// fixed at one anchor per connected component (and every fixed node), robust kernels where factors ask
+// for them. Warm-started from the graph's current estimate: call it again after adding nodes and factors.
+
+#include <string>
+
+#include "components/common/core/config.h"
+#include "components/pose_graph/core/graph.h"
+
+namespace ralc::pose_graph {
+
+struct OptimizerOptions {
+  int max_iterations = 500;
+  double function_tolerance = 1e-10;  // relative decrease of the cost below which it stops
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+  double initial_trust_region_radius = 1e8;  // large: close to Gauss-Newton
+  int num_threads = 1;
+
+  static const common::config::Schema<OptimizerOptions>& Schema();
+};
+
+struct OptimizationReport {
+  int iterations = 0;
+  double chi2_initial = 0;
+  double chi2_final = 0;
+  double time_s = 0;  // the solve (problem set-up included), not file parsing
+  bool converged = false;
+  std::string message;
+};
+
+OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options = {});
+
+}  // namespace ralc::pose_graph

@@ -1,0 +1,44 @@
+#pragma once
+
+// SE(2) poses as (x, y, theta): T_a_b is frame b in frame a. Angles in radians, wrapped to [-pi, pi).
+
+#include <Eigen/Core>
+#include <cmath>
+
+namespace ralc::pose_graph {
+
+inline double WrapAngle(double a) {
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a < 0) a += 2.0 * M_PI;
+  return a - M_PI;
+}
+
+struct Pose2 {
+  double x = 0;
+  double y = 0;
+  double theta = 0;
+
+  // this ∘ b: b expressed in this pose's parent frame.
+  Pose2 operator*(const Pose2& b) const {
+    const double c = std::cos(theta), s = std::sin(theta);
+    return Pose2{x + c * b.x - s * b.y, y + s * b.x + c * b.y, WrapAngle(theta + b.theta)};
+  }
+  Pose2 Inverse() const {
+    const double c = std::cos(theta), s = std::sin(theta);
+    return Pose2{-c * x - s * y, s * x - c * y, WrapAngle(-theta)};
+  }
+  Eigen::Vector3d ToVector() const { return {x, y, theta}; }
+  static Pose2 FromVector(const Eigen::Vector3d& v) { return Pose2{v.x(), v.y(), WrapAngle(v.z())}; }
+};
+
+// T_i^-1 T_j: pose j in the frame of pose i.
+inline Pose2 Between(const Pose2& i, const Pose2& j) { return i.Inverse() * j; }
+
+// The residual of a relative measurement z of j from i: (Z^-1 * (T_i^-1 T_j)) as (x, y, theta), theta
+// wrapped. This is the error of g2o's EDGE_SE2 (and of Ceres' pose_graph_2d), which the reference chi2
+// values of the public datasets use.
+inline Eigen::Vector3d RelativeError(const Pose2& i, const Pose2& j, const Pose2& z) {
+  return Between(z, Between(i, j)).ToVector();
+}
+
+}  // namespace ralc::pose_graph
