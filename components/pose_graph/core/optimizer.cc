@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <chrono>
+#include <memory>
 #include <set>
 #include <unordered_map>
 
@@ -60,28 +61,28 @@ struct PriorAutoDiff {
   Pose2 z;
 };
 
-}  // namespace
-
-OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  OptimizationReport report;
-  report.chi2_initial = graph.Chi2();
+// The Ceres problem of a graph: one (x, y, theta) block per node, the gauge held constant.
+struct BuiltProblem {
   std::unordered_map<NodeId, PoseBlock> blocks;
-  blocks.reserve(graph.num_nodes());
-  for (const auto& [id, n] : graph.nodes()) blocks[id] = PoseBlock{{n.pose.x, n.pose.y, n.pose.theta}};
+  std::unique_ptr<ceres::Problem> problem;
+};
 
+BuiltProblem Build(const PoseGraph& graph) {
+  BuiltProblem b;
+  b.blocks.reserve(graph.num_nodes());
+  for (const auto& [id, n] : graph.nodes()) b.blocks[id] = PoseBlock{{n.pose.x, n.pose.y, n.pose.theta}};
   ceres::Problem::Options popt;
   popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   popt.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(popt);
+  b.problem = std::make_unique<ceres::Problem>(popt);
   for (const auto& f : graph.relatives()) {
-    problem.AddResidualBlock(new RelativePoseCost(f.measurement, f.information), MakeLoss(f), blocks[f.from].v,
-                             blocks[f.to].v);
+    b.problem->AddResidualBlock(new RelativePoseCost(f.measurement, f.information), MakeLoss(f), b.blocks[f.from].v,
+                                b.blocks[f.to].v);
   }
   for (const auto& p : graph.priors()) {
-    problem.AddResidualBlock(
+    b.problem->AddResidualBlock(
         new ceres::AutoDiffCostFunction<PriorAutoDiff, 3, 3>(new PriorAutoDiff(p.measurement, p.information)), nullptr,
-        blocks[p.node].v);
+        b.blocks[p.node].v);
   }
   std::set<NodeId> constant;
   for (const auto& [id, n] : graph.nodes()) {
@@ -92,8 +93,20 @@ OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
     for (const NodeId a : ChooseAnchors(graph)) constant.insert(a);
   }
   for (const NodeId id : constant) {
-    if (problem.HasParameterBlock(blocks[id].v)) problem.SetParameterBlockConstant(blocks[id].v);
+    if (b.problem->HasParameterBlock(b.blocks[id].v)) b.problem->SetParameterBlockConstant(b.blocks[id].v);
   }
+  return b;
+}
+
+}  // namespace
+
+OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  OptimizationReport report;
+  report.chi2_initial = graph.Chi2();
+  BuiltProblem built = Build(graph);
+  auto& blocks = built.blocks;
+  ceres::Problem& problem = *built.problem;
   if (problem.NumResidualBlocks() == 0) {
     report.converged = true;
     report.chi2_final = report.chi2_initial;
@@ -118,7 +131,7 @@ OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
 
   for (auto& [id, n] : graph.nodes()) {
     (void)n;
-    const PoseBlock& b = blocks[id];
+    const PoseBlock& b = blocks.at(id);
     graph.node(id).pose = Pose2{b.v[0], b.v[1], WrapAngle(b.v[2])};
   }
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -127,6 +140,55 @@ OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
   report.chi2_final = graph.Chi2();
   report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
+}
+
+CovarianceResult ComputeCovariances(const PoseGraph& graph, const CovarianceQuery& query) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CovarianceResult result;
+  BuiltProblem built = Build(graph);
+  ceres::Covariance::Options copt;
+  copt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  copt.algorithm_type = ceres::SPARSE_QR;
+  copt.apply_loss_function = true;
+  ceres::Covariance covariance(copt);
+  std::set<std::pair<const double*, const double*>> wanted;
+  auto block = [&](NodeId id) -> const double* { return built.blocks.at(id).v; };
+  auto variable = [&](NodeId id) {
+    return built.problem->HasParameterBlock(block(id)) && !built.problem->IsParameterBlockConstant(block(id));
+  };
+  auto want = [&](NodeId a, NodeId b) {
+    if (!variable(a) || !variable(b)) return;
+    const double* pa = block(a);
+    const double* pb = block(b);
+    if (pa > pb) std::swap(pa, pb);
+    wanted.emplace(pa, pb);
+  };
+  for (const NodeId id : query.nodes) want(id, id);
+  for (const auto& [a, b] : query.pairs) {
+    want(a, a);
+    want(b, b);
+    want(a, b);
+  }
+  std::vector<std::pair<const double*, const double*>> list(wanted.begin(), wanted.end());
+  if (!list.empty() && !covariance.Compute(list, built.problem.get())) return result;
+  auto get = [&](NodeId a, NodeId b) -> Eigen::Matrix3d {
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> m = Eigen::Matrix3d::Zero();
+    if (!variable(a) || !variable(b)) return m;  // the gauge: known exactly
+    covariance.GetCovarianceBlock(block(a), block(b), m.data());
+    return m;
+  };
+  for (const NodeId id : query.nodes) result.marginals[id] = get(id, id);
+  for (const auto& [a, b] : query.pairs) {
+    Eigen::Matrix<double, 6, 6> j;
+    j.topLeftCorner<3, 3>() = get(a, a);
+    j.bottomRightCorner<3, 3>() = get(b, b);
+    j.topRightCorner<3, 3>() = get(a, b);
+    j.bottomLeftCorner<3, 3>() = j.topRightCorner<3, 3>().transpose();
+    result.joints[{a, b}] = j;
+  }
+  result.ok = true;
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
 }
 
 }  // namespace ralc::pose_graph

@@ -5,7 +5,10 @@
 // fixed at one anchor per connected component (and every fixed node), robust kernels where factors ask
 // for them. Warm-started from the graph's current estimate: call it again after adding nodes and factors.
 
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "components/common/core/config.h"
 #include "components/pose_graph/core/graph.h"
@@ -33,5 +36,19 @@ struct OptimizationReport {
 };
 
 OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options = {});
+
+// Marginal covariances at the graph's current estimate (the linearization point), with the gauge held as
+// in Optimize (anchors and fixed nodes have zero covariance). Ceres Covariance on SuiteSparse.
+struct CovarianceQuery {
+  std::vector<NodeId> nodes;                     // 3x3 marginals
+  std::vector<std::pair<NodeId, NodeId>> pairs;  // 6x6 joint marginals over (pose a, pose b)
+};
+struct CovarianceResult {
+  std::map<NodeId, Eigen::Matrix3d> marginals;
+  std::map<std::pair<NodeId, NodeId>, Eigen::Matrix<double, 6, 6>> joints;
+  bool ok = false;
+  double time_s = 0;
+};
+CovarianceResult ComputeCovariances(const PoseGraph& graph, const CovarianceQuery& query);
 
 }  // namespace ralc::pose_graph

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <filesystem>
 
 #include "components/pose_graph/core/initialization.h"
@@ -162,6 +163,57 @@ TEST(Datasets, FinalChi2WithinATenthOfAPercentOfTheReference) {
     EXPECT_NEAR(r.chi2_final, reference, reference * 1e-3)
         << "initial " << r.chi2_initial << ", " << r.iterations << " iterations, " << r.message;
   }
+}
+
+}  // namespace
+}  // namespace ralc::pose_graph
+
+namespace ralc::pose_graph {
+namespace {
+
+TEST(Covariance, ChainMarginalsAreThePropagatedOdometryCovariance) {
+  const Eigen::Matrix3d sigma_z = Eigen::Vector3d(0.01, 0.02, 0.005).asDiagonal();
+  PoseGraph g;
+  g.AddNode(0, {0, 0, 0});
+  g.AddNode(1, {1, 0, 0});
+  g.AddNode(2, {2, 0, 0});
+  RelativeFactor f;
+  f.measurement = {1, 0, 0};
+  f.information = sigma_z.inverse();
+  f.from = 0;
+  f.to = 1;
+  g.AddRelative(f);
+  f.from = 1;
+  f.to = 2;
+  g.AddRelative(f);
+  const auto c = ComputeCovariances(g, CovarianceQuery{{0, 1, 2}, {{1, 2}}});
+  ASSERT_TRUE(c.ok);
+  EXPECT_TRUE(c.marginals.at(0).isZero()) << "the anchor is the gauge";
+  EXPECT_TRUE(c.marginals.at(1).isApprox(sigma_z, 1e-9)) << c.marginals.at(1);
+  // x2 = x1 (+) z: J1 = [[1, 0, 0], [0, 1, 1], [0, 0, 1]] at theta = 0, z = (1, 0, 0).
+  Eigen::Matrix3d J1;
+  J1 << 1, 0, 0, 0, 1, 1, 0, 0, 1;
+  const Eigen::Matrix3d sigma2 = J1 * sigma_z * J1.transpose() + sigma_z;
+  EXPECT_TRUE(c.marginals.at(2).isApprox(sigma2, 1e-9)) << c.marginals.at(2);
+  const auto& joint = c.joints.at({1, 2});
+  const Eigen::Matrix3d cross = joint.topRightCorner<3, 3>(), lower = joint.bottomRightCorner<3, 3>();
+  EXPECT_TRUE(cross.isApprox(sigma_z * J1.transpose(), 1e-9)) << joint;
+  EXPECT_TRUE(lower.isApprox(sigma2, 1e-9));
+}
+
+TEST(Covariance, JointMarginalsOnM3500ArePositiveDefinite) {
+  const std::string file = ralc::testing::SourceDir() + "/../shared/data/posegraphs/input_M3500_g2o.g2o";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared data not found: " << file;
+  LoadedGraph g = ReadGraphFile(file);
+  ChordalInitialization(g.graph);
+  Optimize(g.graph);
+  const auto c = ComputeCovariances(g.graph, CovarianceQuery{{3499, 1750}, {{3499, 100}}});
+  ASSERT_TRUE(c.ok);
+  EXPECT_GT(c.marginals.at(3499).determinant(), 0.0);
+  EXPECT_LT(c.time_s, 30.0);
+  const auto& j = c.joints.at({3499, 100});
+  EXPECT_TRUE(j.isApprox(j.transpose(), 1e-9));
+  EXPECT_GT(j.determinant(), 0.0) << "a joint marginal is positive definite";
 }
 
 }  // namespace
