@@ -17,5 +17,6 @@ void AddPgoCommand(CLI::App& parent, int& exit_code);
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
 void AddBenchSimCommand(CLI::App& bench, int& exit_code);
+void AddBenchPgoCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace ralc::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);
   ralc::cli::AddBenchSimCommand(*bench, exit_code);
+  ralc::cli::AddBenchPgoCommand(*bench, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

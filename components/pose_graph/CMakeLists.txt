@@ -3,7 +3,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 
 ralc_add_core_library(ralc_pose_graph_core
-  SOURCES core/graph.cc core/io.cc core/initialization.cc core/optimizer.cc
+  SOURCES core/graph.cc core/io.cc core/initialization.cc core/optimizer.cc core/plain_solver.cc
   DEPS ralc_common_core Eigen3::Eigen Ceres::ceres)
 
 if(RALC_BUILD_TESTS)

@@ -138,7 +138,8 @@ void ChordalInitialization(PoseGraph& graph) {
     for (const auto& [id, k] : index) graph.node(id).pose.theta = std::atan2(r(2 * k + 1), r(2 * k));
   }
 
-  // 2. Translations with the rotations fixed: t_j - t_i - R_i t_ij = 0, weighted by R_i Omega_xy R_i^T.
+  // 2. Translations with the rotations fixed: t_j - t_i - R_i t_ij = 0, weighted by the xy information
+  // rotated into the map frame (the error is expressed in the frame of i composed with the measurement).
   {
     std::vector<Eigen::Triplet<double>> triplets;
     Eigen::VectorXd g = Eigen::VectorXd::Zero(2 * n);
@@ -152,7 +153,11 @@ void ChordalInitialization(PoseGraph& graph) {
       const Pose2& pj = graph.node(f.to).pose;
       Eigen::Matrix2d Ri;
       Ri << std::cos(pi.theta), -std::sin(pi.theta), std::sin(pi.theta), std::cos(pi.theta);
-      const Eigen::Matrix2d W = Ri * f.information.topLeftCorner<2, 2>() * Ri.transpose();
+      // The information weighs e_xy = R(theta_i + theta_z)^T (t_j - t_i - R_i t_z): rotate it by both.
+      const double phi = pi.theta + f.measurement.theta;
+      Eigen::Matrix2d Rphi;
+      Rphi << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);
+      const Eigen::Matrix2d W = Rphi * f.information.topLeftCorner<2, 2>() * Rphi.transpose();
       const Eigen::Vector2d d = Ri * Eigen::Vector2d(f.measurement.x, f.measurement.y);
       const auto ii = index.find(f.from), jj = index.find(f.to);
       const bool i_free = ii != index.end(), j_free = jj != index.end();

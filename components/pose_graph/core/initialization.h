@@ -11,8 +11,9 @@ namespace ralc::pose_graph {
 // Chordal initialization (Carlone et al., "Initialization techniques for 3D SLAM", ICRA 2015, in 2D): first
 // the rotations, relaxed to unit-free (cos, sin) pairs and solved by one sparse linear least-squares
 // problem from every relative rotation (weighted by its theta information), then normalized; then the
-// translations, by a second linear solve with those rotations fixed (weighted by the rotated xy
-// information). Each connected component keeps its anchor (its fixed node, else its lowest id) where it is.
+// translations, by a second linear solve with those rotations fixed (weighted by the xy information
+// rotated into the map frame). Each connected component keeps its anchor (its fixed node, else its lowest id) where it
+// is.
 void ChordalInitialization(PoseGraph& graph);
 
 // Poses of the nodes in `unknown` composed along a breadth-first spanning tree of the relative factors from

@@ -17,10 +17,10 @@ namespace ralc::pose_graph {
 
 struct OptimizerOptions {
   int max_iterations = 500;
-  double function_tolerance = 1e-10;  // relative decrease of the cost below which it stops
+  double function_tolerance = 1e-7;  // relative decrease of the cost below which it stops
   double gradient_tolerance = 1e-12;
-  double parameter_tolerance = 1e-10;
-  double initial_trust_region_radius = 1e8;  // large: close to Gauss-Newton
+  double parameter_tolerance = 1e-8;
+  double initial_trust_region_radius = 1e6;  // large: close to Gauss-Newton
   int num_threads = 1;
 
   static const common::config::Schema<OptimizerOptions>& Schema();

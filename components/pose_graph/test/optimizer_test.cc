@@ -50,7 +50,7 @@ TEST(Optimizer, ConflictingMeasurementsMeetAtTheWeightedMean) {
   g.AddRelative(Edge(0, 1, {1, 0, 0}, 1.0));
   g.AddRelative(Edge(0, 1, {2, 0, 0}, 3.0));
   const auto r = Optimize(g);
-  EXPECT_NEAR(g.node(1).pose.x, 1.75, 1e-6);
+  EXPECT_NEAR(g.node(1).pose.x, 1.75, 1e-5);  // stops at a relative cost change of 1e-7
   // chi2 = 1 * 0.75^2 + 3 * 0.25^2
   EXPECT_NEAR(r.chi2_final, 0.75, 1e-9);
 }
