@@ -29,6 +29,54 @@ Eigen::VectorXd SolveSpd(const Eigen::SparseMatrix<double>& H, const Eigen::Vect
   return x;
 }
 
+// Gauss-Newton normal equations H x = g for linear least squares over one 2-vector per free node, built
+// from residuals of the form x_j - A x_i + c (weight W) and priors x_i - m. A fixed endpoint has index -1:
+// its value goes into c.
+class LinearSystem2 {
+ public:
+  explicit LinearSystem2(int unknowns) : n_(unknowns), g_(Eigen::VectorXd::Zero(2 * unknowns)) {}
+
+  void AddEdge(int i, int j, const Eigen::Matrix2d& A, const Eigen::Matrix2d& W, const Eigen::Vector2d& c) {
+    if (j >= 0) {
+      Add(j, j, W);
+      g_.segment<2>(2 * j) -= W * c;
+    }
+    if (i >= 0) {
+      Add(i, i, A.transpose() * W * A);
+      g_.segment<2>(2 * i) += A.transpose() * W * c;
+    }
+    if (i >= 0 && j >= 0) {
+      Add(i, j, -A.transpose() * W);
+      Add(j, i, -W * A);
+    }
+  }
+  void AddPrior(int i, const Eigen::Matrix2d& W, const Eigen::Vector2d& m) {
+    Add(i, i, W);
+    g_.segment<2>(2 * i) += W * m;
+  }
+  Eigen::VectorXd Solve() const {
+    Eigen::SparseMatrix<double> H(2 * n_, 2 * n_);
+    H.setFromTriplets(triplets_.begin(), triplets_.end());
+    return SolveSpd(H, g_);
+  }
+
+ private:
+  void Add(int a, int b, const Eigen::Matrix2d& m) {
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) triplets_.emplace_back(2 * a + r, 2 * b + c, m(r, c));
+    }
+  }
+  int n_;
+  Eigen::VectorXd g_;
+  std::vector<Eigen::Triplet<double>> triplets_;
+};
+
+Eigen::Matrix2d Rot(double a) {
+  Eigen::Matrix2d R;
+  R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  return R;
+}
+
 }  // namespace
 
 std::vector<std::vector<NodeId>> ConnectedComponents(const PoseGraph& graph) {
@@ -87,106 +135,54 @@ void ChordalInitialization(PoseGraph& graph) {
   const int n = static_cast<int>(index.size());
   if (n == 0) return;
 
+  auto free_index = [&](NodeId id) {
+    auto it = index.find(id);
+    return it == index.end() ? -1 : it->second;
+  };
+
   // 1. Rotations as r = (cos, sin): r_j - M(theta_ij) r_i = 0, weighted by the theta information.
   {
-    std::vector<Eigen::Triplet<double>> triplets;
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(2 * n);
-    auto add_block = [&](int a, int b, const Eigen::Matrix2d& m) {
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 2; ++c) triplets.emplace_back(2 * a + r, 2 * b + c, m(r, c));
-      }
-    };
+    LinearSystem2 sys(n);
     for (const auto& f : graph.relatives()) {
-      const double w = f.information(2, 2);
-      const double c = std::cos(f.measurement.theta), s = std::sin(f.measurement.theta);
-      Eigen::Matrix2d M;
-      M << c, -s, s, c;
-      // Residual = r_j - M r_i; Jacobians Jj = I, Ji = -M. Normal equations: H += J^T w J, g -= J^T w r0.
-      const auto ii = index.find(f.from), jj = index.find(f.to);
-      const Pose2& pi = graph.node(f.from).pose;
-      const Pose2& pj = graph.node(f.to).pose;
-      const Eigen::Vector2d ri_fixed(std::cos(pi.theta), std::sin(pi.theta));
-      const Eigen::Vector2d rj_fixed(std::cos(pj.theta), std::sin(pj.theta));
-      const bool i_free = ii != index.end(), j_free = jj != index.end();
-      // Constant part of the residual from fixed endpoints.
-      Eigen::Vector2d r0 = Eigen::Vector2d::Zero();
-      if (!i_free) r0 -= M * ri_fixed;
-      if (!j_free) r0 += rj_fixed;
-      if (j_free) {
-        add_block(jj->second, jj->second, w * Eigen::Matrix2d::Identity());
-        g.segment<2>(2 * jj->second) -= w * r0;
-      }
-      if (i_free) {
-        add_block(ii->second, ii->second, w * M.transpose() * M);
-        g.segment<2>(2 * ii->second) += w * M.transpose() * r0;
-      }
-      if (i_free && j_free) {
-        add_block(ii->second, jj->second, -w * M.transpose());
-        add_block(jj->second, ii->second, -w * M);
-      }
+      const int i = free_index(f.from), j = free_index(f.to);
+      const Eigen::Matrix2d M = Rot(f.measurement.theta);
+      const double ti = graph.node(f.from).pose.theta, tj = graph.node(f.to).pose.theta;
+      Eigen::Vector2d c = Eigen::Vector2d::Zero();
+      if (i < 0) c -= M * Eigen::Vector2d(std::cos(ti), std::sin(ti));
+      if (j < 0) c += Eigen::Vector2d(std::cos(tj), std::sin(tj));
+      sys.AddEdge(i, j, M, f.information(2, 2) * Eigen::Matrix2d::Identity(), c);
     }
     for (const auto& p : graph.priors()) {
-      const auto it = index.find(p.node);
-      if (it == index.end()) continue;
-      const double w = p.information(2, 2);
-      add_block(it->second, it->second, w * Eigen::Matrix2d::Identity());
-      g.segment<2>(2 * it->second) += w * Eigen::Vector2d(std::cos(p.measurement.theta), std::sin(p.measurement.theta));
+      const int i = free_index(p.node);
+      if (i < 0) continue;
+      sys.AddPrior(i, p.information(2, 2) * Eigen::Matrix2d::Identity(),
+                   Eigen::Vector2d(std::cos(p.measurement.theta), std::sin(p.measurement.theta)));
     }
-    Eigen::SparseMatrix<double> H(2 * n, 2 * n);
-    H.setFromTriplets(triplets.begin(), triplets.end());
-    const Eigen::VectorXd r = SolveSpd(H, g);
+    const Eigen::VectorXd r = sys.Solve();
     for (const auto& [id, k] : index) graph.node(id).pose.theta = std::atan2(r(2 * k + 1), r(2 * k));
   }
 
   // 2. Translations with the rotations fixed: t_j - t_i - R_i t_ij = 0, weighted by the xy information
   // rotated into the map frame (the error is expressed in the frame of i composed with the measurement).
   {
-    std::vector<Eigen::Triplet<double>> triplets;
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(2 * n);
-    auto add_block = [&](int a, int b, const Eigen::Matrix2d& m) {
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 2; ++c) triplets.emplace_back(2 * a + r, 2 * b + c, m(r, c));
-      }
-    };
+    LinearSystem2 sys(n);
     for (const auto& f : graph.relatives()) {
+      const int i = free_index(f.from), j = free_index(f.to);
       const Pose2& pi = graph.node(f.from).pose;
       const Pose2& pj = graph.node(f.to).pose;
-      Eigen::Matrix2d Ri;
-      Ri << std::cos(pi.theta), -std::sin(pi.theta), std::sin(pi.theta), std::cos(pi.theta);
-      // The information weighs e_xy = R(theta_i + theta_z)^T (t_j - t_i - R_i t_z): rotate it by both.
-      const double phi = pi.theta + f.measurement.theta;
-      Eigen::Matrix2d Rphi;
-      Rphi << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);
+      const Eigen::Matrix2d Rphi = Rot(pi.theta + f.measurement.theta);
       const Eigen::Matrix2d W = Rphi * f.information.topLeftCorner<2, 2>() * Rphi.transpose();
-      const Eigen::Vector2d d = Ri * Eigen::Vector2d(f.measurement.x, f.measurement.y);
-      const auto ii = index.find(f.from), jj = index.find(f.to);
-      const bool i_free = ii != index.end(), j_free = jj != index.end();
-      Eigen::Vector2d r0 = -d;
-      if (!i_free) r0 -= Eigen::Vector2d(pi.x, pi.y);
-      if (!j_free) r0 += Eigen::Vector2d(pj.x, pj.y);
-      if (j_free) {
-        add_block(jj->second, jj->second, W);
-        g.segment<2>(2 * jj->second) -= W * r0;
-      }
-      if (i_free) {
-        add_block(ii->second, ii->second, W);
-        g.segment<2>(2 * ii->second) += W * r0;
-      }
-      if (i_free && j_free) {
-        add_block(ii->second, jj->second, -W);
-        add_block(jj->second, ii->second, -W);
-      }
+      Eigen::Vector2d c = -Rot(pi.theta) * Eigen::Vector2d(f.measurement.x, f.measurement.y);
+      if (i < 0) c -= Eigen::Vector2d(pi.x, pi.y);
+      if (j < 0) c += Eigen::Vector2d(pj.x, pj.y);
+      sys.AddEdge(i, j, Eigen::Matrix2d::Identity(), W, c);
     }
     for (const auto& p : graph.priors()) {
-      const auto it = index.find(p.node);
-      if (it == index.end()) continue;
-      const Eigen::Matrix2d W = p.information.topLeftCorner<2, 2>();
-      add_block(it->second, it->second, W);
-      g.segment<2>(2 * it->second) += W * Eigen::Vector2d(p.measurement.x, p.measurement.y);
+      const int i = free_index(p.node);
+      if (i < 0) continue;
+      sys.AddPrior(i, p.information.topLeftCorner<2, 2>(), Eigen::Vector2d(p.measurement.x, p.measurement.y));
     }
-    Eigen::SparseMatrix<double> H(2 * n, 2 * n);
-    H.setFromTriplets(triplets.begin(), triplets.end());
-    const Eigen::VectorXd t = SolveSpd(H, g);
+    const Eigen::VectorXd t = sys.Solve();
     for (const auto& [id, k] : index) {
       graph.node(id).pose.x = t(2 * k);
       graph.node(id).pose.y = t(2 * k + 1);
