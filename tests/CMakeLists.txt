@@ -1,7 +1,7 @@
 # Cross-component tests: multi-process runs of real binaries, bad input, shipped configuration files,
 # documentation and layering rules.
 
-ralc_add_library(ralc_test_support SOURCES support/test_support.cc DEPS ralc_launch_core)
+ralc_add_library(ralc_test_support SOURCES support/harness.cc DEPS ralc_launch_core)
 target_compile_definitions(ralc_test_support PRIVATE
   RALC_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RALC_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 

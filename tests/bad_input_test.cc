@@ -1,7 +1,7 @@
 // Bad input never starts anything: a one-line error naming the file and the key, exit code 2.
 #include <gtest/gtest.h>
 
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc {
 namespace {

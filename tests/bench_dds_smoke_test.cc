@@ -5,7 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc {
 namespace {

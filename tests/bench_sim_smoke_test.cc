@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc {
 namespace {

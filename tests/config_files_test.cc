@@ -9,7 +9,7 @@
 
 #include "components/common/core/topics.h"
 #include "components/launch/core/launcher.h"
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc {
 namespace {

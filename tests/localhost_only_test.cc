@@ -13,7 +13,7 @@
 #include <sstream>
 #include <thread>
 
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc {
 namespace {

@@ -10,7 +10,7 @@
 #include <regex>
 #include <thread>
 
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc {
 namespace {

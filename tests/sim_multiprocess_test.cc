@@ -11,7 +11,7 @@
 #include "components/common/core/clock.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/pubsub.h"
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc {
 namespace {

@@ -10,7 +10,7 @@
 #include "components/common/core/errors.h"
 #include "sim_bridge/core/walls.h"
 #include "sim_bridge/test/test_plans.h"
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc::sim {
 namespace {

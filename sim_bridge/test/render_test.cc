@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "sim_bridge/test/test_plans.h"
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc::sim {
 namespace {

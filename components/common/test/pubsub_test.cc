@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "components/common/core/errors.h"
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc::dds {
 namespace {

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <thread>
 
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc::launch {
 namespace {

@@ -11,7 +11,7 @@
 
 #include <filesystem>
 
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc::launch {
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "components/common/core/errors.h"
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc::launch {
 namespace {

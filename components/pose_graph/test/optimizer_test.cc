@@ -7,7 +7,7 @@
 
 #include "components/pose_graph/core/initialization.h"
 #include "components/pose_graph/core/io.h"
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 namespace ralc::pose_graph {
 namespace {

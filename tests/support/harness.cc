@@ -1,4 +1,4 @@
-#include "tests/support/test_support.h"
+#include "tests/support/harness.h"
 
 #include <dirent.h>
 #include <unistd.h>
