@@ -36,6 +36,9 @@ TEST_P(BadInput, OneLineExitCodeTwoNothingStarted) {
             "processes:\n  - {name: listener, component: demo_listener, config: bad_config.yaml}\n"
             "  - {name: talker, component: demo_talker}\n");
   dir.Write("stack_unknown_component.yaml", "processes:\n  - {name: a, component: no_such_component}\n");
+  dir.Write("stack_sim_bad_plan.yaml",
+            "processes:\n  - {name: sim_bridge, component: sim_bridge, args: [\"--set\", \"plan=" + dir.path() +
+                "/none.yaml\"]}\n");
   dir.Write("bad.g2o", "VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1\n");
   dir.Write("no_image.yaml", "image: none.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
   dir.Write("broken.json", "{\"verts\": [[0, 0], [1, 0]");
@@ -126,6 +129,9 @@ const Case kCases[] = {
     {"SimRenderMalformedPgm",
      {"ralc", "sim", "render", "--plan", "@dir/bad_pgm.yaml", "-o", "@dir/x.png"},
      {"@dir/bad_pgm.yaml", "truncated PGM"}},
+    {"StackSimBridgeBadPlan",
+     {"ralc", "launch", "@dir/stack_sim_bad_plan.yaml"},
+     {"process 'sim_bridge'", "@dir/none.yaml", "cannot open file"}},
     {"PgoMissingFile", {"ralc", "pgo", "@dir/none.g2o"}, {"@dir/none.g2o", "cannot open file"}},
     {"PgoMalformedLine", {"ralc", "pgo", "@dir/bad.g2o"}, {"@dir/bad.g2o:2: EDGE_SE2 needs 9 numbers"}},
     {"PgoBadInit", {"ralc", "pgo", "@dir/bad.g2o", "--init", "magic"}, {"--init"}},

@@ -1,5 +1,7 @@
 #include "sim_bridge/core/bridge_options.h"
 
+#include "sim_bridge/core/floor_plan.h"
+
 namespace ralc::sim {
 
 using common::config::Range;
@@ -31,6 +33,12 @@ const common::config::Schema<BridgeOptions>& BridgeOptions::Schema() {
           .Nested("lockstep", &BridgeOptions::lockstep, LockstepOptions::Schema(), "lockstep protocol")
           .Nested("sim", &BridgeOptions::sim, SimOptions::Schema(), "the simulated world and sensors");
   return schema;
+}
+
+void BridgeOptions::ValidateInputs(const BridgeOptions& options) {
+  const FloorPlan plan = LoadPlan(options.plan, DefaultPlansDir());
+  const Simulator check(plan, options.sim);
+  (void)check;
 }
 
 }  // namespace ralc::sim

@@ -27,6 +27,9 @@ struct BridgeOptions {
   SimOptions sim;
 
   static const common::config::Schema<BridgeOptions>& Schema();
+  // Loads the plan and builds the world once, so that a missing or malformed plan or a blocked dock is
+  // reported before anything starts (and by --check-config).
+  static void ValidateInputs(const BridgeOptions& options);
 };
 
 }  // namespace ralc::sim

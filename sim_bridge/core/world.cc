@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "components/common/core/errors.h"
 
@@ -88,9 +89,9 @@ SimWorld::SimWorld(const FloorPlan& plan, const RobotOptions& robot, const Pose2
   }
 
   if (!IsFree(dock.x, dock.y, robot_.radius_m)) {
-    throw InputError(
-        plan_.source, "dock",
-        "dock (" + std::to_string(dock.x) + ", " + std::to_string(dock.y) + ") is inside or against a wall");
+    char where[64];
+    std::snprintf(where, sizeof(where), "(%.2f, %.2f)", dock.x, dock.y);
+    throw InputError(plan_.source, "dock", std::string("dock ") + where + " is inside or against a wall");
   }
   b2BodyDef body_def;
   body_def.type = b2_dynamicBody;

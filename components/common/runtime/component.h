@@ -28,6 +28,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "components/common/core/errors.h"
@@ -77,6 +78,15 @@ class ComponentRunner {
   RunnerFlags flags_;
 };
 
+namespace detail {
+// Options may declare `static void ValidateInputs(const Options&)`: checks that need files (a floor plan,
+// a map) and throw common::InputError. It runs before anything starts, and under --check-config.
+template <class O, class = void>
+struct HasValidateInputs : std::false_type {};
+template <class O>
+struct HasValidateInputs<O, std::void_t<decltype(O::ValidateInputs(std::declval<const O&>()))>> : std::true_type {};
+}  // namespace detail
+
 template <class Options>
 int RunComponent(int argc, char** argv, ComponentInfo info,
                  const std::function<std::unique_ptr<Node>(NodeContext&, const Options&)>& make_node) {
@@ -85,6 +95,9 @@ int RunComponent(int argc, char** argv, ComponentInfo info,
   Options options;
   try {
     options = Options::Schema().LoadFileWithOverrides(runner.flags().config_path, runner.flags().overrides);
+    if constexpr (detail::HasValidateInputs<Options>::value) {
+      if (!runner.flags().print_config) Options::ValidateInputs(options);
+    }
   } catch (const common::InputError& e) {
     return runner.BadInput(e.what());
   }
