@@ -57,3 +57,11 @@ add_subdirectory(sim_bridge)
 if(RALC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# `cmake --install build --prefix /opt/ralc`: executables in bin/, profiles, configs, stacks and floor
+# plans in share/ralc/ (the runtime looks there, beside the binaries, before the source tree).
+install(DIRECTORY ${CMAKE_BINARY_DIR}/bin/ DESTINATION bin USE_SOURCE_PERMISSIONS
+  PATTERN "tests" EXCLUDE)
+install(DIRECTORY deploy/profiles deploy/config deploy/stacks DESTINATION share/ralc)
+install(FILES sim_bridge/plans/home.yaml sim_bridge/plans/home.pgm sim_bridge/plans/office.yaml
+  sim_bridge/plans/office.pgm DESTINATION share/ralc/plans)
