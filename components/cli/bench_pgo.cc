@@ -26,7 +26,6 @@ nlohmann::json Entry(double time_s, const pose_graph::OptimizationReport& r) {
 
 int RunBenchPgo(const BenchPgoFlags& flags) {
   using Clock = std::chrono::steady_clock;
-  int rc = common::kExitOk;
   for (const auto& file : flags.files) {
     pose_graph::LoadedGraph loaded;
     try {
@@ -61,7 +60,7 @@ int RunBenchPgo(const BenchPgoFlags& flags) {
       std::printf("%s\n", j.dump().c_str());
     }
   }
-  return rc;
+  return common::kExitOk;
 }
 
 }  // namespace

@@ -119,7 +119,6 @@ void SimWorld::SetCommand(double v_m_s, double w_rad_s) {
 
 void SimWorld::Step(double dt_s, int substeps) {
   const double h = dt_s / std::max(1, substeps);
-  const double speed_before = LinearSpeed();
   for (int i = 0; i < std::max(1, substeps); ++i) {
     // Acceleration limits on the body twist, then the wheel-speed limit (scaling both wheels together so
     // the path curvature is kept).
@@ -145,7 +144,6 @@ void SimWorld::Step(double dt_s, int substeps) {
     body_->SetAngularVelocity(static_cast<float>(w_));
     world_->Step(static_cast<float>(h), 8, 3);
   }
-  accel_ = dt_s > 0 ? (LinearSpeed() - speed_before) / dt_s : 0.0;
 }
 
 Pose2 SimWorld::RobotPose() const {
@@ -160,7 +158,6 @@ double SimWorld::LinearSpeed() const {
 }
 
 double SimWorld::AngularSpeed() const { return body_->GetAngularVelocity(); }
-double SimWorld::LinearAccel() const { return accel_; }
 
 bool SimWorld::Teleport(const Pose2& pose) {
   if (!IsFree(pose.x, pose.y, robot_.radius_m)) return false;

@@ -97,7 +97,6 @@ class SimWorld {
   std::size_t wall_fixtures_ = 0;
   double cmd_v_ = 0, cmd_w_ = 0;
   double v_ = 0, w_ = 0;  // the motion the wheels produce (after limits)
-  double last_forward_speed_ = 0, accel_ = 0;
   WheelState wheels_;
   int collisions_ = 0;
   int contacts_ = 0;

@@ -57,14 +57,21 @@ void TimerService::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
+std::vector<std::shared_ptr<std::function<void()>>> TimerService::CallbacksFor(
+    const std::vector<common::TimerQueue::Id>& ids) const {
+  std::vector<std::shared_ptr<std::function<void()>>> run;
+  for (const auto id : ids) {
+    auto it = callbacks_.find(id);
+    if (it != callbacks_.end()) run.push_back(it->second);  // removed meanwhile: skipped
+  }
+  return run;
+}
+
 void TimerService::RunDueComponentTimers() {
   std::vector<std::shared_ptr<std::function<void()>>> run;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    for (auto id : queue_.PopDue(std::numeric_limits<TimeNs>::min(), component_clock_.Now())) {
-      auto it = callbacks_.find(id);
-      if (it != callbacks_.end()) run.push_back(it->second);
-    }
+    run = CallbacksFor(queue_.PopDue(std::numeric_limits<TimeNs>::min(), component_clock_.Now()));
   }
   for (auto& cb : run) (*cb)();
 }
@@ -75,11 +82,7 @@ void TimerService::Loop() {
     const TimeNs component_now = manual_component_ ? std::numeric_limits<TimeNs>::min() : component_clock_.Now();
     const auto due = queue_.PopDue(wall_.Now(), component_now);
     if (!due.empty()) {
-      std::vector<std::shared_ptr<std::function<void()>>> run;
-      for (auto id : due) {
-        auto it = callbacks_.find(id);
-        if (it != callbacks_.end()) run.push_back(it->second);
-      }
+      const auto run = CallbacksFor(due);
       lock.unlock();
       for (auto& cb : run) strand_->Run([&] { (*cb)(); });
       lock.lock();

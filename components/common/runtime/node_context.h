@@ -46,6 +46,9 @@ class TimerService {
 
  private:
   void Loop();
+  // The callbacks of `ids` that still exist (mutex_ held).
+  std::vector<std::shared_ptr<std::function<void()>>> CallbacksFor(
+      const std::vector<common::TimerQueue::Id>& ids) const;
 
   const common::Clock& component_clock_;
   common::MonotonicClock wall_;  // wall timers follow the steady clock

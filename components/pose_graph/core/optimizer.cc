@@ -9,6 +9,7 @@
 
 #include "components/pose_graph/core/initialization.h"
 #include "components/pose_graph/core/relative_pose_cost.h"
+#include "components/pose_graph/core/solver_report.h"
 
 namespace ralc::pose_graph {
 
@@ -134,11 +135,7 @@ OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
     const PoseBlock& b = blocks.at(id);
     graph.node(id).pose = Pose2{b.v[0], b.v[1], WrapAngle(b.v[2])};
   }
-  report.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report.converged = summary.termination_type == ceres::CONVERGENCE;
-  report.message = summary.message;
-  report.chi2_final = graph.Chi2();
-  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  FinishReport(summary, graph, t0, report);
   return report;
 }
 

@@ -7,6 +7,7 @@
 
 #include "components/pose_graph/core/initialization.h"
 #include "components/pose_graph/core/relative_pose_cost.h"
+#include "components/pose_graph/core/solver_report.h"
 
 namespace ralc::pose_graph {
 
@@ -31,11 +32,7 @@ OptimizationReport OptimizePlain(PoseGraph& graph) {
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   for (auto& [id, b] : blocks) graph.node(id).pose = Pose2{b[0], b[1], WrapAngle(b[2])};
-  report.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report.converged = summary.termination_type == ceres::CONVERGENCE;
-  report.message = summary.message;
-  report.chi2_final = graph.Chi2();
-  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  FinishReport(summary, graph, t0, report);
   return report;
 }
 
