@@ -65,6 +65,25 @@ eprosima::fastdds::dds::Topic* AcquireTypedTopic(Participant& participant, const
                                   [] { return new typename ralc_msgs::TypeSupport<T>::PubSubType(); });
 }
 
+// Runs `create()` to make a writer or reader on `topic`; when it throws or returns null the topic reference
+// taken for it is released again.
+template <class Entity, class Create>
+Entity* CreateOnTopic(Participant& participant, eprosima::fastdds::dds::Topic* topic, const std::string& name,
+                      const char* what, Create create) {
+  Entity* entity = nullptr;
+  try {
+    entity = create();
+  } catch (...) {
+    participant.ReleaseTopic(topic);
+    throw;
+  }
+  if (entity == nullptr) {
+    participant.ReleaseTopic(topic);
+    throw std::runtime_error(std::string("cannot create ") + what + " for topic '" + name + "'");
+  }
+  return entity;
+}
+
 // True for message types with a Header (header().seq()).
 template <class T, class = void>
 struct HasHeader : std::false_type {};
@@ -84,17 +103,10 @@ class Publisher {
   Publisher(Participant& participant, const common::topics::TopicInfo& topic)
       : participant_(participant), name_(topic.name) {
     topic_ = detail::AcquireTypedTopic<T>(participant, topic);
-    try {
-      writer_ = participant.publisher()->create_datawriter(
-          topic_, participant.WriterQos(std::string(topic.qos_profile)), &listener_);
-    } catch (...) {
-      participant.ReleaseTopic(topic_);
-      throw;
-    }
-    if (writer_ == nullptr) {
-      participant.ReleaseTopic(topic_);
-      throw std::runtime_error("cannot create writer for topic '" + name_ + "'");
-    }
+    writer_ = detail::CreateOnTopic<eprosima::fastdds::dds::DataWriter>(participant, topic_, name_, "writer", [&] {
+      return participant.publisher()->create_datawriter(topic_, participant.WriterQos(std::string(topic.qos_profile)),
+                                                        &listener_);
+    });
   }
 
   ~Publisher() {
@@ -160,17 +172,10 @@ class Subscriber {
         name_(topic.name),
         listener_(std::move(callback), std::move(strand), std::move(receive_hook)) {
     topic_ = detail::AcquireTypedTopic<T>(participant, topic);
-    try {
-      reader_ = participant.subscriber()->create_datareader(
-          topic_, participant.ReaderQos(std::string(topic.qos_profile)), &listener_);
-    } catch (...) {
-      participant.ReleaseTopic(topic_);
-      throw;
-    }
-    if (reader_ == nullptr) {
-      participant.ReleaseTopic(topic_);
-      throw std::runtime_error("cannot create reader for topic '" + name_ + "'");
-    }
+    reader_ = detail::CreateOnTopic<eprosima::fastdds::dds::DataReader>(participant, topic_, name_, "reader", [&] {
+      return participant.subscriber()->create_datareader(topic_, participant.ReaderQos(std::string(topic.qos_profile)),
+                                                         &listener_);
+    });
   }
 
   ~Subscriber() {
