@@ -17,6 +17,7 @@ struct PgoFlags {
   std::string init = "chordal";
   std::string out;
   bool json = false;
+  bool verbose = false;
   int threads = 1;
 };
 
@@ -45,6 +46,7 @@ int RunPgo(const PgoFlags& flags) {
   const double init_s = std::chrono::duration<double>(Clock::now() - t0).count();
   pose_graph::OptimizerOptions options;
   options.num_threads = flags.threads;
+  options.details = flags.verbose;
   const auto report = pose_graph::Optimize(graph, options);
   const double time_s = init_s + report.time_s;
   std::printf("%s: %zu nodes, %zu factors (%s)\n", flags.file.c_str(), graph.num_nodes(), graph.num_factors(),
@@ -53,6 +55,7 @@ int RunPgo(const PgoFlags& flags) {
               init_s);
   std::printf("optimized: chi2 %.6g after %d iterations in %.3f s (%s)\n", report.chi2_final, report.iterations,
               report.time_s, report.message.c_str());
+  if (flags.verbose) std::printf("%s\n", report.details.c_str());
   std::printf("total time (initialization + optimization) %.3f s\n", time_s);
   if (!flags.out.empty()) {
     try {
@@ -86,6 +89,7 @@ void AddPgoCommand(CLI::App& parent, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--out", flags->out, "Write the optimized graph (.graph: TORO, else g2o)");
   cmd->add_option("--threads", flags->threads, "Solver threads")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_flag("--verbose,-v", flags->verbose, "Print the solver's full report (iterations, time split)");
   cmd->add_flag("--json", flags->json, "End with one JSON line (chi2_initial, chi2_final, iterations, time_s)");
   cmd->callback([flags, &exit_code] { exit_code = RunPgo(*flags); });
 }

@@ -1,10 +1,15 @@
 # components/pose_graph: the SLAM back end.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
+# CHOLMOD directly (the chordal initialization's and marginalization's linear solves); Ceres uses it too.
+find_path(CHOLMOD_INCLUDE_DIR suitesparse/cholmod.h REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 ralc_add_core_library(ralc_pose_graph_core
   SOURCES core/graph.cc core/io.cc core/initialization.cc core/optimizer.cc core/plain_solver.cc core/marginalization.cc
-  DEPS ralc_common_core Eigen3::Eigen Ceres::ceres)
+    core/sparse_cholesky.cc
+  DEPS ralc_common_core Eigen3::Eigen Ceres::ceres ${CHOLMOD_LIBRARY})
+target_include_directories(ralc_pose_graph_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(pose_graph_core_test

@@ -1,11 +1,13 @@
 #include "components/pose_graph/core/initialization.h"
 
-#include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <stdexcept>
 #include <unordered_map>
+
+#include "components/pose_graph/core/sparse_cholesky.h"
 
 namespace ralc::pose_graph {
 
@@ -18,15 +20,6 @@ std::unordered_map<NodeId, std::vector<std::size_t>> Adjacency(const PoseGraph& 
     adj[graph.relatives()[k].to].push_back(k);
   }
   return adj;
-}
-
-// Solves H x = g with a sparse Cholesky factorization; std::runtime_error when H is singular.
-Eigen::VectorXd SolveSpd(const Eigen::SparseMatrix<double>& H, const Eigen::VectorXd& g) {
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);
-  if (ldlt.info() != Eigen::Success) throw std::runtime_error("chordal initialization: singular system");
-  Eigen::VectorXd x = ldlt.solve(g);
-  if (ldlt.info() != Eigen::Success || !x.allFinite()) throw std::runtime_error("chordal initialization: solve failed");
-  return x;
 }
 
 // Gauss-Newton normal equations H x = g for linear least squares over one 2-vector per free node, built
@@ -54,16 +47,23 @@ class LinearSystem2 {
     Add(i, i, W);
     g_.segment<2>(2 * i) += W * m;
   }
-  Eigen::VectorXd Solve() const {
-    Eigen::SparseMatrix<double> H(2 * n_, 2 * n_);
-    H.setFromTriplets(triplets_.begin(), triplets_.end());
-    return SolveSpd(H, g_);
+  // std::runtime_error when the system is singular. `solver` keeps its analysis for the next system of
+  // the same pattern.
+  Eigen::VectorXd Solve(SparseCholesky& solver) const {
+    if (!solver.Factorize(2 * n_, triplets_)) throw std::runtime_error("chordal initialization: singular system");
+    Eigen::VectorXd x = solver.Solve(g_);
+    if (!x.allFinite()) throw std::runtime_error("chordal initialization: solve failed");
+    return x;
   }
 
  private:
+  // Only the upper triangle is kept (the matrix is symmetric).
   void Add(int a, int b, const Eigen::Matrix2d& m) {
+    if (a > b) return;
     for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) triplets_.emplace_back(2 * a + r, 2 * b + c, m(r, c));
+      for (int c = 0; c < 2; ++c) {
+        if (a < b || r <= c) triplets_.emplace_back(2 * a + r, 2 * b + c, m(r, c));
+      }
     }
   }
   int n_;
@@ -80,28 +80,34 @@ Eigen::Matrix2d Rot(double a) {
 }  // namespace
 
 std::vector<std::vector<NodeId>> ConnectedComponents(const PoseGraph& graph) {
-  const auto adj = Adjacency(graph);
-  std::set<NodeId> seen;
-  std::vector<std::vector<NodeId>> out;
+  // Union-find over dense node positions (nodes() is ordered by id, so components come out ascending).
+  std::vector<NodeId> ids;
+  ids.reserve(graph.num_nodes());
+  std::unordered_map<NodeId, int> pos;
+  pos.reserve(graph.num_nodes());
   for (const auto& [id, n] : graph.nodes()) {
-    if (seen.count(id) != 0) continue;
-    std::vector<NodeId> comp;
-    std::deque<NodeId> queue{id};
-    seen.insert(id);
-    while (!queue.empty()) {
-      const NodeId u = queue.front();
-      queue.pop_front();
-      comp.push_back(u);
-      auto it = adj.find(u);
-      if (it == adj.end()) continue;
-      for (const std::size_t k : it->second) {
-        const auto& f = graph.relatives()[k];
-        const NodeId v = f.from == u ? f.to : f.from;
-        if (seen.insert(v).second) queue.push_back(v);
-      }
+    pos.emplace(id, static_cast<int>(ids.size()));
+    ids.push_back(id);
+  }
+  std::vector<int> parent(ids.size());
+  for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& f : graph.relatives()) {
+    const int a = find(pos.at(f.from)), b = find(pos.at(f.to));
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root stays the lowest position
+  }
+  std::vector<int> component(ids.size(), -1);
+  std::vector<std::vector<NodeId>> out;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const int root = find(static_cast<int>(k));
+    if (component[root] < 0) {
+      component[root] = static_cast<int>(out.size());
+      out.emplace_back();
     }
-    std::sort(comp.begin(), comp.end());
-    out.push_back(std::move(comp));
+    out[component[root]].push_back(ids[k]);
   }
   return out;
 }
@@ -122,54 +128,64 @@ std::vector<NodeId> ChooseAnchors(const PoseGraph& graph) {
 }
 
 void ChordalInitialization(PoseGraph& graph) {
-  std::set<NodeId> fixed;
-  for (const NodeId a : ChooseAnchors(graph)) fixed.insert(a);
+  // Dense positions of the nodes; the unknowns are the nodes that are neither anchors nor fixed.
+  std::vector<Node*> nodes;
+  nodes.reserve(graph.num_nodes());
+  std::unordered_map<NodeId, int> pos;
+  pos.reserve(graph.num_nodes());
   for (const auto& [id, n] : graph.nodes()) {
-    if (n.fixed) fixed.insert(id);
+    pos.emplace(id, static_cast<int>(nodes.size()));
+    nodes.push_back(&graph.node(id));
   }
-  // Unknown index per free node.
-  std::map<NodeId, int> index;
-  for (const auto& [id, n] : graph.nodes()) {
-    if (fixed.count(id) == 0) index.emplace(id, static_cast<int>(index.size()));
-  }
-  const int n = static_cast<int>(index.size());
+  std::vector<int> unknown(nodes.size(), 0);
+  for (std::size_t k = 0; k < nodes.size(); ++k) unknown[k] = nodes[k]->fixed ? -1 : 0;
+  for (const NodeId a : ChooseAnchors(graph)) unknown[pos.at(a)] = -1;
+  int n = 0;
+  for (int& u : unknown) u = u < 0 ? -1 : n++;
   if (n == 0) return;
 
-  auto free_index = [&](NodeId id) {
-    auto it = index.find(id);
-    return it == index.end() ? -1 : it->second;
-  };
+  // Endpoints of every relative factor as dense positions.
+  const auto& relatives = graph.relatives();
+  std::vector<std::pair<int, int>> ends(relatives.size());
+  for (std::size_t k = 0; k < relatives.size(); ++k) ends[k] = {pos.at(relatives[k].from), pos.at(relatives[k].to)};
 
+  SparseCholesky solver;  // one analysis for both systems: they share the pattern
   // 1. Rotations as r = (cos, sin): r_j - M(theta_ij) r_i = 0, weighted by the theta information.
   {
     LinearSystem2 sys(n);
-    for (const auto& f : graph.relatives()) {
-      const int i = free_index(f.from), j = free_index(f.to);
+    for (std::size_t k = 0; k < relatives.size(); ++k) {
+      const auto& f = relatives[k];
+      const auto [pi, pj] = ends[k];
+      const int i = unknown[pi], j = unknown[pj];
       const Eigen::Matrix2d M = Rot(f.measurement.theta);
-      const double ti = graph.node(f.from).pose.theta, tj = graph.node(f.to).pose.theta;
+      const double ti = nodes[pi]->pose.theta, tj = nodes[pj]->pose.theta;
       Eigen::Vector2d c = Eigen::Vector2d::Zero();
       if (i < 0) c -= M * Eigen::Vector2d(std::cos(ti), std::sin(ti));
       if (j < 0) c += Eigen::Vector2d(std::cos(tj), std::sin(tj));
       sys.AddEdge(i, j, M, f.information(2, 2) * Eigen::Matrix2d::Identity(), c);
     }
     for (const auto& p : graph.priors()) {
-      const int i = free_index(p.node);
+      const int i = unknown[pos.at(p.node)];
       if (i < 0) continue;
       sys.AddPrior(i, p.information(2, 2) * Eigen::Matrix2d::Identity(),
                    Eigen::Vector2d(std::cos(p.measurement.theta), std::sin(p.measurement.theta)));
     }
-    const Eigen::VectorXd r = sys.Solve();
-    for (const auto& [id, k] : index) graph.node(id).pose.theta = std::atan2(r(2 * k + 1), r(2 * k));
+    const Eigen::VectorXd r = sys.Solve(solver);
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      if (unknown[k] >= 0) nodes[k]->pose.theta = std::atan2(r(2 * unknown[k] + 1), r(2 * unknown[k]));
+    }
   }
 
   // 2. Translations with the rotations fixed: t_j - t_i - R_i t_ij = 0, weighted by the xy information
   // rotated into the map frame (the error is expressed in the frame of i composed with the measurement).
   {
     LinearSystem2 sys(n);
-    for (const auto& f : graph.relatives()) {
-      const int i = free_index(f.from), j = free_index(f.to);
-      const Pose2& pi = graph.node(f.from).pose;
-      const Pose2& pj = graph.node(f.to).pose;
+    for (std::size_t k = 0; k < relatives.size(); ++k) {
+      const auto& f = relatives[k];
+      const auto [pi_, pj_] = ends[k];
+      const int i = unknown[pi_], j = unknown[pj_];
+      const Pose2& pi = nodes[pi_]->pose;
+      const Pose2& pj = nodes[pj_]->pose;
       const Eigen::Matrix2d Rphi = Rot(pi.theta + f.measurement.theta);
       const Eigen::Matrix2d W = Rphi * f.information.topLeftCorner<2, 2>() * Rphi.transpose();
       Eigen::Vector2d c = -Rot(pi.theta) * Eigen::Vector2d(f.measurement.x, f.measurement.y);
@@ -178,14 +194,15 @@ void ChordalInitialization(PoseGraph& graph) {
       sys.AddEdge(i, j, Eigen::Matrix2d::Identity(), W, c);
     }
     for (const auto& p : graph.priors()) {
-      const int i = free_index(p.node);
+      const int i = unknown[pos.at(p.node)];
       if (i < 0) continue;
       sys.AddPrior(i, p.information.topLeftCorner<2, 2>(), Eigen::Vector2d(p.measurement.x, p.measurement.y));
     }
-    const Eigen::VectorXd t = sys.Solve();
-    for (const auto& [id, k] : index) {
-      graph.node(id).pose.x = t(2 * k);
-      graph.node(id).pose.y = t(2 * k + 1);
+    const Eigen::VectorXd t = sys.Solve(solver);
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      if (unknown[k] < 0) continue;
+      nodes[k]->pose.x = t(2 * unknown[k]);
+      nodes[k]->pose.y = t(2 * unknown[k] + 1);
     }
   }
 }

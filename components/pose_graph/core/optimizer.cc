@@ -126,7 +126,8 @@ OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
   sopt.gradient_tolerance = options.gradient_tolerance;
   sopt.parameter_tolerance = options.parameter_tolerance;
   sopt.num_threads = options.num_threads;
-  sopt.logging_type = ceres::SILENT;
+  sopt.logging_type = options.details ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  sopt.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;
   ceres::Solve(sopt, &problem, &summary);
 
@@ -135,7 +136,7 @@ OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
     const PoseBlock& b = blocks.at(id);
     graph.node(id).pose = Pose2{b.v[0], b.v[1], WrapAngle(b.v[2])};
   }
-  FinishReport(summary, graph, t0, report);
+  FinishReport(summary, graph, t0, report, options.details);
   return report;
 }
 

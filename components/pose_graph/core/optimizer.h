@@ -17,11 +17,18 @@ namespace ralc::pose_graph {
 
 struct OptimizerOptions {
   int max_iterations = 500;
-  double function_tolerance = 1e-7;  // relative decrease of the cost below which it stops
+  // Stop when one successful step lowers the cost by less than this fraction. From a chordal start the
+  // iterations contract fast; the cost still to gain after such a step is a few times this fraction, far
+  // inside the 0.1% chi2 tolerance of the benchmarks (a tighter value crawls along flat valleys, e.g. on
+  // INTEL, for no visible gain).
+  double function_tolerance = 1e-5;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-8;
-  double initial_trust_region_radius = 1e6;  // large: close to Gauss-Newton
+  // Large: the first steps are nearly Gauss-Newton (a smaller radius damps the long, low-stiffness modes
+  // of a pose chain and costs iterations); a rejected step shrinks it.
+  double initial_trust_region_radius = 1e9;
   int num_threads = 1;
+  bool details = false;  // fill OptimizationReport::details with the solver's full report
 
   static const common::config::Schema<OptimizerOptions>& Schema();
 };
@@ -33,6 +40,7 @@ struct OptimizationReport {
   double time_s = 0;  // the solve (problem set-up included), not file parsing
   bool converged = false;
   std::string message;
+  std::string details;  // the solver's full report (per-iteration costs, time split), when asked for
 };
 
 OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options = {});

@@ -6,16 +6,29 @@
 #include <ceres/ceres.h>
 
 #include <chrono>
+#include <cstdio>
 
 #include "components/pose_graph/core/optimizer.h"
 
 namespace ralc::pose_graph {
 
 inline void FinishReport(const ceres::Solver::Summary& summary, const PoseGraph& graph,
-                         std::chrono::steady_clock::time_point start, OptimizationReport& report) {
+                         std::chrono::steady_clock::time_point start, OptimizationReport& report,
+                         bool want_details = false) {
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.message = summary.message;
+  if (want_details) {
+    report.details.clear();
+    char line[160];
+    for (const auto& it : summary.iterations) {
+      std::snprintf(line, sizeof line, "iter %3d  cost %.9e  change %+.3e  |step| %.2e  radius %.2e  %s  %.4f s\n",
+                    it.iteration, it.cost, it.cost_change, it.step_norm, it.trust_region_radius,
+                    it.step_is_successful ? "ok  " : "fail", it.cumulative_time_in_seconds);
+      report.details += line;
+    }
+    report.details += summary.FullReport();
+  }
   report.chi2_final = graph.Chi2();
   report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
