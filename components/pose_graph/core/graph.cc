@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <set>
 #include <stdexcept>
 
 namespace ralc::pose_graph {
@@ -15,13 +16,43 @@ bool IsSymmetricPositiveDefinite(const Eigen::Matrix3d& m) {
 
 void PoseGraph::AddNode(NodeId id, const Pose2& pose, bool fixed) { nodes_[id] = Node{id, pose, fixed}; }
 
-void PoseGraph::RemoveNode(NodeId id) {
-  nodes_.erase(id);
+void PoseGraph::RemoveNode(NodeId id) { RemoveNodes({id}); }
+
+void PoseGraph::RemoveNodes(const std::set<NodeId>& ids) {
+  auto gone = [&](NodeId id) { return ids.count(id) != 0; };
+  for (const NodeId id : ids) nodes_.erase(id);
   relatives_.erase(std::remove_if(relatives_.begin(), relatives_.end(),
-                                  [&](const RelativeFactor& f) { return f.from == id || f.to == id; }),
+                                  [&](const RelativeFactor& f) { return gone(f.from) || gone(f.to); }),
                    relatives_.end());
-  priors_.erase(std::remove_if(priors_.begin(), priors_.end(), [&](const PriorFactor& f) { return f.node == id; }),
+  priors_.erase(std::remove_if(priors_.begin(), priors_.end(), [&](const PriorFactor& f) { return gone(f.node); }),
                 priors_.end());
+  denses_.erase(std::remove_if(denses_.begin(), denses_.end(),
+                               [&](const DenseFactor& f) { return std::any_of(f.nodes.begin(), f.nodes.end(), gone); }),
+                denses_.end());
+}
+
+Eigen::VectorXd DenseFactor::Error(const std::vector<Pose2>& poses) const {
+  const int n = static_cast<int>(nodes.size());
+  Eigen::VectorXd e(3 * n);
+  e.segment<3>(0) = Between(measurements[0], poses[0]).ToVector();
+  for (int k = 1; k < n; ++k) e.segment<3>(3 * k) = RelativeError(poses[0], poses[k], measurements[k]);
+  return e;
+}
+
+void PoseGraph::AddDense(DenseFactor f) {
+  const std::size_t n = f.nodes.size();
+  if (n < 2) throw std::invalid_argument("dense factor over fewer than two nodes");
+  std::set<NodeId> seen;
+  for (const NodeId id : f.nodes) {
+    if (!HasNode(id)) throw std::invalid_argument("dense factor names missing node " + std::to_string(id));
+    if (!seen.insert(id).second) throw std::invalid_argument("dense factor repeats node " + std::to_string(id));
+  }
+  if (f.measurements.size() != n || f.sqrt_information.cols() != static_cast<Eigen::Index>(3 * n) ||
+      f.sqrt_information.rows() < 1 || f.sqrt_information.rows() > static_cast<Eigen::Index>(3 * n)) {
+    throw std::invalid_argument("dense factor: sizes of nodes, measurements and sqrt_information disagree");
+  }
+  if (!f.sqrt_information.allFinite()) throw std::invalid_argument("dense factor: information is not finite");
+  denses_.push_back(std::move(f));
 }
 
 void PoseGraph::AddRelative(const RelativeFactor& f) {
@@ -54,6 +85,12 @@ double PoseGraph::Chi2() const {
   for (const auto& p : priors_) {
     const Eigen::Vector3d e = Between(p.measurement, nodes_.at(p.node).pose).ToVector();
     chi2 += e.dot(p.information * e);
+  }
+  std::vector<Pose2> poses;
+  for (const auto& d : denses_) {
+    poses.clear();
+    for (const NodeId id : d.nodes) poses.push_back(nodes_.at(id).pose);
+    chi2 += (d.sqrt_information * d.Error(poses)).squaredNorm();
   }
   return chi2;
 }

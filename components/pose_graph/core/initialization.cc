@@ -51,7 +51,7 @@ class LinearSystem2 {
   // the same pattern.
   Eigen::VectorXd Solve(SparseCholesky& solver) const {
     if (!solver.Factorize(2 * n_, triplets_)) throw std::runtime_error("chordal initialization: singular system");
-    Eigen::VectorXd x = solver.Solve(g_);
+    Eigen::VectorXd x = solver.Solve(g_);  // one column
     if (!x.allFinite()) throw std::runtime_error("chordal initialization: solve failed");
     return x;
   }
@@ -95,9 +95,13 @@ std::vector<std::vector<NodeId>> ConnectedComponents(const PoseGraph& graph) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  for (const auto& f : graph.relatives()) {
-    const int a = find(pos.at(f.from)), b = find(pos.at(f.to));
+  auto unite = [&](NodeId u, NodeId v) {
+    const int a = find(pos.at(u)), b = find(pos.at(v));
     if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root stays the lowest position
+  };
+  for (const auto& f : graph.relatives()) unite(f.from, f.to);
+  for (const auto& d : graph.denses()) {
+    for (const NodeId id : d.nodes) unite(d.nodes.front(), id);
   }
   std::vector<int> component(ids.size(), -1);
   std::vector<std::vector<NodeId>> out;
@@ -145,7 +149,24 @@ void ChordalInitialization(PoseGraph& graph) {
   if (n == 0) return;
 
   // Endpoints of every relative factor as dense positions.
-  const auto& relatives = graph.relatives();
+  // Dense marginal factors enter as root -> node edges with their conditional information (the diagonal
+  // blocks): overconfident, which only weights the initialization.
+  std::vector<RelativeFactor> with_dense;
+  if (!graph.denses().empty()) {
+    with_dense = graph.relatives();
+    for (const auto& d : graph.denses()) {
+      const Eigen::MatrixXd info = d.sqrt_information.transpose() * d.sqrt_information;
+      for (std::size_t k = 1; k < d.nodes.size(); ++k) {
+        RelativeFactor f;
+        f.from = d.nodes[0];
+        f.to = d.nodes[k];
+        f.measurement = d.measurements[k];
+        f.information = info.block<3, 3>(3 * k, 3 * k);
+        if (IsSymmetricPositiveDefinite(f.information)) with_dense.push_back(f);
+      }
+    }
+  }
+  const auto& relatives = graph.denses().empty() ? graph.relatives() : with_dense;
   std::vector<std::pair<int, int>> ends(relatives.size());
   for (std::size_t k = 0; k < relatives.size(); ++k) ends[k] = {pos.at(relatives[k].from), pos.at(relatives[k].to)};
 

@@ -130,8 +130,13 @@ LoadedGraph ReadGraphFile(const std::string& path) {
 }
 
 void WriteGraph(const PoseGraph& graph, std::ostream& out, GraphFormat format) {
-  out << std::setprecision(17);
   const bool g2o = format == GraphFormat::kG2o;
+  if (!graph.priors().empty() || !graph.denses().empty()) {
+    throw InputError("", "", std::string(g2o ? "g2o" : "TORO") +
+                                 " files here hold relative factors only: this graph has priors or dense "
+                                 "marginal factors (use the tree topology, or the checkpoint format)");
+  }
+  out << std::setprecision(17);
   for (const auto& [id, n] : graph.nodes()) {
     out << (g2o ? "VERTEX_SE2 " : "VERTEX2 ") << id << ' ' << n.pose.x << ' ' << n.pose.y << ' ' << n.pose.theta
         << '\n';

@@ -24,6 +24,7 @@ struct LoadedGraph {
 LoadedGraph ReadGraphFile(const std::string& path);
 LoadedGraph ReadGraph(std::istream& in, const std::string& name);
 
+// InputError for graphs with priors or dense factors (neither format holds them here).
 void WriteGraphFile(const PoseGraph& graph, const std::string& path, GraphFormat format);
 void WriteGraph(const PoseGraph& graph, std::ostream& out, GraphFormat format);
 

@@ -1,14 +1,25 @@
 #pragma once
 
-// Building blocks of keyframe marginalization (Mazuran et al., "Nonlinear factor recovery for long-term
-// SLAM", IJRR 2016; Carlevaris-Bianco et al., "Generic node removal for factor-graph SLAM", T-RO 2014):
-// the exact linearized marginal over the Markov blanket of the nodes to remove (Schur complement), the
-// closed-form recovery of relative-pose factors on a given tree topology, and the KL divergence of an
-// approximation against the exact marginal. Choosing the topology (Chow-Liu tree, dense) and rewriting
-// the graph are the next step (#4).
+// Keyframe marginalization (Mazuran et al., "Nonlinear factor recovery for long-term SLAM", IJRR 2016;
+// Carlevaris-Bianco et al., "Generic node removal for factor-graph SLAM", T-RO 2014):
+//
+// 1. the exact marginal over the Markov blanket of the nodes to remove, linearized at the current
+//    estimate, by the Schur complement of a sparse Cholesky factorization (ComputeMarginalTarget);
+// 2. factors on a chosen topology whose information reproduces it (Nonlinear Factor Recovery): measurements
+//    = the current relative estimates (zero residual at the linearization point), information chosen to
+//    minimize the KL divergence to the target —
+//    - kChowLiuTree: relative-pose factors on the spanning tree that minimizes that divergence, each with
+//      the closed-form information (the inverse of its relative pose's covariance under the target);
+//    - kDense: one n-ary factor over the whole blanket whose information is the target itself expressed
+//      in relative poses from a root (exact: KLD 0 up to rounding);
+// 3. the graph rewritten: removed nodes and every factor touching them gone, the recovered factors added.
+//
+// Every marginalization reports its KLD against the exact linearized marginal.
 
 #include <Eigen/Core>
+#include <map>
 #include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -23,25 +34,77 @@ struct MarginalTarget {
   Eigen::MatrixXd information;  // 3|B| x 3|B| over (x, y, theta) of the blanket nodes, in that order
 };
 
-// Linearizes every factor touching a node of `remove` (relative factors and priors) and eliminates those
-// nodes by the Schur complement. Without priors the result keeps the gauge's rank deficiency (3).
-// std::invalid_argument when `remove` names a missing node or the removed block is singular (a removed
-// set that nothing outside constrains).
+// Linearizes every factor touching a node of `remove` (relative, prior and dense factors) and eliminates
+// those nodes by the Schur complement (sparse Cholesky of the removed block). Without absolute information
+// (priors) the result keeps the gauge's rank deficiency (3). std::invalid_argument when `remove` names a
+// missing or fixed node, or the removed block is singular (removed nodes that nothing constrains).
 MarginalTarget ComputeMarginalTarget(const PoseGraph& graph, const std::set<NodeId>& remove);
 
+// The spanning tree over the blanket whose relative-pose factors (with the closed-form information of
+// RecoverTreeFactors) come closest to the target in KL divergence: the Chow-Liu tree in relative-pose
+// coordinates. With the gauge fixed at a root, the poses map to the tree's relative poses by a unit
+// triangular linear map, so D_KL(P || Q_tree) = 1/2 (sum over tree edges of ln det C_e - ln det Sigma),
+// C_e the covariance of edge e's relative pose under P: the best tree is the minimum spanning tree under
+// the weights ln det C_ij (Prim's algorithm over all pairs).
+std::vector<std::pair<NodeId, NodeId>> ChowLiuTree(const MarginalTarget& target);
+
 // Relative-pose factors between blanket nodes on the tree `edges` (pairs of blanket node ids): measurement
-// = the current relative estimate (zero residual at the linearization point), information = the inverse of
-// that relative pose's covariance under the target. For a tree this minimizes the KL divergence in closed
-// form (Mazuran et al., Sec. 4). Factors have kind kMarginal.
+// = the current relative estimate, information = the inverse of that relative pose's covariance under the
+// target (the KL-minimizing choice on a tree, Mazuran et al., Sec. 4). Factors have kind kMarginal. The
+// tree keeps relative information only: absolute information in the target (from priors) is dropped.
 std::vector<RelativeFactor> RecoverTreeFactors(const MarginalTarget& target,
                                                const std::vector<std::pair<NodeId, NodeId>>& edges);
 
-// The information over the blanket that a set of relative factors implies, linearized at the target's
-// estimate.
-Eigen::MatrixXd ImpliedInformation(const MarginalTarget& target, const std::vector<RelativeFactor>& factors);
+// One n-ary factor over the blanket (root = its first node) carrying the target exactly.
+// std::invalid_argument when the blanket has fewer than two nodes.
+DenseFactor RecoverDenseFactor(const MarginalTarget& target);
+
+// The information over the blanket that a set of factors implies, linearized at the target's estimate.
+Eigen::MatrixXd ImpliedInformation(const MarginalTarget& target, const std::vector<RelativeFactor>& factors,
+                                   const std::vector<DenseFactor>& denses = {});
 
 // D_KL(P || Q) for zero-mean Gaussians given by information matrices over the blanket, with the gauge fixed
 // at the first blanket node (its rows and columns dropped); infinity when Q is singular there.
 double GaussianKld(const Eigen::MatrixXd& p_information, const Eigen::MatrixXd& q_information);
+
+enum class MarginalTopology { kChowLiuTree, kDense };
+const char* ToString(MarginalTopology t);
+// "tree" / "chow_liu" or "dense"; std::invalid_argument otherwise.
+MarginalTopology ParseTopology(const std::string& name);
+
+struct MarginalizationOptions {
+  MarginalTopology topology = MarginalTopology::kChowLiuTree;
+  // Optimize the subgraph of the factors touching the removed nodes first (the Markov blanket's nodes
+  // free, its gauge held) and linearize there: the marginal's mean then is the linearization point, so
+  // the recovered measurements are the marginal's and not the current estimate, which the rest of the
+  // graph pulls away from it (Mazuran et al., Sec. 3).
+  bool local_optimization = true;
+};
+
+struct MarginalizationReport {
+  std::size_t removed = 0;          // nodes
+  std::size_t blanket = 0;          // kept nodes the removed ones touched
+  std::size_t factors_removed = 0;  // factors that touched a removed node
+  std::size_t factors_added = 0;
+  double kld = 0;  // of the recovered factors against the exact linearized marginal
+  int local_iterations = 0;  // of the local optimization
+  double time_s = 0;
+};
+
+// The subgraph of the factors touching `remove`: those nodes, their blanket and those factors.
+PoseGraph BlanketSubgraph(const PoseGraph& graph, const std::set<NodeId>& remove);
+
+// Marginalizes `remove` out of the graph (steps 1-3 above). A blanket of one node gets a prior when the
+// target holds absolute information and nothing otherwise. Throws as ComputeMarginalTarget.
+MarginalizationReport Marginalize(PoseGraph& graph, const std::set<NodeId>& remove,
+                                  const MarginalizationOptions& options = {});
+
+// Anchors of a region: the `count` nodes of `region` to keep when the rest is marginalized, chosen greedily
+// for spatial spread and visual features: each pick maximizes D_i * (1 + f_i / f_max) / 2, D_i the distance
+// to the nearest anchor already chosen (for the first pick, to the region's centroid) and f_i the node's
+// feature count (`features`; missing nodes count 0; all zero: spread alone). Ties go to the lower id. All
+// of the region's nodes when count >= its size; nodes not in the graph are ignored.
+std::vector<NodeId> SelectAnchors(const PoseGraph& graph, const std::vector<NodeId>& region,
+                                  const std::map<NodeId, std::size_t>& features, int count);
 
 }  // namespace ralc::pose_graph

@@ -85,11 +85,18 @@ BuiltProblem Build(const PoseGraph& graph) {
         new ceres::AutoDiffCostFunction<PriorAutoDiff, 3, 3>(new PriorAutoDiff(p.measurement, p.information)), nullptr,
         b.blocks[p.node].v);
   }
+  for (const auto& d : graph.denses()) {
+    std::vector<double*> params;
+    for (const NodeId id : d.nodes) params.push_back(b.blocks[id].v);
+    b.problem->AddResidualBlock(new DenseMarginalCost(d.measurements, d.sqrt_information), nullptr, params);
+  }
   std::set<NodeId> constant;
   for (const auto& [id, n] : graph.nodes()) {
     if (n.fixed) constant.insert(id);
   }
-  // Without priors the graph has a free gauge per component: hold its anchor.
+  // Without priors the graph has a free gauge per component: hold its anchor. (A dense marginal factor
+  // may carry absolute information too; its component is anchored all the same, which is exact when
+  // it does not and holds one pose where it does.)
   if (graph.priors().empty()) {
     for (const NodeId a : ChooseAnchors(graph)) constant.insert(a);
   }

@@ -1,6 +1,7 @@
 #pragma once
 
-// The residual of a relative-pose factor and its analytic Jacobians.
+// The residual of a relative-pose factor and its analytic Jacobians; the n-ary factor of a dense
+// marginalization built from them.
 //
 //   e = (Z^-1 * (T_i^-1 T_j)) as (x, y, theta):
 //   e_xy    = R(-(theta_i + theta_z)) (t_j - t_i) - R(-theta_z) t_z
@@ -14,10 +15,43 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <utility>
+#include <vector>
 
 #include "components/pose_graph/core/se2.h"
 
 namespace ralc::pose_graph {
+
+// The unwhitened error e and its Jacobians d e / d pose_i, d e / d pose_j at (pi, pj), pi and pj as
+// (x, y, theta).
+struct RelativeLinearization {
+  Eigen::Vector3d e;
+  Eigen::Matrix3d Ji, Jj;
+};
+
+inline RelativeLinearization LinearizeRelative(const double* pi, const double* pj, const Pose2& z) {
+  const double phi = pi[2] + z.theta;
+  const double c = std::cos(phi), s = std::sin(phi);
+  const double dx = pj[0] - pi[0], dy = pj[1] - pi[1];
+  const double cz = std::cos(z.theta), sz = std::sin(z.theta);
+  RelativeLinearization l;
+  // R(-phi) (t_j - t_i) - R(-theta_z) t_z
+  l.e(0) = c * dx + s * dy - (cz * z.x + sz * z.y);
+  l.e(1) = -s * dx + c * dy - (-sz * z.x + cz * z.y);
+  l.e(2) = WrapAngle(pj[2] - pi[2] - z.theta);
+  l.Ji << -c, -s, -s * dx + c * dy,  //
+      s, -c, -c * dx - s * dy,       //
+      0, 0, -1;
+  l.Jj << c, s, 0,  //
+      -s, c, 0,     //
+      0, 0, 1;
+  return l;
+}
+
+inline RelativeLinearization LinearizeRelative(const Pose2& pi, const Pose2& pj, const Pose2& z) {
+  const double a[3] = {pi.x, pi.y, pi.theta}, b[3] = {pj.x, pj.y, pj.theta};
+  return LinearizeRelative(a, b, z);
+}
 
 class RelativePoseCost : public ceres::SizedCostFunction<3, 3, 3> {
  public:
@@ -25,36 +59,18 @@ class RelativePoseCost : public ceres::SizedCostFunction<3, 3, 3> {
       : z_(measurement), sqrt_info_t_(Eigen::LLT<Eigen::Matrix3d>(information).matrixL().transpose()) {}
 
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
-    const double* pi = params[0];
-    const double* pj = params[1];
-    const double phi = pi[2] + z_.theta;
-    const double c = std::cos(phi), s = std::sin(phi);
-    const double dx = pj[0] - pi[0], dy = pj[1] - pi[1];
-    const double cz = std::cos(z_.theta), sz = std::sin(z_.theta);
-    // R(-phi) (t_j - t_i) - R(-theta_z) t_z
-    Eigen::Vector3d e;
-    e(0) = c * dx + s * dy - (cz * z_.x + sz * z_.y);
-    e(1) = -s * dx + c * dy - (-sz * z_.x + cz * z_.y);
-    e(2) = WrapAngle(pj[2] - pi[2] - z_.theta);
+    const RelativeLinearization l = LinearizeRelative(params[0], params[1], z_);
     Eigen::Map<Eigen::Vector3d> r(residuals);
-    r = sqrt_info_t_ * e;
+    r = sqrt_info_t_ * l.e;
     if (jacobians == nullptr) return true;
-    // d e / d pose_i and d e / d pose_j (3 x 3 each, row major for Ceres).
-    Eigen::Matrix3d Ji, Jj;
-    Ji << -c, -s, -s * dx + c * dy,  //
-        s, -c, -c * dx - s * dy,     //
-        0, 0, -1;
-    Jj << c, s, 0,  //
-        -s, c, 0,   //
-        0, 0, 1;
     using RowMajor3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
     if (jacobians[0] != nullptr) {
       Eigen::Map<RowMajor3> j0(jacobians[0]);
-      j0 = sqrt_info_t_ * Ji;
+      j0 = sqrt_info_t_ * l.Ji;
     }
     if (jacobians[1] != nullptr) {
       Eigen::Map<RowMajor3> j1(jacobians[1]);
-      j1 = sqrt_info_t_ * Jj;
+      j1 = sqrt_info_t_ * l.Jj;
     }
     return true;
   }
@@ -62,6 +78,49 @@ class RelativePoseCost : public ceres::SizedCostFunction<3, 3, 3> {
  private:
   Pose2 z_;
   Eigen::Matrix3d sqrt_info_t_;
+};
+
+// The n-ary factor of a dense marginalization (DenseFactor in graph.h): one (x, y, theta) block per node,
+// the root first; analytic Jacobians from the relative ones.
+class DenseMarginalCost : public ceres::CostFunction {
+ public:
+  DenseMarginalCost(std::vector<Pose2> measurements, Eigen::MatrixXd sqrt_information)
+      : z_(std::move(measurements)), s_(std::move(sqrt_information)) {
+    set_num_residuals(static_cast<int>(s_.rows()));
+    mutable_parameter_block_sizes()->assign(z_.size(), 3);
+  }
+
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    const int n = static_cast<int>(z_.size());
+    const int m = static_cast<int>(s_.rows());
+    // e_0: the root against Z_0 is the relative error from the constant Z_0 with identity measurement.
+    const double z0[3] = {z_[0].x, z_[0].y, z_[0].theta};
+    std::vector<RelativeLinearization> l;
+    l.reserve(n);
+    l.push_back(LinearizeRelative(z0, params[0], Pose2{}));
+    for (int k = 1; k < n; ++k) l.push_back(LinearizeRelative(params[0], params[k], z_[k]));
+    Eigen::VectorXd e(3 * n);
+    for (int k = 0; k < n; ++k) e.segment<3>(3 * k) = l[k].e;
+    Eigen::Map<Eigen::VectorXd> r(residuals, m);
+    r = s_ * e;
+    if (jacobians == nullptr) return true;
+    using RowMajorX3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+    if (jacobians[0] != nullptr) {
+      Eigen::Map<RowMajorX3> j0(jacobians[0], m, 3);
+      j0 = s_.middleCols<3>(0) * l[0].Jj;
+      for (int k = 1; k < n; ++k) j0 += s_.middleCols<3>(3 * k) * l[k].Ji;
+    }
+    for (int k = 1; k < n; ++k) {
+      if (jacobians[k] == nullptr) continue;
+      Eigen::Map<RowMajorX3> jk(jacobians[k], m, 3);
+      jk = s_.middleCols<3>(3 * k) * l[k].Jj;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<Pose2> z_;
+  Eigen::MatrixXd s_;
 };
 
 // The same residual for Ceres' automatic differentiation: the reference the analytic Jacobians are tested

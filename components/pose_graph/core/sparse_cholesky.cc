@@ -71,14 +71,14 @@ bool SparseCholesky::Factorize(int n, const std::vector<Eigen::Triplet<double>>&
   return m.ok;
 }
 
-Eigen::VectorXd SparseCholesky::Solve(const Eigen::VectorXd& b) const {
+Eigen::MatrixXd SparseCholesky::Solve(const Eigen::MatrixXd& b) const {
   Impl& m = *impl_;
   if (!m.ok) throw std::logic_error("SparseCholesky::Solve without a successful factorization");
-  if (b.size() != m.n) throw std::invalid_argument("SparseCholesky::Solve: size mismatch");
+  if (b.rows() != m.n) throw std::invalid_argument("SparseCholesky::Solve: size mismatch");
   cholmod_dense rhs;
   rhs.nrow = m.n;
-  rhs.ncol = 1;
-  rhs.nzmax = m.n;
+  rhs.ncol = b.cols();
+  rhs.nzmax = m.n * b.cols();
   rhs.d = m.n;
   rhs.x = const_cast<double*>(b.data());
   rhs.z = nullptr;
@@ -86,7 +86,7 @@ Eigen::VectorXd SparseCholesky::Solve(const Eigen::VectorXd& b) const {
   rhs.dtype = CHOLMOD_DOUBLE;
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, m.factor, &rhs, &m.common);
   if (x == nullptr) throw std::runtime_error("cholmod_solve failed");
-  Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(x->x), m.n);
+  Eigen::MatrixXd out = Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), m.n, b.cols());
   cholmod_free_dense(&x, &m.common);
   return out;
 }

@@ -23,8 +23,8 @@ class SparseCholesky {
   // diagonal are ignored, duplicates summed). False when the matrix is not positive definite.
   bool Factorize(int n, const std::vector<Eigen::Triplet<double>>& upper);
 
-  // x = A^-1 b with the last successful factorization.
-  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
+  // X = A^-1 B with the last successful factorization (B: n rows, any number of columns).
+  Eigen::MatrixXd Solve(const Eigen::MatrixXd& b) const;
 
   int symbolic_analyses() const { return analyses_; }  // how often the ordering was computed
 

@@ -1,3 +1,4 @@
+#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include "components/pose_graph/core/relative_pose_cost.h"
@@ -88,6 +89,30 @@ TEST(RelativePoseCost, JacobiansMatchFiniteDifferences) {
       }
     }
   }
+}
+
+TEST(DenseMarginalCost, JacobiansMatchNumericDifferentiation) {
+  // Three nodes, a full-rank random whitening: every block of the analytic Jacobian is exercised.
+  const std::vector<Pose2> z = {{1, 2, 0.3}, {0.5, -1, 2.9}, {-2, 0.7, -1.2}};
+  Eigen::MatrixXd s = Eigen::MatrixXd::Random(8, 9);  // 8 of 9 rows: a rank-reduced factor too
+  DenseMarginalCost cost(z, s);
+  ASSERT_EQ(cost.num_residuals(), 8);
+  ASSERT_EQ(cost.parameter_block_sizes().size(), 3u);
+  double p0[3] = {1.2, 1.8, 0.5}, p1[3] = {2.0, 0.1, -2.9}, p2[3] = {-0.4, 3.0, 1.0};
+  const double* params[3] = {p0, p1, p2};
+  ceres::NumericDiffOptions options;
+  const std::vector<const ceres::Manifold*>* euclidean = nullptr;
+  ceres::GradientChecker checker(&cost, euclidean, options);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << results.error_log;
+  // At the measurements the residual vanishes.
+  const double q0[3] = {1, 2, 0.3};
+  const Pose2 a = Pose2{1, 2, 0.3} * z[1], b = Pose2{1, 2, 0.3} * z[2];
+  const double q1[3] = {a.x, a.y, a.theta}, q2[3] = {b.x, b.y, b.theta};
+  const double* at[3] = {q0, q1, q2};
+  double r[8];
+  cost.Evaluate(at, r, nullptr);
+  EXPECT_LT(Eigen::Map<Eigen::VectorXd>(r, 8).norm(), 1e-12);
 }
 
 }  // namespace
