@@ -18,5 +18,6 @@ void AddPgoCommand(CLI::App& parent, int& exit_code);
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
 void AddBenchSimCommand(CLI::App& bench, int& exit_code);
 void AddBenchPgoCommand(CLI::App& bench, int& exit_code);
+void AddBenchMarginalizeCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace ralc::cli

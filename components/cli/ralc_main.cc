@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);
   ralc::cli::AddBenchSimCommand(*bench, exit_code);
   ralc::cli::AddBenchPgoCommand(*bench, exit_code);
+  ralc::cli::AddBenchMarginalizeCommand(*bench, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -67,7 +67,7 @@ class PoseGraph {
   bool HasNode(NodeId id) const { return nodes_.count(id) != 0; }
   Node& node(NodeId id) { return nodes_.at(id); }
   const Node& node(NodeId id) const { return nodes_.at(id); }
-  void RemoveNode(NodeId id);  // and every factor touching it
+  void RemoveNode(NodeId id);                     // and every factor touching it
   void RemoveNodes(const std::set<NodeId>& ids);  // the same for many nodes, in one pass over the factors
 
   // std::invalid_argument when an endpoint does not exist or the information is not symmetric positive

@@ -132,9 +132,10 @@ LoadedGraph ReadGraphFile(const std::string& path) {
 void WriteGraph(const PoseGraph& graph, std::ostream& out, GraphFormat format) {
   const bool g2o = format == GraphFormat::kG2o;
   if (!graph.priors().empty() || !graph.denses().empty()) {
-    throw InputError("", "", std::string(g2o ? "g2o" : "TORO") +
-                                 " files here hold relative factors only: this graph has priors or dense "
-                                 "marginal factors (use the tree topology, or the checkpoint format)");
+    throw InputError("", "",
+                     std::string(g2o ? "g2o" : "TORO") +
+                         " files here hold relative factors only: this graph has priors or dense "
+                         "marginal factors (use the tree topology, or the checkpoint format)");
   }
   out << std::setprecision(17);
   for (const auto& [id, n] : graph.nodes()) {

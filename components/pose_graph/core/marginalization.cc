@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "components/pose_graph/core/initialization.h"
 #include "components/pose_graph/core/optimizer.h"
 #include "components/pose_graph/core/relative_pose_cost.h"
 #include "components/pose_graph/core/sparse_cholesky.h"
@@ -21,6 +22,7 @@ namespace {
 // A factor linearized at the current estimate: whitened Jacobian blocks (m x 3), one per node.
 struct LinearFactor {
   std::vector<std::pair<NodeId, Eigen::MatrixXd>> blocks;
+  Eigen::VectorXd r;  // the whitened residual
 };
 
 Eigen::Matrix3d SqrtInfoT(const Eigen::Matrix3d& information) {
@@ -30,13 +32,14 @@ Eigen::Matrix3d SqrtInfoT(const Eigen::Matrix3d& information) {
 LinearFactor Linearize(const RelativeFactor& f, const Pose2& pi, const Pose2& pj) {
   const RelativeLinearization l = LinearizeRelative(pi, pj, f.measurement);
   const Eigen::Matrix3d s = SqrtInfoT(f.information);
-  return LinearFactor{{{f.from, s * l.Ji}, {f.to, s * l.Jj}}};
+  return LinearFactor{{{f.from, s * l.Ji}, {f.to, s * l.Jj}}, s * l.e};
 }
 
 LinearFactor Linearize(const PriorFactor& p, const Pose2& pose) {
   // A prior is the relative error from its constant measurement with the identity as measurement.
   const RelativeLinearization l = LinearizeRelative(p.measurement, pose, Pose2{});
-  return LinearFactor{{{p.node, SqrtInfoT(p.information) * l.Jj}}};
+  const Eigen::Matrix3d s = SqrtInfoT(p.information);
+  return LinearFactor{{{p.node, s * l.Jj}}, s * l.e};
 }
 
 // The unwhitened Jacobian d e / d x (3n x 3n) of a dense factor's stacked error at `poses`.
@@ -56,6 +59,7 @@ LinearFactor Linearize(const DenseFactor& d, const std::vector<Pose2>& poses) {
   const Eigen::MatrixXd J = d.sqrt_information * DenseErrorJacobian(d, poses);
   LinearFactor lf;
   for (std::size_t k = 0; k < d.nodes.size(); ++k) lf.blocks.emplace_back(d.nodes[k], J.middleCols<3>(3 * k));
+  lf.r = d.sqrt_information * d.Error(poses);
   return lf;
 }
 
@@ -133,7 +137,16 @@ MarginalTarget ComputeMarginalTarget(const PoseGraph& graph, const std::set<Node
   std::vector<Eigen::Triplet<double>> hrr;  // upper triangle
   Eigen::MatrixXd hrb = Eigen::MatrixXd::Zero(3 * nr, 3 * nb);
   Eigen::MatrixXd hbb = Eigen::MatrixXd::Zero(3 * nb, 3 * nb);
+  Eigen::VectorXd gr = Eigen::VectorXd::Zero(3 * nr), gb = Eigen::VectorXd::Zero(3 * nb);  // J^T r
   ForEachLinearized(graph, &remove, [&](const LinearFactor& lf) {
+    for (const auto& [a, ja] : lf.blocks) {
+      const auto ra = ri.find(a);
+      if (ra != ri.end()) {
+        gr.segment<3>(3 * ra->second) += ja.transpose() * lf.r;
+      } else {
+        gb.segment<3>(3 * bi.at(a)) += ja.transpose() * lf.r;
+      }
+    }
     for (const auto& [a, ja] : lf.blocks) {
       for (const auto& [b, jb] : lf.blocks) {
         const Eigen::Matrix3d h = ja.transpose() * jb;
@@ -156,6 +169,7 @@ MarginalTarget ComputeMarginalTarget(const PoseGraph& graph, const std::set<Node
   MarginalTarget t;
   t.blanket.assign(blanket.begin(), blanket.end());
   for (const NodeId id : t.blanket) t.estimate.push_back(graph.node(id).pose);
+  t.mean = t.estimate;
   if (nr == 0) {
     t.information = Eigen::MatrixXd::Zero(3 * nb, 3 * nb);
     return t;
@@ -164,8 +178,26 @@ MarginalTarget ComputeMarginalTarget(const PoseGraph& graph, const std::set<Node
   if (!chol.Factorize(3 * nr, hrr)) {
     throw std::invalid_argument("the removed nodes are not constrained by anything kept (singular block)");
   }
-  t.information = nb == 0 ? hbb : Eigen::MatrixXd(hbb - hrb.transpose() * chol.Solve(hrb));
+  if (nb == 0) {
+    t.information = hbb;
+    return t;
+  }
+  const Eigen::MatrixXd x = chol.Solve(hrb);  // Hrr^-1 Hrb
+  t.information = hbb - hrb.transpose() * x;
   t.information = 0.5 * (t.information + t.information.transpose());
+  // The mean: Lambda delta = -eta, eta = g_b - Hbr Hrr^-1 g_r, with the first blanket node held.
+  const Eigen::VectorXd eta = gb - x.transpose() * gr;
+  const int d = 3 * (nb - 1);
+  if (d > 0) {
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(t.information.bottomRightCorner(d, d));
+    if (ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all()) {
+      const Eigen::VectorXd delta = -ldlt.solve(eta.tail(d));
+      for (int k = 1; k < nb; ++k) {
+        const Pose2& e = t.estimate[k];
+        t.mean[k] = Pose2{e.x + delta(3 * k - 3), e.y + delta(3 * k - 2), WrapAngle(e.theta + delta(3 * k - 1))};
+      }
+    }
+  }
   return t;
 }
 
@@ -212,7 +244,7 @@ std::vector<RelativeFactor> RecoverTreeFactors(const MarginalTarget& target,
     f.from = a;
     f.to = b;
     f.kind = FactorKind::kMarginal;
-    f.measurement = Between(target.estimate[i], target.estimate[j]);
+    f.measurement = Between(target.mean[i], target.mean[j]);
     Eigen::Matrix3d info = RelativeCovariance(target, sigma, i, j).inverse();
     f.information = 0.5 * (info + info.transpose());
     out.push_back(f);
@@ -225,11 +257,11 @@ DenseFactor RecoverDenseFactor(const MarginalTarget& target) {
   if (n < 2) throw std::invalid_argument("a dense factor needs a blanket of at least two nodes");
   DenseFactor d;
   d.nodes = target.blanket;
-  d.measurements.push_back(target.estimate[0]);
-  for (int k = 1; k < n; ++k) d.measurements.push_back(Between(target.estimate[0], target.estimate[k]));
+  d.measurements.push_back(target.mean[0]);
+  for (int k = 1; k < n; ++k) d.measurements.push_back(Between(target.mean[0], target.mean[k]));
   // The target in the factor's error coordinates: Lambda_e = J^-T Lambda J^-1 (J invertible: block
-  // triangular with rotations on the diagonal).
-  const Eigen::MatrixXd J = DenseErrorJacobian(d, target.estimate);
+  // triangular with rotations on the diagonal), J at the mean, where the factor's residual vanishes.
+  const Eigen::MatrixXd J = DenseErrorJacobian(d, target.mean);
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
   const Eigen::MatrixXd jinv = lu.inverse();
   Eigen::MatrixXd info_e = jinv.transpose() * target.information * jinv;
@@ -330,18 +362,40 @@ MarginalizationReport Marginalize(PoseGraph& graph, const std::set<NodeId>& remo
                                   const MarginalizationOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   MarginalizationReport report;
-  MarginalTarget target;
-  if (options.local_optimization) {
-    for (const NodeId id : remove) {
-      if (!graph.HasNode(id)) throw std::invalid_argument("cannot marginalize missing node " + std::to_string(id));
+  for (const NodeId id : remove) {
+    if (!graph.HasNode(id)) throw std::invalid_argument("cannot marginalize missing node " + std::to_string(id));
+  }
+  PoseGraph sub = BlanketSubgraph(graph, remove);
+  // Removed nodes in separate pieces (a region the robot crossed twice) have separate blankets, each with
+  // its own gauge: one marginalization per piece.
+  const auto pieces = ConnectedComponents(sub);
+  if (pieces.size() > 1) {
+    for (const auto& piece : pieces) {
+      std::set<NodeId> part;
+      for (const NodeId id : piece) {
+        if (remove.count(id) != 0) part.insert(id);
+      }
+      if (part.empty()) continue;
+      const MarginalizationReport r = Marginalize(graph, part, options);
+      report.removed += r.removed;
+      report.blanket += r.blanket;
+      report.factors_removed += r.factors_removed;
+      report.factors_added += r.factors_added;
+      report.kld += r.kld;
+      report.local_iterations += r.local_iterations;
     }
-    PoseGraph sub = BlanketSubgraph(graph, remove);
+    report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+  }
+  MarginalTarget target;
+  if (options.mean == MarginalizationOptions::Mean::kLocalOptimum) {
     OptimizerOptions local;
     local.function_tolerance = 1e-9;  // small problem: converge fully
     report.local_iterations = Optimize(sub, local).iterations;
     target = ComputeMarginalTarget(sub, remove);
   } else {
     target = ComputeMarginalTarget(graph, remove);
+    if (options.mean == MarginalizationOptions::Mean::kCurrentEstimate) target.mean = target.estimate;
   }
   std::vector<RelativeFactor> relatives;
   std::vector<DenseFactor> denses;
@@ -350,10 +404,9 @@ MarginalizationReport Marginalize(PoseGraph& graph, const std::set<NodeId>& remo
   if (target.blanket.size() == 1) {
     // Only absolute information can remain on a single node, and only if some came from a prior or a
     // dense factor (otherwise the target is zero up to rounding).
-    const bool absolute_source =
-        std::any_of(graph.priors().begin(), graph.priors().end(),
-                    [&](const PriorFactor& p) { return remove.count(p.node) != 0; }) ||
-        !graph.denses().empty();
+    const bool absolute_source = std::any_of(graph.priors().begin(), graph.priors().end(),
+                                             [&](const PriorFactor& p) { return remove.count(p.node) != 0; }) ||
+                                 !graph.denses().empty();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Eigen::Matrix3d(target.information));
     if (absolute_source && eig.eigenvalues().minCoeff() > 1e-9 * eig.eigenvalues().maxCoeff()) {
       prior = PriorFactor{target.blanket[0], target.estimate[0], target.information};
@@ -421,7 +474,8 @@ std::vector<NodeId> SelectAnchors(const PoseGraph& graph, const std::vector<Node
     }
     chosen[best] = true;
     anchors.push_back(nodes[best]);
-    for (int k = 0; k < n; ++k) dist[k] = pick == 0 ? (p[k] - p[best]).norm() : std::min(dist[k], (p[k] - p[best]).norm());
+    for (int k = 0; k < n; ++k)
+      dist[k] = pick == 0 ? (p[k] - p[best]).norm() : std::min(dist[k], (p[k] - p[best]).norm());
   }
   std::sort(anchors.begin(), anchors.end());
   return anchors;

@@ -6,8 +6,8 @@
 // 1. the exact marginal over the Markov blanket of the nodes to remove, linearized at the current
 //    estimate, by the Schur complement of a sparse Cholesky factorization (ComputeMarginalTarget);
 // 2. factors on a chosen topology whose information reproduces it (Nonlinear Factor Recovery): measurements
-//    = the current relative estimates (zero residual at the linearization point), information chosen to
-//    minimize the KL divergence to the target —
+//    = the relative poses at the marginal's mean (by default the current estimate: zero residual at the
+//    linearization point), information chosen to minimize the KL divergence to the target —
 //    - kChowLiuTree: relative-pose factors on the spanning tree that minimizes that divergence, each with
 //      the closed-form information (the inverse of its relative pose's covariance under the target);
 //    - kDense: one n-ary factor over the whole blanket whose information is the target itself expressed
@@ -32,6 +32,11 @@ struct MarginalTarget {
   std::vector<NodeId> blanket;  // ascending
   std::vector<Pose2> estimate;  // linearization point, one per blanket node
   Eigen::MatrixXd information;  // 3|B| x 3|B| over (x, y, theta) of the blanket nodes, in that order
+  // The linearized marginal's mean: the estimate moved by one Gauss-Newton step of the removed factors
+  // (-Lambda^+ eta, eta the Schur-complemented gradient; the gauge held at the first node). Equal to the
+  // estimate when the removed factors alone are at their optimum. The recovered measurements are taken
+  // here.
+  std::vector<Pose2> mean;
 };
 
 // Linearizes every factor touching a node of `remove` (relative, prior and dense factors) and eliminates
@@ -49,7 +54,7 @@ MarginalTarget ComputeMarginalTarget(const PoseGraph& graph, const std::set<Node
 std::vector<std::pair<NodeId, NodeId>> ChowLiuTree(const MarginalTarget& target);
 
 // Relative-pose factors between blanket nodes on the tree `edges` (pairs of blanket node ids): measurement
-// = the current relative estimate, information = the inverse of that relative pose's covariance under the
+// = the relative pose at the target's mean, information = the inverse of that relative pose's covariance under the
 // target (the KL-minimizing choice on a tree, Mazuran et al., Sec. 4). Factors have kind kMarginal. The
 // tree keeps relative information only: absolute information in the target (from priors) is dropped.
 std::vector<RelativeFactor> RecoverTreeFactors(const MarginalTarget& target,
@@ -74,11 +79,19 @@ MarginalTopology ParseTopology(const std::string& name);
 
 struct MarginalizationOptions {
   MarginalTopology topology = MarginalTopology::kChowLiuTree;
-  // Optimize the subgraph of the factors touching the removed nodes first (the Markov blanket's nodes
-  // free, its gauge held) and linearize there: the marginal's mean then is the linearization point, so
-  // the recovered measurements are the marginal's and not the current estimate, which the rest of the
-  // graph pulls away from it (Mazuran et al., Sec. 3).
-  bool local_optimization = true;
+  // Where the recovered measurements come from (the marginal's mean is not the current estimate in
+  // general: the rest of the graph pulls the blanket away from where the removed factors alone put it):
+  //   kLinearizedMean (default): the target's mean, one Gauss-Newton step of the removed factors from the
+  //     estimate — first-order exact: on a noisy ring the reduced graph re-optimizes to the full optimum
+  //     within 1e-5 m, where the current estimate is off by up to 2.6 cm (tests). Its weak spot: a weakly
+  //     constrained blanket takes a long step along its soft directions, where the relative measurements
+  //     are nonlinear in it (M3500, 97% marginalized cell by cell: 0.42 m RMS against 6 mm for the
+  //     current estimate, docs/benchmarks.md);
+  //   kCurrentEstimate: the estimate itself (right when the removed factors are at their own optimum);
+  //   kLocalOptimum: optimize the subgraph of the factors touching the removed nodes first (blanket free,
+  //     its gauge held) and linearize at its optimum (Mazuran et al., Sec. 3).
+  enum class Mean { kLinearizedMean, kCurrentEstimate, kLocalOptimum };
+  Mean mean = Mean::kLinearizedMean;
 };
 
 struct MarginalizationReport {
@@ -86,16 +99,19 @@ struct MarginalizationReport {
   std::size_t blanket = 0;          // kept nodes the removed ones touched
   std::size_t factors_removed = 0;  // factors that touched a removed node
   std::size_t factors_added = 0;
-  double kld = 0;  // of the recovered factors against the exact linearized marginal
-  int local_iterations = 0;  // of the local optimization
+  double kld = 0;            // of the recovered factors against the exact linearized marginal
+  int local_iterations = 0;  // of the local optimization (kLocalOptimum)
   double time_s = 0;
 };
 
 // The subgraph of the factors touching `remove`: those nodes, their blanket and those factors.
 PoseGraph BlanketSubgraph(const PoseGraph& graph, const std::set<NodeId>& remove);
 
-// Marginalizes `remove` out of the graph (steps 1-3 above). A blanket of one node gets a prior when the
-// target holds absolute information and nothing otherwise. Throws as ComputeMarginalTarget.
+// Marginalizes `remove` out of the graph (steps 1-3 above). Removed nodes that fall into separate pieces
+// (connected only through kept nodes, e.g. two passes through a region) are marginalized piece by piece,
+// each with its own blanket; the report sums them (kld: the sum, which is the KLD of the product). A
+// blanket of one node gets a prior when the target holds absolute information and nothing otherwise.
+// Throws as ComputeMarginalTarget.
 MarginalizationReport Marginalize(PoseGraph& graph, const std::set<NodeId>& remove,
                                   const MarginalizationOptions& options = {});
 

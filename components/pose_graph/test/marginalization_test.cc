@@ -7,7 +7,6 @@
 #include <random>
 
 #include "components/pose_graph/core/initialization.h"
-
 #include "components/pose_graph/core/optimizer.h"
 
 namespace ralc::pose_graph {
@@ -89,7 +88,6 @@ TEST(Marginalization, RejectsMissingAndUnconstrainedNodes) {
   EXPECT_THROW(ComputeMarginalTarget(g, {9}), std::invalid_argument);
   EXPECT_THROW(ComputeMarginalTarget(g, {7}), std::invalid_argument);
 }
-
 
 // The loopy clique of the test above: a centre node that sees four corners joined in a ring.
 PoseGraph Clique() {
@@ -183,8 +181,11 @@ TEST(Marginalization, DenseRewriteKeepsTheOptimumAndTheMarginalCovariances) {
   for (const auto& [id, n] : g.nodes()) poses[id] = n.pose;
   const std::size_t factors = g.num_factors();
 
+  // The marginal's linearized mean as measurements: exact to first order.
   MarginalizationOptions options;
   options.topology = MarginalTopology::kDense;
+  options.mean = MarginalizationOptions::Mean::kLinearizedMean;
+  PoseGraph at_estimate = g;
   const MarginalizationReport r = Marginalize(g, remove, options);
   EXPECT_EQ(r.removed, 12u);
   EXPECT_GE(r.blanket, 2u);
@@ -193,6 +194,20 @@ TEST(Marginalization, DenseRewriteKeepsTheOptimumAndTheMarginalCovariances) {
   EXPECT_EQ(g.num_nodes(), 28u);
   EXPECT_EQ(g.num_factors(), factors - r.factors_removed + 1);
   for (const NodeId id : remove) EXPECT_FALSE(g.HasNode(id));
+
+  // The current estimate as measurements ignores the pull of the rest of the graph on the blanket:
+  // re-optimizing moves the kept nodes (here by up to 1.5 cm, with 30% of a 2 cm-noise ring removed at
+  // once; on M3500 cell by cell it does better than the linearized mean, docs/benchmarks.md).
+  MarginalizationOptions at_estimate_options{MarginalTopology::kDense};
+  at_estimate_options.mean = MarginalizationOptions::Mean::kCurrentEstimate;
+  Marginalize(at_estimate, remove, at_estimate_options);
+  Optimize(at_estimate);
+  double moved = 0;
+  for (const auto& [id, n] : at_estimate.nodes()) {
+    moved = std::max({moved, std::abs(n.pose.x - poses[id].x), std::abs(n.pose.y - poses[id].y)});
+  }
+  EXPECT_GT(moved, 1e-4);
+  EXPECT_LT(moved, 0.03);
 
   // Re-optimizing moves nothing (the marginal's mean is where the full optimum put the blanket) ...
   Optimize(g);
@@ -219,13 +234,14 @@ TEST(Marginalization, DenseRewriteAtTheCurrentEstimateKeepsTheMarginalCovariance
   const auto before = ComputeCovariances(g, CovarianceQuery{watch, {{9, 22}}});
   MarginalizationOptions options;
   options.topology = MarginalTopology::kDense;
-  options.local_optimization = false;  // linearized where the covariances are computed
+  options.mean = MarginalizationOptions::Mean::kCurrentEstimate;  // where the covariances are computed
   EXPECT_LT(Marginalize(g, remove, options).kld, 1e-8);
   const auto after = ComputeCovariances(g, CovarianceQuery{watch, {{9, 22}}});
   ASSERT_TRUE(before.ok && after.ok);
   for (const NodeId id : watch) {
-    EXPECT_TRUE(after.marginals.at(id).isApprox(before.marginals.at(id), 1e-6))
-        << id << "\n" << after.marginals.at(id) << "\nvs\n" << before.marginals.at(id);
+    EXPECT_TRUE(after.marginals.at(id).isApprox(before.marginals.at(id), 1e-6)) << id << "\n"
+                                                                                << after.marginals.at(id) << "\nvs\n"
+                                                                                << before.marginals.at(id);
   }
   EXPECT_TRUE(after.joints.at({9, 22}).isApprox(before.joints.at({9, 22}), 1e-6));
 }
@@ -252,23 +268,32 @@ TEST(Marginalization, TreeRewriteIsCloseAndSparse) {
   }
 }
 
-TEST(Marginalization, LocalOptimizationFindsTheMarginalsMean) {
-  // Away from the optimum the marginal's mean is not the current estimate: with the local optimization the
-  // dense factor's measurements are the removed factors' own optimum, so the reduced graph optimizes to the
-  // full graph's optimum.
-  PoseGraph full = NoisyRing(30, 3, 11);
-  PoseGraph g = full;
-  for (auto& [id, n] : g.mutable_nodes()) n.pose.x += 0.05 * std::sin(1.7 * static_cast<double>(id));
-  std::set<NodeId> remove;
-  for (NodeId k = 5; k < 12; ++k) remove.insert(k);
-  MarginalizationOptions options;
-  options.topology = MarginalTopology::kDense;
-  const auto r = Marginalize(g, remove, options);
-  EXPECT_GT(r.local_iterations, 0);
-  Optimize(g);
-  for (const auto& [id, n] : g.nodes()) {
-    EXPECT_NEAR(n.pose.x, full.node(id).pose.x, 2e-3) << id;
-    EXPECT_NEAR(n.pose.y, full.node(id).pose.y, 2e-3) << id;
+TEST(Marginalization, TheMarginalsMeanIsNotTheCurrentEstimate) {
+  // Away from the optimum the marginal's mean is not the current estimate: with the linearized mean (one
+  // Gauss-Newton step) or the local optimum as the dense factor's measurements the reduced graph optimizes
+  // to the full graph's optimum; with the current estimate it does not.
+  for (const auto mean : {MarginalizationOptions::Mean::kLinearizedMean, MarginalizationOptions::Mean::kLocalOptimum,
+                          MarginalizationOptions::Mean::kCurrentEstimate}) {
+    PoseGraph full = NoisyRing(30, 3, 11);
+    PoseGraph g = full;
+    for (auto& [id, n] : g.mutable_nodes()) n.pose.x += 0.05 * std::sin(1.7 * static_cast<double>(id));
+    std::set<NodeId> remove;
+    for (NodeId k = 5; k < 12; ++k) remove.insert(k);
+    MarginalizationOptions options;
+    options.topology = MarginalTopology::kDense;
+    options.mean = mean;
+    const auto r = Marginalize(g, remove, options);
+    EXPECT_EQ(r.local_iterations > 0, mean == MarginalizationOptions::Mean::kLocalOptimum);
+    Optimize(g);
+    double worst = 0;
+    for (const auto& [id, n] : g.nodes()) {
+      worst = std::max({worst, std::abs(n.pose.x - full.node(id).pose.x), std::abs(n.pose.y - full.node(id).pose.y)});
+    }
+    if (mean == MarginalizationOptions::Mean::kCurrentEstimate) {
+      EXPECT_GT(worst, 5e-3);
+    } else {
+      EXPECT_LT(worst, 2e-3) << static_cast<int>(mean);
+    }
   }
 }
 
