@@ -75,6 +75,9 @@ BuiltProblem Build(const PoseGraph& graph) {
   ceres::Problem::Options popt;
   popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   popt.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  // PoseGraph already guarantees what Ceres would check per residual block (endpoints exist, no block
+  // twice in one factor, sizes): skip the checks.
+  popt.disable_all_safety_checks = true;
   b.problem = std::make_unique<ceres::Problem>(popt);
   for (const auto& f : graph.relatives()) {
     b.problem->AddResidualBlock(new RelativePoseCost(f.measurement, f.information), MakeLoss(f), b.blocks[f.from].v,
