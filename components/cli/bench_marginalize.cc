@@ -20,6 +20,7 @@ struct BenchMargFlags {
   std::string file;
   double cell = 10.0;
   int anchors = 2;
+  int max_cells = 0;  // 0: all
   std::vector<std::string> topologies = {"tree", "dense"};
   bool json = false;
   std::string mean = "linearized";
@@ -96,6 +97,7 @@ int RunBenchMarginalizeOrThrow(const BenchMargFlags& flags) {
     double kld_sum = 0, kld_max = 0, marg_time = 0;
     std::size_t removed = 0, marginalizations = 0, max_blanket = 0;
     for (const auto& [cell, ids] : cells) {
+      if (flags.max_cells > 0 && static_cast<int>(marginalizations) >= flags.max_cells) break;
       const auto keep = pose_graph::SelectAnchors(g, ids, {}, flags.anchors);
       std::set<pose_graph::NodeId> remove(ids.begin(), ids.end());
       for (const auto id : keep) remove.erase(id);
@@ -167,6 +169,8 @@ void AddBenchMarginalizeCommand(CLI::App& bench, int& exit_code) {
   cmd->add_option("--cell", flags->cell, "Cell size in metres (one region per cell)")
       ->check(CLI::Range(0.1, 1e6))
       ->capture_default_str();
+  cmd->add_option("--max-cells", flags->max_cells, "Marginalize only the first N cells (0: all), the rest stays")
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--anchors", flags->anchors, "Anchors kept per cell")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

@@ -36,6 +36,7 @@ Eigen::VectorXd DenseFactor::Error(const std::vector<Pose2>& poses) const {
   Eigen::VectorXd e(3 * n);
   e.segment<3>(0) = Between(measurements[0], poses[0]).ToVector();
   for (int k = 1; k < n; ++k) e.segment<3>(3 * k) = RelativeError(poses[0], poses[k], measurements[k]);
+  if (offset.size() == e.size()) e -= offset;
   return e;
 }
 
@@ -52,6 +53,9 @@ void PoseGraph::AddDense(DenseFactor f) {
     throw std::invalid_argument("dense factor: sizes of nodes, measurements and sqrt_information disagree");
   }
   if (!f.sqrt_information.allFinite()) throw std::invalid_argument("dense factor: information is not finite");
+  if (f.offset.size() != 0 && (f.offset.size() != static_cast<Eigen::Index>(3 * n) || !f.offset.allFinite())) {
+    throw std::invalid_argument("dense factor: offset must be empty or 3 values per node, finite");
+  }
   denses_.push_back(std::move(f));
 }
 

@@ -40,16 +40,19 @@ struct RelativeFactor {
 // An n-ary factor over nodes[0..n-1] (nodes[0] the root), from a dense marginalization: the errors
 //   e_0 = (Z_0^-1 T_0)                      the root's pose against measurements[0]
 //   e_k = RelativeError(T_0, T_k, Z_k)      node k in the root's frame against measurements[k], k >= 1
-// stacked into e (3n), whitened as r = sqrt_information * e (m x 3n, m <= 3n; sqrt_information^T
-// sqrt_information is the information over e). Without absolute information the rows for e_0 are absent
-// in effect (their columns are zero) and the factor only constrains relative poses.
+// stacked into e (3n), whitened as r = sqrt_information * (e - offset) (m x 3n, m <= 3n;
+// sqrt_information^T sqrt_information is the information over e; offset: where in e the constraint's
+// mean lies, empty for zero — a generic linear constraint in the errors' coordinates, Carlevaris-Bianco
+// et al. 2014). Without absolute information the rows for e_0 are absent in effect (their columns are
+// zero) and the factor only constrains relative poses.
 struct DenseFactor {
   std::vector<NodeId> nodes;
   std::vector<Pose2> measurements;
   Eigen::MatrixXd sqrt_information;
+  Eigen::VectorXd offset;  // 3n, or empty
   FactorKind kind = FactorKind::kMarginal;
 
-  // The stacked error e (3n) at the given node poses (in the order of `nodes`).
+  // The stacked error e (3n) at the given node poses (in the order of `nodes`), less the offset.
   Eigen::VectorXd Error(const std::vector<Pose2>& poses) const;
 };
 

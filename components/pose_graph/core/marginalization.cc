@@ -255,13 +255,16 @@ std::vector<RelativeFactor> RecoverTreeFactors(const MarginalTarget& target,
 DenseFactor RecoverDenseFactor(const MarginalTarget& target) {
   const int n = static_cast<int>(target.blanket.size());
   if (n < 2) throw std::invalid_argument("a dense factor needs a blanket of at least two nodes");
+  // Measurements at the linearization point, the mean as an offset in the errors' coordinates: the
+  // factor's quadratic model there is the linearized marginal exactly (information and mean), with the
+  // gauge directions mapping onto e_0 and carrying no information.
   DenseFactor d;
   d.nodes = target.blanket;
-  d.measurements.push_back(target.mean[0]);
-  for (int k = 1; k < n; ++k) d.measurements.push_back(Between(target.mean[0], target.mean[k]));
+  d.measurements.push_back(target.estimate[0]);
+  for (int k = 1; k < n; ++k) d.measurements.push_back(Between(target.estimate[0], target.estimate[k]));
   // The target in the factor's error coordinates: Lambda_e = J^-T Lambda J^-1 (J invertible: block
-  // triangular with rotations on the diagonal), J at the mean, where the factor's residual vanishes.
-  const Eigen::MatrixXd J = DenseErrorJacobian(d, target.mean);
+  // triangular with rotations on the diagonal).
+  const Eigen::MatrixXd J = DenseErrorJacobian(d, target.estimate);
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
   const Eigen::MatrixXd jinv = lu.inverse();
   Eigen::MatrixXd info_e = jinv.transpose() * target.information * jinv;
@@ -279,6 +282,14 @@ DenseFactor RecoverDenseFactor(const MarginalTarget& target) {
     if (lambda(k) <= floor) continue;
     d.sqrt_information.row(row++) = std::sqrt(lambda(k)) * eig.eigenvectors().col(k).transpose();
   }
+  // offset = J (mean - estimate): where the linearized marginal is centred, in the errors' coordinates.
+  Eigen::VectorXd delta(3 * n);
+  for (int k = 0; k < n; ++k) {
+    const Pose2& m = target.mean[k];
+    const Pose2& e = target.estimate[k];
+    delta.segment<3>(3 * k) << m.x - e.x, m.y - e.y, WrapAngle(m.theta - e.theta);
+  }
+  if (delta.cwiseAbs().maxCoeff() > 0) d.offset = J * delta;
   return d;
 }
 
@@ -418,7 +429,14 @@ MarginalizationReport Marginalize(PoseGraph& graph, const std::set<NodeId>& remo
     } else {
       relatives = RecoverTreeFactors(target, ChowLiuTree(target));
     }
-    report.kld = GaussianKld(target.information, ImpliedInformation(target, relatives, denses));
+    // The KLD of the recovered information: both at the linearization point, the factors' measurements
+    // put there too (the move to the mean is not what it measures).
+    std::vector<RelativeFactor> relatives_at = relatives;
+    std::vector<DenseFactor> denses_at = denses;
+    auto at = [&](NodeId id) { return target.estimate[IndexOf(target.blanket, id)]; };
+    for (auto& f : relatives_at) f.measurement = Between(at(f.from), at(f.to));
+    for (auto& d : denses_at) d.offset.resize(0);  // measured at the estimate already
+    report.kld = GaussianKld(target.information, ImpliedInformation(target, relatives_at, denses_at));
   }
   auto touches = [&](const std::vector<NodeId>& ids) {
     return std::any_of(ids.begin(), ids.end(), [&](NodeId id) { return remove.count(id) != 0; });

@@ -11,7 +11,8 @@
 //    - kChowLiuTree: relative-pose factors on the spanning tree that minimizes that divergence, each with
 //      the closed-form information (the inverse of its relative pose's covariance under the target);
 //    - kDense: one n-ary factor over the whole blanket whose information is the target itself expressed
-//      in relative poses from a root (exact: KLD 0 up to rounding);
+//      in relative poses from a root, and whose offset is the target's mean (exact: KLD 0 up to
+//      rounding);
 // 3. the graph rewritten: removed nodes and every factor touching them gone, the recovered factors added.
 //
 // Every marginalization reports its KLD against the exact linearized marginal.
@@ -60,7 +61,8 @@ std::vector<std::pair<NodeId, NodeId>> ChowLiuTree(const MarginalTarget& target)
 std::vector<RelativeFactor> RecoverTreeFactors(const MarginalTarget& target,
                                                const std::vector<std::pair<NodeId, NodeId>>& edges);
 
-// One n-ary factor over the blanket (root = its first node) carrying the target exactly.
+// One n-ary factor over the blanket (root = its first node) carrying the target exactly: measurements at
+// the linearization point, information and mean (as the offset) of the linearized marginal.
 // std::invalid_argument when the blanket has fewer than two nodes.
 DenseFactor RecoverDenseFactor(const MarginalTarget& target);
 
@@ -79,15 +81,16 @@ MarginalTopology ParseTopology(const std::string& name);
 
 struct MarginalizationOptions {
   MarginalTopology topology = MarginalTopology::kChowLiuTree;
-  // Where the recovered measurements come from (the marginal's mean is not the current estimate in
-  // general: the rest of the graph pulls the blanket away from where the removed factors alone put it):
-  //   kLinearizedMean (default): the target's mean, one Gauss-Newton step of the removed factors from the
-  //     estimate — first-order exact: on a noisy ring the reduced graph re-optimizes to the full optimum
-  //     within 1e-5 m, where the current estimate is off by up to 2.6 cm (tests). Its weak spot: a weakly
-  //     constrained blanket takes a long step along its soft directions, where the relative measurements
-  //     are nonlinear in it (M3500, 97% marginalized cell by cell: 0.42 m RMS against 6 mm for the
-  //     current estimate, docs/benchmarks.md);
-  //   kCurrentEstimate: the estimate itself (right when the removed factors are at their own optimum);
+  // Where the constraint is centred (the marginal's mean is not the current estimate in general: the
+  // rest of the graph pulls the blanket away from where the removed factors alone put it):
+  //   kLinearizedMean (default): the linearized marginal's mean, one Gauss-Newton step of the removed
+  //     factors from the estimate. The dense factor carries it as an offset in its errors' coordinates
+  //     (exact to first order: M3500 re-optimizes to within 3 mm RMS of the full optimum even with 97% of
+  //     its nodes marginalized cell by cell); tree factors take their measurements there (one to five
+  //     10 m cells of M3500: 0.8 mm / 29 mm RMS, better than the current estimate; but with 97% removed,
+  //     long steps of weakly constrained blankets make it 0.54 m, docs/benchmarks.md);
+  //   kCurrentEstimate: the estimate itself (right when the removed factors are at their own optimum;
+  //     on a noisy ring it leaves the reduced graph's optimum up to 2.6 cm off, tests);
   //   kLocalOptimum: optimize the subgraph of the factors touching the removed nodes first (blanket free,
   //     its gauge held) and linearize at its optimum (Mazuran et al., Sec. 3).
   enum class Mean { kLinearizedMean, kCurrentEstimate, kLocalOptimum };

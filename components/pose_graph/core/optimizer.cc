@@ -91,7 +91,7 @@ BuiltProblem Build(const PoseGraph& graph) {
   for (const auto& d : graph.denses()) {
     std::vector<double*> params;
     for (const NodeId id : d.nodes) params.push_back(b.blocks[id].v);
-    b.problem->AddResidualBlock(new DenseMarginalCost(d.measurements, d.sqrt_information), nullptr, params);
+    b.problem->AddResidualBlock(new DenseMarginalCost(d.measurements, d.sqrt_information, d.offset), nullptr, params);
   }
   std::set<NodeId> constant;
   for (const auto& [id, n] : graph.nodes()) {

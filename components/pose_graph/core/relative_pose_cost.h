@@ -84,8 +84,8 @@ class RelativePoseCost : public ceres::SizedCostFunction<3, 3, 3> {
 // the root first; analytic Jacobians from the relative ones.
 class DenseMarginalCost : public ceres::CostFunction {
  public:
-  DenseMarginalCost(std::vector<Pose2> measurements, Eigen::MatrixXd sqrt_information)
-      : z_(std::move(measurements)), s_(std::move(sqrt_information)) {
+  DenseMarginalCost(std::vector<Pose2> measurements, Eigen::MatrixXd sqrt_information, Eigen::VectorXd offset = {})
+      : z_(std::move(measurements)), s_(std::move(sqrt_information)), offset_(std::move(offset)) {
     set_num_residuals(static_cast<int>(s_.rows()));
     mutable_parameter_block_sizes()->assign(z_.size(), 3);
   }
@@ -101,6 +101,7 @@ class DenseMarginalCost : public ceres::CostFunction {
     for (int k = 1; k < n; ++k) l.push_back(LinearizeRelative(params[0], params[k], z_[k]));
     Eigen::VectorXd e(3 * n);
     for (int k = 0; k < n; ++k) e.segment<3>(3 * k) = l[k].e;
+    if (offset_.size() == e.size()) e -= offset_;
     Eigen::Map<Eigen::VectorXd> r(residuals, m);
     r = s_ * e;
     if (jacobians == nullptr) return true;
@@ -121,6 +122,7 @@ class DenseMarginalCost : public ceres::CostFunction {
  private:
   std::vector<Pose2> z_;
   Eigen::MatrixXd s_;
+  Eigen::VectorXd offset_;
 };
 
 // The same residual for Ceres' automatic differentiation: the reference the analytic Jacobians are tested
