@@ -121,6 +121,10 @@ const common::config::Schema<FeatureOptions>& FeatureOptions::Schema() {
                  Range<double>{0.0, 1.0})
           .Field("range_sigma_prop", &FeatureOptions::range_sigma_prop, "range noise growth per metre",
                  Range<double>{0.0, 1.0})
+          .Field("range_sigma_quad_per_m", &FeatureOptions::range_sigma_quad_per_m, "range noise growth per m^2",
+                 Range<double>{0.0, 1.0})
+          .Field("range_scale_error", &FeatureOptions::range_scale_error,
+                 "systematic range scale error (stereo calibration)", Range<double>{-0.5, 0.5})
           .Field("detection_prob", &FeatureOptions::detection_prob, "probability a visible landmark is detected",
                  Range<double>{0.0, 1.0})
           .Field("mount", &FeatureOptions::mount, "camera frame in the base frame: [x, y, yaw]")
@@ -289,7 +293,9 @@ FeatureFrameData FeatureCamera::Measure(const SimWorld& world, TimeNs stamp) {
     o.descriptor_id = l.descriptor_id;
     o.landmark_id = l.landmark_id;
     o.bearing_rad = static_cast<float>(bearing + options_.bearing_sigma_rad * nb);
-    o.range_m = static_cast<float>(range + (options_.range_sigma_base_m + options_.range_sigma_prop * range) * nr);
+    const double sigma = options_.range_sigma_base_m + options_.range_sigma_prop * range +
+                         options_.range_sigma_quad_per_m * range * range;
+    o.range_m = static_cast<float>(range * (1.0 + options_.range_scale_error) + sigma * nr);
     o.response = static_cast<float>(0.2 + 0.8 * resp * (1.0 - range / options_.max_range_m));
     f.observations.push_back(o);
   }

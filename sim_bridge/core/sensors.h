@@ -146,6 +146,10 @@ struct FeatureOptions {
   double bearing_sigma_rad = 0.005;
   double range_sigma_base_m = 0.01;  // sigma(r) = base + prop * r
   double range_sigma_prop = 0.02;
+  double range_sigma_quad_per_m = 0.004;  // stereo depth noise grows with range^2: + quad * r^2
+  // Stereo calibration: every range reads this fraction too long (a baseline error). Systematic, so no
+  // filter averages it away: with it, visual odometry drifts like a real one (about 1% of distance).
+  double range_scale_error = 0.01;
   double detection_prob = 0.9;  // a visible landmark is detected in a frame
   std::vector<double> mount{0.1, 0.0, 0.0};
 

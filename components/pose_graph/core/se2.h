@@ -41,4 +41,35 @@ inline Eigen::Vector3d RelativeError(const Pose2& i, const Pose2& j, const Pose2
   return Between(z, Between(i, j)).ToVector();
 }
 
+// The unwhitened error e and its Jacobians d e / d pose_i, d e / d pose_j at (pi, pj), pi and pj as
+// (x, y, theta).
+struct RelativeLinearization {
+  Eigen::Vector3d e;
+  Eigen::Matrix3d Ji, Jj;
+};
+
+inline RelativeLinearization LinearizeRelative(const double* pi, const double* pj, const Pose2& z) {
+  const double phi = pi[2] + z.theta;
+  const double c = std::cos(phi), s = std::sin(phi);
+  const double dx = pj[0] - pi[0], dy = pj[1] - pi[1];
+  const double cz = std::cos(z.theta), sz = std::sin(z.theta);
+  RelativeLinearization l;
+  // R(-phi) (t_j - t_i) - R(-theta_z) t_z
+  l.e(0) = c * dx + s * dy - (cz * z.x + sz * z.y);
+  l.e(1) = -s * dx + c * dy - (-sz * z.x + cz * z.y);
+  l.e(2) = WrapAngle(pj[2] - pi[2] - z.theta);
+  l.Ji << -c, -s, -s * dx + c * dy,  //
+      s, -c, -c * dx - s * dy,       //
+      0, 0, -1;
+  l.Jj << c, s, 0,  //
+      -s, c, 0,     //
+      0, 0, 1;
+  return l;
+}
+
+inline RelativeLinearization LinearizeRelative(const Pose2& pi, const Pose2& pj, const Pose2& z) {
+  const double a[3] = {pi.x, pi.y, pi.theta}, b[3] = {pj.x, pj.y, pj.theta};
+  return LinearizeRelative(a, b, z);
+}
+
 }  // namespace ralc::pose_graph

@@ -1,0 +1,11 @@
+# components/vio: visual-inertial-wheel odometry and keyframes.
+ralc_add_core_library(ralc_vio_core
+  SOURCES core/rigid_alignment.cc core/estimator.cc
+  DEPS ralc_common_core ralc_pose_graph_core)
+
+if(RALC_BUILD_TESTS)
+  ralc_add_test(vio_core_test
+    SOURCES test/vio_test.cc
+    DEPS ralc_vio_core ralc_sim_core ralc_test_support
+    TIMEOUT 300)
+endif()

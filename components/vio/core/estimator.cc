@@ -1,0 +1,395 @@
+#include "components/vio/core/estimator.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace ralc::vio {
+
+using common::config::Range;
+using pose_graph::Between;
+using pose_graph::Pose2;
+using pose_graph::WrapAngle;
+
+const common::config::Schema<VioOptions>& VioOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<VioOptions>()
+          .Field("wheel_radius_m", &VioOptions::wheel_radius_m, "nominal wheel radius", Range<double>{0.005, 1.0})
+          .Field("wheel_base_m", &VioOptions::wheel_base_m, "distance between the wheels", Range<double>{0.02, 5.0})
+          .Field("slip_sigma", &VioOptions::slip_sigma, "relative sigma of a wheel's travel per interval",
+                 Range<double>{0.0, 1.0})
+          .Field("wheel_sigma_floor_m", &VioOptions::wheel_sigma_floor_m, "absolute floor of that sigma",
+                 Range<double>{0.0, 0.1})
+          .Field("gyro_noise_density", &VioOptions::gyro_noise_density, "gyro white noise, rad/s/sqrt(Hz)",
+                 Range<double>{1e-6, 1.0})
+          .Field("gyro_bias_random_walk", &VioOptions::gyro_bias_random_walk, "gyro bias walk, rad/s^2/sqrt(Hz)",
+                 Range<double>{0.0, 1.0})
+          .Field("gyro_initial_bias_sigma", &VioOptions::gyro_initial_bias_sigma, "prior sigma of the bias, rad/s",
+                 Range<double>{1e-6, 1.0})
+          .Field("camera_mount", &VioOptions::camera_mount, "feature camera in the base frame: [x, y, yaw]")
+          .Field("range_sigma_base_m", &VioOptions::range_sigma_base_m, "feature range sigma at 0 m",
+                 Range<double>{1e-4, 1.0})
+          .Field("range_sigma_prop", &VioOptions::range_sigma_prop, "feature range sigma per metre",
+                 Range<double>{0.0, 1.0})
+          .Field("range_sigma_quad_per_m", &VioOptions::range_sigma_quad_per_m, "feature range sigma per m^2",
+                 Range<double>{0.0, 1.0})
+          .Field("bearing_sigma_rad", &VioOptions::bearing_sigma_rad, "feature bearing sigma", Range<double>{0.0, 0.5})
+          .Field("match_gate_m", &VioOptions::match_gate_m, "association gate around the prediction",
+                 Range<double>{0.01, 5.0})
+          .Field("ransac_iterations", &VioOptions::ransac_iterations, "RANSAC hypotheses per frame",
+                 Range<int>{1, 100000})
+          .Field("inlier_sigmas", &VioOptions::inlier_sigmas, "inlier threshold in sigmas", Range<double>{0.5, 20.0})
+          .Field("min_inliers", &VioOptions::min_inliers, "inliers needed for a VO update", Range<int>{2, 1000})
+          .Field("vo_covariance_scale", &VioOptions::vo_covariance_scale, "inflation of the VO covariance",
+                 Range<double>{0.1, 1000.0})
+          .Field("vo_gate_chi2", &VioOptions::vo_gate_chi2, "Mahalanobis gate of a VO update", Range<double>{0.1, 1e6})
+          .Field("keyframe_distance_m", &VioOptions::keyframe_distance_m, "travel that makes a keyframe",
+                 Range<double>{0.01, 100.0})
+          .Field("keyframe_angle_rad", &VioOptions::keyframe_angle_rad, "rotation that makes a keyframe",
+                 Range<double>{0.01, 6.3})
+          .Check([](const VioOptions& o) -> std::optional<common::config::Violation> {
+            if (o.camera_mount.size() != 3) return common::config::Violation{"camera_mount", "expected [x, y, yaw]"};
+            return std::nullopt;
+          });
+  return schema;
+}
+
+namespace {
+
+Pose2 MountPose(const std::vector<double>& m) { return Pose2{m[0], m[1], m[2]}; }
+
+// d Between(c, p) / d (c, p) as 3x3 blocks, with (x, y, theta) additive parameters.
+void BetweenJacobians(const Pose2& c, const Pose2& p, Eigen::Matrix3d* Jc, Eigen::Matrix3d* Jp) {
+  const double co = std::cos(c.theta), si = std::sin(c.theta);
+  const double dx = p.x - c.x, dy = p.y - c.y;
+  *Jp << co, si, 0,  //
+      -si, co, 0,    //
+      0, 0, 1;
+  *Jc << -co, -si, -si * dx + co * dy,  //
+      si, -co, -co * dx - si * dy,      //
+      0, 0, -1;
+}
+
+}  // namespace
+
+VioEstimator::VioEstimator(const VioOptions& options) : options_(options) {
+  P_.diagonal().setConstant(1e-12);
+  P_(kB, kB) = options_.gyro_initial_bias_sigma * options_.gyro_initial_bias_sigma;
+}
+
+Pose2 VioEstimator::StatePose(int i) const { return Pose2{x_(i), x_(i + 1), x_(i + 2)}; }
+
+void VioEstimator::SetStatePose(int i, const Pose2& p) {
+  x_(i) = p.x;
+  x_(i + 1) = p.y;
+  x_(i + 2) = WrapAngle(p.theta);
+}
+
+void VioEstimator::CloneInto(int index) {
+  x_.segment<3>(index) = x_.segment<3>(kP);
+  P_.block<3, kN>(index, 0) = P_.block<3, kN>(kP, 0);
+  P_.block<kN, 3>(0, index) = P_.block<kN, 3>(0, kP);
+  P_.block<3, 3>(index, index) = P_.block<3, 3>(kP, kP);
+}
+
+Pose2 VioEstimator::RelativeToClone(int clone, Eigen::Matrix<double, 3, kN>* H) const {
+  const Pose2 c = StatePose(clone), p = StatePose(kP);
+  Eigen::Matrix3d Jc, Jp;
+  BetweenJacobians(c, p, &Jc, &Jp);
+  H->setZero();
+  H->block<3, 3>(0, clone) = Jc;
+  H->block<3, 3>(0, kP) = Jp;
+  return Between(c, p);
+}
+
+void VioEstimator::AddGyro(const GyroSample& sample) {
+  if (sample.stamp_ns <= now_ns_ && have_wheels_) {
+    ++stats_.stale_inputs;  // the interval it belongs to is integrated already
+    rate_ = sample.wz;
+    have_rate_ = true;
+    return;
+  }
+  if (!gyro_.empty() && sample.stamp_ns < gyro_.back().stamp_ns) {
+    ++stats_.stale_inputs;
+    return;
+  }
+  gyro_.push_back(sample);
+}
+
+void VioEstimator::AddFeatures(FeatureFrame frame) {
+  if ((have_wheels_ && frame.stamp_ns < now_ns_) ||
+      (!pending_frames_.empty() && frame.stamp_ns < pending_frames_.back().stamp_ns)) {
+    ++stats_.stale_inputs;
+    return;
+  }
+  pending_frames_.push_back(std::move(frame));
+}
+
+double VioEstimator::IntegrateGyro(TimeNs t0, TimeNs t1, bool* have) {
+  // Zero-order hold: each reading holds until the next one.
+  double integral = 0;
+  TimeNs cur = t0;
+  while (!gyro_.empty() && gyro_.front().stamp_ns <= t1) {
+    const GyroSample s = gyro_.front();
+    gyro_.pop_front();
+    if (have_rate_ && s.stamp_ns > cur) integral += rate_ * 1e-9 * static_cast<double>(s.stamp_ns - cur);
+    cur = std::max(cur, s.stamp_ns);
+    rate_ = s.wz;
+    have_rate_ = true;
+  }
+  if (have_rate_) integral += rate_ * 1e-9 * static_cast<double>(t1 - cur);
+  *have = have_rate_;
+  return integral;
+}
+
+void VioEstimator::Propagate(TimeNs t, double dl, double dr) {
+  const double dt = 1e-9 * static_cast<double>(t - now_ns_);
+  if (dt <= 0) return;
+  bool have_gyro = false;
+  const double gint = IntegrateGyro(now_ns_, t, &have_gyro);
+  now_ns_ = t;
+  const double ds = 0.5 * (dl + dr);
+  const bool at_rest = dl == 0.0 && dr == 0.0;
+  const double b = x_(kB);
+  double dtheta;
+  // d dtheta / d (dl, dr, gint)
+  Eigen::RowVector3d dth_du;
+  if (at_rest) {
+    dtheta = 0;  // a differential drive cannot turn without its wheels
+    dth_du.setZero();
+  } else if (have_gyro) {
+    dtheta = gint - b * dt;
+    dth_du << 0, 0, 1;
+  } else {
+    ++stats_.intervals_without_gyro;
+    dtheta = (dr - dl) / options_.wheel_base_m;
+    dth_du << -1.0 / options_.wheel_base_m, 1.0 / options_.wheel_base_m, 0;
+  }
+  const double th = x_(kP + 2);
+  const double thm = th + 0.5 * dtheta;
+  const double cm = std::cos(thm), sm = std::sin(thm);
+  x_(kP) += ds * cm;
+  x_(kP + 1) += ds * sm;
+  x_(kP + 2) = WrapAngle(th + dtheta);
+  last_v_ = ds / dt;
+  last_w_ = dtheta / dt;
+
+  // Jacobians: F over the state, G over the inputs (dl, dr, gint).
+  StateCov F = StateCov::Identity();
+  const double ddth_db = (!at_rest && have_gyro) ? -dt : 0.0;
+  F(kP, kP + 2) = -ds * sm;
+  F(kP + 1, kP + 2) = ds * cm;
+  F(kP, kB) = -ds * sm * 0.5 * ddth_db;
+  F(kP + 1, kB) = ds * cm * 0.5 * ddth_db;
+  F(kP + 2, kB) = ddth_db;
+  Eigen::Matrix<double, 3, 3> G;
+  for (int k = 0; k < 3; ++k) {
+    const double dds = k < 2 ? 0.5 : 0.0;
+    G(0, k) = dds * cm - ds * sm * 0.5 * dth_du(k);
+    G(1, k) = dds * sm + ds * cm * 0.5 * dth_du(k);
+    G(2, k) = dth_du(k);
+  }
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();
+  if (!at_rest) {
+    const double sl = options_.slip_sigma * std::abs(dl) + options_.wheel_sigma_floor_m;
+    const double sr = options_.slip_sigma * std::abs(dr) + options_.wheel_sigma_floor_m;
+    Q(0, 0) = sl * sl;
+    Q(1, 1) = sr * sr;
+    Q(2, 2) = options_.gyro_noise_density * options_.gyro_noise_density * dt;
+  }
+  P_ = F * P_ * F.transpose();
+  P_.block<3, 3>(kP, kP) += G * Q * G.transpose();
+  P_(kB, kB) += options_.gyro_bias_random_walk * options_.gyro_bias_random_walk * dt;
+
+  // At rest the gyro's mean reading is its bias.
+  if (at_rest && have_gyro) {
+    const double z = gint / dt;
+    const double r = options_.gyro_noise_density * options_.gyro_noise_density / dt;
+    const double s = P_(kB, kB) + r;
+    const Eigen::Matrix<double, kN, 1> K = P_.col(kB) / s;
+    x_ += K * (z - b);
+    x_(kP + 2) = WrapAngle(x_(kP + 2));
+    StateCov IKH = StateCov::Identity();
+    IKH.col(kB) -= K;
+    P_ = IKH * P_ * IKH.transpose() + K * r * K.transpose();
+    ++stats_.zero_velocity_updates;
+  }
+  P_ = 0.5 * (P_ + P_.transpose());
+}
+
+std::optional<OdometryEstimate> VioEstimator::AddWheels(const WheelSample& sample) {
+  if (!have_wheels_) {
+    have_wheels_ = true;
+    last_wheels_ = sample;
+    now_ns_ = sample.stamp_ns;
+    // Readings before the first wheel sample only set the gyro's current rate.
+    bool have = false;
+    IntegrateGyro(now_ns_, now_ns_, &have);
+    while (!pending_frames_.empty() && pending_frames_.front().stamp_ns <= now_ns_) {
+      ApplyFrame(pending_frames_.front());
+      pending_frames_.pop_front();
+    }
+    return std::nullopt;
+  }
+  if (sample.stamp_ns <= last_wheels_.stamp_ns || sample.ticks_per_revolution == 0) {
+    ++stats_.stale_inputs;
+    return std::nullopt;
+  }
+  ++stats_.wheel_samples;
+  const double per_tick = 2.0 * M_PI * options_.wheel_radius_m / sample.ticks_per_revolution;
+  double dl = per_tick * static_cast<double>(sample.left_ticks - last_wheels_.left_ticks);
+  double dr = per_tick * static_cast<double>(sample.right_ticks - last_wheels_.right_ticks);
+  const TimeNs t0 = last_wheels_.stamp_ns, t1 = sample.stamp_ns;
+  // Frames inside the interval: propagate to each (the wheels' travel split in proportion), apply it.
+  double done = 0;  // fraction of the interval propagated
+  while (!pending_frames_.empty() && pending_frames_.front().stamp_ns <= t1) {
+    const FeatureFrame frame = std::move(pending_frames_.front());
+    pending_frames_.pop_front();
+    const double f = static_cast<double>(frame.stamp_ns - t0) / static_cast<double>(t1 - t0);
+    const double step = std::max(0.0, f - done);
+    if (step > 0) Propagate(frame.stamp_ns, dl * step, dr * step);
+    done = std::max(done, f);
+    ApplyFrame(frame);
+  }
+  if (done < 1.0) Propagate(t1, dl * (1.0 - done), dr * (1.0 - done));
+  last_wheels_ = sample;
+  return Current();
+}
+
+void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
+  ++stats_.frames;
+  const Pose2 mount = MountPose(options_.camera_mount);
+  auto point = [](const Feature& f) {
+    return Eigen::Vector2d(f.range_m * std::cos(f.bearing_rad), f.range_m * std::sin(f.bearing_rad));
+  };
+  auto sigma = [&](const Feature& f) {
+    const double sr = options_.range_sigma_base_m + options_.range_sigma_prop * f.range_m +
+                      options_.range_sigma_quad_per_m * f.range_m * f.range_m;
+    const double sb = f.range_m * options_.bearing_sigma_rad;
+    return std::sqrt(sr * sr + sb * sb);
+  };
+  if (have_prev_frame_) {
+    Eigen::Matrix<double, 3, kN> H;
+    const Pose2 predicted = RelativeToClone(kC, &H);        // base motion since the previous frame
+    const Pose2 cam = mount.Inverse() * predicted * mount;  // previous camera <- current camera
+    const double c = std::cos(cam.theta), s = std::sin(cam.theta);
+    // Association: nearest previous feature with the same descriptor inside the gate, each used once.
+    struct Candidate {
+      double d;
+      int prev, cur;
+    };
+    std::vector<Candidate> candidates;
+    for (int j = 0; j < static_cast<int>(frame.features.size()); ++j) {
+      const Eigen::Vector2d p = point(frame.features[j]);
+      const Eigen::Vector2d q(c * p.x() - s * p.y() + cam.x, s * p.x() + c * p.y() + cam.y);
+      for (int i = 0; i < static_cast<int>(prev_frame_.features.size()); ++i) {
+        const Feature& fi = prev_frame_.features[i];
+        if (fi.descriptor_id != frame.features[j].descriptor_id) continue;
+        const double d = (point(fi) - q).norm();
+        if (d <= options_.match_gate_m + 3.0 * (sigma(fi) + sigma(frame.features[j]))) {
+          candidates.push_back({d, i, j});
+        }
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.d < b.d; });
+    std::vector<bool> used_prev(prev_frame_.features.size(), false), used_cur(frame.features.size(), false);
+    scratch_.clear();
+    for (const auto& m : candidates) {
+      if (used_prev[m.prev] || used_cur[m.cur]) continue;
+      used_prev[m.prev] = used_cur[m.cur] = true;
+      const Feature& a = prev_frame_.features[m.prev];
+      const Feature& b = frame.features[m.cur];
+      scratch_.push_back(PointPair{point(a), point(b), std::hypot(sigma(a), sigma(b))});
+    }
+    AlignmentOptions ao;
+    ao.iterations = options_.ransac_iterations;
+    ao.inlier_sigmas = options_.inlier_sigmas;
+    ao.min_inliers = options_.min_inliers;
+    ao.seed = static_cast<std::uint64_t>(frame.stamp_ns);
+    const AlignmentResult a = AlignRansac(scratch_, ao);
+    if (!a.ok) {
+      ++stats_.vo_too_few_matches;
+    } else {
+      // The camera's motion in the base frame: T_b = M T_c M^-1; its covariance through the numeric
+      // Jacobian of that map.
+      auto to_base = [&](const Eigen::Vector3d& v) {
+        const Pose2 t = mount * Pose2{v.x(), v.y(), v.z()} * mount.Inverse();
+        return Eigen::Vector3d(t.x, t.y, t.theta);
+      };
+      const Eigen::Vector3d v0(a.T_a_b.x, a.T_a_b.y, a.T_a_b.theta);
+      const Eigen::Vector3d zb = to_base(v0);
+      Eigen::Matrix3d J;
+      for (int k = 0; k < 3; ++k) {
+        Eigen::Vector3d h = Eigen::Vector3d::Zero();
+        h(k) = 1e-6;
+        Eigen::Vector3d d = to_base(v0 + h) - to_base(v0 - h);
+        d(2) = WrapAngle(d(2));
+        J.col(k) = d / 2e-6;
+      }
+      const Eigen::Matrix3d R = options_.vo_covariance_scale * J * a.covariance * J.transpose();
+      Eigen::Vector3d y(zb.x() - predicted.x, zb.y() - predicted.y, WrapAngle(zb.z() - predicted.theta));
+      const Eigen::Matrix3d S = H * P_ * H.transpose() + R;
+      const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+      const double m2 = y.dot(ldlt.solve(y));
+      if (!(m2 <= options_.vo_gate_chi2)) {
+        ++stats_.vo_gated;
+      } else {
+        const Eigen::Matrix<double, kN, 3> K = P_ * H.transpose() * ldlt.solve(Eigen::Matrix3d::Identity());
+        x_ += K * y;
+        for (const int i : {kP, kC, kK}) x_(i + 2) = WrapAngle(x_(i + 2));
+        const StateCov IKH = StateCov::Identity() - K * H;
+        P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+        P_ = 0.5 * (P_ + P_.transpose());
+        ++stats_.vo_updates;
+      }
+    }
+  }
+  CloneInto(kC);
+  prev_frame_ = frame;
+  have_prev_frame_ = true;
+
+  // Keyframes, at camera frames.
+  KeyframeData kf;
+  if (!have_keyframe_) {
+    kf.has_edge = false;
+  } else {
+    Eigen::Matrix<double, 3, kN> H;
+    const Pose2 rel = RelativeToClone(kK, &H);
+    if (std::hypot(rel.x, rel.y) < options_.keyframe_distance_m && std::abs(rel.theta) < options_.keyframe_angle_rad) {
+      return;
+    }
+    kf.has_edge = true;
+    kf.delta = rel;
+    kf.covariance = H * P_ * H.transpose();
+    kf.covariance = 0.5 * (kf.covariance + kf.covariance.transpose());
+    kf.covariance.diagonal().array() += 1e-12;
+  }
+  kf.id = next_keyframe_id_++;
+  kf.stamp_ns = frame.stamp_ns;
+  kf.T_odom_base = StatePose(kP);
+  kf.features = frame.features;
+  keyframes_.push_back(std::move(kf));
+  have_keyframe_ = true;
+  ++stats_.keyframes;
+  CloneInto(kK);
+}
+
+std::vector<KeyframeData> VioEstimator::TakeKeyframes() {
+  std::vector<KeyframeData> out;
+  out.swap(keyframes_);
+  return out;
+}
+
+OdometryEstimate VioEstimator::Current() const {
+  OdometryEstimate o;
+  o.stamp_ns = now_ns_;
+  o.pose = StatePose(kP);
+  o.covariance = P_.block<3, 3>(kP, kP);
+  o.v_m_s = last_v_;
+  o.w_rad_s = last_w_;
+  o.gyro_bias = x_(kB);
+  o.gyro_bias_sigma = std::sqrt(P_(kB, kB));
+  return o;
+}
+
+}  // namespace ralc::vio

@@ -1,0 +1,169 @@
+#pragma once
+
+// Visual-inertial-wheel odometry for a differential-drive robot: an EKF over the pose in the odom frame and
+// the gyro's z bias, with two stochastic clones (the pose at the last camera frame and at the last
+// keyframe) so that relative measurements and relative covariances are exact within the filter.
+//
+//   propagation (each wheel sample): translation from the wheels' mean travel, rotation from the gyro
+//     (minus the bias) integrated over the interval; wheel slip as noise relative to each wheel's travel,
+//     gyro white noise and bias random walk. At rest (no encoder tick) the heading is held and the gyro's
+//     mean reading is a direct measurement of its bias (zero-velocity update).
+//   correction (each camera frame): features matched to the previous frame by descriptor, gated around the
+//     predicted motion; a RANSAC 2D rigid alignment of the matched points gives the camera's motion with
+//     its covariance, expressed in the base frame, as a measurement of the pose relative to the frame
+//     clone (Mahalanobis-gated).
+//   keyframes (at camera frames): when the pose has moved keyframe_distance_m or turned
+//     keyframe_angle_rad since the last keyframe; each carries its motion since the previous keyframe with
+//     the filter's covariance of that relative pose, and the frame's features.
+//
+// Inputs must come in time order per stream; a feature frame is applied once the wheels have reached its
+// stamp (the interval is split there). Pure C++: the vio node feeds it from DDS, tests from the simulator.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <vector>
+
+#include "components/common/core/clock.h"
+#include "components/common/core/config.h"
+#include "components/pose_graph/core/se2.h"
+#include "components/vio/core/rigid_alignment.h"
+
+namespace ralc::vio {
+
+using common::TimeNs;
+
+struct WheelSample {
+  TimeNs stamp_ns = 0;
+  std::int64_t left_ticks = 0;
+  std::int64_t right_ticks = 0;
+  std::uint32_t ticks_per_revolution = 0;
+};
+
+struct GyroSample {
+  TimeNs stamp_ns = 0;
+  double wz = 0;  // rad/s about the base's z axis
+};
+
+struct Feature {
+  std::uint32_t descriptor_id = 0;
+  double bearing_rad = 0;  // in the camera frame
+  double range_m = 0;
+  double response = 0;
+};
+
+struct FeatureFrame {
+  TimeNs stamp_ns = 0;
+  std::vector<Feature> features;
+};
+
+struct VioOptions {
+  double wheel_radius_m = 0.035;
+  double wheel_base_m = 0.23;
+  double slip_sigma = 0.02;                         // relative sigma of each wheel's travel over an interval
+  double wheel_sigma_floor_m = 1e-4;                // absolute floor of that sigma while moving
+  double gyro_noise_density = 0.004;                // rad/s/sqrt(Hz)
+  double gyro_bias_random_walk = 0.0004;            // rad/s^2/sqrt(Hz)
+  double gyro_initial_bias_sigma = 0.005;           // rad/s
+  std::vector<double> camera_mount{0.1, 0.0, 0.0};  // x, y, yaw of the feature camera in the base frame
+  double range_sigma_base_m = 0.01;                 // feature range noise: base + prop * range + quad * range^2
+  double range_sigma_prop = 0.02;
+  double range_sigma_quad_per_m = 0.004;  // + quad * range^2
+  double bearing_sigma_rad = 0.005;
+  double match_gate_m = 0.2;  // association gate around the predicted position (plus 3 sigma)
+  int ransac_iterations = 100;
+  double inlier_sigmas = 3.0;
+  int min_inliers = 6;
+  double vo_covariance_scale = 1.0;  // on the alignment's covariance (1: as computed from the feature noise)
+  double vo_gate_chi2 = 16.27;       // Mahalanobis gate of a VO update (chi2, 3 dof, 99.9%)
+  double keyframe_distance_m = 0.3;
+  double keyframe_angle_rad = 0.35;
+
+  static const common::config::Schema<VioOptions>& Schema();
+};
+
+struct OdometryEstimate {
+  TimeNs stamp_ns = 0;
+  pose_graph::Pose2 pose;  // T_odom_base
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  double v_m_s = 0;
+  double w_rad_s = 0;
+  double gyro_bias = 0;
+  double gyro_bias_sigma = 0;
+};
+
+struct KeyframeData {
+  std::uint64_t id = 0;
+  TimeNs stamp_ns = 0;
+  pose_graph::Pose2 T_odom_base;
+  bool has_edge = false;                                 // false for the first keyframe
+  pose_graph::Pose2 delta;                               // this keyframe in the frame of the previous one
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of delta, over (x, y, theta)
+  std::vector<Feature> features;
+};
+
+struct VioStats {
+  std::uint64_t wheel_samples = 0;
+  std::uint64_t frames = 0;
+  std::uint64_t vo_updates = 0;
+  std::uint64_t vo_too_few_matches = 0;
+  std::uint64_t vo_gated = 0;  // alignment found but inconsistent with the prediction
+  std::uint64_t zero_velocity_updates = 0;
+  std::uint64_t intervals_without_gyro = 0;  // heading from the wheels instead
+  std::uint64_t stale_inputs = 0;            // samples older than what was already processed
+  std::uint64_t keyframes = 0;
+};
+
+class VioEstimator {
+ public:
+  explicit VioEstimator(const VioOptions& options);
+
+  void AddGyro(const GyroSample& sample);
+  void AddFeatures(FeatureFrame frame);
+  // Propagates to the sample's stamp, applying the feature frames due by then; nullopt for the first
+  // sample (it only sets the encoders' reference) and for stale ones.
+  std::optional<OdometryEstimate> AddWheels(const WheelSample& sample);
+
+  std::vector<KeyframeData> TakeKeyframes();
+  OdometryEstimate Current() const;
+  const VioStats& stats() const { return stats_; }
+
+ private:
+  static constexpr int kP = 0, kB = 3, kC = 4, kK = 7, kN = 10;
+  using StateCov = Eigen::Matrix<double, kN, kN>;
+
+  void Propagate(TimeNs t, double dl, double dr);
+  double IntegrateGyro(TimeNs t0, TimeNs t1, bool* have);
+  void ApplyFrame(const FeatureFrame& frame);
+  void CloneInto(int index);  // state and covariance of the current pose into the clone at `index`
+  pose_graph::Pose2 StatePose(int index) const;
+  void SetStatePose(int index, const pose_graph::Pose2& p);
+  // Between(clone, current) and its Jacobian with respect to the full state.
+  pose_graph::Pose2 RelativeToClone(int clone, Eigen::Matrix<double, 3, kN>* H) const;
+
+  VioOptions options_;
+  Eigen::Matrix<double, kN, 1> x_ = Eigen::Matrix<double, kN, 1>::Zero();
+  StateCov P_ = StateCov::Zero();
+  VioStats stats_;
+
+  bool have_wheels_ = false;
+  WheelSample last_wheels_;
+  TimeNs now_ns_ = 0;
+  double last_v_ = 0, last_w_ = 0;
+
+  std::deque<GyroSample> gyro_;
+  bool have_rate_ = false;
+  double rate_ = 0;  // the latest gyro reading at or before now_ns_
+
+  std::deque<FeatureFrame> pending_frames_;
+  bool have_prev_frame_ = false;
+  std::vector<PointPair> scratch_;
+  FeatureFrame prev_frame_;
+
+  bool have_keyframe_ = false;
+  std::uint64_t next_keyframe_id_ = 0;
+  std::vector<KeyframeData> keyframes_;
+};
+
+}  // namespace ralc::vio

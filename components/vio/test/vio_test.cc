@@ -1,0 +1,200 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "components/vio/core/estimator.h"
+#include "components/vio/core/rigid_alignment.h"
+#include "sim_bridge/core/floor_plan.h"
+#include "sim_bridge/core/simulator.h"
+
+namespace ralc::vio {
+namespace {
+
+using pose_graph::Pose2;
+
+TEST(RigidAlignment, RecoversTheTransformDespiteOutliers) {
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::uniform_real_distribution<double> where(-3.0, 3.0);
+  const Pose2 truth{0.4, -0.2, 0.3};
+  std::vector<PointPair> pairs;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Vector2d b(where(rng), where(rng));
+    const double c = std::cos(truth.theta), s = std::sin(truth.theta);
+    Eigen::Vector2d a(c * b.x() - s * b.y() + truth.x, s * b.x() + c * b.y() + truth.y);
+    if (i % 3 == 0) a = Eigen::Vector2d(where(rng), where(rng));  // a third are wrong matches
+    pairs.push_back({a + Eigen::Vector2d(noise(rng), noise(rng)), b, 0.015});
+  }
+  const AlignmentResult r = AlignRansac(pairs, AlignmentOptions{});
+  ASSERT_TRUE(r.ok);
+  EXPECT_NEAR(r.T_a_b.x, truth.x, 0.02);
+  EXPECT_NEAR(r.T_a_b.y, truth.y, 0.02);
+  EXPECT_NEAR(r.T_a_b.theta, truth.theta, 0.01);
+  EXPECT_GE(r.inliers.size(), 24u);
+  EXPECT_LE(r.inliers.size(), 28u);
+  // The covariance is consistent with the error (a loose 4-sigma check per axis).
+  EXPECT_LT(std::abs(r.T_a_b.theta - truth.theta), 4 * std::sqrt(r.covariance(2, 2)) + 1e-3);
+  // Too few pairs: no answer.
+  pairs.resize(3);
+  EXPECT_FALSE(AlignRansac(pairs, AlignmentOptions{}).ok);
+}
+
+TEST(VioEstimator, DeadReckonsAStraightLineAndLearnsTheBiasAtRest) {
+  VioOptions o;
+  VioEstimator vio(o);
+  const double bias = 0.01;
+  const std::uint32_t tpr = 4096;
+  const double per_tick = 2 * M_PI * o.wheel_radius_m / tpr;
+  // 10 s at rest, then 2 m straight at 0.5 m/s; the gyro reads only its bias.
+  std::int64_t ticks = 0;
+  for (int k = 0; k <= 700; ++k) {
+    const common::TimeNs t = k * 20'000'000LL;
+    vio.AddGyro({t, bias});
+    vio.AddGyro({t + 10'000'000LL, bias});
+    if (k > 500) ticks += static_cast<std::int64_t>(std::llround(0.5 * 0.02 / per_tick));
+    vio.AddWheels({t, ticks, ticks, tpr});
+  }
+  const OdometryEstimate e = vio.Current();
+  // The posterior from a zero prior (sigma 5 mrad/s) and 10 s of readings (sigma 1.3 mrad/s on the mean).
+  EXPECT_NEAR(e.gyro_bias, bias, 0.001) << "zero-velocity updates at rest";
+  EXPECT_NEAR(e.pose.x, 2.0, 0.01);
+  EXPECT_NEAR(e.pose.y, 0.0, 0.02);
+  EXPECT_NEAR(e.pose.theta, 0.0, 0.01);
+  EXPECT_GT(vio.stats().zero_velocity_updates, 490u);
+}
+
+// Drives a square around the dock of the built-in home, feeding the simulator's sensors to the estimator;
+// the drift is the final position error over the distance travelled.
+struct DriftResult {
+  double distance_m = 0;
+  double final_error_m = 0;
+  double max_error_m = 0;
+  double heading_error_rad = 0;
+  VioStats stats;
+  std::size_t keyframes = 0;
+  double true_bias = 0, estimated_bias = 0;
+  // Relative pose error over 10 m of travel: mean translation error (m) and mean heading error (rad).
+  double rpe10_m = 0, rpe10_rad = 0;
+};
+
+// Mean relative pose error over every stretch of `length` metres of travel.
+void RelativeError(const std::vector<double>& dist, const std::vector<Pose2>& est, const std::vector<Pose2>& gt,
+                   double length, DriftResult* r) {
+  double sum_t = 0, sum_r = 0;
+  int n = 0;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < dist.size(); i += 5) {
+    while (j < dist.size() && dist[j] - dist[i] < length) ++j;
+    if (j >= dist.size()) break;
+    const Pose2 de = pose_graph::Between(est[i], est[j]), dg = pose_graph::Between(gt[i], gt[j]);
+    sum_t += std::hypot(de.x - dg.x, de.y - dg.y);
+    sum_r += std::abs(pose_graph::WrapAngle(de.theta - dg.theta));
+    ++n;
+  }
+  r->rpe10_m = n ? sum_t / n : 0;
+  r->rpe10_rad = n ? sum_r / n : 0;
+}
+
+DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
+  const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
+  sim::SimOptions so;
+  so.seed = seed;
+  sim::Simulator sim(plan, so);
+  VioOptions vo;
+  vo.camera_mount = so.features.mount;
+  vo.wheel_radius_m = so.robot.wheel_radius_m;
+  vo.wheel_base_m = so.robot.wheel_base_m;
+  VioEstimator vio(vo);
+  const sim::Pose2 dock = sim.dock();
+  const double side = 0.6;
+  const std::vector<std::pair<double, double>> corners = {{dock.x + side, dock.y + side},
+                                                          {dock.x - side, dock.y + side},
+                                                          {dock.x - side, dock.y - side},
+                                                          {dock.x + side, dock.y - side}};
+  std::size_t target = 0;
+  bool have_origin = false;
+  Pose2 origin;  // T_map_odom: the ground truth at the first wheel sample
+  DriftResult r;
+  sim::Pose2 last_gt = dock;
+  std::vector<double> dist;
+  std::vector<Pose2> est_track, gt_track;
+  const int ticks = static_cast<int>(seconds / so.tick_s);
+  for (int k = 0; k < ticks; ++k) {
+    // A simple waypoint follower on ground truth (the test's driver, not under test).
+    const sim::Pose2 gt = sim.world().RobotPose();
+    const double dx = corners[target].first - gt.x, dy = corners[target].second - gt.y;
+    if (std::hypot(dx, dy) < 0.1) target = (target + 1) % corners.size();
+    const double heading = pose_graph::WrapAngle(std::atan2(dy, dx) - gt.yaw);
+    const double w = std::clamp(2.0 * heading, -1.5, 1.5);
+    const double v = std::abs(heading) > 0.6 ? 0.0 : 0.3 * std::cos(heading);
+    sim.Command(k * so.tick_s < 1.0 ? 0.0 : v, k * so.tick_s < 1.0 ? 0.0 : w);
+    const sim::TickOutput out = sim.Tick();
+    for (const auto& g : out.imu) vio.AddGyro({g.stamp_ns, g.angular_velocity[2]});
+    if (use_features) {
+      for (const auto& f : out.features) {
+        FeatureFrame frame{f.stamp_ns, {}};
+        for (const auto& o : f.observations)
+          frame.features.push_back({o.descriptor_id, o.bearing_rad, o.range_m, o.response});
+        vio.AddFeatures(std::move(frame));
+      }
+    }
+    for (const auto& s : out.wheels) vio.AddWheels({s.stamp_ns, s.left_ticks, s.right_ticks, s.ticks_per_revolution});
+    if (!out.imu.empty()) r.true_bias = out.imu.back().gyro_bias_z;
+    for (const auto& g : out.ground_truth) {
+      const Pose2 truth{g.pose.x, g.pose.y, g.pose.yaw};
+      if (!have_origin) {
+        origin = truth;
+        have_origin = true;
+      }
+      r.distance_m += std::hypot(g.pose.x - last_gt.x, g.pose.y - last_gt.y);
+      last_gt = g.pose;
+    }
+    const Pose2 est = origin * vio.Current().pose;
+    const double err = std::hypot(est.x - last_gt.x, est.y - last_gt.y);
+    r.max_error_m = std::max(r.max_error_m, err);
+    r.final_error_m = err;
+    r.heading_error_rad = std::abs(pose_graph::WrapAngle(est.theta - last_gt.yaw));
+    dist.push_back(r.distance_m);
+    est_track.push_back(est);
+    gt_track.push_back(Pose2{last_gt.x, last_gt.y, last_gt.yaw});
+  }
+  RelativeError(dist, est_track, gt_track, 10.0, &r);
+  r.stats = vio.stats();
+  r.estimated_bias = vio.Current().gyro_bias;
+  r.keyframes = vio.TakeKeyframes().size();
+  return r;
+}
+
+class VioDrift : public ::testing::TestWithParam<std::int64_t> {};
+
+TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
+  const DriftResult with = Drive(true, 120.0, GetParam());
+  const DriftResult without = Drive(false, 120.0, GetParam());
+  std::printf(
+      "VIO: %.1f m travelled, final error %.3f m (%.2f%%), max %.3f m, heading %.4f rad; %lu VO updates, "
+      "%lu too few matches, %lu gated, %zu keyframes\n",
+      with.distance_m, with.final_error_m, 100 * with.final_error_m / with.distance_m, with.max_error_m,
+      with.heading_error_rad, static_cast<unsigned long>(with.stats.vo_updates),
+      static_cast<unsigned long>(with.stats.vo_too_few_matches), static_cast<unsigned long>(with.stats.vo_gated),
+      with.keyframes);
+  std::printf("per 10 m of travel: VIO %.3f m (%.2f%%) and %.4f rad; wheels + gyro %.3f m (%.2f%%) and %.4f rad\n",
+              with.rpe10_m, 10 * with.rpe10_m, with.rpe10_rad, without.rpe10_m, 10 * without.rpe10_m,
+              without.rpe10_rad);
+  std::printf("gyro bias: true %.5f, estimated %.5f (VIO), %.5f (wheels + gyro)\n", with.true_bias, with.estimated_bias,
+              without.estimated_bias);
+  std::printf("wheels + gyro only: final error %.3f m (%.2f%%), max %.3f m, heading %.4f rad\n", without.final_error_m,
+              100 * without.final_error_m / without.distance_m, without.max_error_m, without.heading_error_rad);
+  EXPECT_GT(with.distance_m, 15.0);
+  EXPECT_GT(with.stats.vo_updates, 500u);
+  EXPECT_LT(with.rpe10_m, 0.3) << "drift per 10 m below 3% of the distance";
+  EXPECT_LT(with.max_error_m / with.distance_m, 0.03);
+  EXPECT_GT(with.keyframes, 20u);
+  EXPECT_LT(with.rpe10_rad, without.rpe10_rad) << "the camera must help the heading";
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, VioDrift, ::testing::Values(3, 5, 9));
+
+}  // namespace
+}  // namespace ralc::vio
