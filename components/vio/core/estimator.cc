@@ -256,8 +256,8 @@ std::optional<OdometryEstimate> VioEstimator::AddWheels(const WheelSample& sampl
   return Current();
 }
 
-void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
-  ++stats_.frames;
+VioEstimator::VoResult VioEstimator::MeasureAgainst(int clone, const FeatureFrame& reference,
+                                                    const FeatureFrame& frame) {
   const Pose2 mount = MountPose(options_.camera_mount);
   auto point = [](const Feature& f) {
     return Eigen::Vector2d(f.range_m * std::cos(f.bearing_rad), f.range_m * std::sin(f.bearing_rad));
@@ -268,81 +268,89 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
     const double sb = f.range_m * options_.bearing_sigma_rad;
     return std::sqrt(sr * sr + sb * sb);
   };
-  if (have_prev_frame_) {
-    Eigen::Matrix<double, 3, kN> H;
-    const Pose2 predicted = RelativeToClone(kC, &H);        // base motion since the previous frame
-    const Pose2 cam = mount.Inverse() * predicted * mount;  // previous camera <- current camera
-    const double c = std::cos(cam.theta), s = std::sin(cam.theta);
-    // Association: nearest previous feature with the same descriptor inside the gate, each used once.
-    struct Candidate {
-      double d;
-      int prev, cur;
-    };
-    std::vector<Candidate> candidates;
-    for (int j = 0; j < static_cast<int>(frame.features.size()); ++j) {
-      const Eigen::Vector2d p = point(frame.features[j]);
-      const Eigen::Vector2d q(c * p.x() - s * p.y() + cam.x, s * p.x() + c * p.y() + cam.y);
-      for (int i = 0; i < static_cast<int>(prev_frame_.features.size()); ++i) {
-        const Feature& fi = prev_frame_.features[i];
-        if (fi.descriptor_id != frame.features[j].descriptor_id) continue;
-        const double d = (point(fi) - q).norm();
-        if (d <= options_.match_gate_m + 3.0 * (sigma(fi) + sigma(frame.features[j]))) {
-          candidates.push_back({d, i, j});
-        }
-      }
+  Eigen::Matrix<double, 3, kN> H;
+  const Pose2 predicted = RelativeToClone(clone, &H);     // base motion since the reference frame
+  const Pose2 cam = mount.Inverse() * predicted * mount;  // reference camera <- current camera
+  const double c = std::cos(cam.theta), s = std::sin(cam.theta);
+  // Association: nearest reference feature with the same descriptor inside the gate, each used once.
+  struct Candidate {
+    double d;
+    int ref, cur;
+  };
+  std::vector<Candidate> candidates;
+  for (int j = 0; j < static_cast<int>(frame.features.size()); ++j) {
+    const Eigen::Vector2d p = point(frame.features[j]);
+    const Eigen::Vector2d q(c * p.x() - s * p.y() + cam.x, s * p.x() + c * p.y() + cam.y);
+    for (int i = 0; i < static_cast<int>(reference.features.size()); ++i) {
+      const Feature& fi = reference.features[i];
+      if (fi.descriptor_id != frame.features[j].descriptor_id) continue;
+      const double d = (point(fi) - q).norm();
+      if (d <= options_.match_gate_m + 3.0 * (sigma(fi) + sigma(frame.features[j]))) candidates.push_back({d, i, j});
     }
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.d < b.d; });
-    std::vector<bool> used_prev(prev_frame_.features.size(), false), used_cur(frame.features.size(), false);
-    scratch_.clear();
-    for (const auto& m : candidates) {
-      if (used_prev[m.prev] || used_cur[m.cur]) continue;
-      used_prev[m.prev] = used_cur[m.cur] = true;
-      const Feature& a = prev_frame_.features[m.prev];
-      const Feature& b = frame.features[m.cur];
-      scratch_.push_back(PointPair{point(a), point(b), std::hypot(sigma(a), sigma(b))});
-    }
-    AlignmentOptions ao;
-    ao.iterations = options_.ransac_iterations;
-    ao.inlier_sigmas = options_.inlier_sigmas;
-    ao.min_inliers = options_.min_inliers;
-    ao.seed = static_cast<std::uint64_t>(frame.stamp_ns);
-    const AlignmentResult a = AlignRansac(scratch_, ao);
-    if (!a.ok) {
-      ++stats_.vo_too_few_matches;
-    } else {
-      // The camera's motion in the base frame: T_b = M T_c M^-1; its covariance through the numeric
-      // Jacobian of that map.
-      auto to_base = [&](const Eigen::Vector3d& v) {
-        const Pose2 t = mount * Pose2{v.x(), v.y(), v.z()} * mount.Inverse();
-        return Eigen::Vector3d(t.x, t.y, t.theta);
-      };
-      const Eigen::Vector3d v0(a.T_a_b.x, a.T_a_b.y, a.T_a_b.theta);
-      const Eigen::Vector3d zb = to_base(v0);
-      Eigen::Matrix3d J;
-      for (int k = 0; k < 3; ++k) {
-        Eigen::Vector3d h = Eigen::Vector3d::Zero();
-        h(k) = 1e-6;
-        Eigen::Vector3d d = to_base(v0 + h) - to_base(v0 - h);
-        d(2) = WrapAngle(d(2));
-        J.col(k) = d / 2e-6;
-      }
-      const Eigen::Matrix3d R = options_.vo_covariance_scale * J * a.covariance * J.transpose();
-      Eigen::Vector3d y(zb.x() - predicted.x, zb.y() - predicted.y, WrapAngle(zb.z() - predicted.theta));
-      const Eigen::Matrix3d S = H * P_ * H.transpose() + R;
-      const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
-      const double m2 = y.dot(ldlt.solve(y));
-      if (!(m2 <= options_.vo_gate_chi2)) {
-        ++stats_.vo_gated;
-      } else {
-        const Eigen::Matrix<double, kN, 3> K = P_ * H.transpose() * ldlt.solve(Eigen::Matrix3d::Identity());
-        x_ += K * y;
-        for (const int i : {kP, kC, kK}) x_(i + 2) = WrapAngle(x_(i + 2));
-        const StateCov IKH = StateCov::Identity() - K * H;
-        P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
-        P_ = 0.5 * (P_ + P_.transpose());
-        ++stats_.vo_updates;
-      }
-    }
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) { return x.d < y.d; });
+  std::vector<bool> used_ref(reference.features.size(), false), used_cur(frame.features.size(), false);
+  scratch_.clear();
+  for (const auto& m : candidates) {
+    if (used_ref[m.ref] || used_cur[m.cur]) continue;
+    used_ref[m.ref] = used_cur[m.cur] = true;
+    const Feature& fa = reference.features[m.ref];
+    const Feature& fb = frame.features[m.cur];
+    scratch_.push_back(PointPair{point(fa), point(fb), std::hypot(sigma(fa), sigma(fb))});
+  }
+  AlignmentOptions ao;
+  ao.iterations = options_.ransac_iterations;
+  ao.inlier_sigmas = options_.inlier_sigmas;
+  ao.min_inliers = options_.min_inliers;
+  ao.seed = static_cast<std::uint64_t>(frame.stamp_ns);
+  const AlignmentResult a = AlignRansac(scratch_, ao);
+  if (!a.ok) return VoResult::kTooFewMatches;
+  // The camera's motion in the base frame: T_b = M T_c M^-1; its covariance through the numeric Jacobian
+  // of that map.
+  auto to_base = [&](const Eigen::Vector3d& v) {
+    const Pose2 t = mount * Pose2{v.x(), v.y(), v.z()} * mount.Inverse();
+    return Eigen::Vector3d(t.x, t.y, t.theta);
+  };
+  const Eigen::Vector3d v0(a.T_a_b.x, a.T_a_b.y, a.T_a_b.theta);
+  const Eigen::Vector3d zb = to_base(v0);
+  Eigen::Matrix3d J;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d h = Eigen::Vector3d::Zero();
+    h(k) = 1e-6;
+    Eigen::Vector3d d = to_base(v0 + h) - to_base(v0 - h);
+    d(2) = WrapAngle(d(2));
+    J.col(k) = d / 2e-6;
+  }
+  const Eigen::Matrix3d R = options_.vo_covariance_scale * J * a.covariance * J.transpose();
+  const Eigen::Vector3d y(zb.x() - predicted.x, zb.y() - predicted.y, WrapAngle(zb.z() - predicted.theta));
+  const Eigen::Matrix3d S = H * P_ * H.transpose() + R;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+  const double m2 = y.dot(ldlt.solve(y));
+  if (!(m2 <= options_.vo_gate_chi2)) return VoResult::kGated;
+  const Eigen::Matrix<double, kN, 3> K = P_ * H.transpose() * ldlt.solve(Eigen::Matrix3d::Identity());
+  x_ += K * y;
+  for (const int i : {kP, kC, kK}) x_(i + 2) = WrapAngle(x_(i + 2));
+  const StateCov IKH = StateCov::Identity() - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose());
+  return VoResult::kUpdated;
+}
+
+void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
+  ++stats_.frames;
+  // Against the keyframe first (a long baseline: its error does not accumulate frame by frame), else
+  // against the previous frame.
+  VoResult r = VoResult::kNoReference;
+  if (have_keyframe_) {
+    r = MeasureAgainst(kK, keyframe_frame_, frame);
+    if (r == VoResult::kUpdated) ++stats_.vo_keyframe_updates;
+  }
+  if (r != VoResult::kUpdated && have_prev_frame_) r = MeasureAgainst(kC, prev_frame_, frame);
+  switch (r) {
+    case VoResult::kUpdated: ++stats_.vo_updates; break;
+    case VoResult::kTooFewMatches: ++stats_.vo_too_few_matches; break;
+    case VoResult::kGated: ++stats_.vo_gated; break;
+    case VoResult::kNoReference: break;
   }
   CloneInto(kC);
   prev_frame_ = frame;
@@ -368,6 +376,7 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
   kf.stamp_ns = frame.stamp_ns;
   kf.T_odom_base = StatePose(kP);
   kf.features = frame.features;
+  keyframe_frame_ = frame;
   keyframes_.push_back(std::move(kf));
   have_keyframe_ = true;
   ++stats_.keyframes;

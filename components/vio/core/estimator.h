@@ -8,10 +8,12 @@
 //     (minus the bias) integrated over the interval; wheel slip as noise relative to each wheel's travel,
 //     gyro white noise and bias random walk. At rest (no encoder tick) the heading is held and the gyro's
 //     mean reading is a direct measurement of its bias (zero-velocity update).
-//   correction (each camera frame): features matched to the previous frame by descriptor, gated around the
-//     predicted motion; a RANSAC 2D rigid alignment of the matched points gives the camera's motion with
-//     its covariance, expressed in the base frame, as a measurement of the pose relative to the frame
-//     clone (Mahalanobis-gated).
+//   correction (each camera frame): features matched to the last keyframe's (or, when that fails, to the
+//     previous frame's) by descriptor, gated around the predicted motion; a RANSAC 2D rigid alignment of
+//     the matched points gives the camera's motion with its covariance, expressed in the base frame, as a
+//     measurement of the pose relative to that clone (Mahalanobis-gated). Measuring against the keyframe
+//     keeps the frame-to-frame errors from accumulating between keyframes; successive frames share the
+//     keyframe's feature noise, which the filter treats as independent (an approximation).
 //   keyframes (at camera frames): when the pose has moved keyframe_distance_m or turned
 //     keyframe_angle_rad since the last keyframe; each carries its motion since the previous keyframe with
 //     the filter's covariance of that relative pose, and the frame's features.
@@ -107,6 +109,7 @@ struct VioStats {
   std::uint64_t wheel_samples = 0;
   std::uint64_t frames = 0;
   std::uint64_t vo_updates = 0;
+  std::uint64_t vo_keyframe_updates = 0;  // of which against the keyframe (the rest: the previous frame)
   std::uint64_t vo_too_few_matches = 0;
   std::uint64_t vo_gated = 0;  // alignment found but inconsistent with the prediction
   std::uint64_t zero_velocity_updates = 0;
@@ -136,6 +139,9 @@ class VioEstimator {
   void Propagate(TimeNs t, double dl, double dr);
   double IntegrateGyro(TimeNs t0, TimeNs t1, bool* have);
   void ApplyFrame(const FeatureFrame& frame);
+  enum class VoResult { kUpdated, kTooFewMatches, kGated, kNoReference };
+  // Visual odometry of `frame` against `reference`, whose pose is the clone at `clone`; updates on success.
+  VoResult MeasureAgainst(int clone, const FeatureFrame& reference, const FeatureFrame& frame);
   void CloneInto(int index);  // state and covariance of the current pose into the clone at `index`
   pose_graph::Pose2 StatePose(int index) const;
   void SetStatePose(int index, const pose_graph::Pose2& p);
@@ -160,6 +166,7 @@ class VioEstimator {
   bool have_prev_frame_ = false;
   std::vector<PointPair> scratch_;
   FeatureFrame prev_frame_;
+  FeatureFrame keyframe_frame_;
 
   bool have_keyframe_ = false;
   std::uint64_t next_keyframe_id_ = 0;

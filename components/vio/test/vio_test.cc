@@ -1,13 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <random>
 
 #include "components/vio/core/estimator.h"
 #include "components/vio/core/rigid_alignment.h"
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/simulator.h"
+#include "sim_bridge/core/world.h"
 
 namespace ralc::vio {
 namespace {
@@ -97,6 +100,93 @@ void RelativeError(const std::vector<double>& dist, const std::vector<Pose2>& es
   r->rpe10_rad = n ? sum_r / n : 0;
 }
 
+// The test's driver (not under test): tours the plan from target to target, each a random reachable free
+// cell 3 m or more away, along a breadth-first path through cells with 0.35 m of clearance, steering on
+// ground truth.
+class Tour {
+ public:
+  Tour(const sim::FloorPlan& plan, const sim::Pose2& start, std::uint64_t seed) : plan_(plan), rng_(seed) {
+    const std::vector<float> clearance = sim::ClearanceMap(plan);
+    ok_.resize(clearance.size());
+    for (std::size_t k = 0; k < clearance.size(); ++k) ok_[k] = clearance[k] >= 0.35f;
+    const int s = Cell(start.x, start.y);
+    reach_ = Bfs(s, -1).first;
+  }
+
+  // Twist towards the next waypoint.
+  std::pair<double, double> Command(const sim::Pose2& gt) {
+    if (path_.empty() || next_ >= path_.size()) Plan(gt);
+    if (path_.empty()) return {0.0, 0.5};
+    const auto& [wx, wy] = path_[next_];
+    const double dx = wx - gt.x, dy = wy - gt.y;
+    if (std::hypot(dx, dy) < 0.15) ++next_;
+    const double heading = pose_graph::WrapAngle(std::atan2(dy, dx) - gt.yaw);
+    const double w = std::clamp(2.0 * heading, -1.5, 1.5);
+    const double v = std::abs(heading) > 0.6 ? 0.0 : 0.3 * std::cos(heading);
+    return {v, w};
+  }
+
+ private:
+  int Cell(double x, double y) const {
+    const int c = static_cast<int>((x - plan_.origin_x) / plan_.resolution_m);
+    const int r = static_cast<int>((y - plan_.origin_y) / plan_.resolution_m);
+    return r * plan_.width + c;
+  }
+  // Reached cells from `from`, and the parent links (to `to`, when >= 0).
+  std::pair<std::vector<int>, std::vector<int>> Bfs(int from, int to) const {
+    std::vector<int> parent(ok_.size(), -2), order;
+    std::deque<int> q{from};
+    parent[from] = -1;
+    while (!q.empty()) {
+      const int u = q.front();
+      q.pop_front();
+      order.push_back(u);
+      if (u == to) break;
+      const int uc = u % plan_.width, ur = u / plan_.width;
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int c = uc + dc, r = ur + dr;
+          if ((dr == 0 && dc == 0) || !plan_.InBounds(c, r)) continue;
+          const int v = r * plan_.width + c;
+          if (ok_[v] && parent[v] == -2) {
+            parent[v] = u;
+            q.push_back(v);
+          }
+        }
+      }
+    }
+    return {order, parent};
+  }
+  void Plan(const sim::Pose2& gt) {
+    path_.clear();
+    next_ = 0;
+    const int s = Cell(gt.x, gt.y);
+    if (s < 0 || s >= static_cast<int>(ok_.size()) || reach_.empty()) return;
+    std::uniform_int_distribution<std::size_t> pick(0, reach_.size() - 1);
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      const int t = reach_[pick(rng_)];
+      const double tx = plan_.CellX(t % plan_.width), ty = plan_.CellY(t / plan_.width);
+      if (std::hypot(tx - gt.x, ty - gt.y) < 3.0) continue;
+      const auto parent = Bfs(ok_[s] ? s : reach_.front(), t).second;
+      if (parent[t] == -2) continue;
+      std::vector<std::pair<double, double>> cells;
+      for (int v = t; v >= 0; v = parent[v])
+        cells.emplace_back(plan_.CellX(v % plan_.width), plan_.CellY(v / plan_.width));
+      std::reverse(cells.begin(), cells.end());
+      for (std::size_t k = 0; k < cells.size(); k += 8) path_.push_back(cells[k]);  // every 0.4 m
+      path_.push_back(cells.back());
+      return;
+    }
+  }
+
+  const sim::FloorPlan& plan_;
+  std::mt19937_64 rng_;
+  std::vector<bool> ok_;
+  std::vector<int> reach_;
+  std::vector<std::pair<double, double>> path_;
+  std::size_t next_ = 0;
+};
+
 DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
   const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
   sim::SimOptions so;
@@ -107,28 +197,16 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
   vo.wheel_radius_m = so.robot.wheel_radius_m;
   vo.wheel_base_m = so.robot.wheel_base_m;
   VioEstimator vio(vo);
-  const sim::Pose2 dock = sim.dock();
-  const double side = 0.6;
-  const std::vector<std::pair<double, double>> corners = {{dock.x + side, dock.y + side},
-                                                          {dock.x - side, dock.y + side},
-                                                          {dock.x - side, dock.y - side},
-                                                          {dock.x + side, dock.y - side}};
-  std::size_t target = 0;
+  Tour tour(plan, sim.dock(), static_cast<std::uint64_t>(seed));
   bool have_origin = false;
   Pose2 origin;  // T_map_odom: the ground truth at the first wheel sample
   DriftResult r;
-  sim::Pose2 last_gt = dock;
+  sim::Pose2 last_gt = sim.dock();
   std::vector<double> dist;
   std::vector<Pose2> est_track, gt_track;
   const int ticks = static_cast<int>(seconds / so.tick_s);
   for (int k = 0; k < ticks; ++k) {
-    // A simple waypoint follower on ground truth (the test's driver, not under test).
-    const sim::Pose2 gt = sim.world().RobotPose();
-    const double dx = corners[target].first - gt.x, dy = corners[target].second - gt.y;
-    if (std::hypot(dx, dy) < 0.1) target = (target + 1) % corners.size();
-    const double heading = pose_graph::WrapAngle(std::atan2(dy, dx) - gt.yaw);
-    const double w = std::clamp(2.0 * heading, -1.5, 1.5);
-    const double v = std::abs(heading) > 0.6 ? 0.0 : 0.3 * std::cos(heading);
+    const auto [v, w] = tour.Command(sim.world().RobotPose());
     sim.Command(k * so.tick_s < 1.0 ? 0.0 : v, k * so.tick_s < 1.0 ? 0.0 : w);
     const sim::TickOutput out = sim.Tick();
     for (const auto& g : out.imu) vio.AddGyro({g.stamp_ns, g.angular_velocity[2]});
@@ -170,8 +248,8 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
 class VioDrift : public ::testing::TestWithParam<std::int64_t> {};
 
 TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
-  const DriftResult with = Drive(true, 120.0, GetParam());
-  const DriftResult without = Drive(false, 120.0, GetParam());
+  const DriftResult with = Drive(true, 200.0, GetParam());
+  const DriftResult without = Drive(false, 200.0, GetParam());
   std::printf(
       "VIO: %.1f m travelled, final error %.3f m (%.2f%%), max %.3f m, heading %.4f rad; %lu VO updates, "
       "%lu too few matches, %lu gated, %zu keyframes\n",
@@ -192,6 +270,8 @@ TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
   EXPECT_LT(with.max_error_m / with.distance_m, 0.03);
   EXPECT_GT(with.keyframes, 20u);
   EXPECT_LT(with.rpe10_rad, without.rpe10_rad) << "the camera must help the heading";
+  EXPECT_LT(with.rpe10_m, without.rpe10_m) << "and the position";
+  EXPECT_GT(with.stats.vo_keyframe_updates, with.stats.vo_updates / 2) << "mostly against the keyframe";
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, VioDrift, ::testing::Values(3, 5, 9));
