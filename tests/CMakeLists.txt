@@ -55,6 +55,13 @@ ralc_add_test(sim_multiprocess_test
   TIMEOUT 240
   DOMAIN 70)
 
+ralc_add_test(vio_multiprocess_test
+  SOURCES vio_multiprocess_test.cc
+  DEPS ralc_test_support
+  LABELS multiprocess
+  TIMEOUT 240
+  DOMAIN 80)
+
 # `ralc bench sim` end to end, short.
 ralc_add_test(bench_sim_smoke_test
   SOURCES bench_sim_smoke_test.cc

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "components/vio/core/estimator.h"
+#include "components/vio/core/input_sequencer.h"
 #include "components/vio/core/rigid_alignment.h"
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/simulator.h"
@@ -68,7 +69,30 @@ TEST(VioEstimator, DeadReckonsAStraightLineAndLearnsTheBiasAtRest) {
   EXPECT_GT(vio.stats().zero_velocity_updates, 490u);
 }
 
-// Drives a square around the dock of the built-in home, feeding the simulator's sensors to the estimator;
+TEST(InputSequencer, ReleasesInStampOrderOnceEveryLiveStreamCaughtUp) {
+  VioEstimator vio{VioOptions{}};
+  InputSequencer seq(200'000'000);
+  std::vector<common::TimeNs> odometry;
+  auto on = [&](const OdometryEstimate& o) { odometry.push_back(o.stamp_ns); };
+  // Wheels run ahead of the gyro: nothing past the gyro's latest stamp is released.
+  seq.Add(GyroSample{0, 0.0});
+  for (int k = 0; k <= 5; ++k) seq.Add(WheelSample{k * 20'000'000LL, 0, 0, 4096});
+  seq.Add(FeatureFrame{0, {}});
+  seq.Release(vio, on);
+  EXPECT_TRUE(odometry.empty());
+  seq.Add(GyroSample{50'000'000, 0.0});
+  seq.Add(FeatureFrame{100'000'000, {}});
+  seq.Release(vio, on);
+  EXPECT_EQ(odometry, (std::vector<common::TimeNs>{20'000'000, 40'000'000}));
+  // The camera goes silent: after max_wait it no longer holds the others back.
+  for (int k = 3; k <= 20; ++k) seq.Add(GyroSample{k * 20'000'000LL, 0.0});
+  for (int k = 6; k <= 20; ++k) seq.Add(WheelSample{k * 20'000'000LL, 0, 0, 4096});
+  seq.Release(vio, on);
+  EXPECT_EQ(odometry.back(), 400'000'000);
+  EXPECT_EQ(seq.pending(), 0u);
+}
+
+// Tours the built-in home (Tour below), feeding the simulator's sensors to the estimator;
 // the drift is the final position error over the distance travelled.
 struct DriftResult {
   double distance_m = 0;

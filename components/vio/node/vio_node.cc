@@ -1,0 +1,131 @@
+#include "components/vio/node/vio_node.h"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "components/common/core/errors.h"
+#include "components/common/core/topics.h"
+
+namespace ralc::vio {
+
+namespace topics = common::topics;
+using common::config::Range;
+
+const common::config::Schema<VioNodeOptions>& VioNodeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<VioNodeOptions>()
+          .Nested("estimator", &VioNodeOptions::estimator, VioOptions::Schema(), "the odometry filter")
+          .Field("max_input_wait_s", &VioNodeOptions::max_input_wait_s,
+                 "a silent input stream stops holding the others back after this long", Range<double>{0.01, 10.0})
+          .Field("odometry_csv", &VioNodeOptions::odometry_csv, "write every odometry estimate here");
+  return schema;
+}
+
+namespace {
+
+void ToPose(const pose_graph::Pose2& p, ralc_msgs::Pose2D& out) {
+  out.x(p.x);
+  out.y(p.y);
+  out.yaw(p.theta);
+}
+
+template <class Array>
+void ToRowMajor(const Eigen::Matrix3d& m, Array& out) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out[3 * r + c] = m(r, c);
+  }
+}
+
+}  // namespace
+
+VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
+    : ctx_(ctx), options_(options), vio_(options.estimator), sequencer_(common::SecondsToNs(options.max_input_wait_s)) {
+  if (!options_.odometry_csv.empty()) {
+    csv_ = std::fopen(options_.odometry_csv.c_str(), "w");
+    if (csv_ == nullptr) throw common::InputError("", "odometry_csv", "cannot write " + options_.odometry_csv);
+    std::fprintf(csv_, "stamp_ns,x,y,yaw,var_x,var_y,var_yaw,gyro_bias\n");
+  }
+  odom_pub_ = ctx_.Advertise<ralc_msgs::Odometry>(topics::kOdometry);
+  keyframe_pub_ = ctx_.Advertise<ralc_msgs::Keyframe>(topics::kKeyframe);
+  imu_sub_ = ctx_.Subscribe<ralc_msgs::Imu>(topics::kImu, [this](const ralc_msgs::Imu& m) {
+    if (!std::isfinite(m.angular_velocity()[2])) return;
+    sequencer_.Add(GyroSample{m.header().stamp_ns(), m.angular_velocity()[2]});
+    Release();
+  });
+  wheel_sub_ = ctx_.Subscribe<ralc_msgs::WheelTicks>(topics::kWheel, [this](const ralc_msgs::WheelTicks& m) {
+    sequencer_.Add(WheelSample{m.header().stamp_ns(), m.left_ticks(), m.right_ticks(), m.ticks_per_revolution()});
+    Release();
+  });
+  features_sub_ = ctx_.Subscribe<ralc_msgs::FeatureFrame>(topics::kFeatures, [this](const ralc_msgs::FeatureFrame& m) {
+    FeatureFrame f;
+    f.stamp_ns = m.header().stamp_ns();
+    f.features.reserve(m.observations().size());
+    for (const auto& o : m.observations()) {
+      if (!std::isfinite(o.bearing_rad()) || !std::isfinite(o.range_m()) || o.range_m() <= 0) continue;
+      f.features.push_back(Feature{o.descriptor_id(), o.bearing_rad(), o.range_m(), o.response()});
+    }
+    sequencer_.Add(std::move(f));
+    Release();
+  });
+}
+
+VioNode::~VioNode() {
+  const VioStats& s = vio_.stats();
+  ctx_.log().info(
+      "{} wheel samples, {} frames: {} VO updates ({} against the keyframe), {} with too few matches, {} gated; "
+      "{} zero-velocity updates, {} intervals without gyro, {} stale inputs; {} keyframes",
+      s.wheel_samples, s.frames, s.vo_updates, s.vo_keyframe_updates, s.vo_too_few_matches, s.vo_gated,
+      s.zero_velocity_updates, s.intervals_without_gyro, s.stale_inputs, s.keyframes);
+  if (csv_ != nullptr) std::fclose(csv_);
+}
+
+void VioNode::Release() {
+  sequencer_.Release(vio_, [this](const OdometryEstimate& o) { PublishOdometry(o); });
+  for (const KeyframeData& k : vio_.TakeKeyframes()) PublishKeyframe(k);
+}
+
+void VioNode::PublishOdometry(const OdometryEstimate& o) {
+  ralc_msgs::Odometry m;
+  m.header().stamp_ns(o.stamp_ns);
+  m.header().frame_id("odom");
+  m.header().seq(odom_seq_++);
+  m.child_frame_id("base");
+  ToPose(o.pose, m.pose().pose());
+  ToRowMajor(o.covariance, m.pose().covariance());
+  m.twist().vx(o.v_m_s);
+  m.twist().vy(0.0);
+  m.twist().wz(o.w_rad_s);
+  odom_pub_->Write(m);
+  if (csv_ != nullptr) {
+    std::fprintf(csv_, "%lld,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g\n", static_cast<long long>(o.stamp_ns), o.pose.x,
+                 o.pose.y, o.pose.theta, o.covariance(0, 0), o.covariance(1, 1), o.covariance(2, 2), o.gyro_bias);
+  }
+}
+
+void VioNode::PublishKeyframe(const KeyframeData& k) {
+  ralc_msgs::Keyframe m;
+  m.header().stamp_ns(k.stamp_ns);
+  m.header().frame_id("odom");
+  m.header().seq(keyframe_seq_++);
+  m.keyframe_id(k.id);
+  ToPose(k.T_odom_base, m.T_odom_base());
+  m.has_odometry_edge(k.has_edge);
+  if (k.has_edge) {
+    m.odometry_edge().from_id(k.id - 1);
+    m.odometry_edge().to_id(k.id);
+    ToPose(k.delta, m.odometry_edge().delta());
+    ToRowMajor(Eigen::Matrix3d(k.covariance.inverse()), m.odometry_edge().information());
+  }
+  m.features().reserve(k.features.size());
+  for (const Feature& f : k.features) {
+    ralc_msgs::FeatureObservation o;
+    o.descriptor_id(f.descriptor_id);
+    o.bearing_rad(static_cast<float>(f.bearing_rad));
+    o.range_m(static_cast<float>(f.range_m));
+    o.response(static_cast<float>(f.response));
+    m.features().push_back(o);
+  }
+  keyframe_pub_->Write(m);
+}
+
+}  // namespace ralc::vio

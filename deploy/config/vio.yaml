@@ -1,0 +1,18 @@
+# ralc_vio: visual-inertial-wheel odometry (components/vio). The estimator's sensor model must match the
+# robot: for the simulator these are sim_bridge's defaults (robot and sensors sections of sim_bridge.yaml).
+estimator:
+  wheel_radius_m: 0.035
+  wheel_base_m: 0.23
+  slip_sigma: 0.02
+  gyro_noise_density: 0.004
+  gyro_bias_random_walk: 0.0004
+  gyro_initial_bias_sigma: 0.005
+  camera_mount: [0.1, 0.0, 0.0]
+  range_sigma_base_m: 0.01
+  range_sigma_prop: 0.02
+  range_sigma_quad_per_m: 0.004
+  bearing_sigma_rad: 0.005
+  keyframe_distance_m: 0.3
+  keyframe_angle_rad: 0.35
+max_input_wait_s: 0.5
+odometry_csv: ""
