@@ -11,7 +11,7 @@
 #include "components/vio/core/rigid_alignment.h"
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/simulator.h"
-#include "sim_bridge/core/world.h"
+#include "sim_bridge/core/tour.h"
 
 namespace ralc::vio {
 namespace {
@@ -92,7 +92,7 @@ TEST(InputSequencer, ReleasesInStampOrderOnceEveryLiveStreamCaughtUp) {
   EXPECT_EQ(seq.pending(), 0u);
 }
 
-// Tours the built-in home (Tour below), feeding the simulator's sensors to the estimator;
+// Tours the built-in home (sim::Tour), feeding the simulator's sensors to the estimator;
 // the drift is the final position error over the distance travelled.
 struct DriftResult {
   double distance_m = 0;
@@ -124,93 +124,6 @@ void RelativeError(const std::vector<double>& dist, const std::vector<Pose2>& es
   r->rpe10_rad = n ? sum_r / n : 0;
 }
 
-// The test's driver (not under test): tours the plan from target to target, each a random reachable free
-// cell 3 m or more away, along a breadth-first path through cells with 0.35 m of clearance, steering on
-// ground truth.
-class Tour {
- public:
-  Tour(const sim::FloorPlan& plan, const sim::Pose2& start, std::uint64_t seed) : plan_(plan), rng_(seed) {
-    const std::vector<float> clearance = sim::ClearanceMap(plan);
-    ok_.resize(clearance.size());
-    for (std::size_t k = 0; k < clearance.size(); ++k) ok_[k] = clearance[k] >= 0.35f;
-    const int s = Cell(start.x, start.y);
-    reach_ = Bfs(s, -1).first;
-  }
-
-  // Twist towards the next waypoint.
-  std::pair<double, double> Command(const sim::Pose2& gt) {
-    if (path_.empty() || next_ >= path_.size()) Plan(gt);
-    if (path_.empty()) return {0.0, 0.5};
-    const auto& [wx, wy] = path_[next_];
-    const double dx = wx - gt.x, dy = wy - gt.y;
-    if (std::hypot(dx, dy) < 0.15) ++next_;
-    const double heading = pose_graph::WrapAngle(std::atan2(dy, dx) - gt.yaw);
-    const double w = std::clamp(2.0 * heading, -1.5, 1.5);
-    const double v = std::abs(heading) > 0.6 ? 0.0 : 0.3 * std::cos(heading);
-    return {v, w};
-  }
-
- private:
-  int Cell(double x, double y) const {
-    const int c = static_cast<int>((x - plan_.origin_x) / plan_.resolution_m);
-    const int r = static_cast<int>((y - plan_.origin_y) / plan_.resolution_m);
-    return r * plan_.width + c;
-  }
-  // Reached cells from `from`, and the parent links (to `to`, when >= 0).
-  std::pair<std::vector<int>, std::vector<int>> Bfs(int from, int to) const {
-    std::vector<int> parent(ok_.size(), -2), order;
-    std::deque<int> q{from};
-    parent[from] = -1;
-    while (!q.empty()) {
-      const int u = q.front();
-      q.pop_front();
-      order.push_back(u);
-      if (u == to) break;
-      const int uc = u % plan_.width, ur = u / plan_.width;
-      for (int dr = -1; dr <= 1; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int c = uc + dc, r = ur + dr;
-          if ((dr == 0 && dc == 0) || !plan_.InBounds(c, r)) continue;
-          const int v = r * plan_.width + c;
-          if (ok_[v] && parent[v] == -2) {
-            parent[v] = u;
-            q.push_back(v);
-          }
-        }
-      }
-    }
-    return {order, parent};
-  }
-  void Plan(const sim::Pose2& gt) {
-    path_.clear();
-    next_ = 0;
-    const int s = Cell(gt.x, gt.y);
-    if (s < 0 || s >= static_cast<int>(ok_.size()) || reach_.empty()) return;
-    std::uniform_int_distribution<std::size_t> pick(0, reach_.size() - 1);
-    for (int attempt = 0; attempt < 50; ++attempt) {
-      const int t = reach_[pick(rng_)];
-      const double tx = plan_.CellX(t % plan_.width), ty = plan_.CellY(t / plan_.width);
-      if (std::hypot(tx - gt.x, ty - gt.y) < 3.0) continue;
-      const auto parent = Bfs(ok_[s] ? s : reach_.front(), t).second;
-      if (parent[t] == -2) continue;
-      std::vector<std::pair<double, double>> cells;
-      for (int v = t; v >= 0; v = parent[v])
-        cells.emplace_back(plan_.CellX(v % plan_.width), plan_.CellY(v / plan_.width));
-      std::reverse(cells.begin(), cells.end());
-      for (std::size_t k = 0; k < cells.size(); k += 8) path_.push_back(cells[k]);  // every 0.4 m
-      path_.push_back(cells.back());
-      return;
-    }
-  }
-
-  const sim::FloorPlan& plan_;
-  std::mt19937_64 rng_;
-  std::vector<bool> ok_;
-  std::vector<int> reach_;
-  std::vector<std::pair<double, double>> path_;
-  std::size_t next_ = 0;
-};
-
 DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
   const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
   sim::SimOptions so;
@@ -221,7 +134,7 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
   vo.wheel_radius_m = so.robot.wheel_radius_m;
   vo.wheel_base_m = so.robot.wheel_base_m;
   VioEstimator vio(vo);
-  Tour tour(plan, sim.dock(), static_cast<std::uint64_t>(seed));
+  sim::Tour tour(plan, sim.dock(), static_cast<std::uint64_t>(seed));
   bool have_origin = false;
   Pose2 origin;  // T_map_odom: the ground truth at the first wheel sample
   DriftResult r;

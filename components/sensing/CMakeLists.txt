@@ -1,0 +1,14 @@
+# components/sensing: per-keyframe OctoMap submaps from depth scans.
+find_package(octomap REQUIRED)
+
+ralc_add_core_library(ralc_sensing_core
+  SOURCES core/submap_builder.cc
+  DEPS ralc_common_core ralc_pose_graph_core ${OCTOMAP_LIBRARIES})
+target_include_directories(ralc_sensing_core SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
+
+if(RALC_BUILD_TESTS)
+  ralc_add_test(sensing_core_test
+    SOURCES test/submap_builder_test.cc
+    DEPS ralc_sensing_core ralc_sim_core ralc_test_support
+    TIMEOUT 300)
+endif()

@@ -1,0 +1,91 @@
+#include "sim_bridge/core/tour.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+namespace ralc::sim {
+
+namespace {
+double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
+}  // namespace
+
+Tour::Tour(const FloorPlan& plan, const Pose2& start, std::uint64_t seed, double min_clearance_m)
+    : plan_(plan), rng_(seed) {
+  const std::vector<float> clearance = ClearanceMap(plan);
+  ok_.resize(clearance.size());
+  for (std::size_t k = 0; k < clearance.size(); ++k) ok_[k] = clearance[k] >= min_clearance_m;
+  const int s = Cell(start.x, start.y);
+  if (s >= 0 && s < static_cast<int>(ok_.size()) && ok_[s]) reach_ = Bfs(s, -1).first;
+}
+
+std::pair<double, double> Tour::Command(const Pose2& pose) {
+  if (path_.empty() || next_ >= path_.size()) {
+    if (!path_.empty()) ++targets_;
+    Plan(pose);
+  }
+  if (path_.empty()) return {0.0, 0.5};
+  const auto& [wx, wy] = path_[next_];
+  const double dx = wx - pose.x, dy = wy - pose.y;
+  if (std::hypot(dx, dy) < 0.15) ++next_;
+  const double heading = Wrap(std::atan2(dy, dx) - pose.yaw);
+  const double w = std::clamp(2.0 * heading, -1.5, 1.5);
+  const double v = std::abs(heading) > 0.6 ? 0.0 : 0.3 * std::cos(heading);
+  return {v, w};
+}
+
+int Tour::Cell(double x, double y) const {
+  const int c = static_cast<int>(std::floor((x - plan_.origin_x) / plan_.resolution_m));
+  const int r = static_cast<int>(std::floor((y - plan_.origin_y) / plan_.resolution_m));
+  if (!plan_.InBounds(c, r)) return -1;
+  return r * plan_.width + c;
+}
+
+std::pair<std::vector<int>, std::vector<int>> Tour::Bfs(int from, int to) const {
+  std::vector<int> parent(ok_.size(), -2), order;
+  std::deque<int> q{from};
+  parent[from] = -1;
+  while (!q.empty()) {
+    const int u = q.front();
+    q.pop_front();
+    order.push_back(u);
+    if (u == to) break;
+    const int uc = u % plan_.width, ur = u / plan_.width;
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int c = uc + dc, r = ur + dr;
+        if ((dr == 0 && dc == 0) || !plan_.InBounds(c, r)) continue;
+        const int v = r * plan_.width + c;
+        if (ok_[v] && parent[v] == -2) {
+          parent[v] = u;
+          q.push_back(v);
+        }
+      }
+    }
+  }
+  return {order, parent};
+}
+
+void Tour::Plan(const Pose2& pose) {
+  path_.clear();
+  next_ = 0;
+  const int s = Cell(pose.x, pose.y);
+  if (s < 0 || reach_.empty()) return;
+  std::uniform_int_distribution<std::size_t> pick(0, reach_.size() - 1);
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    const int t = reach_[pick(rng_)];
+    const double tx = plan_.CellX(t % plan_.width), ty = plan_.CellY(t / plan_.width);
+    if (std::hypot(tx - pose.x, ty - pose.y) < 3.0) continue;
+    const auto parent = Bfs(ok_[s] ? s : reach_.front(), t).second;
+    if (parent[t] == -2) continue;
+    std::vector<std::pair<double, double>> cells;
+    for (int v = t; v >= 0; v = parent[v])
+      cells.emplace_back(plan_.CellX(v % plan_.width), plan_.CellY(v / plan_.width));
+    std::reverse(cells.begin(), cells.end());
+    for (std::size_t k = 0; k < cells.size(); k += 8) path_.push_back(cells[k]);  // every 0.4 m at 5 cm cells
+    path_.push_back(cells.back());
+    return;
+  }
+}
+
+}  // namespace ralc::sim

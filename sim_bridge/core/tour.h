@@ -1,0 +1,41 @@
+#pragma once
+
+// A scripted driver that tours a plan (for tests, benchmarks and sim_probe): from target to target, each a
+// random reachable free cell 3 m or more away, along a breadth-first path through cells with
+// min_clearance_m of clearance, steering on the pose it is given (ground truth in tests). Deterministic in
+// its seed.
+
+#include <cstdint>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "sim_bridge/core/floor_plan.h"
+#include "sim_bridge/core/world.h"
+
+namespace ralc::sim {
+
+class Tour {
+ public:
+  Tour(const FloorPlan& plan, const Pose2& start, std::uint64_t seed, double min_clearance_m = 0.35);
+
+  // (v, w) towards the next waypoint from `pose`.
+  std::pair<double, double> Command(const Pose2& pose);
+
+  std::size_t targets_reached() const { return targets_; }
+
+ private:
+  int Cell(double x, double y) const;
+  std::pair<std::vector<int>, std::vector<int>> Bfs(int from, int to) const;
+  void Plan(const Pose2& pose);
+
+  const FloorPlan& plan_;
+  std::mt19937_64 rng_;
+  std::vector<bool> ok_;
+  std::vector<int> reach_;
+  std::vector<std::pair<double, double>> path_;
+  std::size_t next_ = 0;
+  std::size_t targets_ = 0;
+};
+
+}  // namespace ralc::sim
