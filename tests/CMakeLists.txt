@@ -55,8 +55,8 @@ ralc_add_test(sim_multiprocess_test
   TIMEOUT 240
   DOMAIN 70)
 
-ralc_add_test(vio_multiprocess_test
-  SOURCES vio_multiprocess_test.cc
+ralc_add_test(slam_multiprocess_test
+  SOURCES slam_multiprocess_test.cc
   DEPS ralc_test_support
   LABELS multiprocess
   TIMEOUT 240

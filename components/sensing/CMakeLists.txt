@@ -12,3 +12,8 @@ if(RALC_BUILD_TESTS)
     DEPS ralc_sensing_core ralc_sim_core ralc_test_support
     TIMEOUT 300)
 endif()
+
+ralc_add_library(ralc_sensing_node
+  SOURCES node/sensing_node.cc
+  DEPS ralc_sensing_core ralc_runtime)
+ralc_add_executable(ralc_sensing SOURCES sensing_main.cc DEPS ralc_sensing_node)

@@ -130,7 +130,7 @@ void SubmapBuilder::Insert(const Scan& scan, const Pose2& T_odom_base) {
   active_->changed = true;
 }
 
-std::vector<SubmapData> SubmapBuilder::Flush() {
+std::vector<SubmapData> SubmapBuilder::Flush(bool include_active) {
   while (!scans_.empty()) {
     const Scan& s = scans_.front();
     if (odometry_.empty() || s.stamp_ns > odometry_.back().first) break;  // wait for the odometry
@@ -149,7 +149,7 @@ std::vector<SubmapData> SubmapBuilder::Flush() {
   while (odometry_.size() > 2 && odometry_[1].first < keep_from) odometry_.pop_front();
   std::vector<SubmapData> out;
   out.swap(out_);
-  if (active_ != nullptr && active_->changed) {
+  if (include_active && active_ != nullptr && active_->changed) {
     out.push_back(Project(*active_, false));
     active_->changed = false;
   }

@@ -85,9 +85,10 @@ class SubmapBuilder {
   // Buffered until the odometry covers its stamp.
   void AddScan(Scan scan);
 
-  // Inserts what can be inserted; returns the submaps changed since the last call (the current one as a
-  // snapshot, and any that were finished), projected to 2D.
-  std::vector<SubmapData> Flush();
+  // Inserts what can be inserted; returns the submaps finished since the last call and, with
+  // include_active, the current one as a snapshot if it changed since it was last returned — projected to
+  // 2D.
+  std::vector<SubmapData> Flush(bool include_active = true);
 
   const SensingStats& stats() const { return stats_; }
 

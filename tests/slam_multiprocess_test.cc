@@ -1,6 +1,6 @@
-// sim_bridge, sim_probe and vio as processes in lockstep: the odometry follows the ground truth, keyframes
-// come out, and two runs with the same seed give the same odometry byte for byte (the inputs are put back
-// into time order whatever order DDS delivers them in).
+// sim_bridge, sim_probe, vio and sensing as processes in lockstep: the odometry follows the ground truth,
+// keyframes and submaps come out, and two runs with the same seed give the same odometry byte for byte (the inputs are
+// put back into time order whatever order DDS delivers them in).
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -49,12 +49,15 @@ std::string Stack(const TempDir& dir, int run, const std::string& odom_csv, cons
           "  - name: vio\n    component: vio\n    config: " +
           SourcePath("deploy/config/vio.yaml") + "\n    args: [\"--lockstep\", \"--set\", \"odometry_csv=" + odom_csv +
           "\"]\n"
+          "  - name: sensing\n    component: sensing\n    config: " +
+          SourcePath("deploy/config/sensing.yaml") +
+          "\n    args: [\"--lockstep\"]\n"
           "  - name: sim_bridge\n    component: sim_bridge\n    config: " +
           SourcePath("deploy/config/sim_bridge.lockstep.yaml") +
-          "\n    args: [\"--set\", \"sim.seed=11\", \"--set\", \"lockstep.components=[sim_probe, vio]\"]\n");
+          "\n    args: [\"--set\", \"sim.seed=11\", \"--set\", \"lockstep.components=[sim_probe, vio, sensing]\"]\n");
 }
 
-TEST(VioProcess, OdometryFollowsTheGroundTruthAndIsReproducible) {
+TEST(SlamFrontEnd, OdometryFollowsTheGroundTruthIsReproducibleAndSubmapsComeOut) {
   TempDir dir;
   const auto shm_before = ralc::testing::ShmFiles();
   std::vector<std::string> odometry;
@@ -109,6 +112,11 @@ TEST(VioProcess, OdometryFollowsTheGroundTruthAndIsReproducible) {
   // Keyframes were published: the vio log names how many.
   EXPECT_NE(output.find(" keyframes"), std::string::npos) << output;
   EXPECT_EQ(output.find(" 0 keyframes"), std::string::npos) << output;
+  // And submaps: "N submaps from M scans" with N >= 2.
+  const auto at_submaps = output.find(" submaps from ");
+  ASSERT_NE(at_submaps, std::string::npos) << output;
+  const auto start = output.rfind(' ', at_submaps - 1);
+  EXPECT_GE(std::stoi(output.substr(start + 1, at_submaps - start - 1)), 2) << output.substr(start, 80);
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(0)), std::vector<std::string>{});
 }
 

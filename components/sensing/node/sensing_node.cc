@@ -1,0 +1,81 @@
+#include "components/sensing/node/sensing_node.h"
+
+#include <cmath>
+
+#include "components/common/core/topics.h"
+
+namespace ralc::sensing {
+
+namespace topics = common::topics;
+using common::config::Range;
+
+const common::config::Schema<SensingNodeOptions>& SensingNodeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<SensingNodeOptions>()
+          .Nested("submaps", &SensingNodeOptions::submaps, SensingOptions::Schema(), "submap construction")
+          .Field("publish_period_s", &SensingNodeOptions::publish_period_s,
+                 "the submap being built is published at most this often", Range<double>{0.05, 60.0});
+  return schema;
+}
+
+SensingNode::SensingNode(runtime::NodeContext& ctx, const SensingNodeOptions& options)
+    : ctx_(ctx), options_(options), builder_(options.submaps) {
+  submap_pub_ = ctx_.Advertise<ralc_msgs::Submap>(topics::kSubmap);
+  odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
+    const auto& p = m.pose().pose();
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.yaw())) return;
+    builder_.AddOdometry(m.header().stamp_ns(), pose_graph::Pose2{p.x(), p.y(), p.yaw()});
+    Publish(false);
+  });
+  keyframe_sub_ = ctx_.Subscribe<ralc_msgs::Keyframe>(topics::kKeyframe, [this](const ralc_msgs::Keyframe& m) {
+    const auto& p = m.T_odom_base();
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.yaw())) return;
+    builder_.AddKeyframe(m.keyframe_id(), m.header().stamp_ns(), pose_graph::Pose2{p.x(), p.y(), p.yaw()});
+    Publish(true);
+  });
+  depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
+    Scan s;
+    s.stamp_ns = m.header().stamp_ns();
+    s.angle_min_rad = m.angle_min_rad();
+    s.angle_increment_rad = m.angle_increment_rad();
+    s.range_min_m = m.range_min_m();
+    s.range_max_m = m.range_max_m();
+    s.ranges = m.ranges();
+    if (!std::isfinite(s.angle_min_rad) || !std::isfinite(s.angle_increment_rad) || s.ranges.size() > 100000) return;
+    builder_.AddScan(std::move(s));
+  });
+  ctx_.AddTimer(options_.publish_period_s, [this] { Publish(true); });
+}
+
+SensingNode::~SensingNode() {
+  const SensingStats& s = builder_.stats();
+  ctx_.log().info("{} submaps from {} scans ({} rays), {} scans dropped; {} submap messages", s.submaps,
+                  s.scans_inserted, s.rays, s.scans_dropped, published_);
+}
+
+void SensingNode::Publish(bool active_too) {
+  // Insertion happens on every call; publishing the active submap only on keyframes and the timer (it
+  // is large); finished submaps always go out.
+  for (const SubmapData& d : builder_.Flush(active_too)) {
+    ralc_msgs::Submap m;
+    m.header().stamp_ns(d.stamp_ns);
+    m.header().frame_id("keyframe");
+    m.header().seq(seq_++);
+    m.submap_id(d.submap_id);
+    m.keyframe_id(d.keyframe_id);
+    auto& g = m.grid();
+    g.header().stamp_ns(d.stamp_ns);
+    g.header().frame_id("keyframe");
+    g.resolution_m(static_cast<float>(d.grid.resolution_m));
+    g.width(static_cast<std::uint32_t>(d.grid.width));
+    g.height(static_cast<std::uint32_t>(d.grid.height));
+    g.origin().x(d.grid.origin_x);
+    g.origin().y(d.grid.origin_y);
+    g.origin().yaw(0.0);
+    g.data(d.grid.data);
+    submap_pub_->Write(m);
+    ++published_;
+  }
+}
+
+}  // namespace ralc::sensing
