@@ -11,7 +11,16 @@ ralc_add_core_library(ralc_pose_graph_core
   DEPS ralc_common_core Eigen3::Eigen Ceres::ceres ${CHOLMOD_LIBRARY})
 target_include_directories(ralc_pose_graph_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
+# The SLAM back end on top of the core: keyframes, loop closures (with vio's rigid alignment), schedule.
+ralc_add_core_library(ralc_pose_graph_backend
+  SOURCES backend/backend.cc
+  DEPS ralc_pose_graph_core ralc_vio_core)
+
 if(RALC_BUILD_TESTS)
+  ralc_add_test(pose_graph_backend_test
+    SOURCES test/backend_test.cc
+    DEPS ralc_pose_graph_backend ralc_sim_core ralc_test_support
+    TIMEOUT 300)
   ralc_add_test(pose_graph_core_test
     SOURCES test/se2_cost_test.cc test/io_test.cc test/optimizer_test.cc test/marginalization_test.cc
     DEPS ralc_pose_graph_core ralc_test_support

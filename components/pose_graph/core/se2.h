@@ -72,4 +72,17 @@ inline RelativeLinearization LinearizeRelative(const Pose2& pi, const Pose2& pj,
   return LinearizeRelative(a, b, z);
 }
 
+// A relative pose's covariance over (x, y, theta) as the relative pose itself is expressed (translation in
+// the frame of `from`), turned into the frame of the factor's error (g2o's EDGE_SE2 convention, which
+// RelativeError and every factor's information use): e_xy = R(-theta_z) (t - t_z), so the translation
+// block is rotated by -theta_z. Needed whenever a covariance from elsewhere becomes a factor's information.
+inline Eigen::Matrix3d ErrorFrameCovariance(const Eigen::Matrix3d& cov, double theta_z) {
+  const double c = std::cos(theta_z), s = std::sin(theta_z);
+  Eigen::Matrix3d R;
+  R << c, s, 0,  //
+      -s, c, 0,  //
+      0, 0, 1;
+  return R * cov * R.transpose();
+}
+
 }  // namespace ralc::pose_graph

@@ -78,7 +78,7 @@ AlignmentResult AlignRansac(const std::vector<PointPair>& pairs, const Alignment
   // Covariance of (x, y, theta) from the Gauss-Newton information of the weighted residuals
   // r_i = a_i - (R b_i + t): d r / d (x, y) = -I, d r / d theta = -R' b_i.
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-  double sq = 0;
+  double sq = 0, sq_w = 0;
   const double c = std::cos(t.theta), s = std::sin(t.theta);
   for (const int i : best) {
     const Eigen::Vector2d& b = pairs[i].b;
@@ -86,7 +86,9 @@ AlignmentResult AlignRansac(const std::vector<PointPair>& pairs, const Alignment
     J << 1, 0, -s * b.x() - c * b.y(),  //
         0, 1, c * b.x() - s * b.y();
     info += J.transpose() * J / (pairs[i].sigma * pairs[i].sigma);
-    sq += (pairs[i].a - Apply(t, b)).squaredNorm();
+    const double r2 = (pairs[i].a - Apply(t, b)).squaredNorm();
+    sq += r2;
+    sq_w += r2 / (pairs[i].sigma * pairs[i].sigma);
   }
   Eigen::LDLT<Eigen::Matrix3d> ldlt(info);
   if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() <= 1e-12).any()) return result;
@@ -95,6 +97,7 @@ AlignmentResult AlignRansac(const std::vector<PointPair>& pairs, const Alignment
   result.covariance = ldlt.solve(Eigen::Matrix3d::Identity());
   result.inliers = std::move(best);
   result.rms_m = std::sqrt(sq / result.inliers.size());
+  result.rms_sigmas = std::sqrt(sq_w / result.inliers.size());
   return result;
 }
 

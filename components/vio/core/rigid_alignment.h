@@ -34,6 +34,7 @@ struct AlignmentResult {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // over (x, y, theta) of T_a_b
   std::vector<int> inliers;                                  // indices into the pairs
   double rms_m = 0;                                          // of the inliers' residuals
+  double rms_sigmas = 0;  // of the inliers' residuals in units of their sigma (about 1 when consistent)
 };
 
 // Weighted least-squares fit on the given pairs (all of them), closed form.

@@ -114,7 +114,9 @@ void VioNode::PublishKeyframe(const KeyframeData& k) {
     m.odometry_edge().from_id(k.id - 1);
     m.odometry_edge().to_id(k.id);
     ToPose(k.delta, m.odometry_edge().delta());
-    ToRowMajor(Eigen::Matrix3d(k.covariance.inverse()), m.odometry_edge().information());
+    // In the error's frame, as g2o's EDGE_SE2 and the pose graph's factors.
+    ToRowMajor(Eigen::Matrix3d(pose_graph::ErrorFrameCovariance(k.covariance, k.delta.theta).inverse()),
+               m.odometry_edge().information());
   }
   m.features().reserve(k.features.size());
   for (const Feature& f : k.features) {

@@ -1,0 +1,277 @@
+#include "components/pose_graph/backend/backend.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "components/vio/core/rigid_alignment.h"
+
+namespace ralc::pose_graph {
+
+using common::config::Range;
+
+const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
+  using O = LoopClosureOptions;
+  static const auto schema =
+      common::config::Schema<O>()
+          .Field("min_separation", &O::min_separation, "keyframes between a candidate and the new one",
+                 Range<int>{1, 1000000})
+          .Field("view_overlap_m", &O::view_overlap_m, "keyframes this close may have seen the same landmarks",
+                 Range<double>{0.1, 100.0})
+          .Field("gate_sigmas", &O::gate_sigmas, "uncertainty gate in standard deviations", Range<double>{0.0, 100.0})
+          .Field("max_candidates", &O::max_candidates, "candidates tried per keyframe", Range<int>{1, 1000})
+          .Field("match_gate_m", &O::match_gate_m, "descriptor association gate around the prediction",
+                 Range<double>{0.01, 10.0})
+          .Field("ransac_iterations", &O::ransac_iterations, "RANSAC hypotheses", Range<int>{1, 1000000})
+          .Field("inlier_sigmas", &O::inlier_sigmas, "inlier threshold in sigmas", Range<double>{0.5, 20.0})
+          .Field("min_inliers", &O::min_inliers, "inliers a closure needs", Range<int>{3, 10000})
+          .Field("max_rms_sigmas", &O::max_rms_sigmas, "largest inlier RMS of a closure, in sigmas",
+                 Range<double>{0.1, 100.0})
+          .Field("max_sigma_m", &O::max_sigma_m, "largest translation sigma of a closure", Range<double>{1e-4, 100.0})
+          .Field("max_sigma_rad", &O::max_sigma_rad, "largest rotation sigma of a closure", Range<double>{1e-5, 10.0})
+          .Field("consistency_chi2", &O::consistency_chi2, "closure against the prediction (chi2, 3 dof)",
+                 Range<double>{0.1, 1e9})
+          .Field("information_scale", &O::information_scale, "on the alignment's information", Range<double>{1e-6, 1e6})
+          .Field("cauchy_width", &O::cauchy_width, "robust kernel width (whitened units)", Range<double>{0.01, 100.0})
+          .Field("camera_mount", &O::camera_mount, "feature camera in the base frame: [x, y, yaw]")
+          .Field("range_sigma_base_m", &O::range_sigma_base_m, "feature range sigma at 0 m", Range<double>{1e-4, 1.0})
+          .Field("range_sigma_prop", &O::range_sigma_prop, "feature range sigma per metre", Range<double>{0.0, 1.0})
+          .Field("range_sigma_quad_per_m", &O::range_sigma_quad_per_m, "feature range sigma per m^2",
+                 Range<double>{0.0, 1.0})
+          .Field("bearing_sigma_rad", &O::bearing_sigma_rad, "feature bearing sigma", Range<double>{0.0, 0.5})
+          .Check([](const O& o) -> std::optional<common::config::Violation> {
+            if (o.camera_mount.size() != 3) return common::config::Violation{"camera_mount", "expected [x, y, yaw]"};
+            return std::nullopt;
+          });
+  return schema;
+}
+
+const common::config::Schema<BackendOptions>& BackendOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<BackendOptions>()
+          .Nested("loop_closure", &BackendOptions::loop_closure, LoopClosureOptions::Schema(), "loop closures")
+          .Nested("optimizer", &BackendOptions::optimizer, OptimizerOptions::Schema(), "the optimizer")
+          .Field("optimize_every", &BackendOptions::optimize_every,
+                 "keyframes without closure between scheduled optimizations (0: never)", Range<int>{0, 1000000});
+  return schema;
+}
+
+Backend::Backend(const BackendOptions& options) : options_(options) {}
+
+Pose2 Backend::MapFromOdom() const {
+  if (order_.empty() || !graph_.HasNode(last_)) return Pose2{};
+  return graph_.node(last_).pose * keyframes_.at(last_).T_odom_base.Inverse();
+}
+
+std::size_t Backend::features_of(NodeId id) const {
+  const auto it = keyframes_.find(id);
+  return it == keyframes_.end() ? 0 : it->second.features.size();
+}
+
+OptimizationReport Backend::Optimize() {
+  const OptimizationReport r = pose_graph::Optimize(graph_, options_.optimizer);
+  ++stats_.optimizations;
+  stats_.last_optimization_s = r.time_s;
+  stats_.total_optimization_s += r.time_s;
+  stats_.last_chi2 = r.chi2_final;
+  stats_.last_iterations = r.iterations;
+  since_optimization_ = 0;
+  return r;
+}
+
+std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
+  if (graph_.HasNode(k.id))
+    throw std::invalid_argument("keyframe " + std::to_string(k.id) + " is already in the graph");
+  // Without its edge's other end (the first keyframe, a vio restart, a lost message), a keyframe starts a
+  // new piece of the graph where the odometry puts it.
+  const bool chained = k.has_edge && graph_.HasNode(k.from_id);
+  const Pose2 initial = chained ? graph_.node(k.from_id).pose * k.delta : MapFromOdom() * k.T_odom_base;
+  graph_.AddNode(k.id, initial);
+  if (chained) {
+    RelativeFactor f;
+    f.from = k.from_id;
+    f.to = k.id;
+    f.measurement = k.delta;
+    f.information = 0.5 * (k.information + k.information.transpose());
+    f.kind = FactorKind::kOdometry;
+    graph_.AddRelative(f);
+  }
+  keyframes_[k.id] = k;
+  order_.push_back(k.id);
+  last_ = k.id;
+  ++stats_.keyframes;
+
+  // 1. Candidates: old enough, near enough by the current estimate.
+  const LoopClosureOptions& lc = options_.loop_closure;
+  std::vector<std::pair<double, NodeId>> near;
+  const Pose2& xk = graph_.node(k.id).pose;
+  if (static_cast<int>(order_.size()) > lc.min_separation) {
+    for (std::size_t i = 0; i + lc.min_separation < order_.size(); ++i) {
+      const NodeId c = order_[i];
+      if (!graph_.HasNode(c)) continue;
+      const Pose2& xc = graph_.node(c).pose;
+      const double d = std::hypot(xc.x - xk.x, xc.y - xk.y);
+      if (d < lc.view_overlap_m + 10.0) near.emplace_back(d, c);
+    }
+  }
+  std::sort(near.begin(), near.end());
+  if (near.size() > 10) near.resize(10);
+  std::vector<LoopClosureRecord> accepted;
+  if (!near.empty()) {
+    CovarianceQuery q;
+    for (const auto& [d, c] : near) q.pairs.emplace_back(c, k.id);
+    const CovarianceResult cov = ComputeCovariances(graph_, q);
+    int tried = 0;
+    for (const auto& [d, c] : near) {
+      if (tried >= lc.max_candidates) break;
+      // The relative pose's covariance from the joint marginal.
+      Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Identity() * 1e6;
+      if (cov.ok) {
+        const Pose2& xc = graph_.node(c).pose;
+        const RelativeLinearization l = LinearizeRelative(xc, xk, Between(xc, xk));
+        Eigen::Matrix<double, 3, 6> J;
+        J << l.Ji, l.Jj;
+        rel_cov = J * cov.joints.at({c, k.id}) * J.transpose();
+      }
+      const double sigma = std::sqrt(std::max(
+          0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(rel_cov.topLeftCorner<2, 2>()).eigenvalues().maxCoeff()));
+      if (d - lc.gate_sigmas * sigma > lc.view_overlap_m) continue;
+      ++tried;
+      ++stats_.candidates_tried;
+      if (auto r = TryClosure(c, k.id, rel_cov)) accepted.push_back(*r);
+    }
+  }
+  for (const auto& r : accepted) closures_.push_back(r);
+  stats_.closures_accepted += accepted.size();
+  ++since_optimization_;
+  if (!accepted.empty() || (options_.optimize_every > 0 && since_optimization_ >= options_.optimize_every)) {
+    Optimize();
+  }
+  return accepted;
+}
+
+std::optional<LoopClosureRecord> Backend::TryClosure(NodeId candidate, NodeId current, const Eigen::Matrix3d& rel_cov) {
+  const LoopClosureOptions& lc = options_.loop_closure;
+  const KeyframeInput& a = keyframes_.at(candidate);
+  const KeyframeInput& b = keyframes_.at(current);
+  const Pose2 mount{lc.camera_mount[0], lc.camera_mount[1], lc.camera_mount[2]};
+  const Pose2 predicted = Between(graph_.node(candidate).pose, graph_.node(current).pose);
+  const Pose2 cam = mount.Inverse() * predicted * mount;
+  const double c = std::cos(cam.theta), s = std::sin(cam.theta);
+  auto point = [](const vio::Feature& f) {
+    return Eigen::Vector2d(f.range_m * std::cos(f.bearing_rad), f.range_m * std::sin(f.bearing_rad));
+  };
+  auto sigma = [&](const vio::Feature& f) {
+    const double sr =
+        lc.range_sigma_base_m + lc.range_sigma_prop * f.range_m + lc.range_sigma_quad_per_m * f.range_m * f.range_m;
+    return std::hypot(sr, f.range_m * lc.bearing_sigma_rad);
+  };
+  const double pos_var = rel_cov.topLeftCorner<2, 2>().trace(), th_var = rel_cov(2, 2);
+  struct Cand {
+    double d;
+    int i, j;
+  };
+  std::vector<Cand> cands;
+  for (int j = 0; j < static_cast<int>(b.features.size()); ++j) {
+    const Eigen::Vector2d p = point(b.features[j]);
+    const Eigen::Vector2d q(c * p.x() - s * p.y() + cam.x, s * p.x() + c * p.y() + cam.y);
+    const double gate = lc.match_gate_m + lc.gate_sigmas * std::sqrt(pos_var + p.squaredNorm() * th_var);
+    for (int i = 0; i < static_cast<int>(a.features.size()); ++i) {
+      if (a.features[i].descriptor_id != b.features[j].descriptor_id) continue;
+      const double d = (point(a.features[i]) - q).norm();
+      if (d <= gate) cands.push_back({d, i, j});
+    }
+  }
+  std::sort(cands.begin(), cands.end(), [](const Cand& x, const Cand& y) { return x.d < y.d; });
+  std::vector<bool> used_a(a.features.size(), false), used_b(b.features.size(), false);
+  std::vector<vio::PointPair> pairs;
+  for (const auto& m : cands) {
+    if (used_a[m.i] || used_b[m.j]) continue;
+    used_a[m.i] = used_b[m.j] = true;
+    pairs.push_back(
+        {point(a.features[m.i]), point(b.features[m.j]), std::hypot(sigma(a.features[m.i]), sigma(b.features[m.j]))});
+  }
+  vio::AlignmentOptions ao;
+  ao.iterations = lc.ransac_iterations;
+  ao.inlier_sigmas = lc.inlier_sigmas;
+  ao.min_inliers = lc.min_inliers;
+  ao.seed = candidate * 1000003ull + current;
+  const vio::AlignmentResult al = vio::AlignRansac(pairs, ao);
+  if (!al.ok) {
+    ++stats_.rejected_few_inliers;
+    return std::nullopt;
+  }
+  if (al.rms_sigmas > lc.max_rms_sigmas) {
+    ++stats_.rejected_rms;
+    return std::nullopt;
+  }
+  // In the base frames, with the covariance through the numeric Jacobian of T_b = M T_c M^-1.
+  auto to_base = [&](const Eigen::Vector3d& v) {
+    const Pose2 t = mount * Pose2{v.x(), v.y(), v.z()} * mount.Inverse();
+    return Eigen::Vector3d(t.x, t.y, t.theta);
+  };
+  const Eigen::Vector3d v0(al.T_a_b.x, al.T_a_b.y, al.T_a_b.theta);
+  const Eigen::Vector3d zb = to_base(v0);
+  Eigen::Matrix3d J;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d h = Eigen::Vector3d::Zero();
+    h(k) = 1e-6;
+    Eigen::Vector3d d = to_base(v0 + h) - to_base(v0 - h);
+    d(2) = WrapAngle(d(2));
+    J.col(k) = d / 2e-6;
+  }
+  const Eigen::Matrix3d R = J * al.covariance * J.transpose();
+  const double sigma_xy =
+      std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(R.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
+  if (sigma_xy / std::sqrt(lc.information_scale) > lc.max_sigma_m ||
+      std::sqrt(R(2, 2) / lc.information_scale) > lc.max_sigma_rad) {
+    ++stats_.rejected_weak;
+    return std::nullopt;
+  }
+  const Eigen::Vector3d y(zb.x() - predicted.x, zb.y() - predicted.y, WrapAngle(zb.z() - predicted.theta));
+  const Eigen::Matrix3d S = rel_cov + R / lc.information_scale;
+  if (!(y.dot(S.ldlt().solve(y)) <= lc.consistency_chi2)) {
+    ++stats_.rejected_inconsistent;
+    return std::nullopt;
+  }
+  RelativeFactor f;
+  f.from = candidate;
+  f.to = current;
+  f.measurement = Pose2{zb.x(), zb.y(), WrapAngle(zb.z())};
+  Eigen::Matrix3d info = lc.information_scale * ErrorFrameCovariance(R, f.measurement.theta).inverse();
+  f.information = 0.5 * (info + info.transpose());
+  f.kind = FactorKind::kLoopClosure;
+  f.kernel = RobustKernel::kCauchy;
+  f.kernel_width = lc.cauchy_width;
+  graph_.AddRelative(f);
+  return LoopClosureRecord{candidate, current,      f.measurement, static_cast<int>(al.inliers.size()),
+                           al.rms_m,  al.rms_sigmas};
+}
+
+MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,
+                                                 std::vector<NodeId>* kept) {
+  std::vector<NodeId> region;
+  std::map<NodeId, std::size_t> features;
+  for (const auto& [id, n] : graph_.nodes()) {
+    if (n.pose.x >= min_x && n.pose.x <= max_x && n.pose.y >= min_y && n.pose.y <= max_y) {
+      region.push_back(id);
+      features[id] = features_of(id);
+    }
+  }
+  const std::vector<NodeId> keep = SelectAnchors(graph_, region, features, anchors);
+  if (kept != nullptr) *kept = keep;
+  std::set<NodeId> remove(region.begin(), region.end());
+  for (const NodeId id : keep) remove.erase(id);
+  remove.erase(last_);  // the newest keyframe carries the odometry chain on
+  if (remove.empty()) return MarginalizationReport{};
+  const MarginalizationReport r = Marginalize(graph_, remove);
+  for (const NodeId id : remove) keyframes_.erase(id);
+  order_.erase(std::remove_if(order_.begin(), order_.end(), [&](NodeId id) { return remove.count(id) != 0; }),
+               order_.end());
+  stats_.marginalized += r.removed;
+  return r;
+}
+
+}  // namespace ralc::pose_graph

@@ -1,0 +1,139 @@
+#pragma once
+
+// The pose-graph back end of the SLAM system, without middleware: keyframes from vio become nodes linked
+// by their odometry edges; each new keyframe is checked for loop closures against older ones —
+//
+//   1. candidates: keyframes at least min_separation keyframes old whose predicted distance from the new
+//      one, less gate_sigmas standard deviations of that distance (from the joint marginal covariance of
+//      the two poses), is within view_overlap_m (the cameras can have seen the same landmarks);
+//   2. descriptor matching: each feature of the new keyframe with the nearest feature of the same
+//      descriptor in the candidate, where the predicted relative pose puts it, inside a gate that grows
+//      with the pose uncertainty; each used once;
+//   3. geometric verification: RANSAC 2D rigid alignment with at least min_inliers inliers, an inlier RMS
+//      below max_rms_sigmas of their noise, a precise enough result (max_sigma_m, max_sigma_rad), and
+//      consistent with the prediction (Mahalanobis, chi2 gate);
+//   4. a loop-closure factor with the alignment's relative pose and information, under a Cauchy kernel —
+//
+// and the graph is optimized when a closure is accepted, or every optimize_every keyframes. Every
+// optimization's time is kept. Marginal covariances and region marginalization are served from the graph.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "components/common/core/clock.h"
+#include "components/common/core/config.h"
+#include "components/pose_graph/core/graph.h"
+#include "components/pose_graph/core/marginalization.h"
+#include "components/pose_graph/core/optimizer.h"
+#include "components/vio/core/estimator.h"
+
+namespace ralc::pose_graph {
+
+struct LoopClosureOptions {
+  int min_separation = 15;      // keyframes between the new one and a candidate
+  double view_overlap_m = 2.5;  // candidates whose cameras may have seen the same landmarks
+  double gate_sigmas = 3.0;
+  int max_candidates = 3;     // the nearest ones (by predicted distance) are tried
+  double match_gate_m = 0.3;  // association gate around the prediction, plus gate_sigmas sigma
+  int ransac_iterations = 300;
+  double inlier_sigmas = 3.0;
+  int min_inliers = 8;
+  double max_rms_sigmas = 1.5;      // largest inlier RMS, in units of each pair's sigma
+  double max_sigma_m = 0.15;        // weak closures (few, far features) are not worth their risk: largest
+  double max_sigma_rad = 0.07;      // standard deviation of a closure's translation and rotation
+  double consistency_chi2 = 16.27;  // the measured relative pose against the prediction (3 dof, 99.9%)
+  double information_scale = 0.5;   // on the alignment's information (correlated feature errors)
+  double cauchy_width = 1.0;        // robust kernel of loop closures, in whitened units
+  std::vector<double> camera_mount{0.1, 0.0, 0.0};
+  double range_sigma_base_m = 0.01;
+  double range_sigma_prop = 0.02;
+  double range_sigma_quad_per_m = 0.004;
+  double bearing_sigma_rad = 0.005;
+
+  static const common::config::Schema<LoopClosureOptions>& Schema();
+};
+
+struct BackendOptions {
+  LoopClosureOptions loop_closure;
+  OptimizerOptions optimizer;
+  int optimize_every = 10;  // keyframes without closure between scheduled optimizations (0: never)
+
+  static const common::config::Schema<BackendOptions>& Schema();
+};
+
+struct KeyframeInput {
+  std::uint64_t id = 0;
+  common::TimeNs stamp_ns = 0;
+  Pose2 T_odom_base;
+  bool has_edge = false;
+  std::uint64_t from_id = 0;  // the edge's other end (the previous keyframe)
+  Pose2 delta;
+  // Of delta, in the error's frame as every factor's (g2o's convention; see ErrorFrameCovariance).
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+  std::vector<vio::Feature> features;
+};
+
+struct LoopClosureRecord {
+  NodeId from = 0, to = 0;  // older keyframe -> new keyframe
+  Pose2 measurement;
+  int inliers = 0;
+  double rms_m = 0;
+  double rms_sigmas = 0;
+};
+
+struct BackendStats {
+  std::uint64_t keyframes = 0;
+  std::uint64_t candidates_tried = 0;
+  std::uint64_t closures_accepted = 0;
+  std::uint64_t rejected_few_inliers = 0;
+  std::uint64_t rejected_rms = 0;
+  std::uint64_t rejected_inconsistent = 0;
+  std::uint64_t rejected_weak = 0;
+  std::uint64_t optimizations = 0;
+  double last_optimization_s = 0;
+  double total_optimization_s = 0;
+  double last_chi2 = 0;
+  int last_iterations = 0;
+  std::uint64_t marginalized = 0;
+};
+
+class Backend {
+ public:
+  explicit Backend(const BackendOptions& options);
+
+  // Adds the keyframe (and its odometry edge), looks for loop closures, optimizes when due. Returns the
+  // closures accepted for it. std::invalid_argument for a keyframe id already in the graph.
+  std::vector<LoopClosureRecord> AddKeyframe(const KeyframeInput& k);
+
+  // Optimizes now (warm start).
+  OptimizationReport Optimize();
+
+  const PoseGraph& graph() const { return graph_; }
+  const BackendStats& stats() const { return stats_; }
+  const std::vector<LoopClosureRecord>& closures() const { return closures_; }
+  // T_map_odom: where the odometry frame sits in the map, from the newest keyframe.
+  Pose2 MapFromOdom() const;
+  std::size_t features_of(NodeId id) const;
+
+  // Marginalizes the keyframes inside [min, max] (map frame), keeping `anchors` chosen by spread and
+  // feature count.
+  MarginalizationReport MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,
+                                          std::vector<NodeId>* kept);
+
+ private:
+  std::optional<LoopClosureRecord> TryClosure(NodeId candidate, NodeId current, const Eigen::Matrix3d& rel_cov);
+
+  BackendOptions options_;
+  PoseGraph graph_;
+  std::map<NodeId, KeyframeInput> keyframes_;  // features and odometry poses (kept for matching)
+  std::vector<NodeId> order_;                  // insertion order
+  std::vector<LoopClosureRecord> closures_;
+  BackendStats stats_;
+  int since_optimization_ = 0;
+  NodeId last_ = 0;
+};
+
+}  // namespace ralc::pose_graph

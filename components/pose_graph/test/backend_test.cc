@@ -1,0 +1,140 @@
+// The back end fed by the simulator through the odometry filter, in process: loop closures found on a tour
+// of the home, none false, and the optimized trajectory well below the odometry's error.
+#include "components/pose_graph/backend/backend.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "sim_bridge/core/floor_plan.h"
+#include "sim_bridge/core/simulator.h"
+#include "sim_bridge/core/tour.h"
+
+namespace ralc::pose_graph {
+namespace {
+
+struct TourResult {
+  BackendStats stats;
+  std::size_t closures = 0, false_closures = 0;
+  double ate_optimized_m = 0, ate_odometry_m = 0;
+  std::size_t keyframes = 0;
+};
+
+// Root mean square of the position error after expressing both in the first keyframe's frame.
+double Ate(const std::map<std::uint64_t, Pose2>& est, const std::map<std::uint64_t, Pose2>& truth) {
+  if (est.empty()) return 0;
+  const Pose2 e0 = est.begin()->second, t0 = truth.at(est.begin()->first);
+  double sq = 0;
+  for (const auto& [id, e] : est) {
+    const Pose2 a = Between(e0, e), b = Between(t0, truth.at(id));
+    sq += (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y);
+  }
+  return std::sqrt(sq / est.size());
+}
+
+TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {}, const BackendOptions& bo = {}) {
+  const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
+  sim::SimOptions so = base;
+  so.seed = seed;
+  sim::Simulator simulator(plan, so);
+  vio::VioOptions vo;
+  vo.camera_mount = so.features.mount;
+  vo.wheel_radius_m = so.robot.wheel_radius_m;
+  vo.wheel_base_m = so.robot.wheel_base_m;
+  vio::VioEstimator vio(vo);
+  Backend backend{bo};
+  sim::Tour tour(plan, simulator.dock(), static_cast<std::uint64_t>(seed));
+  std::map<common::TimeNs, Pose2> gt_at;
+  std::map<std::uint64_t, Pose2> truth, odometry;
+  const int ticks = static_cast<int>(seconds / so.tick_s);
+  for (int k = 0; k < ticks; ++k) {
+    const auto [v, w] = tour.Command(simulator.world().RobotPose());
+    simulator.Command(v, w);
+    const sim::TickOutput out = simulator.Tick();
+    for (const auto& g : out.ground_truth) gt_at[g.stamp_ns] = Pose2{g.pose.x, g.pose.y, g.pose.yaw};
+    for (const auto& g : out.imu) vio.AddGyro({g.stamp_ns, g.angular_velocity[2]});
+    for (const auto& f : out.features) {
+      vio::FeatureFrame frame{f.stamp_ns, {}};
+      for (const auto& o : f.observations)
+        frame.features.push_back({o.descriptor_id, o.bearing_rad, o.range_m, o.response});
+      vio.AddFeatures(std::move(frame));
+    }
+    for (const auto& s : out.wheels) vio.AddWheels({s.stamp_ns, s.left_ticks, s.right_ticks, s.ticks_per_revolution});
+    for (const auto& kf : vio.TakeKeyframes()) {
+      KeyframeInput in;
+      in.id = kf.id;
+      in.stamp_ns = kf.stamp_ns;
+      in.T_odom_base = kf.T_odom_base;
+      in.has_edge = kf.has_edge;
+      in.from_id = kf.id - 1;
+      in.delta = kf.delta;
+      in.information = ErrorFrameCovariance(kf.covariance, kf.delta.theta).inverse();
+      in.features = kf.features;
+      backend.AddKeyframe(in);
+      // Keyframes are at camera frames, whose stamps are ground-truth stamps too (10 Hz of 50 Hz).
+      auto it = gt_at.lower_bound(kf.stamp_ns);
+      if (it == gt_at.end()) it = std::prev(it);
+      truth[kf.id] = it->second;
+      odometry[kf.id] = kf.T_odom_base;
+    }
+  }
+  backend.Optimize();
+  TourResult r;
+  r.stats = backend.stats();
+  r.keyframes = truth.size();
+  for (const auto& c : backend.closures()) {
+    ++r.closures;
+    const Pose2 t = Between(truth.at(c.from), truth.at(c.to));
+    const double et = std::hypot(c.measurement.x - t.x, c.measurement.y - t.y);
+    const double er = std::abs(WrapAngle(c.measurement.theta - t.theta));
+    if (et > 0.25 || er > 0.1) ++r.false_closures;
+  }
+  std::map<std::uint64_t, Pose2> optimized;
+  for (const auto& [id, n] : backend.graph().nodes()) optimized[id] = n.pose;
+  r.ate_optimized_m = Ate(optimized, truth);
+  r.ate_odometry_m = Ate(odometry, truth);
+  return r;
+}
+
+class BackendTour : public ::testing::TestWithParam<std::int64_t> {};
+
+TEST_P(BackendTour, ClosesLoopsWithoutFalseOnesAndHalvesTheOdometryError) {
+  const TourResult r = RunTour(300.0, GetParam());
+  std::printf(
+      "%zu keyframes, %zu closures (%zu false); tried %lu, rejected: %lu few inliers, %lu rms, %lu weak, %lu "
+      "inconsistent; ATE optimized %.3f m vs odometry %.3f m; %lu optimizations, mean %.2f ms\n",
+      r.keyframes, r.closures, r.false_closures, static_cast<unsigned long>(r.stats.candidates_tried),
+      static_cast<unsigned long>(r.stats.rejected_few_inliers), static_cast<unsigned long>(r.stats.rejected_rms),
+      static_cast<unsigned long>(r.stats.rejected_weak), static_cast<unsigned long>(r.stats.rejected_inconsistent),
+      r.ate_optimized_m, r.ate_odometry_m, static_cast<unsigned long>(r.stats.optimizations),
+      1e3 * r.stats.total_optimization_s / std::max<std::uint64_t>(1, r.stats.optimizations));
+  EXPECT_GT(r.closures, 5u);
+  EXPECT_EQ(r.false_closures, 0u);
+  EXPECT_LE(r.ate_optimized_m, 0.5 * r.ate_odometry_m);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, BackendTour, ::testing::Values(3, 5, 9));
+
+TEST(BackendTourRobustness, ManyRepeatedDescriptorsGiveNoFalseClosure) {
+  // 70% of the landmarks share 4 descriptors: descriptor matching alone would pair most features wrongly.
+  sim::SimOptions so;
+  so.features.repeated_fraction = 0.7;
+  so.features.repeated_descriptors = 4;
+  for (const std::int64_t seed : {4, 6}) {
+    const TourResult r = RunTour(300.0, seed, so);
+    std::printf(
+        "repeated descriptors, seed %ld: %zu closures (%zu false), %lu inconsistent, %lu few inliers; ATE "
+        "%.3f m vs odometry %.3f m\n",
+        static_cast<long>(seed), r.closures, r.false_closures,
+        static_cast<unsigned long>(r.stats.rejected_inconsistent),
+        static_cast<unsigned long>(r.stats.rejected_few_inliers), r.ate_optimized_m, r.ate_odometry_m);
+    EXPECT_EQ(r.false_closures, 0u) << "seed " << seed;
+    EXPECT_LT(r.ate_optimized_m, r.ate_odometry_m) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace ralc::pose_graph
