@@ -12,7 +12,7 @@ ralc_add_library(ralc_sim_node
   SOURCES node/conversions.cc node/sim_node.cc
   DEPS ralc_sim_core ralc_runtime)
 ralc_add_executable(ralc_sim_bridge SOURCES sim_bridge_main.cc DEPS ralc_sim_node)
-ralc_add_executable(ralc_sim_probe SOURCES probe/sim_probe.cc probe/sim_probe_main.cc DEPS ralc_runtime)
+ralc_add_executable(ralc_sim_probe SOURCES probe/sim_probe.cc probe/sim_probe_main.cc DEPS ralc_sim_core ralc_runtime)
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(sim_core_test

@@ -3,9 +3,11 @@
 // put back into time order whatever order DDS delivers them in).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "tests/support/harness.h"
@@ -118,6 +120,73 @@ TEST(SlamFrontEnd, OdometryFollowsTheGroundTruthIsReproducibleAndSubmapsComeOut)
   const auto start = output.rfind(' ', at_submaps - 1);
   EXPECT_GE(std::stoi(output.substr(start + 1, at_submaps - start - 1)), 2) << output.substr(start, 80);
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(0)), std::vector<std::string>{});
+}
+
+// The whole SLAM chain as processes: the probe tours the home for 200 s of sim time; pose_graph closes
+// loops and its optimized keyframes are well below the odometry's error against ground truth.
+TEST(SlamProcesses, LoopClosuresHalveTheOdometryError) {
+  TempDir dir;
+  const std::string gt_csv = dir.path() + "/gt.csv", odom_csv = dir.path() + "/odom.csv",
+                    kf_csv = dir.path() + "/keyframes.csv";
+  const std::string stack = dir.Write(
+      "slam.yaml",
+      "processes:\n"
+      "  - name: sim_probe\n    component: sim_probe\n    config: " +
+          SourcePath("deploy/config/sim_probe.yaml") +
+          "\n    args: [\"--lockstep\", \"--set\", \"drive=tour\", \"--set\", \"tour_seed=3\", \"--set\", "
+          "\"duration_s=200\", \"--set\", \"trajectory_csv=" +
+          gt_csv +
+          "\"]\n    shutdown_on_exit: true\n"
+          "  - name: vio\n    component: vio\n    config: " +
+          SourcePath("deploy/config/vio.yaml") + "\n    args: [\"--lockstep\", \"--set\", \"odometry_csv=" + odom_csv +
+          "\"]\n"
+          "  - name: pose_graph\n    component: pose_graph\n    config: " +
+          SourcePath("deploy/config/pose_graph.yaml") +
+          "\n    args: [\"--lockstep\", \"--set\", \"keyframes_csv=" + kf_csv +
+          "\"]\n"
+          "  - name: sim_bridge\n    component: sim_bridge\n    config: " +
+          SourcePath("deploy/config/sim_bridge.lockstep.yaml") +
+          "\n    args: [\"--set\", \"sim.seed=3\", \"--set\", \"lockstep.components=[sim_probe, vio, pose_graph]\"]\n");
+  const auto r = ralc::testing::Run(
+      Bin("ralc"), {"launch", stack, "--domain", std::to_string(TestDomain(2)), "--max-runtime", "150"}, 180);
+  ASSERT_EQ(r.status.code, 0) << r.output;
+  const auto gt = Csv(Slurp(gt_csv));
+  const auto odom = Csv(Slurp(odom_csv));
+  const auto kfs = Csv(Slurp(kf_csv));
+  ASSERT_GT(kfs.size(), 100u);
+  // Ground truth and odometry by stamp.
+  std::map<long long, std::array<double, 3>> gt_at, odom_at;
+  for (const auto& g : gt) gt_at[static_cast<long long>(g[0])] = {g[1], g[2], g[3]};
+  for (const auto& o : odom) odom_at[static_cast<long long>(o[0])] = {o[1], o[2], o[3]};
+  auto rel = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    // b in the frame of a
+    const double c = std::cos(a[2]), s = std::sin(a[2]);
+    return std::array<double, 2>{c * (b[0] - a[0]) + s * (b[1] - a[1]), -s * (b[0] - a[0]) + c * (b[1] - a[1])};
+  };
+  // ATE of the optimized keyframes and of the odometry at the same stamps, both relative to the first.
+  std::array<double, 3> k0{}, g0{}, o0{};
+  double sq_opt = 0, sq_odom = 0;
+  int n = 0;
+  for (const auto& k : kfs) {
+    const long long t = static_cast<long long>(k[1]);
+    if (!gt_at.count(t) || !odom_at.count(t)) continue;
+    const std::array<double, 3> kp{k[2], k[3], k[4]};
+    if (n == 0) k0 = kp, g0 = gt_at[t], o0 = odom_at[t];
+    const auto a = rel(k0, kp), b = rel(g0, gt_at[t]), c = rel(o0, odom_at[t]);
+    sq_opt += (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
+    sq_odom += (c[0] - b[0]) * (c[0] - b[0]) + (c[1] - b[1]) * (c[1] - b[1]);
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  const double ate_opt = std::sqrt(sq_opt / n), ate_odom = std::sqrt(sq_odom / n);
+  const auto at = r.output.find(" loop closures (");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const auto start = r.output.rfind(' ', at - 1);
+  const int closures = std::stoi(r.output.substr(start + 1, at - start - 1));
+  std::printf("%d keyframes matched, %d loop closures; ATE optimized %.3f m, odometry %.3f m\n", n, closures, ate_opt,
+              ate_odom);
+  EXPECT_GE(closures, 5);
+  EXPECT_LE(ate_opt, 0.5 * ate_odom);
 }
 
 }  // namespace

@@ -26,3 +26,8 @@ if(RALC_BUILD_TESTS)
     DEPS ralc_pose_graph_core ralc_test_support
     TIMEOUT 300)
 endif()
+
+ralc_add_library(ralc_pose_graph_node
+  SOURCES node/pose_graph_node.cc
+  DEPS ralc_pose_graph_backend ralc_runtime)
+ralc_add_executable(ralc_pose_graph SOURCES pose_graph_main.cc DEPS ralc_pose_graph_node)

@@ -14,7 +14,9 @@ using common::config::Range;
 const common::config::Schema<ProbeOptions>& ProbeOptions::Schema() {
   static const auto schema =
       common::config::Schema<ProbeOptions>()
-          .Choice("drive", &ProbeOptions::drive, "scripted command", {"none", "weave"})
+          .Choice("drive", &ProbeOptions::drive, "scripted command", {"none", "weave", "tour"})
+          .Field("plan", &ProbeOptions::plan, "plan the tour runs on (the simulator's)")
+          .Field("tour_seed", &ProbeOptions::tour_seed, "the tour's random targets", Range<std::int64_t>{0, 1LL << 62})
           .Field("command_rate_hz", &ProbeOptions::command_rate_hz, "command rate (sim time)",
                  Range<double>{0.1, 1000.0})
           .Field("duration_s", &ProbeOptions::duration_s, "stop at this sim time (0: never)", Range<double>{0.0, 1e9})
@@ -28,11 +30,16 @@ SimProbeNode::SimProbeNode(runtime::NodeContext& ctx, const ProbeOptions& option
     if (csv_ == nullptr) throw common::InputError("", "trajectory_csv", "cannot write " + options_.trajectory_csv);
     std::fprintf(csv_, "stamp_ns,x,y,yaw\n");
   }
+  if (options_.drive == "tour") {
+    plan_ = std::make_unique<FloorPlan>(LoadPlan(options_.plan, DefaultPlansDir()));
+  }
   cmd_pub_ = ctx_.Advertise<ralc_msgs::TwistStamped2D>(topics::kCmdVel);
   gt_sub_ = ctx_.Subscribe<ralc_msgs::PoseStamped2D>(topics::kGroundTruth, [this](const ralc_msgs::PoseStamped2D& m) {
     // The run is [0, duration]: what arrives while the process winds down is not part of it.
     if (options_.duration_s > 0 && m.header().stamp_ns() > common::SecondsToNs(options_.duration_s)) return;
     ++gt_;
+    pose_ = Pose2{m.pose().x(), m.pose().y(), m.pose().yaw()};
+    have_pose_ = true;
     if (csv_ != nullptr) {
       std::fprintf(csv_, "%lld,%.17g,%.17g,%.17g\n", static_cast<long long>(m.header().stamp_ns()), m.pose().x(),
                    m.pose().y(), m.pose().yaw());
@@ -68,8 +75,16 @@ void SimProbeNode::OnTimer() {
   cmd.header().stamp_ns(ctx_.Now());
   cmd.header().frame_id("base");
   cmd.header().seq(cmd_seq_++);
-  cmd.twist().vx(0.3);
-  cmd.twist().wz(0.6 * std::sin(t / 3.0));
+  if (options_.drive == "tour") {
+    if (!have_pose_) return;
+    if (tour_ == nullptr) tour_ = std::make_unique<Tour>(*plan_, pose_, static_cast<std::uint64_t>(options_.tour_seed));
+    const auto [v, w] = tour_->Command(pose_);
+    cmd.twist().vx(v);
+    cmd.twist().wz(w);
+  } else {
+    cmd.twist().vx(0.3);
+    cmd.twist().wz(0.6 * std::sin(t / 3.0));
+  }
   cmd_pub_->Write(cmd);
 }
 

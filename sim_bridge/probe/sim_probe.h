@@ -11,11 +11,15 @@
 #include "components/common/core/config.h"
 #include "components/common/runtime/node_context.h"
 #include "idl/ralc_msgs.h"
+#include "sim_bridge/core/floor_plan.h"
+#include "sim_bridge/core/tour.h"
 
 namespace ralc::sim {
 
 struct ProbeOptions {
-  std::string drive = "weave";  // none | weave (v 0.3 m/s, w = 0.6 sin(t / 3 s))
+  std::string drive = "weave";  // none | weave (v 0.3 m/s, w = 0.6 sin(t / 3 s)) | tour (sim::Tour on `plan`)
+  std::string plan = "home";    // for the tour: a built-in plan name or a map_server YAML / HouseExpo JSON
+  std::int64_t tour_seed = 1;
   double command_rate_hz = 20.0;
   double duration_s = 0.0;     // stop at this sim time (0: never)
   std::string trajectory_csv;  // ground truth to this file ("": not recorded)
@@ -30,6 +34,10 @@ class SimProbeNode : public runtime::Node {
 
  private:
   void OnTimer();
+  std::unique_ptr<FloorPlan> plan_;
+  std::unique_ptr<Tour> tour_;
+  bool have_pose_ = false;
+  Pose2 pose_;
 
   runtime::NodeContext& ctx_;
   ProbeOptions options_;

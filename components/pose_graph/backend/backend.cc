@@ -70,6 +70,11 @@ std::size_t Backend::features_of(NodeId id) const {
   return it == keyframes_.end() ? 0 : it->second.features.size();
 }
 
+common::TimeNs Backend::stamp_of(NodeId id) const {
+  const auto it = keyframes_.find(id);
+  return it == keyframes_.end() ? -1 : it->second.stamp_ns;
+}
+
 OptimizationReport Backend::Optimize() {
   const OptimizationReport r = pose_graph::Optimize(graph_, options_.optimizer);
   ++stats_.optimizations;

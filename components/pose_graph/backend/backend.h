@@ -117,6 +117,7 @@ class Backend {
   // T_map_odom: where the odometry frame sits in the map, from the newest keyframe.
   Pose2 MapFromOdom() const;
   std::size_t features_of(NodeId id) const;
+  common::TimeNs stamp_of(NodeId id) const;  // -1 when unknown
 
   // Marginalizes the keyframes inside [min, max] (map frame), keeping `anchors` chosen by spread and
   // feature count.

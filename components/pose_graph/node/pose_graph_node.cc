@@ -1,0 +1,229 @@
+#include "components/pose_graph/node/pose_graph_node.h"
+
+#include <cmath>
+
+#include "components/common/core/errors.h"
+#include "components/common/core/topics.h"
+#include "components/pose_graph/core/io.h"
+
+namespace ralc::pose_graph {
+
+namespace topics = common::topics;
+using common::config::Range;
+
+const common::config::Schema<PoseGraphNodeOptions>& PoseGraphNodeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<PoseGraphNodeOptions>()
+          .Nested("backend", &PoseGraphNodeOptions::backend, BackendOptions::Schema(), "graph, closures, optimizer")
+          .Field("publish_period_s", &PoseGraphNodeOptions::publish_period_s,
+                 "the graph without a new optimization is published at most this often", Range<double>{0.05, 600.0})
+          .Field("graph_out", &PoseGraphNodeOptions::graph_out, "write the final graph here (g2o)")
+          .Field("keyframes_csv", &PoseGraphNodeOptions::keyframes_csv,
+                 "write the final keyframe poses here (id, stamp_ns, x, y, yaw)");
+  return schema;
+}
+
+namespace {
+
+bool Finite(const ralc_msgs::Pose2D& p) {
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.yaw());
+}
+
+ralc_msgs::EdgeKind ToKind(FactorKind k) {
+  switch (k) {
+    case FactorKind::kOdometry: return ralc_msgs::EDGE_ODOMETRY;
+    case FactorKind::kLoopClosure: return ralc_msgs::EDGE_LOOP_CLOSURE;
+    case FactorKind::kMarginal: return ralc_msgs::EDGE_MARGINAL;
+    case FactorKind::kPrior: return ralc_msgs::EDGE_PRIOR;
+  }
+  return ralc_msgs::EDGE_ODOMETRY;
+}
+
+}  // namespace
+
+PoseGraphNode::PoseGraphNode(runtime::NodeContext& ctx, const PoseGraphNodeOptions& options)
+    : ctx_(ctx), options_(options), backend_(options.backend) {
+  graph_pub_ = ctx_.Advertise<ralc_msgs::PoseGraph>(topics::kPoseGraph);
+  cov_pub_ = ctx_.Advertise<ralc_msgs::CovarianceReply>(topics::kCovarianceReply);
+  marg_pub_ = ctx_.Advertise<ralc_msgs::MarginalizeResult>(topics::kMarginalizeResult);
+  keyframe_sub_ =
+      ctx_.Subscribe<ralc_msgs::Keyframe>(topics::kKeyframe, [this](const ralc_msgs::Keyframe& m) { OnKeyframe(m); });
+  cov_sub_ = ctx_.Subscribe<ralc_msgs::CovarianceRequest>(
+      topics::kCovarianceRequest, [this](const ralc_msgs::CovarianceRequest& m) { OnCovarianceRequest(m); });
+  marg_sub_ = ctx_.Subscribe<ralc_msgs::MarginalizeRequest>(
+      topics::kMarginalizeRequest, [this](const ralc_msgs::MarginalizeRequest& m) { OnMarginalizeRequest(m); });
+}
+
+PoseGraphNode::~PoseGraphNode() {
+  const BackendStats& s = backend_.stats();
+  ctx_.log().info(
+      "{} keyframes, {} nodes, {} loop closures ({} candidates tried; rejected {} few inliers, {} rms, {} weak, {} "
+      "inconsistent), {} optimizations (mean {:.2f} ms), {} marginalized",
+      s.keyframes, backend_.graph().num_nodes(), s.closures_accepted, s.candidates_tried, s.rejected_few_inliers,
+      s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.optimizations,
+      s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0, s.marginalized);
+  if (!options_.keyframes_csv.empty()) {
+    if (std::FILE* f = std::fopen(options_.keyframes_csv.c_str(), "w")) {
+      std::fprintf(f, "id,stamp_ns,x,y,yaw\n");
+      for (const auto& [id, n] : backend_.graph().nodes()) {
+        std::fprintf(f, "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
+                     static_cast<long long>(backend_.stamp_of(id)), n.pose.x, n.pose.y, n.pose.theta);
+      }
+      std::fclose(f);
+    } else {
+      ctx_.log().warn("cannot write {}", options_.keyframes_csv);
+    }
+  }
+  if (!options_.graph_out.empty()) {
+    try {
+      WriteGraphFile(backend_.graph(), options_.graph_out, GraphFormat::kG2o);
+    } catch (const std::exception& e) {
+      ctx_.log().warn("cannot write {}: {}", options_.graph_out, e.what());
+    }
+  }
+}
+
+void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
+  if (!Finite(m.T_odom_base()) || (m.has_odometry_edge() && !Finite(m.odometry_edge().delta()))) return;
+  KeyframeInput k;
+  k.id = m.keyframe_id();
+  k.stamp_ns = m.header().stamp_ns();
+  k.T_odom_base = Pose2{m.T_odom_base().x(), m.T_odom_base().y(), m.T_odom_base().yaw()};
+  k.has_edge = m.has_odometry_edge();
+  if (k.has_edge) {
+    const auto& e = m.odometry_edge();
+    k.from_id = e.from_id();
+    k.delta = Pose2{e.delta().x(), e.delta().y(), e.delta().yaw()};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) k.information(r, c) = e.information()[3 * r + c];
+    }
+    if (!IsSymmetricPositiveDefinite(0.5 * (k.information + k.information.transpose()))) {
+      ctx_.log().warn("keyframe {}: odometry information is not positive definite; edge dropped", k.id);
+      k.has_edge = false;
+    }
+  }
+  for (const auto& o : m.features()) {
+    if (std::isfinite(o.bearing_rad()) && std::isfinite(o.range_m()) && o.range_m() > 0) {
+      k.features.push_back(vio::Feature{o.descriptor_id(), o.bearing_rad(), o.range_m(), o.response()});
+    }
+  }
+  if (backend_.graph().HasNode(k.id)) return;  // a repeat
+  const std::uint64_t before = backend_.stats().optimizations;
+  try {
+    backend_.AddKeyframe(k);
+  } catch (const std::exception& e) {
+    ctx_.log().warn("keyframe {} rejected: {}", k.id, e.what());
+    return;
+  }
+  const bool optimized = backend_.stats().optimizations != before;
+  const common::TimeNs period = common::SecondsToNs(options_.publish_period_s);
+  if (optimized || last_publish_ < 0 || k.stamp_ns - last_publish_ >= period) PublishGraph(k.stamp_ns);
+}
+
+void PoseGraphNode::PublishGraph(common::TimeNs stamp) {
+  const PoseGraph& g = backend_.graph();
+  const BackendStats& s = backend_.stats();
+  ralc_msgs::PoseGraph m;
+  m.header().stamp_ns(stamp);
+  m.header().frame_id("map");
+  m.header().seq(graph_seq_++);
+  m.nodes().reserve(g.num_nodes());
+  for (const auto& [id, n] : g.nodes()) {
+    ralc_msgs::PoseGraphNode pn;
+    pn.id(id);
+    pn.T_map_base().x(n.pose.x);
+    pn.T_map_base().y(n.pose.y);
+    pn.T_map_base().yaw(n.pose.theta);
+    pn.feature_count(static_cast<std::uint32_t>(backend_.features_of(id)));
+    pn.is_fixed(n.fixed);
+    pn.is_anchor(anchors_.count(id) != 0);
+    m.nodes().push_back(pn);
+  }
+  for (const auto& f : g.relatives()) {
+    ralc_msgs::PoseGraphEdge e;
+    e.from_id(f.from);
+    e.to_id(f.to);
+    e.measurement().x(f.measurement.x);
+    e.measurement().y(f.measurement.y);
+    e.measurement().yaw(f.measurement.theta);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) e.information()[3 * r + c] = f.information(r, c);
+    }
+    e.kind(ToKind(f.kind));
+    m.edges().push_back(e);
+  }
+  auto& st = m.stats();
+  st.node_count(static_cast<std::uint32_t>(g.num_nodes()));
+  st.edge_count(static_cast<std::uint32_t>(g.num_factors()));
+  st.loop_closure_count(static_cast<std::uint32_t>(s.closures_accepted));
+  st.marginalized_count(static_cast<std::uint32_t>(s.marginalized));
+  st.optimization_count(static_cast<std::uint32_t>(s.optimizations));
+  st.last_optimization_ms(1e3 * s.last_optimization_s);
+  st.mean_optimization_ms(s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0);
+  st.chi2(s.last_chi2);
+  st.iterations(static_cast<std::uint32_t>(std::max(0, s.last_iterations)));
+  graph_pub_->Write(m);
+  last_publish_ = stamp;
+}
+
+void PoseGraphNode::OnCovarianceRequest(const ralc_msgs::CovarianceRequest& m) {
+  ralc_msgs::CovarianceReply reply;
+  reply.header().stamp_ns(ctx_.Now());
+  reply.header().frame_id("map");
+  reply.header().seq(cov_seq_++);
+  reply.request_id(m.request_id());
+  reply.requester(m.requester());
+  CovarianceQuery q;
+  for (const auto& p : m.pairs()) {
+    if (backend_.graph().HasNode(p.a()) && backend_.graph().HasNode(p.b()) && p.a() != p.b())
+      q.pairs.emplace_back(p.a(), p.b());
+  }
+  const CovarianceResult r = ComputeCovariances(backend_.graph(), q);
+  for (const auto& p : m.pairs()) {
+    ralc_msgs::JointCovariance jc;
+    jc.a(p.a());
+    jc.b(p.b());
+    const auto it = r.joints.find({p.a(), p.b()});
+    jc.valid(r.ok && it != r.joints.end());
+    if (jc.valid()) {
+      for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j < 6; ++j) jc.covariance()[6 * i + j] = it->second(i, j);
+      }
+    }
+    reply.covariances().push_back(jc);
+  }
+  cov_pub_->Write(reply);
+}
+
+void PoseGraphNode::OnMarginalizeRequest(const ralc_msgs::MarginalizeRequest& m) {
+  ralc_msgs::MarginalizeResult res;
+  res.header().stamp_ns(ctx_.Now());
+  res.header().frame_id("map");
+  res.header().seq(marg_seq_++);
+  res.region_id(m.region_id());
+  const auto& b = m.bounds();
+  if (!(b.min_x() <= b.max_x() && b.min_y() <= b.max_y()) || m.max_anchors() == 0) {
+    res.success(false);
+    res.message("bad request: empty bounds or no anchors");
+    marg_pub_->Write(res);
+    return;
+  }
+  try {
+    std::vector<NodeId> kept;
+    const MarginalizationReport r = backend_.MarginalizeRegion(b.min_x(), b.min_y(), b.max_x(), b.max_y(),
+                                                               static_cast<int>(m.max_anchors()), &kept);
+    for (const NodeId id : kept) anchors_.insert(id);
+    res.success(true);
+    res.removed_count(static_cast<std::uint32_t>(r.removed));
+    for (const NodeId id : kept) res.anchor_ids().push_back(id);
+    res.message("removed " + std::to_string(r.removed) + ", KLD " + std::to_string(r.kld));
+    backend_.Optimize();
+    PublishGraph(ctx_.Now());
+  } catch (const std::exception& e) {
+    res.success(false);
+    res.message(e.what());
+  }
+  marg_pub_->Write(res);
+}
+
+}  // namespace ralc::pose_graph

@@ -1,0 +1,49 @@
+#pragma once
+
+// The pose_graph process: slam/keyframe in, slam/pose_graph out (after every optimization, and for every
+// keyframe otherwise at most each publish_period_s); answers slam/covariance_request with
+// slam/covariance_reply and slam/marginalize_request with slam/marginalize_result (ids echoed).
+
+#include <memory>
+#include <string>
+
+#include "components/common/runtime/node_context.h"
+#include "components/pose_graph/backend/backend.h"
+
+namespace ralc::pose_graph {
+
+struct PoseGraphNodeOptions {
+  BackendOptions backend;
+  double publish_period_s = 1.0;
+  std::string graph_out;      // the final graph as g2o when the process ends ("": not written)
+  std::string keyframes_csv;  // the final keyframe poses with their stamps, when the process ends
+
+  static const common::config::Schema<PoseGraphNodeOptions>& Schema();
+};
+
+class PoseGraphNode : public runtime::Node {
+ public:
+  PoseGraphNode(runtime::NodeContext& ctx, const PoseGraphNodeOptions& options);
+  ~PoseGraphNode() override;
+
+ private:
+  void OnKeyframe(const ralc_msgs::Keyframe& m);
+  void OnCovarianceRequest(const ralc_msgs::CovarianceRequest& m);
+  void OnMarginalizeRequest(const ralc_msgs::MarginalizeRequest& m);
+  void PublishGraph(common::TimeNs stamp);
+
+  runtime::NodeContext& ctx_;
+  PoseGraphNodeOptions options_;
+  Backend backend_;
+  std::set<NodeId> anchors_;
+  std::uint64_t graph_seq_ = 0, cov_seq_ = 0, marg_seq_ = 0, optimizations_published_ = 0;
+  common::TimeNs last_publish_ = -1;
+  std::unique_ptr<dds::Publisher<ralc_msgs::PoseGraph>> graph_pub_;
+  std::unique_ptr<dds::Publisher<ralc_msgs::CovarianceReply>> cov_pub_;
+  std::unique_ptr<dds::Publisher<ralc_msgs::MarginalizeResult>> marg_pub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::Keyframe>> keyframe_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::CovarianceRequest>> cov_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::MarginalizeRequest>> marg_sub_;
+};
+
+}  // namespace ralc::pose_graph

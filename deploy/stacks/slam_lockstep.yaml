@@ -1,0 +1,27 @@
+# The SLAM front and back end against the simulator in lockstep: sim_probe tours the home, vio makes
+# odometry and keyframes, sensing the submaps, pose_graph closes loops and optimizes.
+# Run: build/bin/ralc launch deploy/stacks/slam_lockstep.yaml
+name: slam_lockstep
+description: sim_bridge (home, lockstep), sim_probe touring for 120 s of sim time, vio, sensing, pose_graph
+processes:
+  - name: sim_probe
+    component: sim_probe
+    config: ../config/sim_probe.yaml
+    args: ["--lockstep", "--set", "drive=tour", "--set", "duration_s=120"]
+    shutdown_on_exit: true
+  - name: vio
+    component: vio
+    config: ../config/vio.yaml
+    args: ["--lockstep"]
+  - name: sensing
+    component: sensing
+    config: ../config/sensing.yaml
+    args: ["--lockstep"]
+  - name: pose_graph
+    component: pose_graph
+    config: ../config/pose_graph.yaml
+    args: ["--lockstep"]
+  - name: sim_bridge
+    component: sim_bridge
+    config: ../config/sim_bridge.lockstep.yaml
+    args: ["--set", "lockstep.components=[sim_probe, vio, sensing, pose_graph]"]
