@@ -2,11 +2,14 @@
 # The main job: installs the dependencies if missing, builds, and runs
 #   1. the demo stack: two components exchanging checked messages over Fast DDS (this host only);
 #   2. the simulator stack: the simulated robot in the built-in home, driven in lockstep for 30 s of sim
-#      time (same seed, same trajectory).
-# Extra arguments go to both `ralc launch` calls.
+#      time (same seed, same trajectory);
+#   3. the SLAM stack: the robot tours the home for 200 s of sim time while vio, sensing and pose_graph
+#      build odometry, submaps and a loop-closed pose graph (each process prints its statistics).
+# Extra arguments go to every `ralc launch` call.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
 build="${RALC_BUILD_DIR:-$root/build}"
 "$build/bin/ralc" launch "$root/deploy/stacks/demo.yaml" --max-runtime 120 "$@"
-exec "$build/bin/ralc" launch "$root/deploy/stacks/sim_lockstep.yaml" --max-runtime 120 "$@"
+"$build/bin/ralc" launch "$root/deploy/stacks/sim_lockstep.yaml" --max-runtime 120 "$@"
+exec "$build/bin/ralc" launch "$root/deploy/stacks/slam_lockstep.yaml" --max-runtime 300 "$@"

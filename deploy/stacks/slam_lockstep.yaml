@@ -2,12 +2,12 @@
 # odometry and keyframes, sensing the submaps, pose_graph closes loops and optimizes.
 # Run: build/bin/ralc launch deploy/stacks/slam_lockstep.yaml
 name: slam_lockstep
-description: sim_bridge (home, lockstep), sim_probe touring for 120 s of sim time, vio, sensing, pose_graph
+description: sim_bridge (home, lockstep), sim_probe touring for 200 s of sim time, vio, sensing, pose_graph
 processes:
   - name: sim_probe
     component: sim_probe
     config: ../config/sim_probe.yaml
-    args: ["--lockstep", "--set", "drive=tour", "--set", "duration_s=120"]
+    args: ["--lockstep", "--set", "drive=tour", "--set", "tour_seed=3", "--set", "duration_s=200"]
     shutdown_on_exit: true
   - name: vio
     component: vio
@@ -24,4 +24,4 @@ processes:
   - name: sim_bridge
     component: sim_bridge
     config: ../config/sim_bridge.lockstep.yaml
-    args: ["--set", "lockstep.components=[sim_probe, vio, sensing, pose_graph]"]
+    args: ["--set", "sim.seed=3", "--set", "lockstep.components=[sim_probe, vio, sensing, pose_graph]"]
