@@ -123,11 +123,12 @@ TEST(SlamFrontEnd, OdometryFollowsTheGroundTruthIsReproducibleAndSubmapsComeOut)
 }
 
 // The whole SLAM chain as processes: the probe tours the home for 200 s of sim time; pose_graph closes
-// loops and its optimized keyframes are well below the odometry's error against ground truth.
-TEST(SlamProcesses, LoopClosuresHalveTheOdometryError) {
+// loops and its optimized keyframes are well below the odometry's error against ground truth; the mapper's
+// exported map_server files fit the plan.
+TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePlan) {
   TempDir dir;
   const std::string gt_csv = dir.path() + "/gt.csv", odom_csv = dir.path() + "/odom.csv",
-                    kf_csv = dir.path() + "/keyframes.csv";
+                    kf_csv = dir.path() + "/keyframes.csv", map_stem = dir.path() + "/map";
   const std::string stack = dir.Write(
       "slam.yaml",
       "processes:\n"
@@ -144,9 +145,17 @@ TEST(SlamProcesses, LoopClosuresHalveTheOdometryError) {
           SourcePath("deploy/config/pose_graph.yaml") +
           "\n    args: [\"--lockstep\", \"--set\", \"keyframes_csv=" + kf_csv +
           "\"]\n"
+          "  - name: sensing\n    component: sensing\n    config: " +
+          SourcePath("deploy/config/sensing.yaml") +
+          "\n    args: [\"--lockstep\"]\n"
+          "  - name: mapper\n    component: mapper\n    config: " +
+          SourcePath("deploy/config/mapper.yaml") +
+          "\n    args: [\"--lockstep\", \"--set\", \"export_stem=" + map_stem +
+          "\"]\n"
           "  - name: sim_bridge\n    component: sim_bridge\n    config: " +
           SourcePath("deploy/config/sim_bridge.lockstep.yaml") +
-          "\n    args: [\"--set\", \"sim.seed=3\", \"--set\", \"lockstep.components=[sim_probe, vio, pose_graph]\"]\n");
+          "\n    args: [\"--set\", \"sim.seed=3\", \"--set\", "
+          "\"lockstep.components=[sim_probe, vio, pose_graph, sensing, mapper]\"]\n");
   const auto r = ralc::testing::Run(
       Bin("ralc"), {"launch", stack, "--domain", std::to_string(TestDomain(2)), "--max-runtime", "150"}, 180);
   ASSERT_EQ(r.status.code, 0) << r.output;
@@ -187,6 +196,76 @@ TEST(SlamProcesses, LoopClosuresHalveTheOdometryError) {
               ate_odom);
   EXPECT_GE(closures, 5);
   EXPECT_LE(ate_opt, 0.5 * ate_odom);
+
+  // The exported map against the plan: occupied pixels lie on the plan's walls. The map frame is the
+  // first keyframe's odom frame: T_plan_map = T_plan_k0 * T_map_k0^-1.
+  const auto yaml = Slurp(map_stem + ".yaml");
+  ASSERT_NE(yaml.find("image: map.pgm"), std::string::npos) << yaml;
+  double res = 0, ox = 0, oy = 0;
+  ASSERT_EQ(std::sscanf(yaml.substr(yaml.find("resolution:")).c_str(), "resolution: %lf", &res), 1);
+  ASSERT_EQ(std::sscanf(yaml.substr(yaml.find("origin:")).c_str(), "origin: [%lf, %lf", &ox, &oy), 2);
+  std::ifstream pgm(map_stem + ".pgm", std::ios::binary);
+  std::string magic, comment;
+  int w = 0, h = 0, maxv = 0;
+  pgm >> magic;
+  pgm.ignore();
+  std::getline(pgm, comment);
+  pgm >> w >> h >> maxv;
+  pgm.ignore();
+  std::vector<unsigned char> px(static_cast<std::size_t>(w) * h);
+  pgm.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
+  ASSERT_TRUE(pgm.good());
+  const auto& first = kfs.front();
+  const auto truth0 = gt_at.at(static_cast<long long>(first[1]));
+  // T_plan_map = G0 * X0^-1, X0 = (first[2], first[3], first[4]).
+  const double xa = -first[2] * std::cos(first[4]) - first[3] * std::sin(first[4]);
+  const double ya = first[2] * std::sin(first[4]) - first[3] * std::cos(first[4]);
+  const double ta = truth0[2] - first[4];
+  const double tx = truth0[0] + std::cos(truth0[2]) * xa - std::sin(truth0[2]) * ya;
+  const double ty = truth0[1] + std::sin(truth0[2]) * xa + std::cos(truth0[2]) * ya;
+  const std::string plan_pgm = Slurp(SourcePath("sim_bridge/plans/home.pgm"));
+  const std::string plan_yaml = Slurp(SourcePath("sim_bridge/plans/home.yaml"));
+  double pres = 0, pox = 0, poy = 0;
+  ASSERT_EQ(std::sscanf(plan_yaml.substr(plan_yaml.find("resolution:")).c_str(), "resolution: %lf", &pres), 1);
+  ASSERT_EQ(std::sscanf(plan_yaml.substr(plan_yaml.find("origin:")).c_str(), "origin: [%lf, %lf", &pox, &poy), 2);
+  std::istringstream pin(plan_pgm);
+  std::string pmagic, line;
+  int pw = 0, ph = 0, pmax = 0;
+  pin >> pmagic;
+  pin.ignore();
+  while (pin.peek() == '#') std::getline(pin, line);
+  pin >> pw >> ph >> pmax;
+  pin.ignore();
+  std::vector<unsigned char> plan_px(static_cast<std::size_t>(pw) * ph);
+  pin.read(reinterpret_cast<char*>(plan_px.data()), static_cast<std::streamsize>(plan_px.size()));
+  auto plan_wall_near = [&](double x, double y) {
+    const int c = static_cast<int>(std::floor((x - pox) / pres));
+    const int rw = ph - 1 - static_cast<int>(std::floor((y - poy) / pres));
+    for (int dr = -2; dr <= 2; ++dr) {
+      for (int dc = -2; dc <= 2; ++dc) {
+        const int cc = c + dc, rr = rw + dr;
+        if (cc < 0 || rr < 0 || cc >= pw || rr >= ph || plan_px[static_cast<std::size_t>(rr) * pw + cc] < 128)
+          return true;
+      }
+    }
+    return false;
+  };
+  std::size_t occupied = 0, on_walls = 0;
+  for (int row = 0; row < h; ++row) {
+    for (int col = 0; col < w; ++col) {
+      if (px[static_cast<std::size_t>(row) * w + col] != 0) continue;
+      const double mx = ox + (col + 0.5) * res, my = oy + (h - 1 - row + 0.5) * res;
+      const double x = tx + std::cos(ta) * mx - std::sin(ta) * my, y = ty + std::sin(ta) * mx + std::cos(ta) * my;
+      ++occupied;
+      on_walls += plan_wall_near(x, y) ? 1 : 0;
+    }
+  }
+  std::printf("exported map %d x %d: %zu occupied cells, %zu within 10 cm of the plan's walls\n", w, h, occupied,
+              on_walls);
+  ASSERT_GT(occupied, 500u);
+  // A check of the chain (sensing -> mapper -> export, frames); map quality proper (IoU/DTE against the
+  // reference map) is the evaluation library's. Measured: 89.8% with the trajectory's 7 cm ATE.
+  EXPECT_GT(static_cast<double>(on_walls) / occupied, 0.85);
 }
 
 }  // namespace

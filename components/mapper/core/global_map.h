@@ -1,0 +1,79 @@
+#pragma once
+
+// The global occupancy map: submaps (each a 2D grid in its keyframe's frame) placed at their keyframes'
+// optimized poses and fused by summing log-odds into one grid in the map frame. Every global cell inside a
+// placed submap's footprint samples the submap cell it falls in (inverse mapping: no holes under rotation).
+// When the pose graph moves keyframes the map is rendered again from the submaps (what moved, moves); a
+// submap whose keyframe was marginalized away keeps the last pose it had. Export as map_server PGM + YAML
+// (Nav2's map_server and map_saver conventions).
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "components/common/core/config.h"
+#include "components/pose_graph/core/se2.h"
+
+namespace ralc::mapper {
+
+using pose_graph::Pose2;
+
+struct GridData {
+  double resolution_m = 0.05;
+  int width = 0, height = 0;
+  double origin_x = 0, origin_y = 0;  // lower-left corner of cell (0, 0)
+  std::vector<std::int8_t> data;      // row-major from the lowest y: -1 unknown, 0..100 occupancy percent
+  std::int8_t at(int col, int row) const { return data[static_cast<std::size_t>(row) * width + col]; }
+};
+
+struct MapperOptions {
+  double resolution_m = 0.05;
+  double max_log_odds = 6.0;         // clamp of the fused log-odds (|l| <= this)
+  double occupied_threshold = 0.65;  // map_server's occupied_thresh
+  double free_threshold = 0.196;     // map_server's free_thresh
+  double move_epsilon_m = 0.005;     // a keyframe that moved less than this (and 0.002 rad) does not re-render
+  static const common::config::Schema<MapperOptions>& Schema();
+};
+
+struct SubmapIn {
+  std::uint64_t submap_id = 0;
+  std::uint64_t keyframe_id = 0;
+  GridData grid;  // in the keyframe's frame
+};
+
+class GlobalMap {
+ public:
+  explicit GlobalMap(const MapperOptions& options);
+
+  // Adds or replaces a submap (by id).
+  void AddSubmap(SubmapIn s);
+  // The keyframes' optimized poses (T_map_keyframe); true when any placed submap moved.
+  bool SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses);
+
+  // Renders the fused grid if anything changed since the last call (nullopt otherwise, unless `force`).
+  std::optional<GridData> Render(bool force = false);
+  const GridData& last() const { return last_; }
+
+  std::size_t submap_count() const { return submaps_.size(); }
+  std::size_t placed_count() const;
+
+ private:
+  struct Entry {
+    SubmapIn submap;
+    std::optional<Pose2> pose;  // where it was last placed
+  };
+  MapperOptions options_;
+  std::map<std::uint64_t, Entry> submaps_;
+  std::map<std::uint64_t, Pose2> keyframes_;
+  bool dirty_ = false;
+  GridData last_;
+};
+
+// Writes map_server files: `<stem>.pgm` (P5: 0 occupied, 254 free, 205 unknown) and `<stem>.yaml`
+// (image, resolution, origin, negate 0, occupied_thresh, free_thresh, mode trinary). InputError when a file
+// cannot be written.
+void ExportMapServer(const GridData& grid, const std::string& stem, const MapperOptions& options);
+
+}  // namespace ralc::mapper

@@ -1,0 +1,90 @@
+#include "components/mapper/node/mapper_node.h"
+
+#include <cmath>
+
+#include "components/common/core/errors.h"
+#include "components/common/core/topics.h"
+
+namespace ralc::mapper {
+
+namespace topics = common::topics;
+using common::config::Range;
+
+const common::config::Schema<MapperNodeOptions>& MapperNodeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<MapperNodeOptions>()
+          .Nested("map", &MapperNodeOptions::map, MapperOptions::Schema(), "the global map")
+          .Field("publish_period_s", &MapperNodeOptions::publish_period_s,
+                 "mapping/global_map at most this often (when it changed)", Range<double>{0.05, 600.0})
+          .Field("export_stem", &MapperNodeOptions::export_stem,
+                 "write <stem>.pgm and <stem>.yaml (map_server) when the process ends");
+  return schema;
+}
+
+MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& options)
+    : ctx_(ctx), options_(options), map_(options.map) {
+  map_pub_ = ctx_.Advertise<ralc_msgs::OccupancyGrid>(topics::kGlobalMap);
+  submap_sub_ = ctx_.Subscribe<ralc_msgs::Submap>(topics::kSubmap, [this](const ralc_msgs::Submap& m) {
+    const auto& g = m.grid();
+    const std::size_t cells = static_cast<std::size_t>(g.width()) * g.height();
+    if (g.data().size() != cells || cells > 50'000'000 || !(g.resolution_m() > 0) || !std::isfinite(g.origin().x()) ||
+        !std::isfinite(g.origin().y())) {
+      ctx_.log().warn("submap {}: inconsistent grid, dropped", m.submap_id());
+      return;
+    }
+    SubmapIn s;
+    s.submap_id = m.submap_id();
+    s.keyframe_id = m.keyframe_id();
+    s.grid = GridData{
+        g.resolution_m(), static_cast<int>(g.width()), static_cast<int>(g.height()), g.origin().x(), g.origin().y(),
+        g.data()};
+    map_.AddSubmap(std::move(s));
+    ++submaps_in_;
+  });
+  graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
+    std::map<std::uint64_t, Pose2> poses;
+    for (const auto& n : m.nodes()) {
+      const auto& p = n.T_map_base();
+      if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.yaw())) {
+        poses[n.id()] = Pose2{p.x(), p.y(), p.yaw()};
+      }
+    }
+    map_.SetKeyframePoses(poses);
+    ++graphs_in_;
+  });
+  ctx_.AddTimer(options_.publish_period_s, [this] { OnTimer(); });
+}
+
+MapperNode::~MapperNode() {
+  ctx_.log().info("{} submap messages ({} submaps, {} placed), {} pose graphs, {} renders", submaps_in_,
+                  map_.submap_count(), map_.placed_count(), graphs_in_, renders_);
+  if (!options_.export_stem.empty()) {
+    try {
+      const auto g = map_.Render(true);
+      ExportMapServer(*g, options_.export_stem, options_.map);
+      ctx_.log().info("map exported to {}.pgm / .yaml ({} x {} cells)", options_.export_stem, g->width, g->height);
+    } catch (const std::exception& e) {
+      ctx_.log().warn("export failed: {}", e.what());
+    }
+  }
+}
+
+void MapperNode::OnTimer() {
+  const auto g = map_.Render();
+  if (!g) return;
+  ++renders_;
+  ralc_msgs::OccupancyGrid m;
+  m.header().stamp_ns(ctx_.Now());
+  m.header().frame_id("map");
+  m.header().seq(seq_++);
+  m.resolution_m(static_cast<float>(g->resolution_m));
+  m.width(static_cast<std::uint32_t>(g->width));
+  m.height(static_cast<std::uint32_t>(g->height));
+  m.origin().x(g->origin_x);
+  m.origin().y(g->origin_y);
+  m.origin().yaw(0.0);
+  m.data(g->data);
+  map_pub_->Write(m);
+}
+
+}  // namespace ralc::mapper

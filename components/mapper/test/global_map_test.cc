@@ -1,0 +1,185 @@
+#include "components/mapper/core/global_map.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "components/sensing/core/submap_builder.h"
+#include "sim_bridge/core/floor_plan.h"
+#include "sim_bridge/core/simulator.h"
+#include "sim_bridge/core/tour.h"
+#include "tests/support/harness.h"
+
+namespace ralc::mapper {
+namespace {
+
+// A 1 m x 1 m submap: free, with an occupied column at local x in [0.5, 0.55).
+SubmapIn Wall(std::uint64_t id, std::uint64_t keyframe) {
+  SubmapIn s;
+  s.submap_id = id;
+  s.keyframe_id = keyframe;
+  s.grid.resolution_m = 0.05;
+  s.grid.width = 20;
+  s.grid.height = 20;
+  s.grid.origin_x = 0;
+  s.grid.origin_y = -0.5;
+  s.grid.data.assign(400, 10);
+  for (int r = 0; r < 20; ++r) s.grid.data[static_cast<std::size_t>(r) * 20 + 10] = 90;
+  return s;
+}
+
+std::int8_t At(const GridData& g, double x, double y) {
+  const int c = static_cast<int>(std::floor((x - g.origin_x) / g.resolution_m));
+  const int r = static_cast<int>(std::floor((y - g.origin_y) / g.resolution_m));
+  if (c < 0 || r < 0 || c >= g.width || r >= g.height) return -1;
+  return g.at(c, r);
+}
+
+TEST(GlobalMap, PlacesSubmapsAtTheirKeyframesAndRerendersWhatMoved) {
+  GlobalMap map{MapperOptions{}};
+  map.AddSubmap(Wall(0, 7));
+  // Not placed until its keyframe has a pose.
+  auto g = map.Render();
+  ASSERT_TRUE(g.has_value());
+  EXPECT_EQ(g->width, 0);
+  // Keyframe 7 at (2, 1) facing +y: the wall (local x = 0.5) is at map y = 1.5, along x.
+  EXPECT_TRUE(map.SetKeyframePoses({{7, Pose2{2, 1, M_PI / 2}}}));
+  g = map.Render();
+  ASSERT_TRUE(g.has_value());
+  EXPECT_GT(At(*g, 2.0, 1.525), 65);
+  EXPECT_GT(At(*g, 1.7, 1.525), 65);
+  EXPECT_LT(At(*g, 2.0, 1.2), 35);
+  EXPECT_EQ(At(*g, 2.0, 0.8), -1) << "behind the keyframe: not in the submap";
+  // Nothing changed: no render.
+  EXPECT_FALSE(map.SetKeyframePoses({{7, Pose2{2, 1, M_PI / 2}}}));
+  EXPECT_FALSE(map.Render().has_value());
+  // The pose graph moves the keyframe by 0.5 m: the wall moves with it.
+  EXPECT_TRUE(map.SetKeyframePoses({{7, Pose2{2.5, 1, M_PI / 2}}}));
+  g = map.Render();
+  ASSERT_TRUE(g.has_value());
+  EXPECT_GT(At(*g, 2.5, 1.525), 65);
+  EXPECT_EQ(At(*g, 1.7, 1.525), -1);
+  // A second submap seeing the same wall as free lowers its occupancy (log-odds add up).
+  SubmapIn free = Wall(1, 8);
+  for (auto& v : free.grid.data) v = 10;
+  map.AddSubmap(free);
+  map.SetKeyframePoses({{8, Pose2{2.5, 1, M_PI / 2}}});
+  g = map.Render();
+  EXPECT_EQ(At(*g, 2.5, 1.525), 50) << "0.9 and 0.1 cancel";
+  // The keyframe disappears from the graph (marginalized): its submap stays where it was.
+  EXPECT_FALSE(map.SetKeyframePoses({{8, Pose2{2.5, 1, M_PI / 2}}}));
+  EXPECT_EQ(map.placed_count(), 2u);
+}
+
+TEST(GlobalMap, ExportsMapServerFiles) {
+  GlobalMap map{MapperOptions{}};
+  map.AddSubmap(Wall(0, 0));
+  map.SetKeyframePoses({{0, Pose2{0, 0, 0}}});
+  const GridData g = *map.Render();
+  ralc::testing::TempDir dir;
+  ExportMapServer(g, dir.path() + "/map", MapperOptions{});
+  std::ifstream pgm(dir.path() + "/map.pgm", std::ios::binary);
+  std::string magic, comment;
+  int w = 0, h = 0, maxv = 0;
+  pgm >> magic;
+  pgm.ignore();
+  std::getline(pgm, comment);
+  pgm >> w >> h >> maxv;
+  pgm.ignore();
+  EXPECT_EQ(magic, "P5");
+  EXPECT_EQ(w, g.width);
+  EXPECT_EQ(h, g.height);
+  EXPECT_EQ(maxv, 255);
+  std::vector<unsigned char> px(static_cast<std::size_t>(w) * h);
+  pgm.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
+  ASSERT_TRUE(pgm.good());
+  // Top row first: column 10 (the wall) is black, column 0 white.
+  EXPECT_EQ(px[10], 0);
+  EXPECT_EQ(px[0], 254);
+  std::ifstream yaml(dir.path() + "/map.yaml");
+  std::stringstream ss;
+  ss << yaml.rdbuf();
+  EXPECT_NE(ss.str().find("image: map.pgm"), std::string::npos);
+  EXPECT_NE(ss.str().find("resolution: 0.05"), std::string::npos);
+  EXPECT_NE(ss.str().find("origin: [0, -0.5, 0.0]"), std::string::npos) << ss.str();
+  EXPECT_THROW(ExportMapServer(g, "/nonexistent/dir/map", MapperOptions{}), common::InputError);
+}
+
+// Submaps from the sensing core on a tour of the home, placed at the true keyframe poses: the fused map's
+// occupied cells are the plan's walls, its free cells the plan's free space.
+TEST(GlobalMap, FusedSubmapsOfTheSimulatedHomeMatchThePlan) {
+  const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
+  sim::SimOptions so;
+  so.seed = 4;
+  sim::Simulator simulator(plan, so);
+  sensing::SensingOptions sopt;
+  sopt.depth_mount = so.depth.mount;
+  sensing::SubmapBuilder builder(sopt);
+  GlobalMap map{MapperOptions{}};
+  sim::Tour tour(plan, simulator.dock(), 4);
+  std::map<std::uint64_t, Pose2> keyframes;
+  Pose2 last;
+  std::uint64_t next = 0;
+  for (int k = 0; k < 90 * 20; ++k) {
+    const auto [v, w] = tour.Command(simulator.world().RobotPose());
+    simulator.Command(v, w);
+    const sim::TickOutput out = simulator.Tick();
+    for (const auto& gt : out.ground_truth) {
+      const Pose2 p{gt.pose.x, gt.pose.y, gt.pose.yaw};
+      builder.AddOdometry(gt.stamp_ns, p);
+      if (next == 0 || std::hypot(p.x - last.x, p.y - last.y) > 0.3) {
+        builder.AddKeyframe(next, gt.stamp_ns, p);
+        keyframes[next++] = p;
+        last = p;
+      }
+    }
+    for (const auto& d : out.depth) {
+      builder.AddScan(
+          sensing::Scan{d.stamp_ns, d.angle_min_rad, d.angle_increment_rad, d.range_min_m, d.range_max_m, d.ranges});
+    }
+    for (auto& s : builder.Flush()) {
+      SubmapIn in;
+      in.submap_id = s.submap_id;
+      in.keyframe_id = s.keyframe_id;
+      in.grid =
+          GridData{s.grid.resolution_m, s.grid.width, s.grid.height, s.grid.origin_x, s.grid.origin_y, s.grid.data};
+      map.AddSubmap(std::move(in));
+    }
+  }
+  map.SetKeyframePoses(keyframes);
+  const GridData g = *map.Render(true);
+  std::size_t occ = 0, occ_ok = 0, fr = 0, fr_ok = 0;
+  for (int r = 0; r < g.height; ++r) {
+    for (int c = 0; c < g.width; ++c) {
+      const int v = g.at(c, r);
+      if (v < 0) continue;
+      const double x = g.origin_x + (c + 0.5) * g.resolution_m, y = g.origin_y + (r + 0.5) * g.resolution_m;
+      const int pc = static_cast<int>(std::floor((x - plan.origin_x) / plan.resolution_m));
+      const int pr = static_cast<int>(std::floor((y - plan.origin_y) / plan.resolution_m));
+      if (v > 65) {
+        ++occ;
+        bool near = false;
+        for (int dr = -1; dr <= 1; ++dr) {
+          for (int dc = -1; dc <= 1; ++dc) near = near || plan.Solid(pc + dc, pr + dr);
+        }
+        occ_ok += near ? 1 : 0;
+      } else if (v < 35) {
+        ++fr;
+        fr_ok += plan.Solid(pc, pr) ? 0 : 1;
+      }
+    }
+  }
+  std::printf("%zu submaps fused: %zu x %zu cells; occupied on walls %zu / %zu, free in free space %zu / %zu\n",
+              map.submap_count(), static_cast<std::size_t>(g.width), static_cast<std::size_t>(g.height), occ_ok, occ,
+              fr_ok, fr);
+  ASSERT_GT(occ, 500u);
+  EXPECT_GT(static_cast<double>(occ_ok) / occ, 0.95);
+  EXPECT_GT(static_cast<double>(fr_ok) / fr, 0.97);
+}
+
+}  // namespace
+}  // namespace ralc::mapper
