@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "components/evaluation/core/metrics.h"
+#include "components/vio/core/rigid_alignment.h"
 #include "tests/support/harness.h"
 
 namespace ralc {
@@ -125,37 +127,71 @@ TEST(SlamFrontEnd, OdometryFollowsTheGroundTruthIsReproducibleAndSubmapsComeOut)
 // The whole SLAM chain as processes: the probe tours the home for 200 s of sim time; pose_graph closes
 // loops and its optimized keyframes are well below the odometry's error against ground truth; the mapper's
 // exported map_server files fit the plan.
-TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePlan) {
-  TempDir dir;
-  const std::string gt_csv = dir.path() + "/gt.csv", odom_csv = dir.path() + "/odom.csv",
-                    kf_csv = dir.path() + "/keyframes.csv", map_stem = dir.path() + "/map";
-  const std::string stack = dir.Write(
-      "slam.yaml",
+// The SLAM stack touring the home (seeds 3): vio, pose_graph, sensing, mapper, with their outputs in `dir`
+// under `tag`. With `ground_truth`, vio publishes the simulator's poses and pose_graph closes no loop: the
+// reference map of docs/evaluation.md.
+std::string SlamStack(const TempDir& dir, const std::string& tag, bool ground_truth) {
+  const std::string p = dir.path() + "/" + tag;
+  return dir.Write(
+      tag + ".yaml",
       "processes:\n"
       "  - name: sim_probe\n    component: sim_probe\n    config: " +
           SourcePath("deploy/config/sim_probe.yaml") +
           "\n    args: [\"--lockstep\", \"--set\", \"drive=tour\", \"--set\", \"tour_seed=3\", \"--set\", "
           "\"duration_s=200\", \"--set\", \"trajectory_csv=" +
-          gt_csv +
-          "\"]\n    shutdown_on_exit: true\n"
+          p +
+          "_gt.csv\"]\n    shutdown_on_exit: true\n"
           "  - name: vio\n    component: vio\n    config: " +
-          SourcePath("deploy/config/vio.yaml") + "\n    args: [\"--lockstep\", \"--set\", \"odometry_csv=" + odom_csv +
+          SourcePath("deploy/config/vio.yaml") + "\n    args: [\"--lockstep\", \"--set\", \"odometry_csv=" + p +
+          "_odom.csv\", \"--set\", \"ground_truth=" + (ground_truth ? "true" : "false") +
           "\"]\n"
           "  - name: pose_graph\n    component: pose_graph\n    config: " +
-          SourcePath("deploy/config/pose_graph.yaml") +
-          "\n    args: [\"--lockstep\", \"--set\", \"keyframes_csv=" + kf_csv +
-          "\"]\n"
+          SourcePath("deploy/config/pose_graph.yaml") + "\n    args: [\"--lockstep\", \"--set\", \"keyframes_csv=" + p +
+          "_keyframes.csv\"" + (ground_truth ? ", \"--set\", \"backend.loop_closure.min_inliers=10000\"" : "") +
+          "]\n"
           "  - name: sensing\n    component: sensing\n    config: " +
           SourcePath("deploy/config/sensing.yaml") +
           "\n    args: [\"--lockstep\"]\n"
           "  - name: mapper\n    component: mapper\n    config: " +
-          SourcePath("deploy/config/mapper.yaml") +
-          "\n    args: [\"--lockstep\", \"--set\", \"export_stem=" + map_stem +
-          "\"]\n"
+          SourcePath("deploy/config/mapper.yaml") + "\n    args: [\"--lockstep\", \"--set\", \"export_stem=" + p +
+          "_map\"]\n"
           "  - name: sim_bridge\n    component: sim_bridge\n    config: " +
           SourcePath("deploy/config/sim_bridge.lockstep.yaml") +
           "\n    args: [\"--set\", \"sim.seed=3\", \"--set\", "
           "\"lockstep.components=[sim_probe, vio, pose_graph, sensing, mapper]\"]\n");
+}
+
+// A map_server export as an evaluation grid (0 -> occupied, 254 -> free, else unknown).
+evaluation::Grid LoadExport(const std::string& stem) {
+  evaluation::Grid g;
+  const auto yaml = Slurp(stem + ".yaml");
+  std::sscanf(yaml.substr(yaml.find("resolution:")).c_str(), "resolution: %lf", &g.resolution_m);
+  std::sscanf(yaml.substr(yaml.find("origin:")).c_str(), "origin: [%lf, %lf", &g.origin_x, &g.origin_y);
+  std::ifstream pgm(stem + ".pgm", std::ios::binary);
+  std::string magic, comment;
+  int maxv = 0;
+  pgm >> magic;
+  pgm.ignore();
+  std::getline(pgm, comment);
+  pgm >> g.width >> g.height >> maxv;
+  pgm.ignore();
+  std::vector<unsigned char> px(static_cast<std::size_t>(g.width) * g.height);
+  pgm.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
+  g.data.assign(px.size(), -1);
+  for (int row = 0; row < g.height; ++row) {
+    for (int col = 0; col < g.width; ++col) {
+      const unsigned char v = px[static_cast<std::size_t>(g.height - 1 - row) * g.width + col];
+      g.data[static_cast<std::size_t>(row) * g.width + col] = v == 0 ? 100 : (v == 254 ? 0 : -1);
+    }
+  }
+  return g;
+}
+
+TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePlan) {
+  TempDir dir;
+  const std::string gt_csv = dir.path() + "/slam_gt.csv", odom_csv = dir.path() + "/slam_odom.csv",
+                    kf_csv = dir.path() + "/slam_keyframes.csv", map_stem = dir.path() + "/slam_map";
+  const std::string stack = SlamStack(dir, "slam", false);
   const auto r = ralc::testing::Run(
       Bin("ralc"), {"launch", stack, "--domain", std::to_string(TestDomain(2)), "--max-runtime", "150"}, 180);
   ASSERT_EQ(r.status.code, 0) << r.output;
@@ -200,7 +236,7 @@ TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePla
   // The exported map against the plan: occupied pixels lie on the plan's walls. The map frame is the
   // first keyframe's odom frame: T_plan_map = T_plan_k0 * T_map_k0^-1.
   const auto yaml = Slurp(map_stem + ".yaml");
-  ASSERT_NE(yaml.find("image: map.pgm"), std::string::npos) << yaml;
+  ASSERT_NE(yaml.find("image: slam_map.pgm"), std::string::npos) << yaml;
   double res = 0, ox = 0, oy = 0;
   ASSERT_EQ(std::sscanf(yaml.substr(yaml.find("resolution:")).c_str(), "resolution: %lf", &res), 1);
   ASSERT_EQ(std::sscanf(yaml.substr(yaml.find("origin:")).c_str(), "origin: [%lf, %lf", &ox, &oy), 2);
@@ -266,6 +302,37 @@ TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePla
   // A check of the chain (sensing -> mapper -> export, frames); map quality proper (IoU/DTE against the
   // reference map) is the evaluation library's. Measured: 89.8% with the trajectory's 7 cm ATE.
   EXPECT_GT(static_cast<double>(on_walls) / occupied, 0.85);
+
+  // The reference map: the same stack, seeds and tour, localized with ground truth (docs/evaluation.md).
+  // The maps are aligned as the trajectories are: the best rigid transform of the reference keyframes onto
+  // the SLAM ones (the same keyframes: the estimator runs identically in both, only the published poses
+  // differ).
+  const auto ref_run = ralc::testing::Run(
+      Bin("ralc"),
+      {"launch", SlamStack(dir, "reference", true), "--domain", std::to_string(TestDomain(3)), "--max-runtime", "150"},
+      180);
+  ASSERT_EQ(ref_run.status.code, 0) << ref_run.output;
+  const evaluation::Grid ref = LoadExport(dir.path() + "/reference_map");
+  const evaluation::Grid test = LoadExport(map_stem);
+  const auto ref_classes = evaluation::Classify(ref);
+  const auto ref_kfs = Csv(Slurp(dir.path() + "/reference_keyframes.csv"));
+  std::map<long long, std::array<double, 2>> ref_at;
+  for (const auto& k : ref_kfs) ref_at[static_cast<long long>(k[0])] = {k[2], k[3]};
+  std::vector<vio::PointPair> pairs;
+  std::vector<int> use;
+  for (const auto& k : kfs) {
+    const auto it = ref_at.find(static_cast<long long>(k[0]));
+    if (it == ref_at.end()) continue;
+    use.push_back(static_cast<int>(pairs.size()));
+    pairs.push_back({{k[2], k[3]}, {it->second[0], it->second[1]}, 1.0});
+  }
+  ASSERT_GT(pairs.size(), 100u);
+  const evaluation::Pose2 T_test_ref = vio::FitRigid(pairs, use);
+  const auto test_classes = evaluation::ResampleInto(test, T_test_ref, ref);
+  const auto scores = evaluation::CompareMaps(test_classes, ref_classes, ref.width, ref.height, ref.resolution_m);
+  std::printf("against the reference map: IoU occupied %.3f, free %.3f, mIoU %.3f; mDTE %.3f m\n", scores.iou_occupied,
+              scores.iou_free, scores.miou, scores.mdte_m);
+  EXPECT_GE(scores.miou, 0.8);
 }
 
 }  // namespace

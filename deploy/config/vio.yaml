@@ -16,3 +16,4 @@ estimator:
   keyframe_angle_rad: 0.35
 max_input_wait_s: 0.5
 odometry_csv: ""
+ground_truth: false   # true: publish the simulator's ground truth (the reference map's localization)

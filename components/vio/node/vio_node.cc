@@ -17,7 +17,9 @@ const common::config::Schema<VioNodeOptions>& VioNodeOptions::Schema() {
           .Nested("estimator", &VioNodeOptions::estimator, VioOptions::Schema(), "the odometry filter")
           .Field("max_input_wait_s", &VioNodeOptions::max_input_wait_s,
                  "a silent input stream stops holding the others back after this long", Range<double>{0.01, 10.0})
-          .Field("odometry_csv", &VioNodeOptions::odometry_csv, "write every odometry estimate here");
+          .Field("odometry_csv", &VioNodeOptions::odometry_csv, "write every odometry estimate here")
+          .Field("ground_truth", &VioNodeOptions::ground_truth,
+                 "publish the simulator's ground truth instead of the estimate (reference maps)");
   return schema;
 }
 
@@ -47,6 +49,13 @@ VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
   }
   odom_pub_ = ctx_.Advertise<ralc_msgs::Odometry>(topics::kOdometry);
   keyframe_pub_ = ctx_.Advertise<ralc_msgs::Keyframe>(topics::kKeyframe);
+  if (options_.ground_truth) {
+    truth_sub_ =
+        ctx_.Subscribe<ralc_msgs::PoseStamped2D>(topics::kGroundTruth, [this](const ralc_msgs::PoseStamped2D& m) {
+          truth_[m.header().stamp_ns()] = pose_graph::Pose2{m.pose().x(), m.pose().y(), m.pose().yaw()};
+          FlushGroundTruthPending();
+        });
+  }
   imu_sub_ = ctx_.Subscribe<ralc_msgs::Imu>(topics::kImu, [this](const ralc_msgs::Imu& m) {
     if (!std::isfinite(m.angular_velocity()[2])) return;
     sequencer_.Add(GyroSample{m.header().stamp_ns(), m.angular_velocity()[2]});
@@ -80,8 +89,54 @@ VioNode::~VioNode() {
 }
 
 void VioNode::Release() {
+  if (options_.ground_truth) {
+    sequencer_.Release(vio_, [this](const OdometryEstimate& o) { pending_odometry_.push_back(o); });
+    for (KeyframeData& k : vio_.TakeKeyframes()) pending_keyframes_.push_back(std::move(k));
+    FlushGroundTruthPending();
+    return;
+  }
   sequencer_.Release(vio_, [this](const OdometryEstimate& o) { PublishOdometry(o); });
   for (const KeyframeData& k : vio_.TakeKeyframes()) PublishKeyframe(k);
+}
+
+std::optional<pose_graph::Pose2> VioNode::TruthAt(common::TimeNs t) const {
+  // The sample at t, or the nearest within 20 ms once something newer has arrived.
+  const auto it = truth_.lower_bound(t);
+  if (it == truth_.end()) return std::nullopt;
+  if (it->first == t) return it->second;
+  auto best = it;
+  if (it != truth_.begin() && t - std::prev(it)->first < it->first - t) best = std::prev(it);
+  if (std::abs(best->first - t) > 20'000'000) return std::nullopt;
+  return best->second;
+}
+
+void VioNode::FlushGroundTruthPending() {
+  while (!pending_odometry_.empty()) {
+    OdometryEstimate o = pending_odometry_.front();
+    const auto g = TruthAt(o.stamp_ns);
+    if (!g) break;
+    if (!truth_origin_) truth_origin_ = *g;
+    o.pose = truth_origin_->Inverse() * *g;
+    o.covariance = Eigen::Matrix3d::Identity() * 1e-8;
+    pending_odometry_.pop_front();
+    PublishOdometry(o);
+  }
+  while (!pending_keyframes_.empty()) {
+    KeyframeData k = pending_keyframes_.front();
+    const auto g = TruthAt(k.stamp_ns);
+    if (!g || !truth_origin_) break;
+    k.T_odom_base = truth_origin_->Inverse() * *g;
+    if (k.has_edge && last_keyframe_truth_) {
+      k.delta = pose_graph::Between(*last_keyframe_truth_, k.T_odom_base);
+      k.covariance = Eigen::Vector3d(1e-8, 1e-8, 1e-9).asDiagonal();
+    }
+    last_keyframe_truth_ = k.T_odom_base;
+    pending_keyframes_.pop_front();
+    PublishKeyframe(k);
+  }
+  // Keep a few seconds of ground truth.
+  while (!truth_.empty() && truth_.rbegin()->first - truth_.begin()->first > 5'000'000'000LL)
+    truth_.erase(truth_.begin());
 }
 
 void VioNode::PublishOdometry(const OdometryEstimate& o) {

@@ -5,7 +5,10 @@
 // estimator sees them, so a lockstep run gives the same odometry whatever the delivery order.
 
 #include <cstdio>
+#include <deque>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "components/common/runtime/node_context.h"
@@ -18,6 +21,10 @@ struct VioNodeOptions {
   VioOptions estimator;
   double max_input_wait_s = 0.5;  // a silent stream stops holding the others back after this long
   std::string odometry_csv;       // every odometry estimate to this file ("": not recorded)
+  // Publish the simulator's ground truth (sim/ground_truth, relative to where the run started) instead of
+  // the estimate, with keyframes at the estimator's times: the localization of the reference map
+  // (docs/evaluation.md). For evaluation only.
+  bool ground_truth = false;
 
   static const common::config::Schema<VioNodeOptions>& Schema();
 };
@@ -31,6 +38,9 @@ class VioNode : public runtime::Node {
   void Release();
   void PublishOdometry(const OdometryEstimate& o);
   void PublishKeyframe(const KeyframeData& k);
+  // Ground-truth mode: what waits for the ground truth at its stamp.
+  void FlushGroundTruthPending();
+  std::optional<pose_graph::Pose2> TruthAt(common::TimeNs t) const;
 
   runtime::NodeContext& ctx_;
   VioNodeOptions options_;
@@ -43,6 +53,12 @@ class VioNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::Imu>> imu_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::WheelTicks>> wheel_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::FeatureFrame>> features_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PoseStamped2D>> truth_sub_;
+  std::map<common::TimeNs, pose_graph::Pose2> truth_;  // recent ground truth (ground_truth mode)
+  std::optional<pose_graph::Pose2> truth_origin_;
+  std::optional<pose_graph::Pose2> last_keyframe_truth_;
+  std::deque<OdometryEstimate> pending_odometry_;
+  std::deque<KeyframeData> pending_keyframes_;
 };
 
 }  // namespace ralc::vio
