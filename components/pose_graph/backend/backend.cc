@@ -118,11 +118,12 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
       if (!graph_.HasNode(c)) continue;
       const Pose2& xc = graph_.node(c).pose;
       const double d = std::hypot(xc.x - xk.x, xc.y - xk.y);
+      // A cheap pre-filter before the covariances: no plausible gate reaches 10 m beyond the overlap.
       if (d < lc.view_overlap_m + 10.0) near.emplace_back(d, c);
     }
   }
   std::sort(near.begin(), near.end());
-  if (near.size() > 10) near.resize(10);
+  if (near.size() > 10) near.resize(10);  // joint marginals for the 10 nearest only (one Covariance call)
   std::vector<LoopClosureRecord> accepted;
   if (!near.empty()) {
     CovarianceQuery q;
