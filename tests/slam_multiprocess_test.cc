@@ -130,14 +130,15 @@ TEST(SlamFrontEnd, OdometryFollowsTheGroundTruthIsReproducibleAndSubmapsComeOut)
 // The SLAM stack touring the home (seeds 3): vio, pose_graph, sensing, mapper, with their outputs in `dir`
 // under `tag`. With `ground_truth`, vio publishes the simulator's poses and pose_graph closes no loop: the
 // reference map of docs/evaluation.md.
-std::string SlamStack(const TempDir& dir, const std::string& tag, bool ground_truth) {
+std::string SlamStack(const TempDir& dir, const std::string& tag, bool ground_truth, const std::string& plan) {
   const std::string p = dir.path() + "/" + tag;
   return dir.Write(
       tag + ".yaml",
       "processes:\n"
       "  - name: sim_probe\n    component: sim_probe\n    config: " +
           SourcePath("deploy/config/sim_probe.yaml") +
-          "\n    args: [\"--lockstep\", \"--set\", \"drive=tour\", \"--set\", \"tour_seed=3\", \"--set\", "
+          "\n    args: [\"--lockstep\", \"--set\", \"drive=tour\", \"--set\", \"plan=" + plan +
+          "\", \"--set\", \"tour_seed=3\", \"--set\", "
           "\"duration_s=200\", \"--set\", \"trajectory_csv=" +
           p +
           "_gt.csv\"]\n    shutdown_on_exit: true\n"
@@ -157,7 +158,8 @@ std::string SlamStack(const TempDir& dir, const std::string& tag, bool ground_tr
           "_map\"]\n"
           "  - name: sim_bridge\n    component: sim_bridge\n    config: " +
           SourcePath("deploy/config/sim_bridge.lockstep.yaml") +
-          "\n    args: [\"--set\", \"sim.seed=3\", \"--set\", "
+          "\n    args: [\"--set\", \"sim.seed=3\", \"--set\", \"plan=" + plan +
+          "\", \"--set\", "
           "\"lockstep.components=[sim_probe, vio, pose_graph, sensing, mapper]\"]\n");
 }
 
@@ -187,11 +189,16 @@ evaluation::Grid LoadExport(const std::string& stem) {
   return g;
 }
 
-TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePlan) {
+// On a plan: "home" (built in) or a map_server YAML path (skipped when absent, e.g. ../shared/data).
+class SlamProcesses : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheReference) {
+  const std::string plan = GetParam() == "home" ? SourcePath("sim_bridge/plans/home.yaml") : GetParam();
+  if (!std::ifstream(plan)) GTEST_SKIP() << plan << " not found (public floor plans live in ../shared/data)";
   TempDir dir;
   const std::string gt_csv = dir.path() + "/slam_gt.csv", odom_csv = dir.path() + "/slam_odom.csv",
                     kf_csv = dir.path() + "/slam_keyframes.csv", map_stem = dir.path() + "/slam_map";
-  const std::string stack = SlamStack(dir, "slam", false);
+  const std::string stack = SlamStack(dir, "slam", false, plan);
   const auto r = ralc::testing::Run(
       Bin("ralc"), {"launch", stack, "--domain", std::to_string(TestDomain(2)), "--max-runtime", "150"}, 180);
   ASSERT_EQ(r.status.code, 0) << r.output;
@@ -259,8 +266,11 @@ TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePla
   const double ta = truth0[2] - first[4];
   const double tx = truth0[0] + std::cos(truth0[2]) * xa - std::sin(truth0[2]) * ya;
   const double ty = truth0[1] + std::sin(truth0[2]) * xa + std::cos(truth0[2]) * ya;
-  const std::string plan_pgm = Slurp(SourcePath("sim_bridge/plans/home.pgm"));
-  const std::string plan_yaml = Slurp(SourcePath("sim_bridge/plans/home.yaml"));
+  const std::string plan_yaml = Slurp(plan);
+  const std::string image = plan_yaml.substr(plan_yaml.find("image:") + 6);
+  const std::string image_name =
+      image.substr(image.find_first_not_of(' '), image.find('\n') - image.find_first_not_of(' '));
+  const std::string plan_pgm = Slurp(plan.substr(0, plan.find_last_of('/') + 1) + image_name);
   double pres = 0, pox = 0, poy = 0;
   ASSERT_EQ(std::sscanf(plan_yaml.substr(plan_yaml.find("resolution:")).c_str(), "resolution: %lf", &pres), 1);
   ASSERT_EQ(std::sscanf(plan_yaml.substr(plan_yaml.find("origin:")).c_str(), "origin: [%lf, %lf", &pox, &poy), 2);
@@ -307,10 +317,10 @@ TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePla
   // The maps are aligned as the trajectories are: the best rigid transform of the reference keyframes onto
   // the SLAM ones (the same keyframes: the estimator runs identically in both, only the published poses
   // differ).
-  const auto ref_run = ralc::testing::Run(
-      Bin("ralc"),
-      {"launch", SlamStack(dir, "reference", true), "--domain", std::to_string(TestDomain(3)), "--max-runtime", "150"},
-      180);
+  const auto ref_run = ralc::testing::Run(Bin("ralc"),
+                                          {"launch", SlamStack(dir, "reference", true, plan), "--domain",
+                                           std::to_string(TestDomain(3)), "--max-runtime", "150"},
+                                          180);
   ASSERT_EQ(ref_run.status.code, 0) << ref_run.output;
   const evaluation::Grid ref = LoadExport(dir.path() + "/reference_map");
   const evaluation::Grid test = LoadExport(map_stem);
@@ -334,6 +344,11 @@ TEST(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheExportedMapFitsThePla
               scores.iou_free, scores.miou, scores.mdte_m);
   EXPECT_GE(scores.miou, 0.8);
 }
+
+// Explore-Bench's "loop" (../shared/data/floorplans/explore_bench/loop.yaml) joins once it passes: on
+// 2026-12-14 it gave 34 closures but ATE 0.104 m against the odometry's 0.111 m and mIoU 0.659 (#5).
+INSTANTIATE_TEST_SUITE_P(Plans, SlamProcesses, ::testing::Values(std::string("home")),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace ralc
