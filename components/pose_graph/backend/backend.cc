@@ -164,48 +164,21 @@ std::optional<LoopClosureRecord> Backend::TryClosure(NodeId candidate, NodeId cu
   const KeyframeInput& b = keyframes_.at(current);
   const Pose2 mount{lc.camera_mount[0], lc.camera_mount[1], lc.camera_mount[2]};
   const Pose2 predicted = Between(graph_.node(candidate).pose, graph_.node(current).pose);
-  const Pose2 cam = mount.Inverse() * predicted * mount;
-  const double c = std::cos(cam.theta), s = std::sin(cam.theta);
-  auto point = [](const vio::Feature& f) {
-    return Eigen::Vector2d(f.range_m * std::cos(f.bearing_rad), f.range_m * std::sin(f.bearing_rad));
-  };
-  auto sigma = [&](const vio::Feature& f) {
-    const double sr =
-        lc.range_sigma_base_m + lc.range_sigma_prop * f.range_m + lc.range_sigma_quad_per_m * f.range_m * f.range_m;
-    return std::hypot(sr, f.range_m * lc.bearing_sigma_rad);
-  };
-  const double pos_var = rel_cov.topLeftCorner<2, 2>().trace(), th_var = rel_cov(2, 2);
-  struct Cand {
-    double d;
-    int i, j;
-  };
-  std::vector<Cand> cands;
-  for (int j = 0; j < static_cast<int>(b.features.size()); ++j) {
-    const Eigen::Vector2d p = point(b.features[j]);
-    const Eigen::Vector2d q(c * p.x() - s * p.y() + cam.x, s * p.x() + c * p.y() + cam.y);
-    const double gate = lc.match_gate_m + lc.gate_sigmas * std::sqrt(pos_var + p.squaredNorm() * th_var);
-    for (int i = 0; i < static_cast<int>(a.features.size()); ++i) {
-      if (a.features[i].descriptor_id != b.features[j].descriptor_id) continue;
-      const double d = (point(a.features[i]) - q).norm();
-      if (d <= gate) cands.push_back({d, i, j});
-    }
-  }
-  std::sort(cands.begin(), cands.end(), [](const Cand& x, const Cand& y) { return x.d < y.d; });
-  std::vector<bool> used_a(a.features.size(), false), used_b(b.features.size(), false);
-  std::vector<vio::PointPair> pairs;
-  for (const auto& m : cands) {
-    if (used_a[m.i] || used_b[m.j]) continue;
-    used_a[m.i] = used_b[m.j] = true;
-    pairs.push_back(
-        {point(a.features[m.i]), point(b.features[m.j]), std::hypot(sigma(a.features[m.i]), sigma(b.features[m.j]))});
-  }
+  const vio::FeatureNoise noise{lc.range_sigma_base_m, lc.range_sigma_prop, lc.range_sigma_quad_per_m,
+                                lc.bearing_sigma_rad};
+  vio::MatchGate gate;  // grows with the relative pose's uncertainty
+  gate.base_m = lc.match_gate_m;
+  gate.pose_sigmas = lc.gate_sigmas;
+  gate.pos_var = rel_cov.topLeftCorner<2, 2>().trace();
+  gate.theta_var = rel_cov(2, 2);
   vio::AlignmentOptions ao;
   ao.iterations = lc.ransac_iterations;
   ao.inlier_sigmas = lc.inlier_sigmas;
   ao.min_inliers = lc.min_inliers;
   ao.seed = candidate * 1000003ull + current;
-  const vio::AlignmentResult al = vio::AlignRansac(pairs, ao);
-  if (!al.ok) {
+  const vio::FrameAlignment fa = vio::MatchAndAlign(a.features, b.features, predicted, mount, noise, gate, ao);
+  const vio::AlignmentResult& al = fa.alignment;
+  if (!fa.ok) {
     ++stats_.rejected_few_inliers;
     return std::nullopt;
   }
@@ -213,22 +186,8 @@ std::optional<LoopClosureRecord> Backend::TryClosure(NodeId candidate, NodeId cu
     ++stats_.rejected_rms;
     return std::nullopt;
   }
-  // In the base frames, with the covariance through the numeric Jacobian of T_b = M T_c M^-1.
-  auto to_base = [&](const Eigen::Vector3d& v) {
-    const Pose2 t = mount * Pose2{v.x(), v.y(), v.z()} * mount.Inverse();
-    return Eigen::Vector3d(t.x, t.y, t.theta);
-  };
-  const Eigen::Vector3d v0(al.T_a_b.x, al.T_a_b.y, al.T_a_b.theta);
-  const Eigen::Vector3d zb = to_base(v0);
-  Eigen::Matrix3d J;
-  for (int k = 0; k < 3; ++k) {
-    Eigen::Vector3d h = Eigen::Vector3d::Zero();
-    h(k) = 1e-6;
-    Eigen::Vector3d d = to_base(v0 + h) - to_base(v0 - h);
-    d(2) = WrapAngle(d(2));
-    J.col(k) = d / 2e-6;
-  }
-  const Eigen::Matrix3d R = J * al.covariance * J.transpose();
+  const Eigen::Matrix3d& R = fa.covariance;
+  const Eigen::Vector3d zb(fa.T_base.x, fa.T_base.y, fa.T_base.theta);
   const double sigma_xy =
       std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(R.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
   if (sigma_xy / std::sqrt(lc.information_scale) > lc.max_sigma_m ||

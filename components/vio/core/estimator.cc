@@ -258,70 +258,23 @@ std::optional<OdometryEstimate> VioEstimator::AddWheels(const WheelSample& sampl
 
 VioEstimator::VoResult VioEstimator::MeasureAgainst(int clone, const FeatureFrame& reference,
                                                     const FeatureFrame& frame) {
-  const Pose2 mount = MountPose(options_.camera_mount);
-  auto point = [](const Feature& f) {
-    return Eigen::Vector2d(f.range_m * std::cos(f.bearing_rad), f.range_m * std::sin(f.bearing_rad));
-  };
-  auto sigma = [&](const Feature& f) {
-    const double sr = options_.range_sigma_base_m + options_.range_sigma_prop * f.range_m +
-                      options_.range_sigma_quad_per_m * f.range_m * f.range_m;
-    const double sb = f.range_m * options_.bearing_sigma_rad;
-    return std::sqrt(sr * sr + sb * sb);
-  };
   Eigen::Matrix<double, 3, kN> H;
-  const Pose2 predicted = RelativeToClone(clone, &H);     // base motion since the reference frame
-  const Pose2 cam = mount.Inverse() * predicted * mount;  // reference camera <- current camera
-  const double c = std::cos(cam.theta), s = std::sin(cam.theta);
-  // Association: nearest reference feature with the same descriptor inside the gate, each used once.
-  struct Candidate {
-    double d;
-    int ref, cur;
-  };
-  std::vector<Candidate> candidates;
-  for (int j = 0; j < static_cast<int>(frame.features.size()); ++j) {
-    const Eigen::Vector2d p = point(frame.features[j]);
-    const Eigen::Vector2d q(c * p.x() - s * p.y() + cam.x, s * p.x() + c * p.y() + cam.y);
-    for (int i = 0; i < static_cast<int>(reference.features.size()); ++i) {
-      const Feature& fi = reference.features[i];
-      if (fi.descriptor_id != frame.features[j].descriptor_id) continue;
-      const double d = (point(fi) - q).norm();
-      if (d <= options_.match_gate_m + 3.0 * (sigma(fi) + sigma(frame.features[j]))) candidates.push_back({d, i, j});
-    }
-  }
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) { return x.d < y.d; });
-  std::vector<bool> used_ref(reference.features.size(), false), used_cur(frame.features.size(), false);
-  scratch_.clear();
-  for (const auto& m : candidates) {
-    if (used_ref[m.ref] || used_cur[m.cur]) continue;
-    used_ref[m.ref] = used_cur[m.cur] = true;
-    const Feature& fa = reference.features[m.ref];
-    const Feature& fb = frame.features[m.cur];
-    scratch_.push_back(PointPair{point(fa), point(fb), std::hypot(sigma(fa), sigma(fb))});
-  }
+  const Pose2 predicted = RelativeToClone(clone, &H);  // base motion since the reference frame
+  const FeatureNoise noise{options_.range_sigma_base_m, options_.range_sigma_prop, options_.range_sigma_quad_per_m,
+                           options_.bearing_sigma_rad};
+  MatchGate gate;
+  gate.base_m = options_.match_gate_m;
+  gate.noise_sigmas = 3.0;
   AlignmentOptions ao;
   ao.iterations = options_.ransac_iterations;
   ao.inlier_sigmas = options_.inlier_sigmas;
   ao.min_inliers = options_.min_inliers;
   ao.seed = static_cast<std::uint64_t>(frame.stamp_ns);
-  const AlignmentResult a = AlignRansac(scratch_, ao);
-  if (!a.ok) return VoResult::kTooFewMatches;
-  // The camera's motion in the base frame: T_b = M T_c M^-1; its covariance through the numeric Jacobian
-  // of that map.
-  auto to_base = [&](const Eigen::Vector3d& v) {
-    const Pose2 t = mount * Pose2{v.x(), v.y(), v.z()} * mount.Inverse();
-    return Eigen::Vector3d(t.x, t.y, t.theta);
-  };
-  const Eigen::Vector3d v0(a.T_a_b.x, a.T_a_b.y, a.T_a_b.theta);
-  const Eigen::Vector3d zb = to_base(v0);
-  Eigen::Matrix3d J;
-  for (int k = 0; k < 3; ++k) {
-    Eigen::Vector3d h = Eigen::Vector3d::Zero();
-    h(k) = 1e-6;
-    Eigen::Vector3d d = to_base(v0 + h) - to_base(v0 - h);
-    d(2) = WrapAngle(d(2));
-    J.col(k) = d / 2e-6;
-  }
-  const Eigen::Matrix3d R = options_.vo_covariance_scale * J * a.covariance * J.transpose();
+  const FrameAlignment fa =
+      MatchAndAlign(reference.features, frame.features, predicted, MountPose(options_.camera_mount), noise, gate, ao);
+  if (!fa.ok) return VoResult::kTooFewMatches;
+  const Eigen::Vector3d zb(fa.T_base.x, fa.T_base.y, fa.T_base.theta);
+  const Eigen::Matrix3d R = options_.vo_covariance_scale * fa.covariance;
   const Eigen::Vector3d y(zb.x() - predicted.x, zb.y() - predicted.y, WrapAngle(zb.z() - predicted.theta));
   const Eigen::Matrix3d S = H * P_ * H.transpose() + R;
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);

@@ -30,7 +30,7 @@
 #include "components/common/core/clock.h"
 #include "components/common/core/config.h"
 #include "components/pose_graph/core/se2.h"
-#include "components/vio/core/rigid_alignment.h"
+#include "components/vio/core/feature_matching.h"
 
 namespace ralc::vio {
 
@@ -46,13 +46,6 @@ struct WheelSample {
 struct GyroSample {
   TimeNs stamp_ns = 0;
   double wz = 0;  // rad/s about the base's z axis
-};
-
-struct Feature {
-  std::uint32_t descriptor_id = 0;
-  double bearing_rad = 0;  // in the camera frame
-  double range_m = 0;
-  double response = 0;
 };
 
 struct FeatureFrame {
@@ -164,7 +157,6 @@ class VioEstimator {
 
   std::deque<FeatureFrame> pending_frames_;
   bool have_prev_frame_ = false;
-  std::vector<PointPair> scratch_;
   FeatureFrame prev_frame_;
   FeatureFrame keyframe_frame_;
 
