@@ -22,13 +22,6 @@ using ralc::testing::SourcePath;
 using ralc::testing::TempDir;
 using ralc::testing::TestDomain;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string LockstepStack(const TempDir& dir, const std::string& csv, int seed) {
   return dir.Write("stack_" + std::to_string(seed) + "_" + std::to_string(csv.size()) + ".yaml",
                    "processes:\n"
@@ -53,7 +46,7 @@ TEST(SimProcess, LockstepRunsWithTheSameSeedAreByteIdentical) {
         120);
     ASSERT_EQ(r.status.code, 0) << r.output;
     EXPECT_NE(r.output.find("waiting for lockstep acks"), std::string::npos) << r.output;
-    csvs.push_back(Slurp(csv));
+    csvs.push_back(ralc::testing::ReadFile(csv));
   }
   const auto lines = ralc::testing::Lines(csvs[0]);
   // 15 s of sim time at 50 Hz ground truth, plus the header.

@@ -22,13 +22,6 @@ using ralc::testing::SourcePath;
 using ralc::testing::TempDir;
 using ralc::testing::TestDomain;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::vector<std::vector<double>> Csv(const std::string& text) {
   std::vector<std::vector<double>> rows;
   const auto lines = ralc::testing::Lines(text);
@@ -74,9 +67,9 @@ TEST(SlamFrontEnd, OdometryFollowsTheGroundTruthIsReproducibleAndSubmapsComeOut)
                                        std::to_string(TestDomain(run)), "--max-runtime", "90"},
                                       120);
     ASSERT_EQ(r.status.code, 0) << r.output;
-    odometry.push_back(Slurp(odom_csv));
+    odometry.push_back(ralc::testing::ReadFile(odom_csv));
     if (run == 0) {
-      gt_text = Slurp(gt_csv);
+      gt_text = ralc::testing::ReadFile(gt_csv);
       output = r.output;
     }
   }
@@ -166,7 +159,7 @@ std::string SlamStack(const TempDir& dir, const std::string& tag, bool ground_tr
 // A map_server export as an evaluation grid (0 -> occupied, 254 -> free, else unknown).
 evaluation::Grid LoadExport(const std::string& stem) {
   evaluation::Grid g;
-  const auto yaml = Slurp(stem + ".yaml");
+  const auto yaml = ralc::testing::ReadFile(stem + ".yaml");
   std::sscanf(yaml.substr(yaml.find("resolution:")).c_str(), "resolution: %lf", &g.resolution_m);
   std::sscanf(yaml.substr(yaml.find("origin:")).c_str(), "origin: [%lf, %lf", &g.origin_x, &g.origin_y);
   std::ifstream pgm(stem + ".pgm", std::ios::binary);
@@ -202,9 +195,9 @@ TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheRefere
   const auto r = ralc::testing::Run(
       Bin("ralc"), {"launch", stack, "--domain", std::to_string(TestDomain(2)), "--max-runtime", "150"}, 180);
   ASSERT_EQ(r.status.code, 0) << r.output;
-  const auto gt = Csv(Slurp(gt_csv));
-  const auto odom = Csv(Slurp(odom_csv));
-  const auto kfs = Csv(Slurp(kf_csv));
+  const auto gt = Csv(ralc::testing::ReadFile(gt_csv));
+  const auto odom = Csv(ralc::testing::ReadFile(odom_csv));
+  const auto kfs = Csv(ralc::testing::ReadFile(kf_csv));
   ASSERT_GT(kfs.size(), 100u);
   // Ground truth and odometry by stamp.
   std::map<long long, std::array<double, 3>> gt_at, odom_at;
@@ -242,7 +235,7 @@ TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheRefere
 
   // The exported map against the plan: occupied pixels lie on the plan's walls. The map frame is the
   // first keyframe's odom frame: T_plan_map = T_plan_k0 * T_map_k0^-1.
-  const auto yaml = Slurp(map_stem + ".yaml");
+  const auto yaml = ralc::testing::ReadFile(map_stem + ".yaml");
   ASSERT_NE(yaml.find("image: slam_map.pgm"), std::string::npos) << yaml;
   double res = 0, ox = 0, oy = 0;
   ASSERT_EQ(std::sscanf(yaml.substr(yaml.find("resolution:")).c_str(), "resolution: %lf", &res), 1);
@@ -266,11 +259,11 @@ TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheRefere
   const double ta = truth0[2] - first[4];
   const double tx = truth0[0] + std::cos(truth0[2]) * xa - std::sin(truth0[2]) * ya;
   const double ty = truth0[1] + std::sin(truth0[2]) * xa + std::cos(truth0[2]) * ya;
-  const std::string plan_yaml = Slurp(plan);
+  const std::string plan_yaml = ralc::testing::ReadFile(plan);
   const std::string image = plan_yaml.substr(plan_yaml.find("image:") + 6);
   const std::string image_name =
       image.substr(image.find_first_not_of(' '), image.find('\n') - image.find_first_not_of(' '));
-  const std::string plan_pgm = Slurp(plan.substr(0, plan.find_last_of('/') + 1) + image_name);
+  const std::string plan_pgm = ralc::testing::ReadFile(plan.substr(0, plan.find_last_of('/') + 1) + image_name);
   double pres = 0, pox = 0, poy = 0;
   ASSERT_EQ(std::sscanf(plan_yaml.substr(plan_yaml.find("resolution:")).c_str(), "resolution: %lf", &pres), 1);
   ASSERT_EQ(std::sscanf(plan_yaml.substr(plan_yaml.find("origin:")).c_str(), "origin: [%lf, %lf", &pox, &poy), 2);
@@ -325,7 +318,7 @@ TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheRefere
   const evaluation::Grid ref = LoadExport(dir.path() + "/reference_map");
   const evaluation::Grid test = LoadExport(map_stem);
   const auto ref_classes = evaluation::Classify(ref);
-  const auto ref_kfs = Csv(Slurp(dir.path() + "/reference_keyframes.csv"));
+  const auto ref_kfs = Csv(ralc::testing::ReadFile(dir.path() + "/reference_keyframes.csv"));
   std::map<long long, std::array<double, 2>> ref_at;
   for (const auto& k : ref_kfs) ref_at[static_cast<long long>(k[0])] = {k[2], k[3]};
   std::vector<vio::PointPair> pairs;

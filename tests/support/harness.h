@@ -46,5 +46,7 @@ std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int d
 
 // The lines of `text`.
 std::vector<std::string> Lines(const std::string& text);
+// The whole file (empty when it cannot be read).
+std::string ReadFile(const std::string& path);
 
 }  // namespace ralc::testing
