@@ -16,6 +16,6 @@ ralc_add_executable(ralc_sim_probe SOURCES probe/sim_probe.cc probe/sim_probe_ma
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(sim_core_test
-    SOURCES test/floor_plan_test.cc test/world_test.cc test/render_test.cc test/sensors_test.cc test/simulator_test.cc
+    SOURCES test/floor_plan_test.cc test/world_test.cc test/render_test.cc test/sensors_test.cc test/simulator_test.cc test/tour_test.cc
     DEPS ralc_sim_core ralc_test_support)
 endif()

@@ -57,7 +57,7 @@ ralc_add_test(sim_multiprocess_test
 
 ralc_add_test(slam_multiprocess_test
   SOURCES slam_multiprocess_test.cc
-  DEPS ralc_test_support ralc_evaluation_core
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
   LABELS multiprocess
   TIMEOUT 240
   DOMAIN 80)

@@ -1,6 +1,8 @@
 // Bad input never starts anything: a one-line error naming the file and the key, exit code 2.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "tests/support/harness.h"
 
 namespace ralc {
@@ -47,6 +49,11 @@ TEST_P(BadInput, OneLineExitCodeTwoNothingStarted) {
   dir.Write("all_walls.yaml", "image: walls.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
   dir.Write("short.pgm", "P5\n8 8\n255\nxy");
   dir.Write("bad_pgm.yaml", "image: short.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  std::filesystem::create_directories(dir.path() + "/run");
+  dir.Write("run/keyframes.csv", "id,stamp_ns,x,y,yaw\n0,0,0,0,0\n1,100,0.5,0\n");
+  std::filesystem::create_directories(dir.path() + "/empty_run");
+  std::filesystem::create_directories(dir.path() + "/gt_run");
+  dir.Write("gt_run/ground_truth.csv", "stamp_ns,x,y,yaw\n0,0,0,0\n100,0.5,0,0\n");
   dir.Write("stack_missing_config.yaml", "processes:\n  - {name: a, component: demo_talker, config: nope.yaml}\n");
 
   const Case& c = GetParam();
@@ -147,6 +154,13 @@ const Case kCases[] = {
     {"SimRenderMissingImage",
      {"ralc", "sim", "render", "--plan", "@dir/no_image.yaml", "-o", "@dir/x.png"},
      {"@dir/no_image.yaml", "key 'image'", "image file not found"}},
+    {"EvalMissingDir", {"ralc", "eval", "@dir/none"}, {"@dir/none"}},
+    {"EvalEmptyDir", {"ralc", "eval", "@dir/empty_run"}, {"@dir/empty_run", "no run files"}},
+    {"EvalShortRow", {"ralc", "eval", "@dir/run"}, {"@dir/run/keyframes.csv:3", "expected 5 columns"}},
+    {"EvalReferenceWithoutMap",
+     {"ralc", "eval", "@dir/gt_run", "--reference", "@dir/empty_run"},
+     {"@dir/gt_run/map.yaml", "not found"}},
+    {"ProbeOddRoute", {"ralc_sim_probe", "--set", "route=[1, 2, 3]"}, {"key 'route'", "pairs"}},
     {"SimRenderDockInWall",
      {"ralc", "sim", "render", "--plan", "home", "--dock", "0,0,0", "-o", "@dir/x.png"},
      {"key 'dock'", "inside or against a wall"}},

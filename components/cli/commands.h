@@ -13,6 +13,7 @@ void AddLaunchCommand(CLI::App& parent, int& exit_code);
 void AddProfileCommand(CLI::App& parent, int& exit_code);
 void AddSimCommand(CLI::App& parent, int& exit_code);
 void AddPgoCommand(CLI::App& parent, int& exit_code);
+void AddEvalCommand(CLI::App& parent, int& exit_code);
 
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);

@@ -19,7 +19,7 @@ ralc_add_core_library(ralc_pose_graph_backend
 if(RALC_BUILD_TESTS)
   ralc_add_test(pose_graph_backend_test
     SOURCES test/backend_test.cc
-    DEPS ralc_pose_graph_backend ralc_sim_core ralc_test_support
+    DEPS ralc_pose_graph_backend ralc_sim_core ralc_evaluation_core ralc_test_support
     TIMEOUT 300)
   ralc_add_test(pose_graph_core_test
     SOURCES test/se2_cost_test.cc test/io_test.cc test/optimizer_test.cc test/marginalization_test.cc
@@ -29,5 +29,5 @@ endif()
 
 ralc_add_library(ralc_pose_graph_node
   SOURCES node/pose_graph_node.cc
-  DEPS ralc_pose_graph_backend ralc_runtime)
+  DEPS ralc_pose_graph_backend ralc_runtime nlohmann_json::nlohmann_json)
 ralc_add_executable(ralc_pose_graph SOURCES pose_graph_main.cc DEPS ralc_pose_graph_node)

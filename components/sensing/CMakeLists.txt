@@ -15,5 +15,5 @@ endif()
 
 ralc_add_library(ralc_sensing_node
   SOURCES node/sensing_node.cc
-  DEPS ralc_sensing_core ralc_runtime)
+  DEPS ralc_sensing_core ralc_runtime nlohmann_json::nlohmann_json)
 ralc_add_executable(ralc_sensing SOURCES sensing_main.cc DEPS ralc_sensing_node)

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
+#include <string>
+
+#include "components/common/core/errors.h"
 
 namespace ralc::sim {
 
@@ -17,6 +21,37 @@ Tour::Tour(const FloorPlan& plan, const Pose2& start, std::uint64_t seed, double
   for (std::size_t k = 0; k < clearance.size(); ++k) ok_[k] = clearance[k] >= min_clearance_m;
   const int s = Cell(start.x, start.y);
   if (s >= 0 && s < static_cast<int>(ok_.size()) && ok_[s]) reach_ = Bfs(s, -1).first;
+}
+
+Tour::Tour(const FloorPlan& plan, const Pose2& start, std::vector<std::pair<double, double>> route,
+           double min_clearance_m)
+    : Tour(plan, start, 0, min_clearance_m) {
+  if (route.empty()) throw common::InputError("", "route", "a route needs at least one point");
+  std::vector<bool> reachable(ok_.size(), false);
+  for (const int c : reach_) reachable[c] = true;
+  for (std::size_t k = 0; k < route.size(); ++k) {
+    const auto [x, y] = route[k];
+    // The nearest reachable cell within 0.5 m.
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    const int reach_cells = static_cast<int>(std::ceil(0.5 / plan_.resolution_m));
+    const int c0 = static_cast<int>(std::floor((x - plan_.origin_x) / plan_.resolution_m));
+    const int r0 = static_cast<int>(std::floor((y - plan_.origin_y) / plan_.resolution_m));
+    for (int r = r0 - reach_cells; r <= r0 + reach_cells; ++r) {
+      for (int c = c0 - reach_cells; c <= c0 + reach_cells; ++c) {
+        if (!plan_.InBounds(c, r) || !reachable[r * plan_.width + c]) continue;
+        const double d = std::hypot(plan_.CellX(c) - x, plan_.CellY(r) - y);
+        if (d < best_d && d <= 0.5) best_d = d, best = r * plan_.width + c;
+      }
+    }
+    if (best < 0) {
+      throw common::InputError("", "route[" + std::to_string(k) + "]",
+                               "point (" + std::to_string(x) + ", " + std::to_string(y) +
+                                   ") is not reachable from the start with " + std::to_string(min_clearance_m) +
+                                   " m of clearance");
+    }
+    route_.push_back(best);
+  }
 }
 
 std::pair<double, double> Tour::Command(const Pose2& pose) {
@@ -66,25 +101,41 @@ std::pair<std::vector<int>, std::vector<int>> Tour::Bfs(int from, int to) const 
   return {order, parent};
 }
 
+bool Tour::PathTo(int from, int to) {
+  const auto parent = Bfs(from, to).second;
+  if (parent[to] == -2) return false;
+  std::vector<std::pair<double, double>> cells;
+  for (int v = to; v >= 0; v = parent[v])
+    cells.emplace_back(plan_.CellX(v % plan_.width), plan_.CellY(v / plan_.width));
+  std::reverse(cells.begin(), cells.end());
+  // A waypoint every 0.4 m.
+  const std::size_t step = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.4 / plan_.resolution_m)));
+  for (std::size_t k = 0; k < cells.size(); k += step) path_.push_back(cells[k]);
+  path_.push_back(cells.back());
+  return true;
+}
+
 void Tour::Plan(const Pose2& pose) {
   path_.clear();
   next_ = 0;
   const int s = Cell(pose.x, pose.y);
   if (s < 0 || reach_.empty()) return;
+  const int from = ok_[s] ? s : reach_.front();
+  if (!route_.empty()) {
+    // The route's next point; a point the robot stands on already counts as reached.
+    for (std::size_t tries = 0; tries < route_.size(); ++tries) {
+      const int t = route_[targets_ % route_.size()];
+      if (t != from && PathTo(from, t)) return;
+      ++targets_;
+    }
+    return;
+  }
   std::uniform_int_distribution<std::size_t> pick(0, reach_.size() - 1);
   for (int attempt = 0; attempt < 50; ++attempt) {
     const int t = reach_[pick(rng_)];
     const double tx = plan_.CellX(t % plan_.width), ty = plan_.CellY(t / plan_.width);
     if (std::hypot(tx - pose.x, ty - pose.y) < 3.0) continue;
-    const auto parent = Bfs(ok_[s] ? s : reach_.front(), t).second;
-    if (parent[t] == -2) continue;
-    std::vector<std::pair<double, double>> cells;
-    for (int v = t; v >= 0; v = parent[v])
-      cells.emplace_back(plan_.CellX(v % plan_.width), plan_.CellY(v / plan_.width));
-    std::reverse(cells.begin(), cells.end());
-    for (std::size_t k = 0; k < cells.size(); k += 8) path_.push_back(cells[k]);  // every 0.4 m at 5 cm cells
-    path_.push_back(cells.back());
-    return;
+    if (PathTo(from, t)) return;
   }
 }
 

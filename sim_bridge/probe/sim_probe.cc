@@ -20,7 +20,17 @@ const common::config::Schema<ProbeOptions>& ProbeOptions::Schema() {
           .Field("command_rate_hz", &ProbeOptions::command_rate_hz, "command rate (sim time)",
                  Range<double>{0.1, 1000.0})
           .Field("duration_s", &ProbeOptions::duration_s, "stop at this sim time (0: never)", Range<double>{0.0, 1e9})
-          .Field("trajectory_csv", &ProbeOptions::trajectory_csv, "write the ground truth here");
+          .Field("route", &ProbeOptions::route,
+                 "the tour's route, [x0, y0, x1, y1, ...] in the plan's frame, visited in order and repeated "
+                 "([]: random targets from tour_seed)")
+          .Field("trajectory_csv", &ProbeOptions::trajectory_csv, "write the ground truth here")
+          .Check([](const ProbeOptions& o) -> std::optional<common::config::Violation> {
+            if (o.route.size() % 2 != 0)
+              return common::config::Violation{"route", "expected pairs [x0, y0, x1, y1, ...]"};
+            for (const double v : o.route)
+              if (!std::isfinite(v)) return common::config::Violation{"route", "coordinates must be finite"};
+            return std::nullopt;
+          });
   return schema;
 }
 
@@ -77,7 +87,23 @@ void SimProbeNode::OnTimer() {
   cmd.header().seq(cmd_seq_++);
   if (options_.drive == "tour") {
     if (!have_pose_) return;
-    if (tour_ == nullptr) tour_ = std::make_unique<Tour>(*plan_, pose_, static_cast<std::uint64_t>(options_.tour_seed));
+    if (tour_ == nullptr) {
+      if (options_.route.empty()) {
+        tour_ = std::make_unique<Tour>(*plan_, pose_, static_cast<std::uint64_t>(options_.tour_seed));
+      } else {
+        std::vector<std::pair<double, double>> route;
+        for (std::size_t k = 0; k + 1 < options_.route.size(); k += 2)
+          route.emplace_back(options_.route[k], options_.route[k + 1]);
+        try {
+          tour_ = std::make_unique<Tour>(*plan_, pose_, std::move(route));
+        } catch (const common::InputError& e) {
+          done_ = true;
+          ctx_.log().error("{}", e.what());
+          ctx_.RequestStop(common::kExitBadInput, e.what());
+          return;
+        }
+      }
+    }
     const auto [v, w] = tour_->Command(pose_);
     cmd.twist().vx(v);
     cmd.twist().wz(w);

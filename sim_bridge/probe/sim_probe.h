@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "components/common/core/config.h"
 #include "components/common/runtime/node_context.h"
@@ -20,6 +21,7 @@ struct ProbeOptions {
   std::string drive = "weave";  // none | weave (v 0.3 m/s, w = 0.6 sin(t / 3 s)) | tour (sim::Tour on `plan`)
   std::string plan = "home";    // for the tour: a built-in plan name or a map_server YAML / HouseExpo JSON
   std::int64_t tour_seed = 1;
+  std::vector<double> route;  // for the tour: [x0, y0, x1, y1, ...] visited in order, repeatedly ([]: random)
   double command_rate_hz = 20.0;
   double duration_s = 0.0;     // stop at this sim time (0: never)
   std::string trajectory_csv;  // ground truth to this file ("": not recorded)

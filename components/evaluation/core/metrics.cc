@@ -69,6 +69,48 @@ std::vector<CellClass> ResampleInto(const Grid& test, const Pose2& T_test_ref, c
   return out;
 }
 
+Pose2 RegisterMaps(const Grid& test, const Grid& ref, const Pose2& T_test_ref, const RegistrationOptions& r,
+                   const ClassOptions& o) {
+  // The reference's occupied cell centres, once.
+  std::vector<std::pair<double, double>> occupied;
+  for (int row = 0; row < ref.height; ++row) {
+    for (int col = 0; col < ref.width; ++col) {
+      if (ClassOf(ref.at(col, row), o) == CellClass::kOccupied) {
+        occupied.emplace_back(ref.origin_x + (col + 0.5) * ref.resolution_m,
+                              ref.origin_y + (row + 0.5) * ref.resolution_m);
+      }
+    }
+  }
+  auto agreement = [&](const Pose2& T) {
+    const double c = std::cos(T.theta), s = std::sin(T.theta);
+    std::size_t hits = 0;
+    for (const auto& [x, y] : occupied) {
+      const int tc = static_cast<int>(std::floor((T.x + c * x - s * y - test.origin_x) / test.resolution_m));
+      const int tr = static_cast<int>(std::floor((T.y + s * x + c * y - test.origin_y) / test.resolution_m));
+      if (tc < 0 || tr < 0 || tc >= test.width || tr >= test.height) continue;
+      hits += ClassOf(test.at(tc, tr), o) == CellClass::kOccupied ? 1 : 0;
+    }
+    return hits;
+  };
+  Pose2 best = T_test_ref;
+  std::size_t best_hits = agreement(T_test_ref);
+  const int ns = static_cast<int>(std::floor(r.max_shift_cells / r.shift_step_cells + 1e-9));
+  const int nr =
+      r.rotation_step_rad > 0 ? static_cast<int>(std::floor(r.max_rotation_rad / r.rotation_step_rad + 1e-9)) : 0;
+  const double step_m = r.shift_step_cells * test.resolution_m;
+  for (int k = -nr; k <= nr; ++k) {
+    for (int i = -ns; i <= ns; ++i) {
+      for (int j = -ns; j <= ns; ++j) {
+        // A perturbation in the test map's frame, applied on the left.
+        const Pose2 T = Pose2{i * step_m, j * step_m, k * r.rotation_step_rad} * T_test_ref;
+        const std::size_t hits = agreement(T);
+        if (hits > best_hits) best_hits = hits, best = T;
+      }
+    }
+  }
+  return best;
+}
+
 std::vector<double> DistanceTransform(const std::vector<bool>& mask, int width, int height, double none) {
   const double inf = 1e20;
   std::vector<double> g(mask.size());

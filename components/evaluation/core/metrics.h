@@ -44,6 +44,22 @@ std::vector<CellClass> Classify(const Grid& g, const ClassOptions& o = {});
 std::vector<CellClass> ResampleInto(const Grid& test, const Pose2& T_test_ref, const Grid& ref,
                                     const ClassOptions& o = {});
 
+// Sub-cell registration of two maps: T_test_ref refined by a local grid search (shifts of up to
+// max_shift_cells in steps of shift_step_cells, rotations up to max_rotation_rad in steps of
+// rotation_step_rad) maximizing the share of the reference's occupied cells that fall on occupied test
+// cells. Why: walls are one or two cells thick, so nearest-cell resampling of a perfect map shifted by half
+// a cell scores an occupied IoU near 0.54 (measured on a reference map against itself); the trajectories'
+// alignment is good to a few centimetres, not to the grid's phase.
+struct RegistrationOptions {
+  double max_shift_cells = 1.0;
+  double shift_step_cells = 0.25;
+  double max_rotation_rad = 0.006;
+  double rotation_step_rad = 0.002;
+};
+
+Pose2 RegisterMaps(const Grid& test, const Grid& ref, const Pose2& T_test_ref, const RegistrationOptions& r = {},
+                   const ClassOptions& o = {});
+
 struct MapScores {
   double iou_occupied = 0, iou_free = 0, miou = 0;
   double dte_occupied_m = 0, dte_free_m = 0, mdte_m = 0;

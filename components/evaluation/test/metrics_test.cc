@@ -104,5 +104,28 @@ TEST(Metrics, TrajectoryErrorsAfterTheBestRigidAlignment) {
   EXPECT_EQ(off.poses, 200u);
 }
 
+TEST(Metrics, RegistrationRecoversASubCellShift) {
+  // The same room drawn 0.6 cell off along x and 0.7 along y: nearest-cell resampling of the one-cell walls
+  // misses them; the registration finds a shift that puts every cell back.
+  Grid ref = Room(), test = Room();
+  test.origin_x = 0.03;
+  test.origin_y = -0.035;
+  const auto ref_classes = Classify(ref);
+  const Pose2 identity{0, 0, 0};
+  const auto before = CompareMaps(ResampleInto(test, identity, ref), ref_classes, ref.width, ref.height, 0.05);
+  const Pose2 T = RegisterMaps(test, ref, identity);
+  const auto after = CompareMaps(ResampleInto(test, T, ref), ref_classes, ref.width, ref.height, 0.05);
+  EXPECT_LT(before.iou_occupied, 0.9);
+  EXPECT_NEAR(after.iou_occupied, 1.0, 1e-9);
+  EXPECT_NEAR(T.x, 0.03, 0.025);
+  EXPECT_NEAR(T.y, -0.035, 0.025);
+  // A shift beyond the search (3 cells) is left to the trajectories' alignment: not found.
+  test.origin_x = 0.15;
+  EXPECT_LT(
+      CompareMaps(ResampleInto(test, RegisterMaps(test, ref, identity), ref), ref_classes, ref.width, ref.height, 0.05)
+          .iou_occupied,
+      0.9);
+}
+
 }  // namespace
 }  // namespace ralc::evaluation

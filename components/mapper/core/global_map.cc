@@ -110,14 +110,27 @@ std::optional<GridData> GlobalMap::Render(bool force) {
         const double x = out.origin_x + (col + 0.5) * res - e.pose->x;
         const double y = out.origin_y + (row + 0.5) * res - e.pose->y;
         const double lx = c * x + s * y, ly = -s * x + c * y;
-        const int sc = static_cast<int>(std::floor((lx - g.origin_x) / g.resolution_m));
-        const int sr = static_cast<int>(std::floor((ly - g.origin_y) / g.resolution_m));
-        if (sc < 0 || sr < 0 || sc >= g.width || sr >= g.height) continue;
-        const int v = g.at(sc, sr);
-        if (v < 0) continue;
-        const double p = std::clamp(v / 100.0, 0.01, 0.99);
+        // Bilinear interpolation of the submap's log-odds between the four nearest cell centres (over
+        // the known ones): nearest-cell sampling would alias one-cell walls differently for every pose.
+        const double fx = (lx - g.origin_x) / g.resolution_m - 0.5, fy = (ly - g.origin_y) / g.resolution_m - 0.5;
+        const int sc = static_cast<int>(std::floor(fx)), sr = static_cast<int>(std::floor(fy));
+        const double ax = fx - sc, ay = fy - sr;
+        double sum = 0, weight = 0;
+        for (int dr = 0; dr <= 1; ++dr) {
+          for (int dc = 0; dc <= 1; ++dc) {
+            const int cc = sc + dc, rr = sr + dr;
+            if (cc < 0 || rr < 0 || cc >= g.width || rr >= g.height) continue;
+            const int v = g.at(cc, rr);
+            if (v < 0) continue;
+            const double wgt = (dc ? ax : 1 - ax) * (dr ? ay : 1 - ay);
+            const double p = std::clamp(v / 100.0, 0.01, 0.99);
+            sum += wgt * std::log(p / (1.0 - p));
+            weight += wgt;
+          }
+        }
+        if (weight < 0.25) continue;
         const std::size_t k = static_cast<std::size_t>(row) * out.width + col;
-        logodds[k] += static_cast<float>(std::log(p / (1.0 - p)));
+        logodds[k] += static_cast<float>(sum / weight);
         known[k] = true;
       }
     }

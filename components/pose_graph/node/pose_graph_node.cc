@@ -1,6 +1,8 @@
 #include "components/pose_graph/node/pose_graph_node.h"
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
@@ -19,7 +21,9 @@ const common::config::Schema<PoseGraphNodeOptions>& PoseGraphNodeOptions::Schema
                  "the graph without a new optimization is published at most this often", Range<double>{0.05, 600.0})
           .Field("graph_out", &PoseGraphNodeOptions::graph_out, "write the final graph here (g2o)")
           .Field("keyframes_csv", &PoseGraphNodeOptions::keyframes_csv,
-                 "write the final keyframe poses here (id, stamp_ns, x, y, yaw)");
+                 "write the final keyframe poses here (id, stamp_ns, x, y, yaw)")
+          .Field("report_json", &PoseGraphNodeOptions::report_json,
+                 "write the counts and every accepted loop closure here (docs/evaluation.md)");
   return schema;
 }
 
@@ -74,6 +78,7 @@ PoseGraphNode::~PoseGraphNode() {
       ctx_.log().warn("cannot write {}", options_.keyframes_csv);
     }
   }
+  if (!options_.report_json.empty()) WriteReport();
   if (!options_.graph_out.empty()) {
     try {
       WriteGraphFile(backend_.graph(), options_.graph_out, GraphFormat::kG2o);
@@ -81,6 +86,38 @@ PoseGraphNode::~PoseGraphNode() {
       ctx_.log().warn("cannot write {}: {}", options_.graph_out, e.what());
     }
   }
+}
+
+void PoseGraphNode::WriteReport() const {
+  const BackendStats& s = backend_.stats();
+  nlohmann::json closures = nlohmann::json::array();
+  for (const auto& c : backend_.closures()) {
+    closures.push_back({{"from", c.from},
+                        {"to", c.to},
+                        {"from_stamp_ns", backend_.stamp_of(c.from)},
+                        {"to_stamp_ns", backend_.stamp_of(c.to)},
+                        {"x", c.measurement.x},
+                        {"y", c.measurement.y},
+                        {"theta", c.measurement.theta},
+                        {"inliers", c.inliers},
+                        {"rms_sigmas", c.rms_sigmas}});
+  }
+  const nlohmann::json report = {{"keyframes", s.keyframes},
+                                 {"nodes", backend_.graph().num_nodes()},
+                                 {"candidates_tried", s.candidates_tried},
+                                 {"closures_accepted", s.closures_accepted},
+                                 {"rejected",
+                                  {{"few_inliers", s.rejected_few_inliers},
+                                   {"rms", s.rejected_rms},
+                                   {"weak", s.rejected_weak},
+                                   {"inconsistent", s.rejected_inconsistent}}},
+                                 {"optimizations", s.optimizations},
+                                 {"total_optimization_s", s.total_optimization_s},
+                                 {"marginalized", s.marginalized},
+                                 {"closures", closures}};
+  std::ofstream out(options_.report_json);
+  out << report.dump(1) << "\n";
+  if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
 }
 
 void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {

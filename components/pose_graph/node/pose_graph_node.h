@@ -17,6 +17,7 @@ struct PoseGraphNodeOptions {
   double publish_period_s = 1.0;
   std::string graph_out;      // the final graph as g2o when the process ends ("": not written)
   std::string keyframes_csv;  // the final keyframe poses with their stamps, when the process ends
+  std::string report_json;    // counts and the accepted loop closures, when the process ends
 
   static const common::config::Schema<PoseGraphNodeOptions>& Schema();
 };
@@ -31,6 +32,7 @@ class PoseGraphNode : public runtime::Node {
   void OnCovarianceRequest(const ralc_msgs::CovarianceRequest& m);
   void OnMarginalizeRequest(const ralc_msgs::MarginalizeRequest& m);
   void PublishGraph(common::TimeNs stamp);
+  void WriteReport() const;
 
   runtime::NodeContext& ctx_;
   PoseGraphNodeOptions options_;

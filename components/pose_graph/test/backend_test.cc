@@ -8,10 +8,14 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
+#include <vector>
 
+#include "components/evaluation/core/metrics.h"
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/simulator.h"
 #include "sim_bridge/core/tour.h"
+#include "tests/support/harness.h"
 
 namespace ralc::pose_graph {
 namespace {
@@ -23,20 +27,17 @@ struct TourResult {
   std::size_t keyframes = 0;
 };
 
-// Root mean square of the position error after expressing both in the first keyframe's frame.
+// ATE after the best rigid alignment (the evaluation library's definition).
 double Ate(const std::map<std::uint64_t, Pose2>& est, const std::map<std::uint64_t, Pose2>& truth) {
-  if (est.empty()) return 0;
-  const Pose2 e0 = est.begin()->second, t0 = truth.at(est.begin()->first);
-  double sq = 0;
-  for (const auto& [id, e] : est) {
-    const Pose2 a = Between(e0, e), b = Between(t0, truth.at(id));
-    sq += (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y);
-  }
-  return std::sqrt(sq / est.size());
+  std::vector<Pose2> e, t;
+  for (const auto& [id, p] : est) e.push_back(p), t.push_back(truth.at(id));
+  return evaluation::CompareTrajectories(e, t).ate_m;
 }
 
-TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {}, const BackendOptions& bo = {}) {
-  const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
+// A tour of `plan` (built-in name or file): random targets from the seed, or `route` when given.
+TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {}, const BackendOptions& bo = {},
+                   const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {}) {
+  const sim::FloorPlan plan = sim::LoadPlan(plan_name, sim::DefaultPlansDir());
   sim::SimOptions so = base;
   so.seed = seed;
   sim::Simulator simulator(plan, so);
@@ -46,7 +47,8 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
   vo.wheel_base_m = so.robot.wheel_base_m;
   vio::VioEstimator vio(vo);
   Backend backend{bo};
-  sim::Tour tour(plan, simulator.dock(), static_cast<std::uint64_t>(seed));
+  sim::Tour tour = route.empty() ? sim::Tour(plan, simulator.dock(), static_cast<std::uint64_t>(seed))
+                                 : sim::Tour(plan, simulator.dock(), route);
   std::map<common::TimeNs, Pose2> gt_at;
   std::map<std::uint64_t, Pose2> truth, odometry;
   const int ticks = static_cast<int>(seconds / so.tick_s);
@@ -134,6 +136,18 @@ TEST(BackendTourRobustness, ManyRepeatedDescriptorsGiveNoFalseClosure) {
     EXPECT_EQ(r.false_closures, 0u) << "seed " << seed;
     EXPECT_LT(r.ate_optimized_m, r.ate_odometry_m) << "seed " << seed;
   }
+}
+
+// Explore-Bench's "loop" (tests/data/explore_bench): one and a half laps of a square corridor, 3 m wide.
+TEST(BackendLoop, LapsOfExploreBenchLoop) {
+  const std::string plan = ralc::testing::SourcePath("tests/data/explore_bench/loop.yaml");
+  const TourResult r = RunTour(400.0, 3, {}, {}, plan, {{-8.5, 8.5}, {-8.5, -8.5}, {8.5, -8.5}, {8.5, 8.5}});
+  std::printf("loop: %zu keyframes, %zu closures (%zu false); tried %lu, few inliers %lu, weak %lu; ATE %.3f vs %.3f\n",
+              r.keyframes, r.closures, r.false_closures, static_cast<unsigned long>(r.stats.candidates_tried),
+              static_cast<unsigned long>(r.stats.rejected_few_inliers),
+              static_cast<unsigned long>(r.stats.rejected_weak), r.ate_optimized_m, r.ate_odometry_m);
+  EXPECT_EQ(r.false_closures, 0u);
+  EXPECT_LE(r.ate_optimized_m, 0.5 * r.ate_odometry_m);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "components/sensing/node/sensing_node.h"
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "components/common/core/topics.h"
 
@@ -14,7 +16,9 @@ const common::config::Schema<SensingNodeOptions>& SensingNodeOptions::Schema() {
       common::config::Schema<SensingNodeOptions>()
           .Nested("submaps", &SensingNodeOptions::submaps, SensingOptions::Schema(), "submap construction")
           .Field("publish_period_s", &SensingNodeOptions::publish_period_s,
-                 "the submap being built is published at most this often", Range<double>{0.05, 60.0});
+                 "the submap being built is published at most this often", Range<double>{0.05, 60.0})
+          .Field("report_json", &SensingNodeOptions::report_json,
+                 "write the submap and scan counts here when the process ends (docs/evaluation.md)");
   return schema;
 }
 
@@ -51,6 +55,16 @@ SensingNode::~SensingNode() {
   const SensingStats& s = builder_.stats();
   ctx_.log().info("{} submaps from {} scans ({} rays), {} scans dropped; {} submap messages", s.submaps,
                   s.scans_inserted, s.rays, s.scans_dropped, published_);
+  if (!options_.report_json.empty()) {
+    const nlohmann::json report = {{"submaps", s.submaps},
+                                   {"scans", s.scans_inserted},
+                                   {"rays", s.rays},
+                                   {"scans_dropped", s.scans_dropped},
+                                   {"submap_messages", published_}};
+    std::ofstream out(options_.report_json);
+    out << report.dump(1) << "\n";
+    if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
+  }
 }
 
 void SensingNode::Publish(bool active_too) {

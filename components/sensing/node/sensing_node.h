@@ -5,6 +5,7 @@
 // newer message with the same submap_id replaces the older).
 
 #include <memory>
+#include <string>
 
 #include "components/common/runtime/node_context.h"
 #include "components/sensing/core/submap_builder.h"
@@ -14,6 +15,7 @@ namespace ralc::sensing {
 struct SensingNodeOptions {
   SensingOptions submaps;
   double publish_period_s = 1.0;  // the submap being built, at most this often (sim time)
+  std::string report_json;        // submap and scan counts, when the process ends ("": not written)
 
   static const common::config::Schema<SensingNodeOptions>& Schema();
 };

@@ -1,0 +1,312 @@
+#include "components/evaluation/core/run.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "components/common/core/errors.h"
+#include "components/vio/core/rigid_alignment.h"
+
+namespace ralc::evaluation {
+
+namespace fs = std::filesystem;
+
+std::vector<StampedPose> ReadTrajectoryCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw common::InputError(path, "", "cannot read the file");
+  std::string line;
+  if (!std::getline(in, line)) throw common::InputError(path, "", "empty file (expected a CSV header)");
+  const bool with_id = line.rfind("id,", 0) == 0;
+  if (!with_id && line.rfind("stamp_ns,x,y,yaw", 0) != 0) {
+    throw common::InputError(path, "", "header must start with stamp_ns,x,y,yaw or id,stamp_ns,x,y,yaw", 1);
+  }
+  std::vector<StampedPose> out;
+  int number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty()) continue;
+    std::istringstream row(line);
+    std::string field;
+    std::vector<double> v;
+    while (std::getline(row, field, ',') && v.size() < 5) {
+      try {
+        v.push_back(std::stod(field));
+      } catch (const std::exception&) {
+        throw common::InputError(path, "", "not a number: '" + field + "'", number);
+      }
+    }
+    const std::size_t need = with_id ? 5 : 4;
+    if (v.size() < need) throw common::InputError(path, "", "expected " + std::to_string(need) + " columns", number);
+    StampedPose p;
+    const std::size_t o = with_id ? 1 : 0;
+    if (with_id) p.id = static_cast<std::uint64_t>(v[0]);
+    p.stamp_ns = static_cast<common::TimeNs>(std::llround(v[o]));
+    p.pose = Pose2{v[o + 1], v[o + 2], v[o + 3]};
+    if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta)) {
+      throw common::InputError(path, "", "non-finite pose", number);
+    }
+    out.push_back(p);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.stamp_ns < b.stamp_ns; });
+  return out;
+}
+
+std::optional<Pose2> PoseAt(const std::vector<StampedPose>& trajectory, common::TimeNs stamp_ns,
+                            common::TimeNs tolerance_ns) {
+  const auto it = std::lower_bound(trajectory.begin(), trajectory.end(), stamp_ns,
+                                   [](const StampedPose& p, common::TimeNs t) { return p.stamp_ns < t; });
+  const StampedPose* best = nullptr;
+  if (it != trajectory.end()) best = &*it;
+  if (it != trajectory.begin()) {
+    const StampedPose& prev = *std::prev(it);
+    if (best == nullptr || stamp_ns - prev.stamp_ns < best->stamp_ns - stamp_ns) best = &prev;
+  }
+  if (best == nullptr || std::llabs(best->stamp_ns - stamp_ns) > tolerance_ns) return std::nullopt;
+  return best->pose;
+}
+
+Grid GridFromPlan(const sim::FloorPlan& plan) {
+  Grid g;
+  g.resolution_m = plan.resolution_m;
+  g.width = plan.width;
+  g.height = plan.height;
+  g.origin_x = plan.origin_x;
+  g.origin_y = plan.origin_y;
+  g.data.resize(plan.cells.size());
+  for (std::size_t i = 0; i < plan.cells.size(); ++i) {
+    g.data[i] = plan.cells[i] == sim::Cell::kFree ? 0 : (plan.cells[i] == sim::Cell::kOccupied ? 100 : -1);
+  }
+  return g;
+}
+
+Grid ReadMapServerGrid(const std::string& yaml_path) { return GridFromPlan(sim::LoadMapServer(yaml_path)); }
+
+ClosureScores JudgeClosures(const std::vector<ClosureRecord>& closures, const std::vector<StampedPose>& truth,
+                            const ClosureBounds& bounds) {
+  ClosureScores s;
+  s.accepted = closures.size();
+  for (const auto& c : closures) {
+    const auto a = PoseAt(truth, c.from_stamp_ns), b = PoseAt(truth, c.to_stamp_ns);
+    if (!a || !b) continue;
+    ++s.judged;
+    const Pose2 t = pose_graph::Between(*a, *b);
+    const double et = std::hypot(c.measurement.x - t.x, c.measurement.y - t.y);
+    const double er = std::abs(pose_graph::WrapAngle(c.measurement.theta - t.theta));
+    s.max_error_m = std::max(s.max_error_m, et);
+    s.max_error_rad = std::max(s.max_error_rad, er);
+    if (et > bounds.max_error_m || er > bounds.max_error_rad) ++s.false_closures;
+  }
+  return s;
+}
+
+std::optional<Pose2> AlignToTruth(const std::vector<StampedPose>& keyframes, const std::vector<StampedPose>& truth) {
+  std::vector<vio::PointPair> pairs;
+  std::vector<int> use;
+  for (const auto& k : keyframes) {
+    const auto g = PoseAt(truth, k.stamp_ns);
+    if (!g) continue;
+    use.push_back(static_cast<int>(pairs.size()));
+    pairs.push_back({{g->x, g->y}, {k.pose.x, k.pose.y}, 1.0});
+  }
+  if (pairs.size() < 3) return std::nullopt;
+  return vio::FitRigid(pairs, use);
+}
+
+namespace {
+
+std::optional<nlohmann::json> ReadJson(const fs::path& path) {
+  if (!fs::exists(path)) return std::nullopt;
+  std::ifstream in(path);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw common::InputError(path.string(), "", std::string("malformed JSON: ") + e.what());
+  }
+}
+
+std::vector<StampedPose> ReadIfPresent(const fs::path& path) {
+  return fs::exists(path) ? ReadTrajectoryCsv(path.string()) : std::vector<StampedPose>{};
+}
+
+// Matched (estimate, truth) poses at the keyframes' stamps; `source` gives the estimate at each stamp.
+void Matched(const std::vector<StampedPose>& keyframes, const std::vector<StampedPose>& source,
+             const std::vector<StampedPose>& truth, std::vector<Pose2>* est, std::vector<Pose2>* tru) {
+  for (const auto& k : keyframes) {
+    const auto g = PoseAt(truth, k.stamp_ns);
+    const auto e = PoseAt(source, k.stamp_ns);
+    if (!g || !e) continue;
+    est->push_back(*e);
+    tru->push_back(*g);
+  }
+}
+
+}  // namespace
+
+Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) {
+  const fs::path dir(run_dir);
+  if (!fs::is_directory(dir)) throw common::InputError(run_dir, "", "not a directory");
+  Metrics m;
+  const auto truth = ReadIfPresent(dir / "ground_truth.csv");
+  const auto odometry = ReadIfPresent(dir / "odometry.csv");
+  const auto keyframes = ReadIfPresent(dir / "keyframes.csv");
+  if (truth.size() >= 2) {
+    double travelled = 0;
+    for (std::size_t i = 1; i < truth.size(); ++i)
+      travelled += std::hypot(truth[i].pose.x - truth[i - 1].pose.x, truth[i].pose.y - truth[i - 1].pose.y);
+    m["travelled_m"] = travelled;
+    m["duration_s"] = common::NsToSeconds(truth.back().stamp_ns - truth.front().stamp_ns);
+  }
+  if (!keyframes.empty()) m["keyframes_final"] = static_cast<double>(keyframes.size());
+  // The trajectory of `source` at the keyframes' stamps against the ground truth, as <prefix>_m etc.
+  auto score = [&](const std::vector<StampedPose>& source, const std::string& ate, const std::string& rpe) {
+    std::vector<Pose2> est, tru;
+    Matched(keyframes, source, truth, &est, &tru);
+    if (est.size() < 3) return;
+    const auto s = CompareTrajectories(est, tru, options.rpe_segment_m);
+    m[ate + "_m"] = s.ate_m;
+    m[rpe + "_m"] = s.rpe_m;
+    m[rpe + "_rad"] = s.rpe_rad;
+  };
+  if (!keyframes.empty() && !truth.empty()) {
+    score(keyframes, "ate", "rpe");
+    if (!odometry.empty()) score(odometry, "ate_odom", "rpe_odom");
+  }
+  if (const auto pg = ReadJson(dir / "pose_graph.json")) {
+    try {
+      std::vector<ClosureRecord> closures;
+      for (const auto& c : pg->at("closures")) {
+        closures.push_back({c.at("from").get<std::uint64_t>(), c.at("to").get<std::uint64_t>(),
+                            c.at("from_stamp_ns").get<common::TimeNs>(), c.at("to_stamp_ns").get<common::TimeNs>(),
+                            Pose2{c.at("x").get<double>(), c.at("y").get<double>(), c.at("theta").get<double>()}});
+      }
+      m["loop_closures"] = static_cast<double>(closures.size());
+      m["closure_candidates"] = pg->at("candidates_tried").get<double>();
+      double rejected = 0;
+      for (const auto& [reason, count] : pg->at("rejected").items()) rejected += count.get<double>();
+      m["closures_rejected"] = rejected;
+      m["optimizations"] = pg->at("optimizations").get<double>();
+      if (m["optimizations"] > 0)
+        m["mean_pgo_ms"] = 1e3 * pg->at("total_optimization_s").get<double>() / m["optimizations"];
+      m["keyframes_total"] = pg->at("keyframes").get<double>();
+      if (!truth.empty()) {
+        const auto s = JudgeClosures(closures, truth, options.closure_bounds);
+        m["false_closures"] = static_cast<double>(s.false_closures);
+        m["closures_judged"] = static_cast<double>(s.judged);
+        m["max_closure_error_m"] = s.max_error_m;
+        m["max_closure_error_rad"] = s.max_error_rad;
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw common::InputError((dir / "pose_graph.json").string(), "", e.what());
+    }
+  }
+  if (const auto sensing = ReadJson(dir / "sensing.json")) {
+    try {
+      m["submaps"] = sensing->at("submaps").get<double>();
+    } catch (const nlohmann::json::exception& e) {
+      throw common::InputError((dir / "sensing.json").string(), "", e.what());
+    }
+  }
+  const fs::path map_yaml = dir / "map.yaml";
+  if (!fs::exists(map_yaml)) {
+    if (!options.reference_dir.empty() || !options.plan.empty()) {
+      throw common::InputError(map_yaml.string(), "",
+                               "not found: the map metrics (plan, reference) need the run's map");
+    }
+    return m;
+  }
+  const Grid map = ReadMapServerGrid(map_yaml.string());
+  // The map's frame is the pose graph's; the keyframes against the ground truth place it in the plan.
+  const auto T_plan_map = AlignToTruth(keyframes, truth);
+  if (!options.plan.empty() && T_plan_map) {
+    const Grid plan = GridFromPlan(sim::LoadPlan(options.plan, options.plans_dir));
+    const auto plan_classes = Classify(plan);
+    const auto known = ResampleInto(map, T_plan_map->Inverse(), plan);
+    m["coverage"] =
+        Coverage(known, plan_classes, plan, truth.front().pose.x, truth.front().pose.y, options.robot_radius_m);
+    // The map's occupied cells near the plan's walls (any non-free plan cell).
+    std::vector<bool> walls(plan_classes.size());
+    for (std::size_t i = 0; i < walls.size(); ++i) walls[i] = plan_classes[i] != CellClass::kFree;
+    const auto to_wall = DistanceTransform(walls, plan.width, plan.height, 1e9);
+    const auto map_classes = Classify(map);
+    std::size_t occupied = 0, on_walls = 0;
+    for (int r = 0; r < map.height; ++r) {
+      for (int c = 0; c < map.width; ++c) {
+        if (map_classes[static_cast<std::size_t>(r) * map.width + c] != CellClass::kOccupied) continue;
+        ++occupied;
+        const Pose2 p = *T_plan_map * Pose2{map.origin_x + (c + 0.5) * map.resolution_m,
+                                            map.origin_y + (r + 0.5) * map.resolution_m, 0.0};
+        const int pc = static_cast<int>(std::floor((p.x - plan.origin_x) / plan.resolution_m));
+        const int pr = static_cast<int>(std::floor((p.y - plan.origin_y) / plan.resolution_m));
+        const double tolerance = options.wall_tolerance_m + 0.5 * plan.resolution_m;
+        if (pc >= 0 && pr >= 0 && pc < plan.width && pr < plan.height) {
+          on_walls += to_wall[static_cast<std::size_t>(pr) * plan.width + pc] * plan.resolution_m <= tolerance;
+        } else {
+          // Outside the plan (solid to the simulator): on a wall when near the plan's edge.
+          const double dx =
+              std::max({plan.origin_x - p.x, 0.0, p.x - (plan.origin_x + plan.width * plan.resolution_m)});
+          const double dy =
+              std::max({plan.origin_y - p.y, 0.0, p.y - (plan.origin_y + plan.height * plan.resolution_m)});
+          on_walls += std::hypot(dx, dy) <= tolerance;
+        }
+      }
+    }
+    if (occupied > 0) m["map_on_walls"] = static_cast<double>(on_walls) / occupied;
+  }
+  if (!options.reference_dir.empty()) {
+    const fs::path ref_dir(options.reference_dir);
+    if (!fs::exists(ref_dir / "map.yaml")) {
+      throw common::InputError(options.reference_dir, "", "no map.yaml in the reference run");
+    }
+    const Grid ref = ReadMapServerGrid((ref_dir / "map.yaml").string());
+    const auto ref_keyframes = ReadIfPresent(ref_dir / "keyframes.csv");
+    const auto ref_truth = ReadIfPresent(ref_dir / "ground_truth.csv");
+    const auto T_plan_ref = AlignToTruth(ref_keyframes, ref_truth);
+    if (!T_plan_map || !T_plan_ref) {
+      throw common::InputError(options.reference_dir, "",
+                               "keyframes.csv and ground_truth.csv are needed in both runs to align the maps");
+    }
+    const Pose2 T_aligned = T_plan_map->Inverse() * *T_plan_ref;
+    const auto ref_classes = Classify(ref);
+    const auto unregistered =
+        CompareMaps(ResampleInto(map, T_aligned, ref), ref_classes, ref.width, ref.height, ref.resolution_m);
+    m["miou_unregistered"] = unregistered.miou;
+    const Pose2 T_map_ref = RegisterMaps(map, ref, T_aligned, options.registration);
+    const Pose2 shift = T_map_ref * T_aligned.Inverse();
+    m["map_registration_m"] = std::hypot(shift.x, shift.y);
+    m["map_registration_rad"] = std::abs(shift.theta);
+    const auto scores =
+        CompareMaps(ResampleInto(map, T_map_ref, ref), ref_classes, ref.width, ref.height, ref.resolution_m);
+    m["iou_occupied"] = scores.iou_occupied;
+    m["iou_free"] = scores.iou_free;
+    m["miou"] = scores.miou;
+    m["dte_occupied_m"] = scores.dte_occupied_m;
+    m["dte_free_m"] = scores.dte_free_m;
+    m["mdte_m"] = scores.mdte_m;
+  }
+  return m;
+}
+
+std::string MetricsJson(const Metrics& metrics) {
+  std::ostringstream out;
+  out << "{\n";
+  std::size_t k = 0;
+  for (const auto& [key, value] : metrics) {
+    out << "  \"" << key << "\": ";
+    if (std::isfinite(value) && value == std::floor(value) && std::abs(value) < 1e15) {
+      out << static_cast<long long>(value);
+    } else if (std::isfinite(value)) {
+      out << std::setprecision(6) << value;
+    } else {
+      out << "null";
+    }
+    out << (++k < metrics.size() ? ",\n" : "\n");
+  }
+  out << "}\n";
+  return out.str();
+}
+
+}  // namespace ralc::evaluation
