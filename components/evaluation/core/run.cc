@@ -157,7 +157,7 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) 
     double travelled = 0;
     for (std::size_t i = 1; i < truth.size(); ++i)
       travelled += std::hypot(truth[i].pose.x - truth[i - 1].pose.x, truth[i].pose.y - truth[i - 1].pose.y);
-    m["travelled_m"] = travelled;
+    m["path_length_m"] = travelled;
     m["duration_s"] = common::NsToSeconds(truth.back().stamp_ns - truth.front().stamp_ns);
   }
   if (!keyframes.empty()) m["keyframes_final"] = static_cast<double>(keyframes.size());
@@ -188,10 +188,9 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) 
       double rejected = 0;
       for (const auto& [reason, count] : pg->at("rejected").items()) rejected += count.get<double>();
       m["closures_rejected"] = rejected;
-      m["optimizations"] = pg->at("optimizations").get<double>();
-      if (m["optimizations"] > 0)
-        m["mean_pgo_ms"] = 1e3 * pg->at("total_optimization_s").get<double>() / m["optimizations"];
-      m["keyframes_total"] = pg->at("keyframes").get<double>();
+      m["pgo_runs"] = pg->at("optimizations").get<double>();
+      if (m["pgo_runs"] > 0) m["pgo_time_mean_ms"] = 1e3 * pg->at("total_optimization_s").get<double>() / m["pgo_runs"];
+      m["keyframes_created"] = pg->at("keyframes").get<double>();
       if (!truth.empty()) {
         const auto s = JudgeClosures(closures, truth, options.closure_bounds);
         m["false_closures"] = static_cast<double>(s.false_closures);

@@ -75,7 +75,7 @@ TEST(EvaluateRun, ScoresAPerfectRunAsPerfect) {
   o.reference_dir = ref;
   o.plan = dir.path() + "/plan.yaml";
   const Metrics m = EvaluateRun(run, o);
-  EXPECT_NEAR(m.at("travelled_m"), 3.0, 1e-9);
+  EXPECT_NEAR(m.at("path_length_m"), 3.0, 1e-9);
   EXPECT_NEAR(m.at("duration_s"), 1.2, 1e-9);
   EXPECT_EQ(m.at("keyframes_final"), 13);
   EXPECT_NEAR(m.at("ate_m"), 0.0, 1e-9);
@@ -86,7 +86,7 @@ TEST(EvaluateRun, ScoresAPerfectRunAsPerfect) {
   EXPECT_EQ(m.at("false_closures"), 1);
   EXPECT_NEAR(m.at("max_closure_error_m"), 0.5, 1e-9);
   EXPECT_EQ(m.at("closures_rejected"), 3);
-  EXPECT_NEAR(m.at("mean_pgo_ms"), 2.0, 1e-9);
+  EXPECT_NEAR(m.at("pgo_time_mean_ms"), 2.0, 1e-9);
   EXPECT_EQ(m.at("submaps"), 3);
   EXPECT_NEAR(m.at("map_on_walls"), 1.0, 1e-9);
   EXPECT_NEAR(m.at("coverage"), 1.0, 1e-9);
