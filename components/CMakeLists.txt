@@ -1,4 +1,5 @@
 add_subdirectory(common)
+add_subdirectory(grid)
 add_subdirectory(demo)
 add_subdirectory(launch)
 add_subdirectory(pose_graph)

@@ -3,7 +3,7 @@ find_package(octomap REQUIRED)
 
 ralc_add_core_library(ralc_sensing_core
   SOURCES core/submap_builder.cc
-  DEPS ralc_common_core ralc_pose_graph_core ${OCTOMAP_LIBRARIES})
+  DEPS ralc_common_core ralc_grid_core ralc_pose_graph_core ${OCTOMAP_LIBRARIES})
 target_include_directories(ralc_sensing_core SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 
 if(RALC_BUILD_TESTS)

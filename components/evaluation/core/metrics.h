@@ -15,19 +15,15 @@
 #include <cstdint>
 #include <vector>
 
+#include "components/grid/core/distance_transform.h"
+#include "components/grid/core/occupancy_grid.h"
 #include "components/pose_graph/core/se2.h"
 
 namespace ralc::evaluation {
 
 using pose_graph::Pose2;
 
-struct Grid {
-  double resolution_m = 0.05;
-  int width = 0, height = 0;
-  double origin_x = 0, origin_y = 0;  // lower-left corner of cell (0, 0)
-  std::vector<std::int8_t> data;      // -1 unknown, 0..100 occupancy percent; row-major from the lowest y
-  std::int8_t at(int col, int row) const { return data[static_cast<std::size_t>(row) * width + col]; }
-};
+using Grid = grid::OccupancyGrid;
 
 enum class CellClass : std::uint8_t { kUnknown, kFree, kOccupied };
 
@@ -70,9 +66,8 @@ struct MapScores {
 MapScores CompareMaps(const std::vector<CellClass>& test, const std::vector<CellClass>& ref, int width, int height,
                       double resolution_m);
 
-// Exact Euclidean distance transform (Felzenszwalb & Huttenlocher) to the nearest cell where `mask` is
-// true, in cells; cells with no such cell anywhere get `none`.
-std::vector<double> DistanceTransform(const std::vector<bool>& mask, int width, int height, double none);
+// The exact Euclidean distance transform (common/core/distance_transform.h).
+using grid::DistanceTransform;
 
 // Share of the cells reachable from `start` (map coordinates of ref) through cells the robot's disc of
 // `robot_radius_m` fits in (reference free space), that `test` knows.

@@ -23,27 +23,6 @@ Grid Room(double origin_x = 0.0) {
   return g;
 }
 
-TEST(Metrics, DistanceTransformMatchesBruteForce) {
-  std::mt19937 rng(3);
-  std::bernoulli_distribution on(0.03);
-  const int w = 37, h = 23;
-  std::vector<bool> mask(w * h);
-  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = on(rng);
-  const auto d = DistanceTransform(mask, w, h, -1);
-  for (int r = 0; r < h; ++r) {
-    for (int c = 0; c < w; ++c) {
-      double best = 1e9;
-      for (int r2 = 0; r2 < h; ++r2) {
-        for (int c2 = 0; c2 < w; ++c2) {
-          if (mask[r2 * w + c2]) best = std::min(best, std::hypot(c - c2, r - r2));
-        }
-      }
-      ASSERT_NEAR(d[r * w + c], best, 1e-9) << c << "," << r;
-    }
-  }
-  EXPECT_EQ(DistanceTransform(std::vector<bool>(6, false), 3, 2, -1)[4], -1);
-}
-
 TEST(Metrics, IdenticalMapsScorePerfectlyAndAShiftCostsAboutOneCell) {
   const Grid ref = Room();
   const auto rc = Classify(ref);

@@ -14,19 +14,14 @@
 #include <vector>
 
 #include "components/common/core/config.h"
+#include "components/grid/core/occupancy_grid.h"
 #include "components/pose_graph/core/se2.h"
 
 namespace ralc::mapper {
 
 using pose_graph::Pose2;
 
-struct GridData {
-  double resolution_m = 0.05;
-  int width = 0, height = 0;
-  double origin_x = 0, origin_y = 0;  // lower-left corner of cell (0, 0)
-  std::vector<std::int8_t> data;      // row-major from the lowest y: -1 unknown, 0..100 occupancy percent
-  std::int8_t at(int col, int row) const { return data[static_cast<std::size_t>(row) * width + col]; }
-};
+using GridData = grid::OccupancyGrid;
 
 struct MapperOptions {
   double resolution_m = 0.05;

@@ -19,6 +19,7 @@
 
 #include "components/common/core/clock.h"
 #include "components/common/core/config.h"
+#include "components/grid/core/occupancy_grid.h"
 #include "components/pose_graph/core/se2.h"
 
 namespace ralc::sensing {
@@ -50,13 +51,7 @@ struct Scan {
   std::vector<float> ranges;  // +inf: no return; NaN: invalid
 };
 
-struct Grid {
-  double resolution_m = 0.05;
-  int width = 0, height = 0;
-  double origin_x = 0, origin_y = 0;  // lower-left corner of cell (0, 0), in the submap's keyframe frame
-  std::vector<std::int8_t> data;      // row-major from the lowest y: -1 unknown, 0..100 occupancy percent
-  std::int8_t at(int col, int row) const { return data[static_cast<std::size_t>(row) * width + col]; }
-};
+using Grid = grid::OccupancyGrid;
 
 struct SubmapData {
   std::uint64_t submap_id = 0;

@@ -1,0 +1,244 @@
+#include "components/grid/core/costmap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <queue>
+
+#include "components/grid/core/distance_transform.h"
+
+namespace ralc::grid {
+
+using common::config::Range;
+
+const common::config::Schema<CostmapOptions>& CostmapOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<CostmapOptions>()
+          .Field("robot_radius_m", &CostmapOptions::robot_radius_m, "the robot's disc", Range<double>{0.01, 5.0})
+          .Field("safety_margin_m", &CostmapOptions::safety_margin_m,
+                 "lethal closer than radius + margin to an occupied cell", Range<double>{0.0, 2.0})
+          .Field("inflation_m", &CostmapOptions::inflation_m,
+                 "beyond the lethal distance the extra cost decays to 0 over this", Range<double>{0.0, 5.0})
+          .Field("clearance_cost", &CostmapOptions::clearance_cost, "extra cost per metre right at the lethal distance",
+                 Range<double>{0.0, 100.0})
+          .Field("occupied_percent", &CostmapOptions::occupied_percent, "a cell at or above this is an obstacle",
+                 Range<int>{1, 100})
+          .Field("free_percent", &CostmapOptions::free_percent, "a known cell below this is free", Range<int>{1, 100})
+          .Check([](const CostmapOptions& o) -> std::optional<common::config::Violation> {
+            if (o.free_percent > o.occupied_percent)
+              return common::config::Violation{"free_percent", "must not exceed occupied_percent"};
+            return std::nullopt;
+          });
+  return schema;
+}
+
+Costmap::Costmap(const OccupancyGrid& grid, const CostmapOptions& options) : grid_(grid), options_(options) {
+  const int n = size();
+  free_.assign(n, false);
+  std::vector<bool> occupied(n, false);
+  for (int k = 0; k < n; ++k) {
+    const int v = grid_.data[k];
+    occupied[k] = v >= options_.occupied_percent;
+    free_[k] = v >= 0 && v < options_.free_percent;
+  }
+  const double res = grid_.resolution_m;
+  const auto d = DistanceTransform(occupied, grid_.width, grid_.height, 1e6);
+  clearance_.resize(n);
+  step_cost_.resize(n);
+  traversable_.assign(n, false);
+  const double lethal = options_.robot_radius_m + options_.safety_margin_m;
+  for (int k = 0; k < n; ++k) {
+    const double c = d[k] * res;
+    clearance_[k] = static_cast<float>(c);
+    traversable_[k] = free_[k] && c >= lethal;
+    const double beyond = c - lethal;
+    double extra = 0;
+    if (options_.inflation_m > 0 && beyond < options_.inflation_m) {
+      const double t = 1.0 - std::max(0.0, beyond) / options_.inflation_m;
+      extra = options_.clearance_cost * t * t;
+    }
+    step_cost_[k] = static_cast<float>(1.0 + extra);
+  }
+}
+
+int Costmap::CellAt(double x, double y) const {
+  const int c = grid_.Col(x), r = grid_.Row(y);
+  return grid_.InBounds(c, r) ? grid_.Index(c, r) : -1;
+}
+
+std::pair<double, double> Costmap::Centre(int cell) const {
+  return {grid_.CellX(cell % grid_.width), grid_.CellY(cell / grid_.width)};
+}
+
+int Costmap::NearestTraversable(int cell, double radius_m) const {
+  if (cell < 0 || cell >= size()) return -1;
+  if (traversable_[cell]) return cell;
+  const int w = grid_.width;
+  const int reach = static_cast<int>(std::ceil(radius_m / grid_.resolution_m));
+  const int c0 = cell % w, r0 = cell / w;
+  int best = -1;
+  double best_d2 = 1e300;
+  for (int r = r0 - reach; r <= r0 + reach; ++r) {
+    for (int c = c0 - reach; c <= c0 + reach; ++c) {
+      if (!grid_.InBounds(c, r)) continue;
+      const double d2 = 1.0 * (c - c0) * (c - c0) + 1.0 * (r - r0) * (r - r0);
+      if (d2 > 1.0 * reach * reach || d2 >= best_d2) continue;
+      if (traversable_[grid_.Index(c, r)]) best = grid_.Index(c, r), best_d2 = d2;
+    }
+  }
+  return best;
+}
+
+bool Costmap::LineOfSight(int a, int b) const {
+  // Samples every quarter cell along the segment between the centres: a corner touched for less than a
+  // quarter cell is missed, which the safety margin of the traversable cells covers.
+  const auto [xa, ya] = Centre(a);
+  const auto [xb, yb] = Centre(b);
+  const double len = std::hypot(xb - xa, yb - ya);
+  const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.25 * grid_.resolution_m))));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) / steps;
+    const int cell = CellAt(xa + t * (xb - xa), ya + t * (yb - ya));
+    if (cell < 0 || !traversable_[cell]) return false;
+  }
+  return true;
+}
+
+namespace {
+
+constexpr int kDc[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kDr[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+constexpr double kLen[8] = {1, 1, 1, 1, M_SQRT2, M_SQRT2, M_SQRT2, M_SQRT2};
+
+struct QueueEntry {
+  double f;
+  int cell;
+  bool operator>(const QueueEntry& o) const { return f > o.f; }
+};
+
+// Diagonal moves may not cut the corner of a non-traversable cell.
+bool CanStep(const Costmap& m, int c, int r, int k) {
+  const auto& g = m.grid();
+  const int nc = c + kDc[k], nr = r + kDr[k];
+  if (!g.InBounds(nc, nr) || !m.Traversable(g.Index(nc, nr))) return false;
+  if (k >= 4 && (!m.Traversable(g.Index(nc, r)) || !m.Traversable(g.Index(c, nr)))) return false;
+  return true;
+}
+
+double StepCost(const Costmap& m, int from, int to, int k) {
+  return kLen[k] * m.grid().resolution_m * 0.5 * (m.StepCost(from) + m.StepCost(to));
+}
+
+}  // namespace
+
+std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* stats) {
+  const int n = m.size();
+  if (start < 0 || goal < 0 || start >= n || goal >= n || !m.Traversable(start) || !m.Traversable(goal))
+    return std::nullopt;
+  const auto& g = m.grid();
+  const int w = g.width;
+  const int gc = goal % w, gr = goal / w;
+  auto h = [&](int cell) {
+    const int dc = std::abs(cell % w - gc), dr = std::abs(cell / w - gr);
+    return g.resolution_m * (std::max(dc, dr) + (M_SQRT2 - 1.0) * std::min(dc, dr));
+  };
+  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
+  std::vector<int> parent(n, -1);
+  std::vector<bool> closed(n, false);
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<>> open;
+  cost[start] = 0;
+  open.push({h(start), start});
+  std::size_t expanded = 0;
+  while (!open.empty()) {
+    const int u = open.top().cell;
+    open.pop();
+    if (closed[u]) continue;
+    closed[u] = true;
+    ++expanded;
+    if (u == goal) break;
+    const int c = u % w, r = u / w;
+    for (int k = 0; k < 8; ++k) {
+      if (!CanStep(m, c, r, k)) continue;
+      const int v = g.Index(c + kDc[k], r + kDr[k]);
+      const double nc = cost[u] + StepCost(m, u, v, k);
+      if (nc < cost[v]) {
+        cost[v] = nc;
+        parent[v] = u;
+        open.push({nc + h(v), v});
+      }
+    }
+  }
+  if (stats != nullptr) stats->expanded = expanded;
+  if (!closed[goal]) return std::nullopt;
+  Path p;
+  p.cost = cost[goal];
+  for (int v = goal; v >= 0; v = parent[v]) p.cells.push_back(v);
+  std::reverse(p.cells.begin(), p.cells.end());
+  for (std::size_t i = 1; i < p.cells.size(); ++i) {
+    const int a = p.cells[i - 1], b = p.cells[i];
+    p.length_m += std::hypot(a % w - b % w, a / w - b / w) * g.resolution_m;
+  }
+  return p;
+}
+
+std::vector<int> Wavefront::PathTo(int cell) const {
+  std::vector<int> out;
+  if (!Reached(cell)) return out;
+  for (int v = cell; v >= 0; v = parent[v]) out.push_back(v);
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+Wavefront Dijkstra(const Costmap& m, int start, double max_cost) {
+  const int n = m.size();
+  Wavefront wf;
+  wf.cost.assign(n, std::numeric_limits<float>::infinity());
+  wf.length.assign(n, std::numeric_limits<float>::infinity());
+  wf.parent.assign(n, -1);
+  if (start < 0 || start >= n || !m.Traversable(start)) return wf;
+  const auto& g = m.grid();
+  const int w = g.width;
+  std::vector<double> cost(n, std::numeric_limits<double>::infinity()), length(n, 0.0);
+  std::vector<bool> closed(n, false);
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<>> open;
+  cost[start] = 0;
+  open.push({0, start});
+  while (!open.empty()) {
+    const int u = open.top().cell;
+    open.pop();
+    if (closed[u]) continue;
+    closed[u] = true;
+    wf.cost[u] = static_cast<float>(cost[u]);
+    wf.length[u] = static_cast<float>(length[u]);
+    const int c = u % w, r = u / w;
+    for (int k = 0; k < 8; ++k) {
+      if (!CanStep(m, c, r, k)) continue;
+      const int v = g.Index(c + kDc[k], r + kDr[k]);
+      const double nc = cost[u] + StepCost(m, u, v, k);
+      if (nc < cost[v] && nc <= max_cost) {
+        cost[v] = nc;
+        length[v] = length[u] + kLen[k] * g.resolution_m;
+        wf.parent[v] = u;
+        open.push({nc, v});
+      }
+    }
+  }
+  return wf;
+}
+
+std::vector<std::pair<double, double>> ShortenPath(const Costmap& m, const std::vector<int>& cells) {
+  std::vector<std::pair<double, double>> out;
+  if (cells.empty()) return out;
+  out.push_back(m.Centre(cells.front()));
+  std::size_t last = 0;
+  while (last + 1 < cells.size()) {
+    // Forward while the next cell is still visible from the last kept one.
+    std::size_t next = last + 1;
+    while (next + 1 < cells.size() && m.LineOfSight(cells[last], cells[next + 1])) ++next;
+    out.push_back(m.Centre(cells[next]));
+    last = next;
+  }
+  return out;
+}
+
+}  // namespace ralc::grid

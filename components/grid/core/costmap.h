@@ -1,0 +1,93 @@
+#pragma once
+
+// Planning on an occupancy grid for a circular robot: the costmap (occupied cells inflated by the robot's
+// radius plus a margin; a cost that decays away from obstacles so paths keep their distance), A* between
+// two cells, a Dijkstra wavefront from one cell to all (the same path lengths as A*, for many goals at
+// once), and line-of-sight path shortening. 8-connected; unknown cells are not traversable.
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "components/common/core/config.h"
+#include "components/grid/core/occupancy_grid.h"
+
+namespace ralc::grid {
+
+struct CostmapOptions {
+  double robot_radius_m = 0.17;
+  double safety_margin_m = 0.05;  // lethal: closer than radius + margin to an occupied cell
+  double inflation_m = 0.4;       // beyond the lethal distance the cost decays to 0 over this distance
+  double clearance_cost = 3.0;    // extra cost per metre travelled right at the lethal distance
+  int occupied_percent = 65;      // a cell at or above this is an obstacle (map_server's 0.65)
+  int free_percent = 20;          // a known cell below this is free (map_server's 0.196); between: neither
+
+  static const common::config::Schema<CostmapOptions>& Schema();
+};
+
+class Costmap {
+ public:
+  Costmap(const OccupancyGrid& grid, const CostmapOptions& options);
+
+  const OccupancyGrid& grid() const { return grid_; }
+  const CostmapOptions& options() const { return options_; }
+  int size() const { return grid_.width * grid_.height; }
+
+  bool Free(int cell) const { return free_[cell]; }  // known free (not occupied, not unknown)
+  bool Unknown(int cell) const { return grid_.data[cell] < 0; }
+  bool Occupied(int cell) const { return grid_.data[cell] >= options_.occupied_percent; }
+  // Free and far enough from every occupied cell for the robot's disc with the margin.
+  bool Traversable(int cell) const { return traversable_[cell]; }
+  // Metres from the cell's centre to the nearest occupied cell's centre (large when none).
+  double Clearance(int cell) const { return clearance_[cell]; }
+  // Multiplier of the distance travelled through the cell (1 far from obstacles).
+  double StepCost(int cell) const { return step_cost_[cell]; }
+
+  // The cell of a point, or -1 outside the grid.
+  int CellAt(double x, double y) const;
+  std::pair<double, double> Centre(int cell) const;
+  // The traversable cell nearest to `cell` within `radius_m` (itself when traversable), or -1.
+  int NearestTraversable(int cell, double radius_m) const;
+  // Whether the straight segment between two cell centres crosses only traversable cells.
+  bool LineOfSight(int a, int b) const;
+
+ private:
+  OccupancyGrid grid_;
+  CostmapOptions options_;
+  std::vector<bool> free_, traversable_;
+  std::vector<float> clearance_, step_cost_;
+};
+
+struct Path {
+  std::vector<int> cells;  // start ... goal
+  double length_m = 0;     // Euclidean length along the cells
+  double cost = 0;         // the search's cost (length weighted by StepCost)
+};
+
+struct SearchStats {
+  std::size_t expanded = 0;
+};
+
+// A* from `start` to `goal` (both traversable, else nullopt) with the octile heuristic, which is
+// admissible because every step cost is at least its length.
+std::optional<Path> AStar(const Costmap& costmap, int start, int goal, SearchStats* stats = nullptr);
+
+// Cost-to-come from `start` to every traversable cell reachable from it (cost and length are those of
+// the path A* would find), up to `max_cost` (infinity: no bound).
+struct Wavefront {
+  std::vector<float> cost;    // +inf where not reached
+  std::vector<float> length;  // metres along the cheapest path
+  std::vector<int> parent;    // -1 at the start and where not reached
+  bool Reached(int cell) const { return cell >= 0 && cost[cell] < std::numeric_limits<float>::infinity(); }
+  std::vector<int> PathTo(int cell) const;  // start ... cell (empty when not reached)
+};
+Wavefront Dijkstra(const Costmap& costmap, int start, double max_cost = std::numeric_limits<double>::infinity());
+
+// Shortens a cell path by line of sight (string pulling): the first cell, then repeatedly the farthest
+// later cell visible from the last kept one, through traversable cells; returned as cell centres.
+std::vector<std::pair<double, double>> ShortenPath(const Costmap& costmap, const std::vector<int>& cells);
+
+}  // namespace ralc::grid

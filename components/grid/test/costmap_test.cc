@@ -1,0 +1,135 @@
+// The costmap's inflation, A* against brute force, the Dijkstra wavefront against A*, and line-of-sight
+// shortening.
+#include "components/grid/core/costmap.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "components/grid/core/distance_transform.h"
+
+namespace ralc::grid {
+namespace {
+
+// A w x h grid at 5 cm, free, with a border wall.
+OccupancyGrid Room(int w, int h) {
+  OccupancyGrid g;
+  g.width = w;
+  g.height = h;
+  g.data.assign(static_cast<std::size_t>(w) * h, 0);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c)
+      if (r == 0 || c == 0 || r == h - 1 || c == w - 1) g.data[g.Index(c, r)] = 100;
+  return g;
+}
+
+TEST(DistanceTransform, MatchesBruteForce) {
+  std::mt19937 rng(3);
+  std::bernoulli_distribution on(0.03);
+  const int w = 37, h = 23;
+  std::vector<bool> mask(w * h);
+  for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = on(rng);
+  mask[5] = true;
+  const auto d = DistanceTransform(mask, w, h, -1);
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      double best = 1e9;
+      for (int k = 0; k < w * h; ++k)
+        if (mask[k]) best = std::min(best, std::hypot(c - k % w, r - k / w));
+      ASSERT_NEAR(d[r * w + c], best, 1e-9) << c << "," << r;
+    }
+  }
+}
+
+TEST(Costmap, InflatesOccupiedCellsByTheRadiusAndMargin) {
+  OccupancyGrid g = Room(80, 80);
+  g.data[g.Index(20, 20)] = 100;  // a post
+  g.data[g.Index(5, 30)] = -1;    // unknown
+  CostmapOptions o;               // 0.17 + 0.05 = 0.22 m = 4.4 cells
+  const Costmap m(g, o);
+  EXPECT_FALSE(m.Traversable(g.Index(20, 24)));  // 4 cells from the post
+  EXPECT_TRUE(m.Traversable(g.Index(20, 25)));   // 5 cells
+  EXPECT_FALSE(m.Traversable(g.Index(4, 20)));   // 4 cells from the wall
+  EXPECT_TRUE(m.Traversable(g.Index(5, 20)));
+  EXPECT_FALSE(m.Traversable(g.Index(5, 30)));  // unknown is not traversable
+  EXPECT_TRUE(m.Unknown(g.Index(5, 30)));
+  // The cost decays with the distance beyond the lethal one and vanishes after inflation_m.
+  EXPECT_GT(m.StepCost(g.Index(20, 25)), m.StepCost(g.Index(20, 28)));
+  EXPECT_DOUBLE_EQ(m.StepCost(g.Index(20, 34)), 1.0);  // 0.7 m from the post, 1.3 m from the walls
+  EXPECT_NEAR(m.Clearance(g.Index(20, 25)), 0.25, 1e-6);
+  // (18, 24): 4.47 cells from the post, 2.83 from (20, 22); nothing nearer is traversable.
+  EXPECT_EQ(m.NearestTraversable(g.Index(20, 22), 0.3), g.Index(18, 24));
+  EXPECT_EQ(m.NearestTraversable(g.Index(20, 22), 0.1), -1);
+}
+
+TEST(AStar, FindsTheCheapestPathAroundAWallAndAgreesWithDijkstra) {
+  OccupancyGrid g = Room(60, 40);
+  for (int r = 0; r < 30; ++r) g.data[g.Index(30, r)] = 100;  // a wall with a gap at the top
+  CostmapOptions o;
+  o.clearance_cost = 0;  // pure length: compare with the geometric answer
+  const Costmap m(g, o);
+  const int a = g.Index(10, 10), b = g.Index(50, 10);
+  SearchStats stats;
+  const auto p = AStar(m, a, b, &stats);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->cells.front(), a);
+  EXPECT_EQ(p->cells.back(), b);
+  for (const int c : p->cells) EXPECT_TRUE(m.Traversable(c));
+  // Around the wall's inflated end (row 34.4): at least the two straight legs via that corner, and not
+  // much more on 8-connected cells (at most 8% over the Euclidean length).
+  const double legs = 2 * std::hypot(20.0, 24.4) * 0.05;
+  EXPECT_GT(p->length_m, legs);
+  EXPECT_LT(p->length_m, 1.09 * legs);
+  const Wavefront wf = Dijkstra(m, a);
+  EXPECT_NEAR(wf.cost[b], p->cost, 1e-4);
+  EXPECT_NEAR(wf.length[b], p->length_m, 1e-4);
+  EXPECT_EQ(wf.PathTo(b).front(), a);
+  EXPECT_EQ(wf.PathTo(b).back(), b);
+  EXPECT_GT(stats.expanded, 0u);
+  // Closing the gap: no path, and the wavefront does not reach b.
+  for (int r = 30; r < 40; ++r) g.data[g.Index(30, r)] = 100;
+  const Costmap closed(g, o);
+  EXPECT_FALSE(AStar(closed, a, b));
+  EXPECT_FALSE(Dijkstra(closed, a).Reached(b));
+  EXPECT_FALSE(AStar(closed, g.Index(0, 0), b)) << "a start in the wall";
+}
+
+TEST(AStar, KeepsItsDistanceFromWallsWhenTheCostSaysSo) {
+  // A 1.5 m wide corridor: with the clearance cost the path runs along the middle.
+  OccupancyGrid g = Room(100, 32);
+  CostmapOptions o;
+  o.inflation_m = 1.0;
+  const Costmap m(g, o);
+  const auto p = AStar(m, g.Index(10, 8), g.Index(90, 8));
+  ASSERT_TRUE(p);
+  int max_row = 0;
+  for (const int c : p->cells) max_row = std::max(max_row, c / g.width);
+  EXPECT_GE(max_row, 14);  // pulled towards the centre line (row 15.5)
+}
+
+TEST(ShortenPath, StraightensAnOpenRoomPathToItsEnds) {
+  const OccupancyGrid g = Room(40, 40);
+  CostmapOptions o;
+  o.clearance_cost = 0;
+  const Costmap m(g, o);
+  const auto p = AStar(m, g.Index(8, 8), g.Index(30, 20));
+  ASSERT_TRUE(p);
+  const auto s = ShortenPath(m, p->cells);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s.front(), m.Centre(g.Index(8, 8)));
+  EXPECT_EQ(s.back(), m.Centre(g.Index(30, 20)));
+  // Around a wall it keeps the corner.
+  OccupancyGrid h = Room(60, 40);
+  for (int r = 0; r < 30; ++r) h.data[h.Index(30, r)] = 100;
+  const Costmap mh(h, o);
+  const auto q = AStar(mh, h.Index(10, 10), h.Index(50, 10));
+  ASSERT_TRUE(q);
+  const auto sq = ShortenPath(mh, q->cells);
+  EXPECT_GE(sq.size(), 3u);
+  for (std::size_t i = 1; i < sq.size(); ++i)
+    EXPECT_TRUE(mh.LineOfSight(mh.CellAt(sq[i - 1].first, sq[i - 1].second), mh.CellAt(sq[i].first, sq[i].second)));
+}
+
+}  // namespace
+}  // namespace ralc::grid
