@@ -152,6 +152,8 @@ void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
     ctx_.log().warn("keyframe {} rejected: {}", k.id, e.what());
     return;
   }
+  newest_keyframe_ = k.id;
+  newest_T_odom_base_ = k.T_odom_base;
   const bool optimized = backend_.stats().optimizations != before;
   const common::TimeNs period = common::SecondsToNs(options_.publish_period_s);
   if (optimized || last_publish_ < 0 || k.stamp_ns - last_publish_ >= period) PublishGraph(k.stamp_ns);
@@ -164,6 +166,13 @@ void PoseGraphNode::PublishGraph(common::TimeNs stamp) {
   m.header().stamp_ns(stamp);
   m.header().frame_id("map");
   m.header().seq(graph_seq_++);
+  if (g.HasNode(newest_keyframe_)) {
+    const Pose2 T_map_odom = g.nodes().at(newest_keyframe_).pose * newest_T_odom_base_.Inverse();
+    m.T_map_odom().x(T_map_odom.x);
+    m.T_map_odom().y(T_map_odom.y);
+    m.T_map_odom().yaw(T_map_odom.theta);
+    m.T_map_odom_keyframe_id(newest_keyframe_);
+  }
   m.nodes().reserve(g.num_nodes());
   for (const auto& [id, n] : g.nodes()) {
     ralc_msgs::PoseGraphNode pn;

@@ -38,6 +38,8 @@ class PoseGraphNode : public runtime::Node {
   PoseGraphNodeOptions options_;
   Backend backend_;
   std::set<NodeId> anchors_;
+  NodeId newest_keyframe_ = 0;  // T_map_odom comes from it
+  Pose2 newest_T_odom_base_;
   std::uint64_t graph_seq_ = 0, cov_seq_ = 0, marg_seq_ = 0, optimizations_published_ = 0;
   common::TimeNs last_publish_ = -1;
   std::unique_ptr<dds::Publisher<ralc_msgs::PoseGraph>> graph_pub_;

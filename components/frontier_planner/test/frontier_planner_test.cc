@@ -1,0 +1,226 @@
+// WFD against the definition, clustering, each term of the cost, unreachable and blacklisted frontiers,
+// the region restriction and the explicit "no frontier" outcomes.
+#include "components/frontier_planner/core/frontier_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+namespace ralc::frontier {
+namespace {
+
+using grid::OccupancyGrid;
+
+// w x h cells at 5 cm, all unknown, with a known free rectangle [c0, c1) x [r0, r1) walled on its border
+// (the walls are left out on the sides listed open: those border the unknown).
+OccupancyGrid Grid(int w, int h) {
+  OccupancyGrid g;
+  g.width = w;
+  g.height = h;
+  g.data.assign(static_cast<std::size_t>(w) * h, -1);
+  return g;
+}
+void Fill(OccupancyGrid& g, int c0, int r0, int c1, int r1, std::int8_t v) {
+  for (int r = r0; r < r1; ++r)
+    for (int c = c0; c < c1; ++c) g.data[g.Index(c, r)] = v;
+}
+// A known room [c0, c1) x [r0, r1) with walls all around, free inside.
+void Room(OccupancyGrid& g, int c0, int r0, int c1, int r1) {
+  Fill(g, c0, r0, c1, r1, 100);
+  Fill(g, c0 + 1, r0 + 1, c1 - 1, r1 - 1, 0);
+}
+
+FrontierOptions Options() {
+  FrontierOptions o;
+  o.costmap.clearance_cost = 0;  // path length = geometry, for exact checks
+  return o;
+}
+
+TEST(Wfd, FindsExactlyTheFreeCellsNextToUnknownThatTheRobotCanSee) {
+  OccupancyGrid g = Grid(100, 60);
+  Room(g, 0, 0, 60, 60);
+  Fill(g, 59, 20, 60, 40, 0);  // an opening in the east wall onto unknown space
+  Room(g, 70, 0, 100, 30);     // a separate known room, with an opening to unknown,
+  Fill(g, 70, 10, 71, 20, 0);  // not connected to the robot's free space
+  const grid::Costmap m(g, Options().costmap);
+  const auto frontiers = DetectFrontiers(m, g.Index(20, 30));
+  ASSERT_EQ(frontiers.size(), 1u);
+  std::set<int> found(frontiers[0].begin(), frontiers[0].end());
+  // By the definition: free with an unknown 4-neighbour, in the robot's room.
+  std::set<int> expected;
+  for (int r = 0; r < 60; ++r)
+    for (int c = 0; c < 60; ++c) {
+      const int k = g.Index(c, r);
+      if (g.data[k] != 0) continue;
+      bool unknown = false;
+      for (const auto& [dc, dr] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}})
+        unknown |= g.InBounds(c + dc, r + dr) && g.data[g.Index(c + dc, r + dr)] < 0;
+      if (unknown) expected.insert(k);
+    }
+  EXPECT_EQ(found, expected);
+  EXPECT_EQ(found.size(), 20u);
+  EXPECT_TRUE(DetectFrontiers(m, g.Index(0, 0)).empty()) << "a start in a wall";
+}
+
+TEST(FrontierPlanner, CutsLongFrontiersAndRanksByPathLength) {
+  // A 5 x 8 m room open along its whole north side (8 m of frontier) and a small opening west.
+  OccupancyGrid g = Grid(200, 140);
+  Room(g, 20, 0, 180, 100);
+  Fill(g, 21, 99, 179, 100, 0);  // north side open
+  const Pose2 robot{g.CellX(160), g.CellY(80), M_PI / 2};
+  FrontierPlanner planner(Options());
+  const Proposal p = planner.Plan(g, robot);
+  ASSERT_EQ(p.outcome, Outcome::kTarget) << p.reason;
+  // 7.9 m cut into clusters of at most 2 m: 4.
+  EXPECT_EQ(p.frontiers.size(), 4u);
+  for (const auto& f : p.frontiers) {
+    double lo = 1e9, hi = -1e9;
+    for (const int c : f.cells) lo = std::min(lo, g.CellX(c % g.width)), hi = std::max(hi, g.CellX(c % g.width));
+    EXPECT_LE(hi - lo, 2.0 + 1e-9);
+    EXPECT_TRUE(f.reachable) << f.reason;
+  }
+  // The nearest cluster (north-east, above the robot) wins; C_L is the A* path length to its target.
+  const Frontier& best = *p.target();
+  EXPECT_GT(best.centroid_x, g.CellX(130));
+  const grid::Costmap m(g, Options().costmap);
+  const auto path =
+      grid::AStar(m, m.NearestTraversable(m.CellAt(robot.x, robot.y), 0.5), m.CellAt(best.target_x, best.target_y));
+  ASSERT_TRUE(path);
+  EXPECT_NEAR(best.path_length_m, path->length_m, 1e-4);
+  EXPECT_NEAR(best.cost, best.path_length_m + 0.5 * best.turn_rad - 0.02 * best.gain, 1e-9);
+  EXPECT_NE(p.reason.find("target"), std::string::npos);
+}
+
+// Two equal frontiers, west and east of the robot at the same distance.
+OccupancyGrid TwoDoors() {
+  OccupancyGrid g = Grid(160, 60);
+  Room(g, 20, 0, 140, 60);
+  Fill(g, 20, 20, 21, 40, 0);    // west door
+  Fill(g, 139, 20, 140, 40, 0);  // east door
+  return g;
+}
+
+TEST(FrontierPlanner, TheTurnTermPrefersTheFrontierAhead) {
+  const OccupancyGrid g = TwoDoors();
+  FrontierOptions o = Options();
+  o.beta_angle = 1.0;
+  for (const double yaw : {0.0, M_PI}) {
+    FrontierPlanner planner(o);
+    const Proposal p = planner.Plan(g, Pose2{g.CellX(80), g.CellY(30), yaw});
+    ASSERT_EQ(p.outcome, Outcome::kTarget) << p.reason;
+    const Frontier& f = *p.target();
+    EXPECT_EQ(f.target_x > g.CellX(80), yaw == 0.0) << "yaw " << yaw;
+    EXPECT_LT(f.turn_rad, 0.3);
+    for (const auto& other : p.frontiers)
+      if (&other != &f) EXPECT_GT(other.turn_rad, 2.8);
+  }
+}
+
+TEST(FrontierPlanner, TheSwitchTermKeepsThePreviousTarget) {
+  const OccupancyGrid g = TwoDoors();
+  FrontierOptions o = Options();
+  o.beta_angle = 0;
+  FrontierPlanner planner(o);
+  // The robot slightly west: the west door is nearer and chosen.
+  const Proposal first = planner.Plan(g, Pose2{g.CellX(78), g.CellY(30), 0});
+  ASSERT_EQ(first.outcome, Outcome::kTarget);
+  EXPECT_LT(first.target()->target_x, g.CellX(78));
+  EXPECT_EQ(first.target()->switch_cost, 0.0);  // no previous target yet
+  // Now slightly east: nearer to the east door by 0.2 m, but switching costs 1 m: the west door stays.
+  const Proposal second = planner.Plan(g, Pose2{g.CellX(82), g.CellY(30), 0});
+  ASSERT_EQ(second.outcome, Outcome::kTarget);
+  EXPECT_LT(second.target()->target_x, g.CellX(80));
+  EXPECT_EQ(second.target()->switch_cost, 0.0);
+  for (const auto& f : second.frontiers)
+    if (f.target_x > g.CellX(80)) EXPECT_EQ(f.switch_cost, 1.0);
+  // Without the switch cost the east door wins.
+  o.beta_switch = 0;
+  FrontierPlanner fickle(o);
+  fickle.Plan(g, Pose2{g.CellX(78), g.CellY(30), 0});
+  EXPECT_GT(fickle.Plan(g, Pose2{g.CellX(82), g.CellY(30), 0}).target()->target_x, g.CellX(80));
+}
+
+TEST(FrontierPlanner, TheGainTermPrefersTheBiggerFrontier) {
+  OccupancyGrid g = TwoDoors();
+  Fill(g, 139, 5, 140, 55, 0);  // the east door is 2.5 m wide now, the west one 1 m
+  FrontierOptions o = Options();
+  o.max_cluster_extent_m = 10;
+  FrontierPlanner near_first(o);
+  // The robot 1 m nearer to the west door: path length decides with a small gain weight...
+  o.beta_gain = 0.0;
+  EXPECT_LT(FrontierPlanner(o).Plan(g, Pose2{g.CellX(60), g.CellY(30), 0}).target()->target_x, g.CellX(80));
+  // ... the 30 extra cells outweigh the 1 m with beta_gain = 0.05 m/cell.
+  o.beta_gain = 0.05;
+  EXPECT_GT(FrontierPlanner(o).Plan(g, Pose2{g.CellX(60), g.CellY(30), 0}).target()->target_x, g.CellX(80));
+}
+
+TEST(FrontierPlanner, UnreachableFrontiersAreNamedAndBlacklistedAfterSomeCycles) {
+  // The only frontier lies behind a gap of 0.2 m (too narrow for the robot's 0.44 m disc).
+  OccupancyGrid g = Grid(180, 60);
+  Room(g, 0, 0, 80, 60);
+  Room(g, 79, 0, 160, 60);
+  Fill(g, 79, 28, 80, 32, 0);    // the narrow gap between the rooms
+  Fill(g, 159, 20, 160, 40, 0);  // the far room's door onto unknown
+  FrontierOptions o = Options();
+  o.unreachable_cycles = 2;
+  FrontierPlanner planner(o);
+  const Pose2 robot{g.CellX(40), g.CellY(30), 0};
+  const Proposal p = planner.Plan(g, robot);
+  EXPECT_EQ(p.outcome, Outcome::kNoReachableFrontier) << p.reason;
+  ASSERT_FALSE(p.frontiers.empty());
+  EXPECT_FALSE(p.frontiers[0].reachable);
+  EXPECT_NE(p.frontiers[0].reason.find("unreachable"), std::string::npos) << p.frontiers[0].reason;
+  EXPECT_TRUE(planner.blacklist().empty());
+  planner.Plan(g, robot);
+  ASSERT_EQ(planner.blacklist().size(), 1u);
+  EXPECT_NE(planner.blacklist()[0].reason.find("2 cycles"), std::string::npos) << planner.blacklist()[0].reason;
+  planner.Plan(g, robot);
+  EXPECT_EQ(planner.blacklist().size(), 1u) << "listed once";
+}
+
+TEST(FrontierPlanner, AFailedTargetIsNotProposedAgain) {
+  const OccupancyGrid g = TwoDoors();
+  FrontierPlanner planner(Options());
+  const Pose2 robot{g.CellX(78), g.CellY(30), 0};
+  const Proposal p = planner.Plan(g, robot);
+  ASSERT_EQ(p.outcome, Outcome::kTarget);
+  const double x = p.target()->target_x, y = p.target()->target_y;
+  planner.ReportFailure(x, y, "navigation: blocked");
+  const Proposal q = planner.Plan(g, robot);
+  ASSERT_EQ(q.outcome, Outcome::kTarget);
+  EXPECT_GT(std::hypot(q.target()->target_x - x, q.target()->target_y - y), 2.0);
+  bool named = false;
+  for (const auto& f : q.frontiers) named |= f.reason.find("navigation: blocked") != std::string::npos;
+  EXPECT_TRUE(named);
+  planner.ReportFailure(q.target()->target_x, q.target()->target_y, "navigation: timeout");
+  EXPECT_EQ(planner.Plan(g, robot).outcome, Outcome::kNoReachableFrontier);
+}
+
+TEST(FrontierPlanner, ARegionKeepsOnlyItsFrontiersAndSaysWhenItHasNone) {
+  const OccupancyGrid g = TwoDoors();
+  FrontierPlanner planner(Options());
+  const Pose2 robot{g.CellX(60), g.CellY(30), 0};  // nearer the west door
+  const Rect east{g.CellX(100), 0, 100, 100};
+  const Proposal p = planner.Plan(g, robot, east);
+  ASSERT_EQ(p.outcome, Outcome::kTarget);
+  EXPECT_GT(p.target()->target_x, g.CellX(100));
+  EXPECT_EQ(p.frontiers.size(), 1u);
+  const Rect middle{g.CellX(50), 0, g.CellX(110), 100};
+  const Proposal none = planner.Plan(g, robot, middle);
+  EXPECT_EQ(none.outcome, Outcome::kNoFrontier);
+  EXPECT_NE(none.reason.find("in the region"), std::string::npos) << none.reason;
+}
+
+TEST(FrontierPlanner, ExplicitOutcomesWithoutATarget) {
+  FrontierPlanner planner(Options());
+  EXPECT_EQ(planner.Plan(OccupancyGrid{}, Pose2{}).outcome, Outcome::kNoMap);
+  OccupancyGrid closed = Grid(60, 60);
+  Room(closed, 0, 0, 60, 60);
+  const Proposal p = planner.Plan(closed, Pose2{closed.CellX(30), closed.CellY(30), 0});
+  EXPECT_EQ(p.outcome, Outcome::kNoFrontier) << p.reason;
+  EXPECT_EQ(planner.Plan(closed, Pose2{10.0, 10.0, 0}).outcome, Outcome::kRobotNotInMap);
+}
+
+}  // namespace
+}  // namespace ralc::frontier
