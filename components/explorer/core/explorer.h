@@ -1,0 +1,113 @@
+#pragma once
+
+// The explorer: the paper's flow chart, one planning cycle per cycle_period_s of sim time. This issue's
+// mode is plain frontier exploration:
+//
+//   waiting  --map and pose-->  exploring  --no reachable frontier for no_frontier_cycles-->  returning
+//   exploring: each cycle the frontier planner's proposal for the previous cycle is taken; a target
+//              farther than same_target_m from the current goal replaces it (the planner's switch cost
+//              already damps flip-flopping); a failed goal counts towards max_consecutive_failures (the
+//              planner blacklists its target by itself);
+//   returning: drive to the dock (where the robot was when the map appeared); reached -> finished.
+//   failed:    no map or pose within start_timeout_s, too many failed goals in a row, or the dock
+//              unreachable after dock_attempts tries (finished with returned_to_dock = false then).
+//
+// Pure logic: inputs and time come in, goals and the state go out; the node is a thin adapter.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "components/common/core/clock.h"
+#include "components/common/core/config.h"
+#include "components/pose_graph/core/se2.h"
+
+namespace ralc::explorer {
+
+using common::TimeNs;
+using pose_graph::Pose2;
+
+struct ExplorerOptions {
+  std::string method = "frontier";  // frontier (ralc, ralc-nomarg, alcv2: the R-ALC issue)
+  double cycle_period_s = 1.0;
+  int no_frontier_cycles = 3;      // cycles in a row without a reachable frontier before returning
+  double same_target_m = 0.6;      // a proposal this close to the current goal keeps the goal
+  double goal_tolerance_m = 0.35;  // for frontier targets
+  double dock_tolerance_m = 0.25;
+  int max_consecutive_failures = 10;
+  int dock_attempts = 3;
+  double start_timeout_s = 30.0;
+
+  static const common::config::Schema<ExplorerOptions>& Schema();
+};
+
+enum class Phase { kWaiting, kExploring, kReturning, kFinished, kFailed };
+const char* ToString(Phase p);
+
+// What the frontier planner proposed for one cycle.
+struct FrontierProposal {
+  std::uint32_t cycle = 0;
+  bool valid = false;  // a target
+  Pose2 target;
+  std::string reason;
+};
+
+enum class NavOutcome { kActive, kReached, kFailed, kCanceled };
+
+struct NavReport {
+  std::uint64_t goal_id = 0;
+  NavOutcome outcome = NavOutcome::kActive;
+  std::string message;
+};
+
+struct Goal {
+  std::uint64_t id = 0;
+  Pose2 target;
+  double tolerance_m = 0;
+  bool to_dock = false;
+};
+
+struct State {
+  Phase phase = Phase::kWaiting;
+  std::uint32_t cycle = 0;
+  std::uint64_t goal_id = 0;  // current goal, 0 when none
+  double elapsed_s = 0;       // since the start of the exploration
+  std::uint32_t goals_sent = 0, goals_reached = 0, goals_failed = 0;
+  bool finished = false;  // the exploration ran to its end (kFinished)
+  bool returned_to_dock = false;
+  std::string message;  // what happened in the last cycle
+};
+
+class Explorer {
+ public:
+  explicit Explorer(const ExplorerOptions& options);
+
+  void SetPose(const Pose2& T_map_base, TimeNs now);
+  void SetMapReceived(TimeNs now);
+  void OnProposal(const FrontierProposal& p);
+  void OnNavigation(const NavReport& r);
+
+  // One planning cycle: returns a goal when a new one must be sent. The state (with the new cycle number,
+  // which is also the planners' request for proposals) is then in state().
+  std::optional<Goal> Cycle(TimeNs now);
+  const State& state() const { return state_; }
+  const std::optional<Goal>& goal() const { return goal_; }
+  const std::optional<Pose2>& dock() const { return dock_; }
+
+ private:
+  std::optional<Goal> Send(const Pose2& target, double tolerance, bool to_dock);
+  void Transition(Phase to, const std::string& why);
+
+  ExplorerOptions options_;
+  State state_;
+  std::optional<TimeNs> start_;
+  std::optional<Pose2> pose_, dock_;
+  bool have_map_ = false;
+  std::optional<FrontierProposal> proposal_;
+  std::optional<NavReport> nav_;
+  std::optional<Goal> goal_;
+  std::uint64_t next_goal_id_ = 1;
+  int no_frontier_ = 0, consecutive_failures_ = 0, dock_failures_ = 0;
+};
+
+}  // namespace ralc::explorer
