@@ -186,7 +186,8 @@ TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheRefere
   auto launch = [&](const std::string& tag, bool ground_truth, int domain) {
     return ralc::testing::Run(Bin("ralc"),
                               {"launch", SlamStack(dir, tag, ground_truth, sc, plan), "--domain",
-                               std::to_string(TestDomain(domain)), "--max-runtime", "150"},
+                               std::to_string(TestDomain(domain)), "--max-runtime",
+                               std::to_string(static_cast<int>(150 * ralc::testing::TimeScale()))},
                               180);
   };
   auto reference = std::async(std::launch::async, [&] { return launch("reference", true, 3); });

@@ -14,6 +14,7 @@ void AddProfileCommand(CLI::App& parent, int& exit_code);
 void AddSimCommand(CLI::App& parent, int& exit_code);
 void AddPgoCommand(CLI::App& parent, int& exit_code);
 void AddEvalCommand(CLI::App& parent, int& exit_code);
+void AddExploreCommand(CLI::App& parent, int& exit_code);
 
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);

@@ -8,3 +8,8 @@ if(RALC_BUILD_TESTS)
     SOURCES test/explorer_test.cc
     DEPS ralc_explorer_core ralc_test_support)
 endif()
+
+ralc_add_library(ralc_explorer_node
+  SOURCES node/explorer_node.cc
+  DEPS ralc_explorer_core ralc_map_inputs ralc_runtime nlohmann_json::nlohmann_json)
+ralc_add_executable(ralc_explorer SOURCES explorer_main.cc DEPS ralc_explorer_node)

@@ -8,3 +8,8 @@ if(RALC_BUILD_TESTS)
     SOURCES test/frontier_planner_test.cc
     DEPS ralc_frontier_planner_core ralc_test_support)
 endif()
+
+ralc_add_library(ralc_frontier_planner_node
+  SOURCES node/frontier_node.cc
+  DEPS ralc_frontier_planner_core ralc_map_inputs ralc_runtime)
+ralc_add_executable(ralc_frontier_planner SOURCES frontier_planner_main.cc DEPS ralc_frontier_planner_node)

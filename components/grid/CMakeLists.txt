@@ -9,3 +9,8 @@ if(RALC_BUILD_TESTS)
     SOURCES test/costmap_test.cc
     DEPS ralc_grid_core ralc_test_support)
 endif()
+
+# Message adapters the planning nodes share (the map as a grid, the robot's pose in the map frame).
+ralc_add_library(ralc_map_inputs
+  SOURCES node/map_inputs.cc
+  DEPS ralc_grid_core ralc_pose_graph_core ralc_idl)

@@ -10,4 +10,5 @@ submaps:
   clamp_max: 0.97
   depth_mount: [0.12, 0.0, 0.0] # as sim_bridge's depth camera
   max_odometry_gap_s: 0.5
+  footprint_radius_m: 0.17      # the robot's disc is free at every scan (0: off)
 publish_period_s: 1.0

@@ -30,6 +30,10 @@ const common::config::Schema<BridgeOptions>& BridgeOptions::Schema() {
                  "free running: sim seconds per wall second (0: as fast as possible)", Range<double>{0.0, 100000.0})
           .Field("max_sim_time_s", &BridgeOptions::max_sim_time_s, "stop at this sim time (0: never)",
                  Range<double>{0.0, 1e9})
+          .Field("ground_truth_csv", &BridgeOptions::ground_truth_csv,
+                 "write every ground-truth pose here (stamp_ns,x,y,yaw; docs/evaluation.md)")
+          .Field("report_json", &BridgeOptions::report_json,
+                 "write sim time, wall time, collisions, dock and plan here when the process ends")
           .Nested("lockstep", &BridgeOptions::lockstep, LockstepOptions::Schema(), "lockstep protocol")
           .Nested("sim", &BridgeOptions::sim, SimOptions::Schema(), "the simulated world and sensors");
   return schema;

@@ -1,7 +1,11 @@
 #include "sim_bridge/node/sim_node.h"
 
 #include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
+#include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
 #include "sim_bridge/node/conversions.h"
 
@@ -12,6 +16,12 @@ using Clock = std::chrono::steady_clock;
 
 SimBridgeNode::SimBridgeNode(runtime::NodeContext& ctx, const BridgeOptions& options, const FloorPlan& plan)
     : ctx_(ctx), options_(options), sim_(plan, options.sim) {
+  if (!options_.ground_truth_csv.empty()) {
+    gt_csv_ = std::fopen(options_.ground_truth_csv.c_str(), "w");
+    if (gt_csv_ == nullptr)
+      throw common::InputError("", "ground_truth_csv", "cannot write " + options_.ground_truth_csv);
+    std::fprintf(gt_csv_, "stamp_ns,x,y,yaw\n");
+  }
   depth_pub_ = ctx_.Advertise<ralc_msgs::DepthScan>(topics::kDepth);
   imu_pub_ = ctx_.Advertise<ralc_msgs::Imu>(topics::kImu);
   wheel_pub_ = ctx_.Advertise<ralc_msgs::WheelTicks>(topics::kWheel);
@@ -67,6 +77,20 @@ SimBridgeNode::~SimBridgeNode() {
   cv_.notify_all();
   thread_.join();
   const double wall_s = std::chrono::duration<double>(loop_wall_).count();
+  if (gt_csv_ != nullptr) std::fclose(gt_csv_);
+  if (!options_.report_json.empty()) {
+    const Pose2 dock = sim_.dock();
+    const nlohmann::json report = {{"plan", options_.plan},
+                                   {"seed", options_.sim.seed},
+                                   {"sim_time_s", common::NsToSeconds(sim_.now_ns())},
+                                   {"wall_s", wall_s},
+                                   {"ticks", ticks_run_},
+                                   {"collisions", sim_.world().collisions()},
+                                   {"dock", {dock.x, dock.y, dock.yaw}}};
+    std::ofstream out(options_.report_json);
+    out << report.dump(1) << "\n";
+    if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
+  }
   if (ticks_run_ > 0) {
     ctx_.log().info(
         "ran {} ticks ({:.1f} s sim) in {:.2f} s wall: {:.0f} us per tick, of which {:.0f} us waiting for "
@@ -107,6 +131,12 @@ void SimBridgeNode::Publish(const TickOutput& out) {
   for (const auto& d : out.depth) depth_pub_->Write(ToMsg(d, seq(topics::kDepth.name.data())));
   for (const auto& d : out.features) features_pub_->Write(ToMsg(d, seq(topics::kFeatures.name.data())));
   for (const auto& d : out.ground_truth) gt_pub_->Write(ToMsg(d, seq(topics::kGroundTruth.name.data())));
+  if (gt_csv_ != nullptr) {
+    for (const auto& d : out.ground_truth) {
+      std::fprintf(gt_csv_, "%lld,%.17g,%.17g,%.17g\n", static_cast<long long>(d.stamp_ns), d.pose.x, d.pose.y,
+                   d.pose.yaw);
+    }
+  }
 }
 
 void SimBridgeNode::PublishClock(std::uint64_t tick, common::TimeNs t) {

@@ -57,6 +57,7 @@ class SimBridgeNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::LockstepAck>> ack_sub_;
   std::map<std::string, std::uint64_t> seq_;  // next Header.seq per published topic (sim thread only)
   std::map<std::uint32_t, int> obstacle_ids_;
+  std::FILE* gt_csv_ = nullptr;  // ground_truth_csv (sim thread)
   std::uint64_t ticks_run_ = 0;  // statistics (sim thread, read after join)
   std::chrono::steady_clock::duration ack_wait_{0};
   std::chrono::steady_clock::duration loop_wall_{0};  // requester obstacle id -> world obstacle id (sim thread only)

@@ -39,7 +39,13 @@ launch::RunResult Run(const std::string& program, const std::vector<std::string>
   spec.program = program;
   spec.args = args;
   spec.env = env;
-  return launch::RunToCompletion(spec, timeout_s);
+  return launch::RunToCompletion(spec, timeout_s * TimeScale());
+}
+
+double TimeScale() {
+  const char* s = std::getenv("RALC_TEST_TIMEOUT_SCALE");
+  const double v = s != nullptr ? std::atof(s) : 1.0;
+  return v >= 1.0 ? v : 1.0;
 }
 
 TempDir::TempDir() {

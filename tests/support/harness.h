@@ -21,7 +21,10 @@ std::string Bin(const std::string& name);
 // The domain id ctest gave this test ($RALC_TEST_DOMAIN), plus `offset` for tests that need several.
 int TestDomain(int offset = 0);
 
-// Runs a program to completion (killed after `timeout_s`).
+// How much slower this build runs its tests (RALC_TEST_TIMEOUT_SCALE, set by the sanitizer build; >= 1).
+double TimeScale();
+
+// Runs a program to completion (killed after `timeout_s` times TimeScale()).
 launch::RunResult Run(const std::string& program, const std::vector<std::string>& args, double timeout_s = 60.0,
                       const std::map<std::string, std::string>& env = {});
 

@@ -289,6 +289,57 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) 
   return m;
 }
 
+sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, int ppc, double robot_radius_m) {
+  sim::RgbImage img;
+  img.width = map.width * ppc;
+  img.height = map.height * ppc;
+  img.rgb.assign(static_cast<std::size_t>(img.width) * img.height * 3, 0);
+  const auto classes = Classify(map);
+  // Cells the trajectory's disc covers, and its centre line.
+  std::vector<std::uint8_t> swept(classes.size(), 0);
+  const int rad = static_cast<int>(std::ceil(robot_radius_m / map.resolution_m));
+  auto mark = [&](double x, double y, std::uint8_t v, int radius) {
+    const int c0 = map.Col(x), r0 = map.Row(y);
+    for (int r = r0 - radius; r <= r0 + radius; ++r)
+      for (int c = c0 - radius; c <= c0 + radius; ++c)
+        if (map.InBounds(c, r) && (c - c0) * (c - c0) + (r - r0) * (r - r0) <= radius * radius)
+          swept[map.Index(c, r)] = std::max(swept[map.Index(c, r)], v);
+  };
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const Pose2& a = trajectory[i];
+    const Pose2& b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
+    const int steps = std::max(1, static_cast<int>(std::hypot(b.x - a.x, b.y - a.y) / (0.5 * map.resolution_m)));
+    for (int k = 0; k < steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      mark(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), 1, rad);
+    }
+  }
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const Pose2& a = trajectory[i];
+    const Pose2& b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
+    const int steps = std::max(1, static_cast<int>(std::hypot(b.x - a.x, b.y - a.y) / (0.5 * map.resolution_m)));
+    for (int k = 0; k < steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      mark(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), 2, 0);
+    }
+  }
+  if (!trajectory.empty()) mark(trajectory.front().x, trajectory.front().y, 3, rad);
+  for (int row = 0; row < map.height; ++row) {
+    for (int col = 0; col < map.width; ++col) {
+      const int k = map.Index(col, row);
+      std::uint8_t r = 160, g = 160, b = 160;  // unknown
+      if (classes[k] == CellClass::kFree) r = 210, g = 230, b = 255;
+      if (swept[k] == 1 && classes[k] != CellClass::kOccupied) r = 255, g = 220, b = 60;
+      if (swept[k] == 2) r = 150, g = 100, b = 0;
+      if (swept[k] == 3) r = 0, g = 170, b = 0;
+      if (classes[k] == CellClass::kOccupied) r = g = b = 0;
+      for (int dy = 0; dy < ppc; ++dy)
+        for (int dx = 0; dx < ppc; ++dx) img.Set(col * ppc + dx, (map.height - 1 - row) * ppc + dy, r, g, b);
+    }
+  }
+  return img;
+}
+
 std::string MetricsJson(const Metrics& metrics) {
   std::ostringstream out;
   out << "{\n";

@@ -20,6 +20,7 @@
 #include "components/common/core/clock.h"
 #include "components/evaluation/core/metrics.h"
 #include "sim_bridge/core/floor_plan.h"
+#include "sim_bridge/core/render.h"
 
 namespace ralc::evaluation {
 
@@ -85,6 +86,12 @@ using Metrics = std::map<std::string, double>;
 // Everything the run directory allows. InputError when a file is present but malformed, or the options
 // name a reference directory or plan that cannot be read.
 Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options = {});
+
+// The map as people see it (the paper's figures): occupied black, free light blue, unknown grey, the
+// trajectory (map frame) in yellow dilated by the robot's radius with its centre line dark, the start as a
+// green disc. Top row first, `pixels_per_cell` pixels per cell.
+sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, int pixels_per_cell = 2,
+                        double robot_radius_m = 0.17);
 
 // `{"key": value, ...}` with the keys sorted, one per line.
 std::string MetricsJson(const Metrics& metrics);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <deque>
 #include <queue>
+#include <stdexcept>
+#include <string>
 
 #include "components/grid/core/distance_transform.h"
 
@@ -33,6 +35,11 @@ const common::config::Schema<CostmapOptions>& CostmapOptions::Schema() {
 }
 
 Costmap::Costmap(const OccupancyGrid& grid, const CostmapOptions& options) : grid_(grid), options_(options) {
+  if (grid_.width < 0 || grid_.height < 0 ||
+      grid_.data.size() != static_cast<std::size_t>(grid_.width) * static_cast<std::size_t>(grid_.height)) {
+    throw std::invalid_argument("Costmap: grid data has " + std::to_string(grid_.data.size()) + " cells for " +
+                                std::to_string(grid_.width) + " x " + std::to_string(grid_.height));
+  }
   const int n = size();
   free_.assign(n, false);
   std::vector<bool> occupied(n, false);
@@ -226,15 +233,46 @@ Wavefront Dijkstra(const Costmap& m, int start, double max_cost) {
   return wf;
 }
 
+namespace {
+
+// The smallest clearance along the straight segment between two cell centres, or -1 when it leaves the
+// traversable cells.
+double SegmentClearance(const Costmap& m, int a, int b) {
+  const auto [xa, ya] = m.Centre(a);
+  const auto [xb, yb] = m.Centre(b);
+  const double len = std::hypot(xb - xa, yb - ya);
+  const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.25 * m.grid().resolution_m))));
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) / steps;
+    const int cell = m.CellAt(xa + t * (xb - xa), ya + t * (yb - ya));
+    if (cell < 0 || !m.Traversable(cell)) return -1;
+    lowest = std::min(lowest, m.Clearance(cell));
+  }
+  return lowest;
+}
+
+}  // namespace
+
 std::vector<std::pair<double, double>> ShortenPath(const Costmap& m, const std::vector<int>& cells) {
   std::vector<std::pair<double, double>> out;
   if (cells.empty()) return out;
   out.push_back(m.Centre(cells.front()));
+  const double slack = 0.5 * m.grid().resolution_m;
   std::size_t last = 0;
   while (last + 1 < cells.size()) {
-    // Forward while the next cell is still visible from the last kept one.
+    // Forward while the straight segment from the last kept cell stays on traversable cells and comes no
+    // nearer to obstacles than the stretch of path it replaces does (half a cell of slack): corners keep
+    // the clearance A* paid for, the approach to a goal near a wall is as direct as the path's own.
     std::size_t next = last + 1;
-    while (next + 1 < cells.size() && m.LineOfSight(cells[last], cells[next + 1])) ++next;
+    double stretch = std::min(m.Clearance(cells[last]), m.Clearance(cells[next]));
+    while (next + 1 < cells.size()) {
+      const double with_next = std::min(stretch, static_cast<double>(m.Clearance(cells[next + 1])));
+      const double seg = SegmentClearance(m, cells[last], cells[next + 1]);
+      if (seg < 0 || seg < with_next - slack) break;
+      stretch = with_next;
+      ++next;
+    }
     out.push_back(m.Centre(cells[next]));
     last = next;
   }

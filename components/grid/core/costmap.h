@@ -19,7 +19,7 @@ namespace ralc::grid {
 
 struct CostmapOptions {
   double robot_radius_m = 0.17;
-  double safety_margin_m = 0.05;  // lethal: closer than radius + margin to an occupied cell
+  double safety_margin_m = 0.05;  // lethal: closer than radius + margin to an occupied cell's centre
   double inflation_m = 0.4;       // beyond the lethal distance the cost decays to 0 over this distance
   double clearance_cost = 3.0;    // extra cost per metre travelled right at the lethal distance
   int occupied_percent = 65;      // a cell at or above this is an obstacle (map_server's 0.65)
@@ -30,6 +30,7 @@ struct CostmapOptions {
 
 class Costmap {
  public:
+  // std::invalid_argument when the grid's data does not have width * height cells.
   Costmap(const OccupancyGrid& grid, const CostmapOptions& options);
 
   const OccupancyGrid& grid() const { return grid_; }
@@ -41,7 +42,8 @@ class Costmap {
   bool Occupied(int cell) const { return grid_.data[cell] >= options_.occupied_percent; }
   // Free and far enough from every occupied cell for the robot's disc with the margin.
   bool Traversable(int cell) const { return traversable_[cell]; }
-  // Metres from the cell's centre to the nearest occupied cell's centre (large when none).
+  // Metres from the cell's centre to the nearest occupied cell's centre (large when none). The occupied
+  // cell's edge is up to half a cell (a corner 0.7 cell) nearer: the safety margin counts from centres.
   double Clearance(int cell) const { return clearance_[cell]; }
   // Multiplier of the distance travelled through the cell (1 far from obstacles).
   double StepCost(int cell) const { return step_cost_[cell]; }
@@ -86,8 +88,10 @@ struct Wavefront {
 };
 Wavefront Dijkstra(const Costmap& costmap, int start, double max_cost = std::numeric_limits<double>::infinity());
 
-// Shortens a cell path by line of sight (string pulling): the first cell, then repeatedly the farthest
-// later cell visible from the last kept one, through traversable cells; returned as cell centres.
+// Shortens a cell path (string pulling): from the last kept cell, forward along the path while the straight
+// segment to the next cell stays on traversable cells and comes no nearer to obstacles than the stretch of
+// path it replaces (half a cell of slack), so corners are cut only where that keeps the clearance the
+// search paid for; returned as cell centres, first and last cell included.
 std::vector<std::pair<double, double>> ShortenPath(const Costmap& costmap, const std::vector<int>& cells);
 
 }  // namespace ralc::grid

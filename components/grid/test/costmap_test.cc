@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "components/grid/core/distance_transform.h"
 
@@ -106,6 +107,40 @@ TEST(AStar, KeepsItsDistanceFromWallsWhenTheCostSaysSo) {
   int max_row = 0;
   for (const int c : p->cells) max_row = std::max(max_row, c / g.width);
   EXPECT_GE(max_row, 14);  // pulled towards the centre line (row 15.5)
+}
+
+TEST(Costmap, RefusesAGridWhoseDataDoesNotMatchItsSize) {
+  OccupancyGrid g = Room(10, 10);
+  g.data.pop_back();
+  EXPECT_THROW(Costmap(g, CostmapOptions{}), std::invalid_argument);
+}
+
+TEST(ShortenPath, DoesNotCutCornersTheCostSaysToKeepAwayFrom) {
+  // Around a wall's end with a strong clearance cost: the shortened path keeps at least the clearance the
+  // A* path had at the corner (a pure line-of-sight shortcut hugs the lethal boundary).
+  OccupancyGrid h = Room(80, 60);
+  for (int r = 0; r < 35; ++r) h.data[h.Index(40, r)] = 100;
+  CostmapOptions o;
+  o.inflation_m = 0.6;
+  o.clearance_cost = 5.0;
+  const Costmap m(h, o);
+  const auto p = AStar(m, h.Index(20, 10), h.Index(60, 10));
+  ASSERT_TRUE(p);
+  double path_min = 1e9;
+  for (const int c : p->cells) path_min = std::min(path_min, m.Clearance(c));
+  const auto s = ShortenPath(m, p->cells);
+  double short_min = 1e9;
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    for (int k = 0; k <= 50; ++k) {
+      const double t = k / 50.0;
+      const int c = m.CellAt(s[i - 1].first + t * (s[i].first - s[i - 1].first),
+                             s[i - 1].second + t * (s[i].second - s[i - 1].second));
+      short_min = std::min(short_min, m.Clearance(c));
+    }
+  }
+  EXPECT_GE(short_min, path_min - 0.05 - 1e-9);  // within a cell of the A* path's clearance
+  EXPECT_GT(short_min, o.robot_radius_m + o.safety_margin_m + 0.05);
+  EXPECT_LT(s.size(), p->cells.size());
 }
 
 TEST(ShortenPath, StraightensAnOpenRoomPathToItsEnds) {

@@ -1,6 +1,8 @@
 #include "components/mapper/node/mapper_node.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
@@ -17,13 +19,18 @@ const common::config::Schema<MapperNodeOptions>& MapperNodeOptions::Schema() {
           .Field("publish_period_s", &MapperNodeOptions::publish_period_s,
                  "mapping/global_map at most this often (when it changed)", Range<double>{0.05, 600.0})
           .Field("export_stem", &MapperNodeOptions::export_stem,
-                 "write <stem>.pgm and <stem>.yaml (map_server) when the process ends");
+                 "write <stem>.pgm and <stem>.yaml (map_server) when the process ends")
+          .Choice("pose_source", &MapperNodeOptions::pose_source,
+                  "submaps at the pose graph's poses, or at the ground truth's (the evaluation's reference map)",
+                  {"pose_graph", "ground_truth"})
+          .Field("keyframes_csv", &MapperNodeOptions::keyframes_csv,
+                 "pose_source ground_truth: write the keyframe poses used here when the process ends");
   return schema;
 }
 
 MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& options)
     : ctx_(ctx), options_(options), map_(options.map) {
-  map_pub_ = ctx_.Advertise<ralc_msgs::OccupancyGrid>(topics::kGlobalMap);
+  if (options_.pose_source != "ground_truth") map_pub_ = ctx_.Advertise<ralc_msgs::OccupancyGrid>(topics::kGlobalMap);
   submap_sub_ = ctx_.Subscribe<ralc_msgs::Submap>(topics::kSubmap, [this](const ralc_msgs::Submap& m) {
     const auto& g = m.grid();
     const std::size_t cells = static_cast<std::size_t>(g.width()) * g.height();
@@ -41,21 +48,46 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
     map_.AddSubmap(std::move(s));
     ++submaps_in_;
   });
-  graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
-    std::map<std::uint64_t, Pose2> poses;
-    for (const auto& n : m.nodes()) {
-      const auto& p = n.T_map_base();
-      if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.yaw())) {
-        poses[n.id()] = Pose2{p.x(), p.y(), p.yaw()};
+  if (options_.pose_source == "ground_truth") {
+    keyframe_sub_ = ctx_.Subscribe<ralc_msgs::Keyframe>(topics::kKeyframe, [this](const ralc_msgs::Keyframe& m) {
+      pending_[m.keyframe_id()] = m.header().stamp_ns();
+      stamps_[m.keyframe_id()] = m.header().stamp_ns();
+      ResolvePending();
+    });
+    truth_sub_ =
+        ctx_.Subscribe<ralc_msgs::PoseStamped2D>(topics::kGroundTruth, [this](const ralc_msgs::PoseStamped2D& m) {
+          truth_[m.header().stamp_ns()] = Pose2{m.pose().x(), m.pose().y(), m.pose().yaw()};
+          ResolvePending();
+        });
+  } else {
+    graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
+      std::map<std::uint64_t, Pose2> poses;
+      for (const auto& n : m.nodes()) {
+        const auto& p = n.T_map_base();
+        if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.yaw())) {
+          poses[n.id()] = Pose2{p.x(), p.y(), p.yaw()};
+        }
       }
-    }
-    map_.SetKeyframePoses(poses);
-    ++graphs_in_;
-  });
+      map_.SetKeyframePoses(poses);
+      ++graphs_in_;
+    });
+  }
   ctx_.AddTimer(options_.publish_period_s, [this] { OnTimer(); });
 }
 
 MapperNode::~MapperNode() {
+  if (!options_.keyframes_csv.empty()) {
+    if (std::FILE* f = std::fopen(options_.keyframes_csv.c_str(), "w")) {
+      std::fprintf(f, "id,stamp_ns,x,y,yaw\n");
+      for (const auto& [id, p] : poses_) {
+        std::fprintf(f, "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
+                     static_cast<long long>(stamps_.count(id) ? stamps_.at(id) : 0), p.x, p.y, p.theta);
+      }
+      std::fclose(f);
+    } else {
+      ctx_.log().warn("cannot write {}", options_.keyframes_csv);
+    }
+  }
   ctx_.log().info("{} submap messages ({} submaps, {} placed), {} pose graphs, {} renders", submaps_in_,
                   map_.submap_count(), map_.placed_count(), graphs_in_, renders_);
   if (!options_.export_stem.empty()) {
@@ -69,7 +101,38 @@ MapperNode::~MapperNode() {
   }
 }
 
+void MapperNode::ResolvePending() {
+  // A keyframe's pose is the ground truth sample at its stamp (keyframes are at camera frames, which are
+  // ground-truth ticks); a keyframe whose stamp the ground truth passed without a sample takes the nearest.
+  bool changed = false;
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    const auto after = truth_.lower_bound(it->second);
+    if (after == truth_.end()) {
+      ++it;
+      continue;
+    }
+    auto best = after;
+    if (after != truth_.begin() && it->second - std::prev(after)->first < after->first - it->second)
+      best = std::prev(after);
+    poses_[it->first] = best->second;
+    changed = true;
+    it = pending_.erase(it);
+  }
+  // Keep the ground truth from the oldest pending stamp on (all of it when nothing waits: 1 s back).
+  const common::TimeNs keep = pending_.empty()
+                                  ? (truth_.empty() ? 0 : truth_.rbegin()->first - common::SecondsToNs(1.0))
+                                  : std::min_element(
+                                        pending_.begin(), pending_.end(),
+                                        [](const auto& a, const auto& b) {
+                                          return a.second < b.second;
+                                        })->second -
+                                        common::SecondsToNs(0.1);
+  truth_.erase(truth_.begin(), truth_.lower_bound(keep));
+  if (changed) map_.SetKeyframePoses(poses_);
+}
+
 void MapperNode::OnTimer() {
+  if (options_.pose_source == "ground_truth") return;  // the reference is only exported
   const auto g = map_.Render();
   if (!g) return;
   ++renders_;

@@ -4,6 +4,7 @@
 // publish_period_s, and only when something changed); the map is exported as map_server files when the
 // process ends (export_stem).
 
+#include <map>
 #include <memory>
 #include <string>
 
@@ -16,6 +17,11 @@ struct MapperNodeOptions {
   MapperOptions map;
   double publish_period_s = 1.0;
   std::string export_stem;  // <stem>.pgm + <stem>.yaml when the process ends ("": not written)
+  // Where the submaps are placed: "pose_graph" (slam/pose_graph, the map frame) or "ground_truth" (the
+  // simulator's pose at each keyframe's stamp, the plan frame): the latter is the evaluation's reference
+  // map of the same run (docs/evaluation.md); it does not publish mapping/global_map.
+  std::string pose_source = "pose_graph";
+  std::string keyframes_csv;  // ground_truth: the keyframe poses used, when the process ends ("": not written)
 
   static const common::config::Schema<MapperNodeOptions>& Schema();
 };
@@ -35,6 +41,15 @@ class MapperNode : public runtime::Node {
   std::unique_ptr<dds::Publisher<ralc_msgs::OccupancyGrid>> map_pub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::Submap>> submap_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
+  // pose_source ground_truth: keyframe stamps waiting for the ground truth, the ground truth since the
+  // oldest of them, and the poses found.
+  std::map<std::uint64_t, common::TimeNs> pending_;
+  std::map<common::TimeNs, Pose2> truth_;
+  std::map<std::uint64_t, Pose2> poses_;
+  std::map<std::uint64_t, common::TimeNs> stamps_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::Keyframe>> keyframe_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PoseStamped2D>> truth_sub_;
+  void ResolvePending();
 };
 
 }  // namespace ralc::mapper

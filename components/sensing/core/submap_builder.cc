@@ -25,6 +25,8 @@ const common::config::Schema<SensingOptions>& SensingOptions::Schema() {
           .Field("clamp_min", &SensingOptions::clamp_min, "lowest occupancy kept", Range<double>{0.0, 0.5})
           .Field("clamp_max", &SensingOptions::clamp_max, "highest occupancy kept", Range<double>{0.5, 1.0})
           .Field("depth_mount", &SensingOptions::depth_mount, "depth camera in the base frame: [x, y, yaw]")
+          .Field("footprint_radius_m", &SensingOptions::footprint_radius_m,
+                 "the cells within this of the base are free at every scan (0: off)", Range<double>{0.0, 2.0})
           .Field("max_odometry_gap_s", &SensingOptions::max_odometry_gap_s,
                  "a scan this far from any odometry sample is dropped", Range<double>{0.001, 10.0})
           .Check([](const SensingOptions& o) -> std::optional<common::config::Violation> {
@@ -123,6 +125,20 @@ void SubmapBuilder::Insert(const Scan& scan, const Pose2& T_odom_base) {
   active_->tree->insertPointCloud(cloud,
                                   octomap::point3d(static_cast<float>(sensor.x), static_cast<float>(sensor.y), 0.0f),
                                   options_.max_range_m, /*lazy_eval=*/false, /*discretize=*/true);
+  if (options_.footprint_radius_m > 0) {
+    // The base's disc in the submap's frame, as free updates of the voxels whose centres lie inside it.
+    const Pose2 base = Between(active_->origin, T_odom_base);
+    const double res = options_.resolution_m, r = options_.footprint_radius_m;
+    const int n = static_cast<int>(std::ceil(r / res));
+    const double cx = (std::floor(base.x / res) + 0.5) * res, cy = (std::floor(base.y / res) + 0.5) * res;
+    for (int i = -n; i <= n; ++i) {
+      for (int j = -n; j <= n; ++j) {
+        const double x = cx + i * res, y = cy + j * res;
+        if (std::hypot(x - base.x, y - base.y) > r) continue;
+        active_->tree->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), 0.0f), false);
+      }
+    }
+  }
   stats_.rays += cloud.size();
   ++stats_.scans_inserted;
   ++active_->scans;

@@ -38,6 +38,10 @@ struct SensingOptions {
   double clamp_max = 0.97;
   std::vector<double> depth_mount{0.12, 0.0, 0.0};  // depth camera in the base frame: [x, y, yaw]
   double max_odometry_gap_s = 0.5;                  // a scan further than this from any odometry sample is dropped
+  // The robot's own disc is free space (the robot stands in it): at every scan the cells within this of
+  // the base are updated as free, so the map knows where the robot is and has been even where the
+  // forward-looking camera never looked (behind the start, the first 0.3 m ahead). 0: off.
+  double footprint_radius_m = 0.17;
 
   static const common::config::Schema<SensingOptions>& Schema();
 };

@@ -1,0 +1,362 @@
+// `ralc explore`: the whole stack as separate processes on a plan — sim_bridge, vio, sensing,
+// pose_graph, mapper, frontier_planner, navigator, explorer, and a second mapper placing the same
+// submaps at ground-truth poses (the reference map) — started through the launcher, with live progress
+// from exploration/state; at the end `--out DIR` holds the run files (docs/evaluation.md), map.pgm/yaml
+// for Nav2, map.png with the trajectory and metrics.json.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "components/cli/commands.h"
+#include "components/common/core/errors.h"
+#include "components/common/core/process_info.h"
+#include "components/common/core/signals.h"
+#include "components/common/core/topics.h"
+#include "components/common/dds/participant.h"
+#include "components/common/dds/pubsub.h"
+#include "components/evaluation/core/run.h"
+#include "components/launch/core/launcher.h"
+#include "components/launch/node/dds_heartbeats.h"
+#include "sim_bridge/core/floor_plan.h"
+
+namespace ralc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+namespace topics = common::topics;
+
+struct ExploreFlags {
+  std::string plan = "home";
+  std::string method = "frontier";
+  std::int64_t seed = 1;
+  bool lockstep = false;
+  double rtf = 0;  // > 0: free running at this real-time factor instead of lockstep
+  std::string out = "explore_out";
+  double timeout_s = 1800;  // sim time
+  int domain = -1;
+  std::string profile;
+  bool verbose = false;
+};
+
+// Where the component configs are: $RALC_CONFIG_DIR, the installed share/ralc/config, or the sources.
+std::string ConfigDir() {
+  if (const char* d = std::getenv("RALC_CONFIG_DIR"); d != nullptr && *d != '\0') return d;
+  const std::string installed = common::ExecutableDir() + "/../share/ralc/config";
+  if (fs::is_directory(installed)) return installed;
+  return RALC_SOURCE_CONFIG_DIR;
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// The stack file of the run (kept in DIR, so `ralc launch DIR/stack.yaml` repeats it).
+std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const std::string& dir) {
+  const std::string cfg = ConfigDir();
+  const bool lockstep = f.rtf <= 0;
+  std::ostringstream y;
+  auto process = [&](const std::string& name, const std::string& component, const std::string& config,
+                     std::vector<std::string> sets, bool shutdown_on_exit = false) {
+    y << "  - name: " << name << "\n    component: " << component << "\n    config: " << Quote(cfg + "/" + config)
+      << "\n    args: [";
+    bool first = true;
+    if (lockstep && component != "sim_bridge") {
+      y << "\"--lockstep\"";
+      first = false;
+    }
+    for (const auto& s : sets) {
+      y << (first ? "" : ", ") << "\"--set\", " << Quote(s);
+      first = false;
+    }
+    y << "]\n";
+    if (shutdown_on_exit) y << "    shutdown_on_exit: true\n";
+  };
+  y << "# Written by `ralc explore`; run again with `ralc launch " << dir << "/stack.yaml`.\n";
+  y << "name: explore\ndescription: " << f.method << " exploration of " << plan_arg << ", seed " << f.seed << "\n";
+  y << "processes:\n";
+  process("vio", "vio", "vio.yaml", {"odometry_csv=" + dir + "/odometry.csv"});
+  process("sensing", "sensing", "sensing.yaml", {"report_json=" + dir + "/sensing.json"});
+  process("pose_graph", "pose_graph", "pose_graph.yaml",
+          {"keyframes_csv=" + dir + "/keyframes.csv", "report_json=" + dir + "/pose_graph.json"});
+  process("mapper", "mapper", "mapper.yaml", {"export_stem=" + dir + "/map"});
+  process("reference_mapper", "mapper", "mapper.yaml",
+          {"pose_source=ground_truth", "export_stem=" + dir + "/reference/map",
+           "keyframes_csv=" + dir + "/reference/keyframes.csv"});
+  process("frontier_planner", "frontier_planner", "frontier_planner.yaml", {});
+  process("navigator", "navigator", "navigator.yaml", {});
+  process("explorer", "explorer", "explorer.yaml",
+          {"explorer.method=" + f.method, "report_json=" + dir + "/explorer.json"}, true);
+  std::vector<std::string> sim = {
+      "plan=" + plan_arg, "sim.seed=" + std::to_string(f.seed), "max_sim_time_s=" + std::to_string(f.timeout_s),
+      "ground_truth_csv=" + dir + "/ground_truth.csv", "report_json=" + dir + "/sim_bridge.json"};
+  if (lockstep) {
+    sim.push_back(
+        "lockstep.components=[vio, sensing, pose_graph, mapper, reference_mapper, frontier_planner, navigator, "
+        "explorer]");
+  } else {
+    sim.push_back("lockstep.enabled=false");
+    sim.push_back("real_time_factor=" + std::to_string(f.rtf));
+  }
+  process("sim_bridge", "sim_bridge", lockstep ? "sim_bridge.lockstep.yaml" : "sim_bridge.yaml", sim, true);
+  return y.str();
+}
+
+const char* PhaseName(ralc_msgs::ExplorationPhase p) {
+  switch (p) {
+    case ralc_msgs::EXPLORATION_IDLE: return "waiting";
+    case ralc_msgs::EXPLORATION_REGION_DISCOVERY: return "exploring";
+    case ralc_msgs::EXPLORATION_REGION_REFINEMENT: return "refining";
+    case ralc_msgs::EXPLORATION_GLOBAL_STABILIZATION: return "stabilizing";
+    case ralc_msgs::EXPLORATION_RECOVERY: return "recovering";
+    case ralc_msgs::EXPLORATION_RETURNING: return "returning";
+    case ralc_msgs::EXPLORATION_FINISHED: return "finished";
+    case ralc_msgs::EXPLORATION_FAILED: return "failed";
+  }
+  return "?";
+}
+
+// Live progress from exploration/state: a line every few seconds of wall time and on every phase change.
+class Progress {
+ public:
+  Progress(dds::Participant& p, double plan_free_m2) : free_m2_(plan_free_m2) {
+    sub_ = std::make_unique<dds::Subscriber<ralc_msgs::ExplorationState>>(
+        p, topics::kExplorationState, [this](const ralc_msgs::ExplorationState& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const bool phase_changed = !last_ || last_->phase() != m.phase();
+          last_ = m;
+          if (phase_changed) Print(m);
+        });
+    thread_ = std::thread([this] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      while (!cv_.wait_for(lock, std::chrono::seconds(5), [this] { return stop_; })) {
+        if (last_) Print(*last_);
+      }
+    });
+  }
+  ~Progress() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+    sub_.reset();
+  }
+
+ private:
+  void Print(const ralc_msgs::ExplorationState& m) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const double sim_s = m.elapsed_s();
+    std::printf(
+        "[explore] sim %7.1f s  %-10s explored %6.1f m^2 (%3.0f%% of the plan's free space)  %5.1f m  rtf %5.1fx",
+        sim_s, PhaseName(m.phase()), m.explored_area_m2(),
+        free_m2_ > 0 ? std::min(100.0, 100.0 * m.explored_area_m2() / free_m2_) : 0.0, m.distance_travelled_m(),
+        wall > 0 ? sim_s / wall : 0.0);
+    if (!m.message().empty()) std::printf("  %s", m.message().c_str());
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+
+  double free_m2_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::optional<ralc_msgs::ExplorationState> last_;
+  std::thread thread_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationState>> sub_;
+};
+
+nlohmann::json ReadJsonOr(const fs::path& p) {
+  if (!fs::exists(p)) return nlohmann::json::object();
+  std::ifstream in(p);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const std::exception&) {
+    return nlohmann::json::object();
+  }
+}
+
+int RunExplore(const ExploreFlags& flags) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  launch::StackSpec stack;
+  launch::LaunchOptions options;
+  std::string dir, plan_arg;
+  sim::FloorPlan plan;
+  try {
+    if (flags.method != "frontier") {
+      throw common::InputError("", "--method", "'" + flags.method + "': only 'frontier' exists so far");
+    }
+    if (!(flags.timeout_s > 0)) throw common::InputError("", "--timeout", "must be > 0");
+    plan = sim::LoadPlan(flags.plan, sim::DefaultPlansDir());
+    // A file plan by absolute path (the processes run elsewhere); a built-in one by name.
+    plan_arg = fs::exists(flags.plan) ? fs::absolute(flags.plan).string() : flags.plan;
+    fs::create_directories(flags.out + "/reference");
+    dir = fs::canonical(flags.out).string();
+    for (const char* stale : {"metrics.json", "map.pgm", "map.yaml", "map.png", "keyframes.csv", "pose_graph.json",
+                              "explorer.json", "sim_bridge.json", "sensing.json", "ground_truth.csv", "odometry.csv"}) {
+      fs::remove(fs::path(dir) / stale);
+    }
+    {
+      std::ofstream s(dir + "/stack.yaml");
+      s << StackYaml(flags, plan_arg, dir);
+      if (!s) throw common::InputError(dir + "/stack.yaml", "", "cannot write");
+    }
+    stack = launch::LoadStack(dir + "/stack.yaml");
+    options.domain = flags.domain >= 0 ? flags.domain : dds::DefaultDomainId();
+    dds::ValidateDomainId(options.domain);
+    options.profile = dds::ResolveProfileFile(flags.profile);
+    dds::LoadProfiles(options.profile);
+    const char* bin = std::getenv("RALC_BIN_DIR");
+    options.bin_dir = bin != nullptr && *bin != '\0' ? bin : common::ExecutableDir();
+    // Wall-clock bound: generous against the sim-time timeout (lockstep runs ~10-30x real time).
+    options.max_runtime_s = flags.rtf > 0 ? flags.timeout_s / flags.rtf + 120 : flags.timeout_s + 120;
+  } catch (const common::InputError& e) {
+    std::cerr << "ralc explore: error: " << e.what() << std::endl;
+    return common::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "ralc explore: error: " << e.what() << std::endl;
+    return common::kExitBadInput;
+  }
+  std::printf("[explore] %s on %s (%.1f m^2 free), seed %lld, %s; processes' output in %s/explore.log\n",
+              flags.method.c_str(), plan.name.c_str(), plan.FreeArea_m2(), static_cast<long long>(flags.seed),
+              flags.rtf > 0 ? ("free running at " + std::to_string(flags.rtf).substr(0, 5) + "x").c_str() : "lockstep",
+              dir.c_str());
+  std::fflush(stdout);
+
+  std::atomic<bool> stop{false};
+  common::SignalWatcher signals([&](const char*) { stop = true; });
+  int rc = 0;
+  {
+    std::FILE* log = std::fopen((dir + "/explore.log").c_str(), "w");
+    if (log == nullptr) {
+      std::cerr << "ralc explore: cannot write " << dir << "/explore.log" << std::endl;
+      return common::kExitFailure;
+    }
+    try {
+      dds::Participant participant(dds::ParticipantOptions{"explore", options.domain, options.profile});
+      launch::DdsHeartbeatSource heartbeats(participant);
+      Progress progress(participant, plan.FreeArea_m2());
+      launch::Launcher launcher(stack, options, heartbeats, flags.verbose ? stdout : log);
+      for (const auto& p : stack.processes) launcher.CommandFor(p);
+      launcher.ValidateConfigs();
+      rc = launcher.Run(stop);
+      launcher.FinalCleanup();
+    } catch (const common::InputError& e) {
+      std::cerr << "ralc explore: error: " << e.what() << std::endl;
+      rc = common::kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "ralc explore: " << e.what() << std::endl;
+      rc = common::kExitFailure;
+    }
+    std::fclose(log);
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  // Score the run.
+  nlohmann::json metrics = nlohmann::json::object();
+  try {
+    if (fs::exists(dir + "/ground_truth.csv")) {
+      fs::copy_file(dir + "/ground_truth.csv", dir + "/reference/ground_truth.csv",
+                    fs::copy_options::overwrite_existing);
+    }
+    evaluation::EvaluateOptions eo;
+    eo.plan = plan_arg;
+    eo.plans_dir = sim::DefaultPlansDir();
+    if (fs::exists(dir + "/reference/map.yaml")) eo.reference_dir = dir + "/reference";
+    if (!fs::exists(dir + "/map.yaml")) eo.plan.clear();
+    evaluation::Metrics m;
+    try {
+      m = evaluation::EvaluateRun(dir, eo);
+    } catch (const common::InputError& e) {
+      // A run too short to place the maps (fewer than 3 keyframes): score what there is.
+      std::cerr << "ralc explore: " << e.what() << "; scoring without the map comparison" << std::endl;
+      eo.reference_dir.clear();
+      eo.plan.clear();
+      m = evaluation::EvaluateRun(dir, eo);
+    }
+    for (const auto& [k, v] : m) metrics[k] = v;
+    if (fs::exists(dir + "/map.yaml")) {
+      const auto map = evaluation::ReadMapServerGrid(dir + "/map.yaml");
+      std::vector<evaluation::Pose2> trajectory;
+      if (fs::exists(dir + "/keyframes.csv")) {
+        for (const auto& k : evaluation::ReadTrajectoryCsv(dir + "/keyframes.csv")) trajectory.push_back(k.pose);
+      }
+      sim::WritePng(evaluation::RenderMap(map, trajectory), dir + "/map.png");
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "ralc explore: scoring the run failed: " << e.what() << std::endl;
+    if (rc == 0) rc = common::kExitFailure;
+  }
+  const auto explorer = ReadJsonOr(dir + "/explorer.json");
+  const auto simr = ReadJsonOr(dir + "/sim_bridge.json");
+  metrics["wall_s"] = wall_s;
+  metrics["collisions"] = simr.value("collisions", -1);
+  metrics["regions_completed"] = explorer.value("regions_completed", 0);
+  metrics["finished"] = explorer.value("finished", false);
+  metrics["returned_to_dock"] = explorer.value("returned_to_dock", false);
+  std::string reason = explorer.value("reason", std::string("the explorer left no report"));
+  if (!explorer.value("finished", false) && simr.value("sim_time_s", 0.0) >= flags.timeout_s - 0.1) {
+    reason = "timeout: " + std::to_string(static_cast<int>(flags.timeout_s)) + " s of sim time (" + reason + ")";
+  }
+  metrics["reason"] = reason;
+  metrics["method"] = flags.method;
+  metrics["plan"] = plan.name;
+  metrics["seed"] = flags.seed;
+  if (simr.contains("sim_time_s") && wall_s > 0)
+    metrics["real_time_factor"] = simr["sim_time_s"].get<double>() / wall_s;
+  {
+    std::ofstream out(dir + "/metrics.json");
+    out << metrics.dump(2) << "\n";
+  }
+  auto num = [&](const char* k) {
+    return metrics.contains(k) && metrics[k].is_number() ? metrics[k].get<double>() : -1;
+  };
+  std::printf(
+      "[explore] %s: %s\n[explore] %.0f s sim in %.0f s wall; coverage %.1f%%, mIoU %.3f, mDTE %.3f m, ATE %.3f m "
+      "(odometry %.3f m), %.0f loop closures (%.0f false), %.0f collisions, %.0f keyframes, %.0f submaps\n"
+      "[explore] -> %s/{metrics.json, map.png, map.pgm, map.yaml}\n",
+      metrics["finished"].get<bool>() ? "finished" : "not finished", reason.c_str(), num("duration_s"), wall_s,
+      100 * num("coverage"), num("miou"), num("mdte_m"), num("ate_m"), num("ate_odom_m"), num("loop_closures"),
+      num("false_closures"), num("collisions"), num("keyframes_final"), num("submaps"), dir.c_str());
+  if (rc == 0 && !metrics["finished"].get<bool>()) rc = common::kExitFailure;
+  return rc;
+}
+
+}  // namespace
+
+void AddExploreCommand(CLI::App& parent, int& exit_code) {
+  auto flags = std::make_shared<ExploreFlags>();
+  auto* cmd = parent.add_subcommand(
+      "explore", "Explore a plan with the whole stack as separate processes; map, metrics and a picture in --out");
+  cmd->add_option("--plan", flags->plan, "Built-in plan (home, office) or a map_server .yaml / HouseExpo .json")
+      ->capture_default_str();
+  cmd->add_option("--method", flags->method, "Exploration method (frontier)")->capture_default_str();
+  cmd->add_option("--seed", flags->seed, "Simulator seed (sensor noise, landmarks)")->capture_default_str();
+  auto* lockstep = cmd->add_flag("--lockstep", flags->lockstep,
+                                 "Lockstep with the simulator: reproducible, as fast as the slowest process (default)");
+  cmd->add_option("--rtf", flags->rtf, "Free running at this real-time factor instead of lockstep")
+      ->check(CLI::PositiveNumber)
+      ->excludes(lockstep);
+  cmd->add_option("--out", flags->out, "Output directory")->capture_default_str();
+  cmd->add_option("--timeout", flags->timeout_s, "Give up after this much sim time (seconds)")->capture_default_str();
+  cmd->add_option("--domain", flags->domain, "DDS domain id (default: $RALC_DOMAIN_ID, else 0)");
+  cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: localhost-only)");
+  cmd->add_flag("-v,--verbose", flags->verbose, "The processes' output on the terminal instead of explore.log");
+  cmd->callback([flags, &exit_code] { exit_code = RunExplore(*flags); });
+}
+
+}  // namespace ralc::cli

@@ -1,0 +1,156 @@
+#include "components/explorer/node/explorer_node.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "components/common/core/errors.h"
+#include "components/common/core/topics.h"
+
+namespace ralc::explorer {
+
+namespace topics = common::topics;
+
+const common::config::Schema<ExplorerNodeOptions>& ExplorerNodeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<ExplorerNodeOptions>()
+          .Nested("explorer", &ExplorerNodeOptions::explorer, ExplorerOptions::Schema(), "the flow chart")
+          .Field("exit_when_done", &ExplorerNodeOptions::exit_when_done,
+                 "end the process when the exploration finished (exit 0) or failed (exit 1)")
+          .Field("report_json", &ExplorerNodeOptions::report_json, "write the outcome here when the process ends");
+  return schema;
+}
+
+namespace {
+
+ralc_msgs::ExplorationPhase ToMsg(Phase p) {
+  switch (p) {
+    case Phase::kWaiting: return ralc_msgs::EXPLORATION_IDLE;
+    case Phase::kExploring: return ralc_msgs::EXPLORATION_REGION_DISCOVERY;
+    case Phase::kReturning: return ralc_msgs::EXPLORATION_RETURNING;
+    case Phase::kFinished: return ralc_msgs::EXPLORATION_FINISHED;
+    case Phase::kFailed: return ralc_msgs::EXPLORATION_FAILED;
+  }
+  return ralc_msgs::EXPLORATION_IDLE;
+}
+
+}  // namespace
+
+ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions& options)
+    : ctx_(ctx), options_(options), explorer_(options.explorer) {
+  goal_pub_ = ctx_.Advertise<ralc_msgs::ExplorationGoal>(topics::kGoal);
+  state_pub_ = ctx_.Advertise<ralc_msgs::ExplorationState>(topics::kExplorationState);
+  proposal_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(topics::kProposals, [this](
+                                                                                     const ralc_msgs::PlannerProposal&
+                                                                                         m) {
+    if (m.planner() != ralc_msgs::PLANNER_FRONTIER) return;
+    explorer_.OnProposal({m.cycle(), m.valid(), Pose2{m.target().x(), m.target().y(), m.target().yaw()}, m.reason()});
+  });
+  nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(topics::kNavigationStatus,
+                                                         [this](const ralc_msgs::NavigationStatus& m) {
+                                                           NavOutcome o = NavOutcome::kActive;
+                                                           if (m.state() == ralc_msgs::NAV_REACHED)
+                                                             o = NavOutcome::kReached;
+                                                           if (m.state() == ralc_msgs::NAV_FAILED)
+                                                             o = NavOutcome::kFailed;
+                                                           if (m.state() == ralc_msgs::NAV_CANCELED)
+                                                             o = NavOutcome::kCanceled;
+                                                           explorer_.OnNavigation({m.goal_id(), o, m.message()});
+                                                         });
+  map_sub_ = ctx_.Subscribe<ralc_msgs::OccupancyGrid>(topics::kGlobalMap, [this](const ralc_msgs::OccupancyGrid& m) {
+    std::size_t known = 0;
+    for (const auto v : m.data()) known += v >= 0 ? 1 : 0;
+    explored_m2_ = known * static_cast<double>(m.resolution_m()) * m.resolution_m();
+    explorer_.SetMapReceived(ctx_.Now());
+  });
+  odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
+    pose_.OnOdometry(m);
+    if (const auto p = pose_.T_map_base()) {
+      // Distance from odometry alone (a pose graph correction is no travel).
+      const Pose2 o{m.pose().pose().x(), m.pose().pose().y(), m.pose().pose().yaw()};
+      if (last_pose_) distance_m_ += std::hypot(o.x - last_pose_->x, o.y - last_pose_->y);
+      last_pose_ = o;
+      explorer_.SetPose(*p, m.header().stamp_ns());
+    }
+  });
+  graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph,
+                                                    [this](const ralc_msgs::PoseGraph& m) { pose_.OnPoseGraph(m); });
+  ctx_.AddTimer(options_.explorer.cycle_period_s, [this] { OnCycle(); });
+}
+
+ExplorerNode::~ExplorerNode() {
+  const State& s = explorer_.state();
+  ctx_.log().info("{} after {} cycles ({:.1f} s): {} goals sent, {} reached, {} failed; {:.1f} m travelled",
+                  ToString(s.phase), s.cycle, s.elapsed_s, s.goals_sent, s.goals_reached, s.goals_failed, distance_m_);
+  if (options_.report_json.empty()) return;
+  const nlohmann::json report = {{"phase", ToString(s.phase)},
+                                 {"finished", s.finished},
+                                 {"returned_to_dock", s.returned_to_dock},
+                                 {"reason", s.phase == Phase::kFinished || s.phase == Phase::kFailed
+                                                ? final_message_
+                                                : std::string("stopped while ") + ToString(s.phase)},
+                                 {"cycles", s.cycle},
+                                 {"elapsed_s", s.elapsed_s},
+                                 {"goals_sent", s.goals_sent},
+                                 {"goals_reached", s.goals_reached},
+                                 {"goals_failed", s.goals_failed},
+                                 {"regions_completed", 0},
+                                 {"explored_area_m2", explored_m2_},
+                                 {"odometry_distance_m", distance_m_}};
+  std::ofstream out(options_.report_json);
+  out << report.dump(1) << "\n";
+  if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
+}
+
+void ExplorerNode::OnCycle() {
+  const State& s = explorer_.state();
+  if (s.phase == Phase::kFinished || s.phase == Phase::kFailed) {
+    // Keep publishing the final state (the navigator stops on it) for two cycles, then end.
+    PublishState();
+    if (options_.exit_when_done && ++done_cycles_ == 2) {
+      ctx_.RequestStop(s.phase == Phase::kFinished ? common::kExitOk : common::kExitFailure, final_message_);
+    }
+    return;
+  }
+  const auto goal = explorer_.Cycle(ctx_.Now());
+  if (goal) {
+    ralc_msgs::ExplorationGoal g;
+    g.header().stamp_ns(ctx_.Now());
+    g.header().frame_id("map");
+    g.header().seq(goal_seq_++);
+    g.goal_id(goal->id);
+    g.source(goal->to_dock ? ralc_msgs::PLANNER_NONE : ralc_msgs::PLANNER_FRONTIER);
+    g.target().x(goal->target.x);
+    g.target().y(goal->target.y);
+    g.target().yaw(goal->target.theta);
+    g.tolerance_m(static_cast<float>(goal->tolerance_m));
+    goal_pub_->Write(g);
+  }
+  if (!s.message.empty()) {
+    if (s.phase != last_phase_ || goal) ctx_.log().info("cycle {}: {}", s.cycle, s.message);
+    if (s.phase == Phase::kFinished || s.phase == Phase::kFailed) final_message_ = s.message;
+  }
+  last_phase_ = s.phase;
+  PublishState();
+}
+
+void ExplorerNode::PublishState() {
+  const State& s = explorer_.state();
+  ralc_msgs::ExplorationState m;
+  m.header().stamp_ns(ctx_.Now());
+  m.header().frame_id("map");
+  m.header().seq(state_seq_++);
+  m.phase(ToMsg(s.phase));
+  m.active_planner(s.phase == Phase::kExploring ? ralc_msgs::PLANNER_FRONTIER : ralc_msgs::PLANNER_NONE);
+  m.active_region_id(0);
+  m.completed_regions(0);
+  m.current_goal_id(s.goal_id);
+  m.cycle(s.cycle);
+  m.explored_area_m2(explored_m2_);
+  m.distance_travelled_m(distance_m_);
+  m.elapsed_s(s.elapsed_s);
+  m.message(s.message);
+  state_pub_->Write(m);
+}
+
+}  // namespace ralc::explorer

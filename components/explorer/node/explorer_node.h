@@ -1,0 +1,55 @@
+#pragma once
+
+// The explorer process: one planning cycle per cycle_period_s of sim time. exploration/proposals,
+// navigation/status, mapping/global_map (explored area), slam/odometry and slam/pose_graph in;
+// exploration/goal (on decision) and exploration/state (every cycle: the planners' request for
+// proposals and the navigator's heartbeat) out. When the exploration ends it publishes the final state,
+// writes report_json and, with exit_when_done, ends the process (0 finished, 1 failed) so that a stack
+// with shutdown_on_exit stops.
+
+#include <memory>
+#include <string>
+
+#include "components/common/runtime/node_context.h"
+#include "components/explorer/core/explorer.h"
+#include "components/grid/node/map_inputs.h"
+
+namespace ralc::explorer {
+
+struct ExplorerNodeOptions {
+  ExplorerOptions explorer;
+  bool exit_when_done = true;
+  std::string report_json;  // the outcome when the process ends ("": not written)
+
+  static const common::config::Schema<ExplorerNodeOptions>& Schema();
+};
+
+class ExplorerNode : public runtime::Node {
+ public:
+  ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions& options);
+  ~ExplorerNode() override;
+
+ private:
+  void OnCycle();
+  void PublishState();
+
+  runtime::NodeContext& ctx_;
+  ExplorerNodeOptions options_;
+  Explorer explorer_;
+  grid::MapPose pose_;
+  std::optional<Pose2> last_pose_;
+  double distance_m_ = 0, explored_m2_ = 0;
+  Phase last_phase_ = Phase::kWaiting;
+  int done_cycles_ = 0;
+  std::string final_message_;
+  std::uint64_t goal_seq_ = 0, state_seq_ = 0;
+  std::unique_ptr<dds::Publisher<ralc_msgs::ExplorationGoal>> goal_pub_;
+  std::unique_ptr<dds::Publisher<ralc_msgs::ExplorationState>> state_pub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PlannerProposal>> proposal_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::NavigationStatus>> nav_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::OccupancyGrid>> map_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
+};
+
+}  // namespace ralc::explorer

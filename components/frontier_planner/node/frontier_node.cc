@@ -1,0 +1,93 @@
+#include "components/frontier_planner/node/frontier_node.h"
+
+#include "components/common/core/topics.h"
+
+namespace ralc::frontier {
+
+namespace topics = common::topics;
+
+const common::config::Schema<FrontierNodeOptions>& FrontierNodeOptions::Schema() {
+  static const auto schema = common::config::Schema<FrontierNodeOptions>().Nested(
+      "planner", &FrontierNodeOptions::planner, FrontierOptions::Schema(), "frontier detection and cost");
+  return schema;
+}
+
+FrontierNode::FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions& options)
+    : ctx_(ctx), options_(options), planner_(options.planner) {
+  proposal_pub_ = ctx_.Advertise<ralc_msgs::PlannerProposal>(topics::kProposals);
+  map_sub_ = ctx_.Subscribe<ralc_msgs::OccupancyGrid>(topics::kGlobalMap, [this](const ralc_msgs::OccupancyGrid& m) {
+    if (auto g = grid::FromMsg(m)) {
+      map_ = std::move(g);
+    } else {
+      ctx_.log().warn("global map {}: inconsistent grid, dropped", m.header().seq());
+    }
+  });
+  odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry,
+                                                  [this](const ralc_msgs::Odometry& m) { pose_.OnOdometry(m); });
+  graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph,
+                                                    [this](const ralc_msgs::PoseGraph& m) { pose_.OnPoseGraph(m); });
+  goal_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationGoal>(topics::kGoal, [this](const ralc_msgs::ExplorationGoal& m) {
+    if (m.source() != ralc_msgs::PLANNER_FRONTIER) return;
+    const Pose2 t{m.target().x(), m.target().y(), m.target().yaw()};
+    goals_[m.goal_id()] = t;
+    planner_.SetPrevious(t.x, t.y);
+  });
+  nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(
+      topics::kNavigationStatus, [this](const ralc_msgs::NavigationStatus& m) {
+        const auto it = goals_.find(m.goal_id());
+        if (it == goals_.end() || m.state() != ralc_msgs::NAV_FAILED) return;
+        planner_.ReportFailure(it->second.x, it->second.y, "navigation: " + m.message());
+        ctx_.log().info("target ({:.2f}, {:.2f}) blacklisted: navigation: {}", it->second.x, it->second.y, m.message());
+        ++failures_;
+        goals_.erase(it);
+      });
+  state_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationState>(
+      topics::kExplorationState, [this](const ralc_msgs::ExplorationState& m) { OnState(m); });
+}
+
+FrontierNode::~FrontierNode() {
+  ctx_.log().info(
+      "{} proposals, {} targets blacklisted ({} by navigation failures), scan mean {:.2f} ms, max {:.2f} ms", plans_,
+      planner_.blacklist().size(), failures_, plans_ ? scan_ms_total_ / plans_ : 0.0, scan_ms_max_);
+}
+
+void FrontierNode::OnState(const ralc_msgs::ExplorationState& m) {
+  if (m.cycle() <= last_cycle_) return;
+  last_cycle_ = m.cycle();
+  if (m.phase() != ralc_msgs::EXPLORATION_REGION_DISCOVERY) return;
+  ralc_msgs::PlannerProposal p;
+  p.header().stamp_ns(ctx_.Now());
+  p.header().frame_id("map");
+  p.header().seq(seq_++);
+  p.planner(ralc_msgs::PLANNER_FRONTIER);
+  p.cycle(m.cycle());
+  p.region_id(m.active_region_id());
+  const auto robot = pose_.T_map_base();
+  if (!map_ || !robot) {
+    p.valid(false);
+    p.reason(!map_ ? "no map yet" : "no pose yet");
+  } else {
+    const Proposal r = planner_.Plan(*map_, *robot);
+    ++plans_;
+    scan_ms_total_ += r.scan_ms;
+    scan_ms_max_ = std::max(scan_ms_max_, r.scan_ms);
+    p.reason(std::string(ToString(r.outcome)) + ": " + r.reason);
+    if (const Frontier* f = r.target()) {
+      p.valid(true);
+      p.target().x(f->target_x);
+      p.target().y(f->target_y);
+      p.target().yaw(std::atan2(f->centroid_y - f->target_y, f->centroid_x - f->target_x));
+      p.cost(f->cost);
+    } else {
+      p.valid(false);
+    }
+    if (r.reason != last_reason_ && (r.outcome != Outcome::kTarget || plans_ % 10 == 1)) {
+      ctx_.log().info("cycle {}: {}", m.cycle(), p.reason());
+    }
+    ctx_.log().debug("cycle {}: {} ({:.2f} ms)", m.cycle(), p.reason(), r.scan_ms);
+    last_reason_ = r.reason;
+  }
+  proposal_pub_->Write(p);
+}
+
+}  // namespace ralc::frontier

@@ -1,0 +1,50 @@
+#pragma once
+
+// The frontier_planner process: mapping/global_map, slam/odometry and slam/pose_graph (the robot's pose
+// in the map frame), exploration/state (each new cycle is a request), exploration/goal and
+// navigation/status (targets the navigator failed to reach are blacklisted) in; one
+// exploration/proposals message per explorer cycle out.
+
+#include <map>
+#include <memory>
+
+#include "components/common/runtime/node_context.h"
+#include "components/frontier_planner/core/frontier_planner.h"
+#include "components/grid/node/map_inputs.h"
+
+namespace ralc::frontier {
+
+struct FrontierNodeOptions {
+  FrontierOptions planner;
+
+  static const common::config::Schema<FrontierNodeOptions>& Schema();
+};
+
+class FrontierNode : public runtime::Node {
+ public:
+  FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions& options);
+  ~FrontierNode() override;
+
+ private:
+  void OnState(const ralc_msgs::ExplorationState& m);
+
+  runtime::NodeContext& ctx_;
+  FrontierNodeOptions options_;
+  FrontierPlanner planner_;
+  std::optional<grid::OccupancyGrid> map_;
+  grid::MapPose pose_;
+  std::uint32_t last_cycle_ = 0;
+  std::map<std::uint64_t, Pose2> goals_;  // frontier goals by id, to blacklist failed ones
+  std::uint64_t seq_ = 0, plans_ = 0, failures_ = 0;
+  double scan_ms_total_ = 0, scan_ms_max_ = 0;
+  std::string last_reason_;
+  std::unique_ptr<dds::Publisher<ralc_msgs::PlannerProposal>> proposal_pub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::OccupancyGrid>> map_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationState>> state_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationGoal>> goal_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::NavigationStatus>> nav_sub_;
+};
+
+}  // namespace ralc::frontier

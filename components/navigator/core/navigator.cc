@@ -1,0 +1,566 @@
+#include "components/navigator/core/navigator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace ralc::navigator {
+
+using common::NsToSeconds;
+using common::SecondsToNs;
+using common::config::Range;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNominalDt = 0.05;         // s: the control period assumed for the first Step
+constexpr double kMaxDt = 0.1;              // s: a late Step does not allow a larger speed change than this
+constexpr double kMaxPoseAge = 1.0;         // s
+constexpr double kMaxDepthAge = 0.5;        // s
+constexpr double kWaitForInputs = 5.0;      // s: a goal waits this long for a map and a pose
+constexpr double kStartSnap = 0.5;          // m: a robot in an inflated cell plans from a traversable one this near
+constexpr double kGoalSnapExtra = 0.3;      // m: beyond the tolerance, for a goal in an inflated cell
+constexpr double kCorridorExtra = 0.02;     // m: the stop corridor's half-width beyond the radius
+constexpr double kBlockedRecovery = 3.0;    // s: blocked this long starts a recovery
+constexpr double kBackUpDistance = 0.15;    // m
+constexpr double kBackUpSpeed = 0.1;        // m/s
+constexpr double kRotateTimeout = 3.0;      // s: the recovery's turn towards the path
+constexpr double kAlignedRad = 0.15;        // the recovery's turn ends at this heading error
+constexpr double kRotateGain = 2.0;         // w = gain * heading error when turning on the spot
+constexpr double kApproachGain = 0.8;       // 1/s: v <= gain * remaining distance near the goal ...
+constexpr double kMinApproachSpeed = 0.05;  // m/s: ... but not below this
+constexpr double kTimeoutSlack = 20.0;      // s
+constexpr double kSearchWindow = 1.0;       // m: the projection looks this far beyond the lookahead
+
+std::string Point(double x, double y) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "(%.2f, %.2f)", x, y);
+  return buf;
+}
+
+std::string Format(const char* fmt, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), fmt, a);
+  return buf;
+}
+
+double Clip(double v, double limit) { return std::clamp(v, -limit, limit); }
+
+}  // namespace
+
+const char* ToString(NavState state) {
+  switch (state) {
+    case NavState::kIdle: return "idle";
+    case NavState::kFollowing: return "following";
+    case NavState::kRecovering: return "recovering";
+    case NavState::kReached: return "reached";
+    case NavState::kFailed: return "failed";
+    case NavState::kCanceled: return "canceled";
+  }
+  return "?";
+}
+
+const char* ToString(FailReason reason) {
+  switch (reason) {
+    case FailReason::kNone: return "none";
+    case FailReason::kUnreachable: return "unreachable";
+    case FailReason::kBlocked: return "blocked";
+    case FailReason::kTimeout: return "timeout";
+    case FailReason::kStuck: return "stuck";
+    case FailReason::kSourceSilent: return "source_silent";
+    case FailReason::kNoMap: return "no_map";
+    case FailReason::kNoPose: return "no_pose";
+  }
+  return "?";
+}
+
+const common::config::Schema<NavigatorOptions>& NavigatorOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<NavigatorOptions>()
+          .Nested("costmap", &NavigatorOptions::costmap, grid::CostmapOptions::Schema(),
+                  "inflation of the global map for planning")
+          .Field("max_speed_m_s", &NavigatorOptions::max_speed_m_s, "forward speed limit", Range<double>{0.01, 2.0})
+          .Field("max_turn_rad_s", &NavigatorOptions::max_turn_rad_s, "turn rate limit", Range<double>{0.05, 10.0})
+          .Field("max_accel_m_s2", &NavigatorOptions::max_accel_m_s2, "forward acceleration limit",
+                 Range<double>{0.01, 10.0})
+          .Field("lookahead_m", &NavigatorOptions::lookahead_m, "pure pursuit lookahead along the path",
+                 Range<double>{0.05, 5.0})
+          .Field("rotate_in_place_rad", &NavigatorOptions::rotate_in_place_rad,
+                 "heading error above which the robot turns on the spot", Range<double>{0.05, 3.14})
+          .Field("goal_tolerance_m", &NavigatorOptions::goal_tolerance_m, "for goals that give none",
+                 Range<double>{0.01, 5.0})
+          .Field("stop_distance_m", &NavigatorOptions::stop_distance_m,
+                 "reactive stop: a depth return this close ahead of the robot's front", Range<double>{0.0, 2.0})
+          .Field("replan_period_s", &NavigatorOptions::replan_period_s,
+                 "replan at most this often when the map changed", Range<double>{0.0, 600.0})
+          .Field("stuck_timeout_s", &NavigatorOptions::stuck_timeout_s,
+                 "no progress of stuck_progress_m in this long: recover", Range<double>{0.5, 600.0})
+          .Field("stuck_progress_m", &NavigatorOptions::stuck_progress_m, "progress along the path that counts",
+                 Range<double>{0.001, 10.0})
+          .Field("max_recoveries", &NavigatorOptions::max_recoveries, "per goal, then it fails", Range<int>{0, 100})
+          .Field("goal_timeout_factor", &NavigatorOptions::goal_timeout_factor,
+                 "a goal fails after factor * path length / max speed + 20 s", Range<double>{1.0, 100.0})
+          .Field("heartbeat_timeout_s", &NavigatorOptions::heartbeat_timeout_s,
+                 "no heartbeat from the goal source in this long: stop and fail", Range<double>{0.05, 600.0});
+  return schema;
+}
+
+Navigator::Navigator(const NavigatorOptions& options) : options_(options) {}
+
+// --- Inputs. -----------------------------------------------------------------------------------------
+
+void Navigator::SetMap(const grid::OccupancyGrid& map_frame_grid, TimeNs now) {
+  const auto& g = map_frame_grid;
+  if (g.width <= 0 || g.height <= 0 || !(g.resolution_m > 0) ||
+      g.data.size() != static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height)) {
+    status_.message = "ignored a malformed map (" + std::to_string(g.width) + " x " + std::to_string(g.height) +
+                      " cells, " + std::to_string(g.data.size()) + " values)";
+    return;
+  }
+  if (costmap_) {
+    const auto& old = costmap_->grid();
+    if (old.width == g.width && old.height == g.height && old.resolution_m == g.resolution_m &&
+        old.origin_x == g.origin_x && old.origin_y == g.origin_y && old.data == g.data) {
+      return;  // the same map again: nothing to replan
+    }
+  }
+  costmap_.emplace(g, options_.costmap);
+  map_dirty_ = true;
+  // A map that blocks the rest of the path: replan now (a recovery replans when it ends anyway).
+  if (status_.state == NavState::kFollowing && !path_.empty() && PoseFresh(now)) {
+    Project();
+    if (!RemainingPathClear() && Plan(now, "the map update blocked the path")) ResetProgress(now);
+  }
+}
+
+void Navigator::SetPose(const Pose2& T_map_base, TimeNs now) {
+  if (!std::isfinite(T_map_base.x) || !std::isfinite(T_map_base.y) || !std::isfinite(T_map_base.theta)) return;
+  pose_ = T_map_base;
+  pose_time_ = now;
+  have_pose_ = true;
+}
+
+void Navigator::SetGoal(std::uint64_t goal_id, const Pose2& target, double tolerance_m, TimeNs now) {
+  heartbeat_ = std::max(heartbeat_, now);
+  if (Active() && goal_id == status_.goal_id && std::abs(target.x - target_.x) < 1e-3 &&
+      std::abs(target.y - target_.y) < 1e-3) {
+    return;  // the current goal again
+  }
+  target_ = target;
+  tolerance_m_ = tolerance_m > 0 ? tolerance_m : options_.goal_tolerance_m;
+  goal_start_ = now;
+  deadline_.reset();
+  longest_path_m_ = 0;
+  waiting_since_ = now;
+  path_.clear();
+  cum_.clear();
+  goal_snapped_ = false;
+  recoveries_ = 0;
+  rotating_ = false;
+  blocked_since_.reset();
+  map_dirty_ = false;
+  status_.goal_id = goal_id;
+  status_.reason = FailReason::kNone;
+  status_.state = NavState::kFollowing;
+  if (!std::isfinite(target.x) || !std::isfinite(target.y)) {
+    Finish(NavState::kFailed, FailReason::kUnreachable,
+           "unreachable: the target of goal " + std::to_string(goal_id) + " is not a finite point");
+    return;
+  }
+  status_.distance_remaining_m = have_pose_ ? DistanceToTarget() : 0;
+  const std::string goal = "goal " + std::to_string(goal_id) + " to " + Point(target.x, target.y);
+  if (!costmap_) {
+    status_.message = goal + ": waiting for a map";
+  } else if (!PoseFresh(now)) {
+    status_.message = goal + ": waiting for a pose";
+  } else {
+    waiting_since_.reset();
+    if (Plan(now, "new goal")) ResetProgress(now);
+  }
+}
+
+void Navigator::Cancel(TimeNs /*now*/) {
+  if (!Active()) return;
+  std::string where = have_pose_ ? " at " + Point(pose_.x, pose_.y) : std::string();
+  Finish(NavState::kCanceled, FailReason::kNone, "canceled goal " + std::to_string(status_.goal_id) + where);
+}
+
+void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
+  // The nearest return ahead within the corridor's half-width, in the base frame. Rays behind the robot's
+  // centre are ignored (the corridor starts there).
+  const double half_width = options_.costmap.robot_radius_m + kCorridorExtra;
+  const double c = std::cos(scan.mount.theta), s = std::sin(scan.mount.theta);
+  std::optional<double> nearest;
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    if (!std::isfinite(r) || r <= scan.range_min_m || (scan.range_max_m > 0 && r > scan.range_max_m)) continue;
+    const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
+    const double xs = r * std::cos(a), ys = r * std::sin(a);
+    const double x = scan.mount.x + c * xs - s * ys, y = scan.mount.y + s * xs + c * ys;
+    if (x < 0 || std::abs(y) > half_width) continue;
+    if (!nearest || x < *nearest) nearest = x;
+  }
+  depth_ahead_m_ = nearest;
+  depth_time_ = now;
+  have_depth_ = true;
+}
+
+void Navigator::Heartbeat(TimeNs now) { heartbeat_ = std::max(heartbeat_, now); }
+
+bool Navigator::PoseFresh(TimeNs now) const { return have_pose_ && NsToSeconds(now - pose_time_) <= kMaxPoseAge; }
+
+double Navigator::DistanceToTarget() const { return std::hypot(target_.x - pose_.x, target_.y - pose_.y); }
+
+// --- Planning. ---------------------------------------------------------------------------------------
+
+bool Navigator::Plan(TimeNs now, const std::string& why) {
+  const auto& m = *costmap_;
+  const std::string id = " for goal " + std::to_string(status_.goal_id);
+  const std::string from = Point(pose_.x, pose_.y), to = Point(target_.x, target_.y);
+  auto fail = [&](const std::string& what) {
+    Finish(NavState::kFailed, FailReason::kUnreachable, "unreachable: " + what + id);
+    return false;
+  };
+  int start = m.CellAt(pose_.x, pose_.y);
+  if (start < 0) return fail("the robot at " + from + " is outside the map");
+  if (!m.Traversable(start)) start = m.NearestTraversable(start, kStartSnap);
+  if (start < 0) return fail("no traversable cell within 0.5 m of the robot at " + from);
+  const int goal_cell = m.CellAt(target_.x, target_.y);
+  if (goal_cell < 0) return fail("the goal " + to + " is outside the map");
+  const bool snapped = !m.Traversable(goal_cell);
+  const int goal = snapped ? m.NearestTraversable(goal_cell, tolerance_m_ + kGoalSnapExtra) : goal_cell;
+  if (goal < 0) {
+    return fail("no traversable cell within " + Format("%.2f", tolerance_m_ + kGoalSnapExtra) + " m of the goal " + to);
+  }
+  const auto cells = grid::AStar(m, start, goal);
+  if (!cells) return fail("no path from " + from + " to " + to);
+
+  path_ = grid::ShortenPath(m, cells->cells);
+  if (!snapped) path_.back() = {target_.x, target_.y};  // the exact target, in the goal's cell
+  if (path_.size() == 1) path_.insert(path_.begin(), {pose_.x, pose_.y});
+  goal_snapped_ = snapped;
+  cum_.assign(path_.size(), 0.0);
+  for (std::size_t i = 1; i < path_.size(); ++i) {
+    cum_[i] = cum_[i - 1] + std::hypot(path_[i].first - path_[i - 1].first, path_[i].second - path_[i - 1].second);
+  }
+  seg_ = 0;
+  proj_s_ = 0;
+  last_plan_ = now;
+  map_dirty_ = false;
+  Project();
+  // The deadline follows the longest path planned for the goal, so that a detour forced by the map does
+  // not time out while the time stays bounded.
+  longest_path_m_ = std::max(longest_path_m_, cum_.back());
+  deadline_ = goal_start_ +
+              SecondsToNs(options_.goal_timeout_factor * longest_path_m_ / options_.max_speed_m_s + kTimeoutSlack);
+  status_.state = NavState::kFollowing;
+  status_.distance_remaining_m = remaining_m_;
+  status_.message =
+      "following" + id + " (" + why + "): " + Format("%.2f", cum_.back()) + " m, " + std::to_string(path_.size() - 1) +
+      " segments from " + from + " to " + to +
+      (snapped ? " (the goal cell is blocked: ending " +
+                     Format("%.2f", std::hypot(path_.back().first - target_.x, path_.back().second - target_.y)) +
+                     " m from it)"
+               : std::string());
+  return true;
+}
+
+void Navigator::Project() {
+  // The path's point nearest the robot, searched forward from the current segment within a window, so that
+  // a later part of the path passing close by (behind a wall) is not taken.
+  const double window_end = proj_s_ + options_.lookahead_m + kSearchWindow;
+  double best_d = kInf;
+  std::size_t best_seg = seg_;
+  double best_s = proj_s_;
+  for (std::size_t i = seg_; i + 1 < path_.size() && cum_[i] <= window_end; ++i) {
+    const auto [ax, ay] = path_[i];
+    const auto [bx, by] = path_[i + 1];
+    const double len = cum_[i + 1] - cum_[i];
+    double t = 0;
+    if (len > 1e-9) t = std::clamp(((pose_.x - ax) * (bx - ax) + (pose_.y - ay) * (by - ay)) / (len * len), 0.0, 1.0);
+    const double d = std::hypot(pose_.x - (ax + t * (bx - ax)), pose_.y - (ay + t * (by - ay)));
+    if (d < best_d - 1e-9) best_d = d, best_seg = i, best_s = cum_[i] + t * len;
+  }
+  if (best_d == kInf)
+    best_d = path_.empty() ? 0 : std::hypot(pose_.x - path_.back().first, pose_.y - path_.back().second);
+  seg_ = best_seg;
+  proj_s_ = best_s;
+  remaining_m_ = (cum_.empty() ? 0 : cum_.back() - proj_s_) + best_d;
+}
+
+std::pair<double, double> Navigator::PointAlongPath(double s) const {
+  for (std::size_t i = seg_; i + 1 < path_.size(); ++i) {
+    if (cum_[i + 1] >= s) {
+      const double len = cum_[i + 1] - cum_[i];
+      const double t = len > 1e-9 ? std::clamp((s - cum_[i]) / len, 0.0, 1.0) : 1.0;
+      return {path_[i].first + t * (path_[i + 1].first - path_[i].first),
+              path_[i].second + t * (path_[i + 1].second - path_[i].second)};
+    }
+  }
+  return path_.back();
+}
+
+std::pair<double, double> Navigator::LookaheadPoint() const {
+  // The point lookahead_m along the path, pulled in while the straight chord to it leaves the traversable
+  // cells: pure pursuit cuts corners, and the shortened path's corners lie on the lethal boundary, so a
+  // full lookahead around the end of a wall would steer the disc into it.
+  const auto& m = *costmap_;
+  const int from = m.CellAt(pose_.x, pose_.y);
+  std::pair<double, double> point;
+  for (const double f : {1.0, 0.75, 0.5, 0.3, 0.15}) {
+    point = PointAlongPath(proj_s_ + f * options_.lookahead_m);
+    const int to = m.CellAt(point.first, point.second);
+    // A robot in an inflated cell (a map update) has no clear chord: follow the path as planned.
+    if (from < 0 || to < 0 || !m.Traversable(from) || m.LineOfSight(from, to)) break;
+  }
+  return point;
+}
+
+bool Navigator::RemainingPathClear() const {
+  const auto& m = *costmap_;
+  // From the robot's projection to the next vertex (or the whole current segment, the same line the plan
+  // checked), then vertex to vertex.
+  const auto here = PointAlongPath(proj_s_);
+  const int next = m.CellAt(path_[seg_ + 1].first, path_[seg_ + 1].second);
+  if (next < 0) return false;
+  int a = m.CellAt(here.first, here.second);
+  if (a >= 0 && !m.Traversable(a)) a = m.NearestTraversable(a, kStartSnap);
+  const int seg_start = m.CellAt(path_[seg_].first, path_[seg_].second);
+  if (!((a >= 0 && m.LineOfSight(a, next)) || (seg_start >= 0 && m.LineOfSight(seg_start, next)))) return false;
+  for (std::size_t i = seg_ + 1; i + 1 < path_.size(); ++i) {
+    const int u = m.CellAt(path_[i].first, path_[i].second), v = m.CellAt(path_[i + 1].first, path_[i + 1].second);
+    if (u < 0 || v < 0 || !m.LineOfSight(u, v)) return false;
+  }
+  return true;
+}
+
+// --- Control. ----------------------------------------------------------------------------------------
+
+double Navigator::LimitAccel(double v, double dt) const {
+  const double dv = options_.max_accel_m_s2 * dt;
+  return std::clamp(v, last_v_ - dv, last_v_ + dv);
+}
+
+void Navigator::ResetProgress(TimeNs now) {
+  best_remaining_m_ = remaining_m_;
+  best_time_ = now;
+  blocked_since_.reset();
+}
+
+void Navigator::Finish(NavState state, FailReason reason, std::string message) {
+  status_.state = state;
+  status_.reason = reason;
+  status_.message = std::move(message);
+  if (state == NavState::kFailed) ++status_.consecutive_failures;
+  if (state == NavState::kReached) status_.consecutive_failures = 0;
+  path_.clear();
+  cum_.clear();
+  blocked_since_.reset();
+  waiting_since_.reset();
+  rotating_ = false;
+  last_v_ = 0;  // every end stops at once
+}
+
+Command Navigator::Step(TimeNs now) {
+  const double dt = last_step_ ? std::clamp(NsToSeconds(now - *last_step_), 0.0, kMaxDt) : kNominalDt;
+  last_step_ = now;
+  if (!Active()) {
+    last_v_ = 0;
+    return {};
+  }
+  const std::string id = " (goal " + std::to_string(status_.goal_id) + ")";
+  const std::string where = have_pose_ ? " at " + Point(pose_.x, pose_.y) : std::string();
+
+  // The goal source must be alive for the robot to move.
+  if (NsToSeconds(now - heartbeat_) > options_.heartbeat_timeout_s) {
+    Finish(NavState::kFailed, FailReason::kSourceSilent,
+           "source_silent: no heartbeat for " + Format("%.1f", NsToSeconds(now - heartbeat_)) + " s, stopped" + where +
+               id);
+    return {};
+  }
+  if (deadline_ && now > *deadline_) {
+    Finish(NavState::kFailed, FailReason::kTimeout,
+           "timeout: not reached in " + Format("%.1f", NsToSeconds(*deadline_ - goal_start_)) + " s, " +
+               Format("%.2f", remaining_m_) + " m left" + where + id);
+    return {};
+  }
+  // Map and pose: wait for them (at rest), for a while.
+  const bool map_ok = costmap_.has_value(), pose_ok = PoseFresh(now);
+  if (!map_ok || !pose_ok) {
+    if (!waiting_since_) {
+      waiting_since_ = now;
+      status_.message = std::string("waiting for ") + (map_ok ? "a pose" : "a map") + id;
+    }
+    if (NsToSeconds(now - *waiting_since_) > kWaitForInputs) {
+      Finish(NavState::kFailed, map_ok ? FailReason::kNoPose : FailReason::kNoMap,
+             std::string(map_ok ? "no_pose: no fresh pose" : "no_map: no map") + " for " +
+                 Format("%.1f", kWaitForInputs) + " s" + id);
+      return {};
+    }
+    last_v_ = 0;
+    return {};
+  }
+  if (waiting_since_) {
+    waiting_since_.reset();
+    if (!path_.empty()) ResetProgress(now);  // time spent waiting at rest is no lack of progress
+  }
+
+  const double to_target = DistanceToTarget();
+  auto reached = [&]() {
+    Finish(NavState::kReached, FailReason::kNone,
+           "reached goal " + std::to_string(status_.goal_id) + ": " + Format("%.2f", to_target) + " m from " +
+               Point(target_.x, target_.y) + " after " + Format("%.1f", NsToSeconds(now - goal_start_)) + " s" +
+               (to_target > tolerance_m_ ? " (the goal cell is blocked: as close as the map allows)" : ""));
+    status_.distance_remaining_m = to_target;
+    return Command{};
+  };
+  if (to_target <= tolerance_m_) return reached();
+  if (path_.empty()) {
+    if (!Plan(now, "new goal")) return {};
+    ResetProgress(now);
+  }
+  Project();
+  status_.distance_remaining_m = remaining_m_;
+  // A goal in an inflated cell: the end of the path is as close as the map allows.
+  if (goal_snapped_ &&
+      std::hypot(pose_.x - path_.back().first, pose_.y - path_.back().second) <= std::min(tolerance_m_, 0.1)) {
+    return reached();
+  }
+  if (status_.state == NavState::kRecovering) return Recover(now, dt);
+
+  if (map_dirty_ && NsToSeconds(now - last_plan_) >= options_.replan_period_s) {
+    if (!Plan(now, "replanned on the updated map")) return {};
+  }
+  if (remaining_m_ < best_remaining_m_ - options_.stuck_progress_m) {
+    best_remaining_m_ = remaining_m_;
+    best_time_ = now;
+  }
+  if (NsToSeconds(now - best_time_) > options_.stuck_timeout_s) {
+    StartRecovery(FailReason::kStuck, now);
+    return Active() ? Recover(now, dt) : Command{};
+  }
+  const Command c = Follow(now, dt);
+  if (blocked_since_ && NsToSeconds(now - *blocked_since_) > kBlockedRecovery) {
+    StartRecovery(FailReason::kBlocked, now);
+    return Active() ? Recover(now, dt) : Command{};
+  }
+  return c;
+}
+
+Command Navigator::Follow(TimeNs now, double dt) {
+  const auto [lx, ly] = LookaheadPoint();
+  // The lookahead point in the base frame.
+  const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
+  const double xl = c * (lx - pose_.x) + s * (ly - pose_.y), yl = -s * (lx - pose_.x) + c * (ly - pose_.y);
+  const double l2 = xl * xl + yl * yl;
+  const double alpha = std::atan2(yl, xl);
+  // Turn on the spot above the threshold, until the error is half of it (no chattering at the threshold).
+  if (!rotating_ && std::abs(alpha) > options_.rotate_in_place_rad) rotating_ = true;
+  if (rotating_ && std::abs(alpha) < 0.5 * options_.rotate_in_place_rad) rotating_ = false;
+  const double w_spot = Clip(kRotateGain * alpha, options_.max_turn_rad_s);
+
+  double v = 0, k = 0;
+  if (!rotating_) {
+    k = l2 > 1e-12 ? 2.0 * yl / l2 : 0.0;
+    v = options_.max_speed_m_s * std::clamp(1.0 - 0.7 * std::abs(alpha) / options_.rotate_in_place_rad, 0.3, 1.0);
+    v = std::min(v, std::max(kMinApproachSpeed, kApproachGain * remaining_m_));
+    if (std::abs(k) * v > options_.max_turn_rad_s) v = options_.max_turn_rad_s / std::abs(k);
+  }
+  // The reactive stop: slow so that the robot can stop at the corridor's end, stop inside it. The corridor
+  // ends where the robot's sweep does, at the end of the path (else a goal near a wall could never be
+  // reached head-on; the costmap keeps the path's end radius + margin from what the map has). The scan is
+  // aged by the distance driven since it was taken.
+  bool blocked = false;
+  if (have_depth_ && depth_ahead_m_ && NsToSeconds(now - depth_time_) <= kMaxDepthAge) {
+    const double corridor = options_.costmap.robot_radius_m + std::min(options_.stop_distance_m, remaining_m_);
+    const double gap = *depth_ahead_m_ - corridor - std::max(0.0, last_v_) * NsToSeconds(now - depth_time_);
+    if (gap <= 0) {
+      blocked = true;
+    } else {
+      v = std::min(v, std::sqrt(2.0 * options_.max_accel_m_s2 * gap));
+    }
+  }
+
+  Command cmd;
+  if (blocked) {
+    // Immediate: the base's own deceleration limit is all the braking there is.
+    cmd.v = 0;
+    cmd.w = w_spot;
+    if (!rotating_ && !blocked_since_) {
+      blocked_since_ = now;
+      status_.message = "obstacle " + Format("%.2f", *depth_ahead_m_) + " m ahead" + " at " + Point(pose_.x, pose_.y) +
+                        ": stopped (goal " + std::to_string(status_.goal_id) + ")";
+    }
+  } else {
+    blocked_since_.reset();
+    cmd.v = LimitAccel(v, dt);
+    cmd.w = rotating_ ? w_spot : Clip(cmd.v * k, options_.max_turn_rad_s);
+  }
+  if (rotating_) blocked_since_.reset();  // turning on the spot is not being held up
+  last_v_ = cmd.v;
+  return cmd;
+}
+
+// --- Recovery. ---------------------------------------------------------------------------------------
+
+void Navigator::StartRecovery(FailReason cause, TimeNs now) {
+  const std::string id = " (goal " + std::to_string(status_.goal_id) + ")";
+  const std::string where = " at " + Point(pose_.x, pose_.y);
+  if (recoveries_ >= options_.max_recoveries) {
+    const std::string after = " after " + std::to_string(recoveries_) + " recoveries";
+    if (cause == FailReason::kBlocked) {
+      Finish(NavState::kFailed, FailReason::kBlocked,
+             "blocked: an obstacle " + Format("%.2f", depth_ahead_m_.value_or(0.0)) + " m ahead" + where + after + id);
+    } else {
+      Finish(NavState::kFailed, FailReason::kStuck,
+             "stuck: less than " + Format("%.2f", options_.stuck_progress_m) + " m of progress in " +
+                 Format("%.1f", options_.stuck_timeout_s) + " s" + where + ", " + Format("%.2f", remaining_m_) +
+                 " m left" + after + id);
+    }
+    return;
+  }
+  ++recoveries_;
+  recovery_cause_ = cause;
+  phase_ = RecoveryPhase::kBackUp;
+  phase_start_ = now;
+  recovery_start_ = pose_;
+  rotating_ = false;
+  blocked_since_.reset();
+  status_.state = NavState::kRecovering;
+  status_.message = "recovering (" + std::to_string(recoveries_) + "/" + std::to_string(options_.max_recoveries) +
+                    ", " + ToString(cause) + ")" + where + ": backing up" + id;
+}
+
+Command Navigator::Recover(TimeNs now, double dt) {
+  Command cmd;
+  if (phase_ == RecoveryPhase::kBackUp) {
+    // Slowly backwards (the depth camera does not see behind): kBackUpDistance, or give up after twice the
+    // time it takes.
+    const double moved = std::hypot(pose_.x - recovery_start_.x, pose_.y - recovery_start_.y);
+    if (moved < kBackUpDistance && NsToSeconds(now - phase_start_) < 2.0 * kBackUpDistance / kBackUpSpeed) {
+      cmd.v = LimitAccel(-kBackUpSpeed, dt);
+      last_v_ = cmd.v;
+      return cmd;
+    }
+    phase_ = RecoveryPhase::kRotate;
+    phase_start_ = now;
+  }
+  // Turn towards the path's lookahead point for a while, then replan from where the robot is.
+  const auto [lx, ly] = LookaheadPoint();
+  const double alpha = pose_graph::WrapAngle(std::atan2(ly - pose_.y, lx - pose_.x) - pose_.theta);
+  cmd.v = LimitAccel(0.0, dt);
+  if (std::abs(alpha) > kAlignedRad && NsToSeconds(now - phase_start_) < kRotateTimeout) {
+    cmd.w = Clip(kRotateGain * alpha, options_.max_turn_rad_s);
+    last_v_ = cmd.v;
+    return cmd;
+  }
+  const std::string why = "recovery " + std::to_string(recoveries_) + "/" + std::to_string(options_.max_recoveries) +
+                          " from " + ToString(recovery_cause_) + " done";
+  if (!Plan(now, why)) return {};
+  ResetProgress(now);
+  last_v_ = cmd.v;
+  return cmd;
+}
+
+}  // namespace ralc::navigator

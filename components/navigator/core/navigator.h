@@ -1,0 +1,182 @@
+#pragma once
+
+// The navigator: one goal at a time, from the goal to velocity commands. It plans on the inflated global
+// map (A* on a grid::Costmap from the robot's cell to the goal's, shortened by line of sight), follows the
+// shortened path with pure pursuit within the differential drive's limits, and guards the plan with what
+// the map does not know yet: a reactive stop on the depth camera's returns, replanning when the map
+// changes, stuck detection with a recovery (back up, turn back to the path, replan), a per-goal timeout and
+// a heartbeat from the goal source (no fresh heartbeat: no motion).
+//
+// Pure and deterministic: every input carries its time (nanoseconds on one clock, simulated or wall), and
+// Step() is called at the control rate (20 Hz) with the time it runs at; no threads, no clocks, no I/O.
+//
+// Frames and units: the map, the robot's pose T_map_base and the goal are in the map frame; the base frame
+// has x forward, y to the left, angles counter-clockwise in radians. A depth scan's rays are in the sensor
+// frame, placed in the base frame by its mount. Lengths in metres, speeds in m/s and rad/s, option
+// durations in seconds, times in nanoseconds.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "components/common/core/clock.h"
+#include "components/common/core/config.h"
+#include "components/grid/core/costmap.h"
+#include "components/grid/core/occupancy_grid.h"
+#include "components/pose_graph/core/se2.h"
+
+namespace ralc::navigator {
+
+using common::TimeNs;
+using pose_graph::Pose2;
+
+struct NavigatorOptions {
+  grid::CostmapOptions costmap;      // the robot's disc, margin and clearance cost ("costmap")
+  double max_speed_m_s = 0.3;        // forward speed limit (the robot never drives backwards but to recover)
+  double max_turn_rad_s = 1.2;       // turn rate limit
+  double max_accel_m_s2 = 0.5;       // on v, over each Step's dt; stops for safety (below) are immediate
+  double lookahead_m = 0.35;         // pure pursuit's lookahead along the path
+  double rotate_in_place_rad = 0.7;  // heading error to the lookahead point above which the robot turns on the spot
+  double goal_tolerance_m = 0.2;     // used when a goal gives a tolerance of 0
+  // Reactive stop: a depth return in the rectangle ahead of the robot (half-width robot radius + 0.02 m,
+  // length robot radius + this, but no longer than the path left) clamps v to 0; the robot slows before
+  // it so that it can stop in time.
+  double stop_distance_m = 0.25;
+  double replan_period_s = 2.0;      // replan at most this often when the map changed; at once when it blocks the path
+  double stuck_timeout_s = 8.0;      // no progress of stuck_progress_m towards the goal in this long: recover
+  double stuck_progress_m = 0.1;     // along the path
+  int max_recoveries = 2;            // per goal; the next stuck or blocked spell fails the goal
+  double goal_timeout_factor = 3.0;  // a goal fails after factor * (path length / max_speed) + 20 s
+  double heartbeat_timeout_s = 3.0;  // no Heartbeat() in this long during a goal: stop, fail "source_silent"
+
+  static const common::config::Schema<NavigatorOptions>& Schema();
+};
+
+enum class NavState { kIdle, kFollowing, kRecovering, kReached, kFailed, kCanceled };
+enum class FailReason { kNone, kUnreachable, kBlocked, kTimeout, kStuck, kSourceSilent, kNoMap, kNoPose };
+// "idle", "following", ...; "none", "unreachable", "blocked", "timeout", "stuck", "source_silent", "no_map",
+// "no_pose".
+const char* ToString(NavState state);
+const char* ToString(FailReason reason);
+
+// The twist to send: forward speed (m/s) and turn rate (rad/s, counter-clockwise).
+struct Command {
+  double v = 0;
+  double w = 0;
+};
+
+struct Status {
+  std::uint64_t goal_id = 0;
+  NavState state = NavState::kIdle;
+  FailReason reason = FailReason::kNone;   // set with kFailed
+  double distance_remaining_m = 0;         // along the path from the robot (straight line before a plan)
+  std::uint32_t consecutive_failures = 0;  // failed goals in a row; a reached goal resets it
+  // One line on the last state change (and on replans), e.g. "unreachable: no path from (1.00, 2.00) to
+  // (5.00, 1.00) for goal 7".
+  std::string message;
+};
+
+// One row of a depth camera: ray i at angle_min_rad + i * angle_increment_rad in the sensor frame, ranges
+// in metres; +inf: no return within range_max_m, NaN: no valid reading.
+struct DepthScan {
+  double angle_min_rad = 0;
+  double angle_increment_rad = 0;
+  double range_min_m = 0;
+  double range_max_m = 0;
+  std::vector<float> ranges;
+  Pose2 mount;  // T_base_sensor
+};
+
+class Navigator {
+ public:
+  explicit Navigator(const NavigatorOptions& options);
+
+  // The global map (map frame). Rebuilds the costmap; when it blocks the remaining path the goal is
+  // replanned at once, else at most every replan_period_s. A grid whose data does not match its size, or
+  // whose resolution is not positive, is ignored (the message says so).
+  void SetMap(const grid::OccupancyGrid& map_frame_grid, TimeNs now);
+  // The robot's pose in the map frame. A pose older than 1 s counts as none.
+  void SetPose(const Pose2& T_map_base, TimeNs now);
+  // Replaces any current goal (and counts as a heartbeat). tolerance_m <= 0: goal_tolerance_m. Re-sending
+  // the current goal (same id and target, as a latched topic redelivers it) only counts as a heartbeat.
+  void SetGoal(std::uint64_t goal_id, const Pose2& target, double tolerance_m, TimeNs now);
+  // Stops and drops the current goal (state kCanceled); nothing when no goal is active.
+  void Cancel(TimeNs now);
+  // The latest depth scan; used by Step() while younger than 0.5 s.
+  void SetDepth(const DepthScan& scan, TimeNs now);
+  // The goal source is alive.
+  void Heartbeat(TimeNs now);
+
+  // Called at the control rate; returns the velocity to send now (zero when idle, done or unsafe).
+  Command Step(TimeNs now);
+
+  const Status& status() const { return status_; }
+  // The current shortened path in the map frame, robot side first (for display); empty without a goal.
+  const std::vector<std::pair<double, double>>& path() const { return path_; }
+  const NavigatorOptions& options() const { return options_; }
+
+ private:
+  enum class RecoveryPhase { kBackUp, kRotate };
+
+  bool Active() const { return status_.state == NavState::kFollowing || status_.state == NavState::kRecovering; }
+  bool PoseFresh(TimeNs now) const;
+  bool Plan(TimeNs now, const std::string& why);
+  void Project();
+  std::pair<double, double> PointAlongPath(double s) const;
+  std::pair<double, double> LookaheadPoint() const;
+  bool RemainingPathClear() const;
+  Command Follow(TimeNs now, double dt);
+  Command Recover(TimeNs now, double dt);
+  void StartRecovery(FailReason cause, TimeNs now);
+  void ResetProgress(TimeNs now);
+  void Finish(NavState state, FailReason reason, std::string message);
+  double LimitAccel(double v, double dt) const;
+  double DistanceToTarget() const;
+
+  NavigatorOptions options_;
+  std::optional<grid::Costmap> costmap_;
+  bool have_pose_ = false;
+  Pose2 pose_;
+  TimeNs pose_time_ = 0;
+  bool have_depth_ = false;
+  std::optional<double> depth_ahead_m_;  // nearest return x (base frame) within the corridor's half-width
+  TimeNs depth_time_ = 0;
+  TimeNs heartbeat_ = 0;
+
+  // The goal.
+  Pose2 target_;
+  double tolerance_m_ = 0;
+  TimeNs goal_start_ = 0;
+  std::optional<TimeNs> deadline_;
+  double longest_path_m_ = 0;
+  std::optional<TimeNs> waiting_since_;  // map or pose missing
+
+  // The plan and the robot's progress along it.
+  std::vector<std::pair<double, double>> path_;
+  std::vector<double> cum_;    // arc length at each vertex
+  bool goal_snapped_ = false;  // the goal cell was not traversable: the path ends at the nearest one that is
+  std::size_t seg_ = 0;
+  double proj_s_ = 0;       // arc length of the robot's projection on the path
+  double remaining_m_ = 0;  // along the path from the projection, plus the distance to it
+  TimeNs last_plan_ = 0;
+  bool map_dirty_ = false;
+  double best_remaining_m_ = 0;
+  TimeNs best_time_ = 0;
+  bool rotating_ = false;
+  std::optional<TimeNs> blocked_since_;
+
+  // Recovery.
+  int recoveries_ = 0;
+  FailReason recovery_cause_ = FailReason::kNone;
+  RecoveryPhase phase_ = RecoveryPhase::kBackUp;
+  TimeNs phase_start_ = 0;
+  Pose2 recovery_start_;
+
+  double last_v_ = 0;
+  std::optional<TimeNs> last_step_;
+  Status status_;
+};
+
+}  // namespace ralc::navigator

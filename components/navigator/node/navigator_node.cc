@@ -1,0 +1,135 @@
+#include "components/navigator/node/navigator_node.h"
+
+#include <cmath>
+
+#include "components/common/core/topics.h"
+
+namespace ralc::navigator {
+
+namespace topics = common::topics;
+using common::config::Range;
+
+const common::config::Schema<NavigatorNodeOptions>& NavigatorNodeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<NavigatorNodeOptions>()
+          .Nested("navigator", &NavigatorNodeOptions::navigator, NavigatorOptions::Schema(), "planning and control")
+          .Field("control_rate_hz", &NavigatorNodeOptions::control_rate_hz, "control/cmd_vel rate (sim time)",
+                 Range<double>{1, 200})
+          .Field("status_period_s", &NavigatorNodeOptions::status_period_s, "navigation/status at least this often",
+                 Range<double>{0.05, 60})
+          .Field("depth_mount", &NavigatorNodeOptions::depth_mount, "depth camera in the base frame: [x, y, yaw]")
+          .Check([](const NavigatorNodeOptions& o) -> std::optional<common::config::Violation> {
+            if (o.depth_mount.size() != 3) return common::config::Violation{"depth_mount", "expected [x, y, yaw]"};
+            return std::nullopt;
+          });
+  return schema;
+}
+
+namespace {
+
+ralc_msgs::NavigationState ToMsg(NavState s) {
+  switch (s) {
+    case NavState::kIdle: return ralc_msgs::NAV_IDLE;
+    case NavState::kFollowing: return ralc_msgs::NAV_FOLLOWING;
+    case NavState::kRecovering: return ralc_msgs::NAV_FOLLOWING;
+    case NavState::kReached: return ralc_msgs::NAV_REACHED;
+    case NavState::kFailed: return ralc_msgs::NAV_FAILED;
+    case NavState::kCanceled: return ralc_msgs::NAV_CANCELED;
+  }
+  return ralc_msgs::NAV_IDLE;
+}
+
+}  // namespace
+
+NavigatorNode::NavigatorNode(runtime::NodeContext& ctx, const NavigatorNodeOptions& options)
+    : ctx_(ctx), options_(options), navigator_(options.navigator) {
+  cmd_pub_ = ctx_.Advertise<ralc_msgs::TwistStamped2D>(topics::kCmdVel);
+  status_pub_ = ctx_.Advertise<ralc_msgs::NavigationStatus>(topics::kNavigationStatus);
+  goal_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationGoal>(topics::kGoal, [this](const ralc_msgs::ExplorationGoal& m) {
+    if (m.goal_id() == goal_id_ || exploration_over_) return;
+    const auto& t = m.target();
+    if (!std::isfinite(t.x()) || !std::isfinite(t.y()) || !std::isfinite(t.yaw())) return;
+    goal_id_ = m.goal_id();
+    ++goals_;
+    navigator_.SetGoal(m.goal_id(), Pose2{t.x(), t.y(), t.yaw()}, m.tolerance_m(), ctx_.Now());
+    PublishStatus();
+  });
+  state_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationState>(
+      topics::kExplorationState, [this](const ralc_msgs::ExplorationState& m) {
+        navigator_.Heartbeat(ctx_.Now());
+        if ((m.phase() == ralc_msgs::EXPLORATION_FINISHED || m.phase() == ralc_msgs::EXPLORATION_FAILED) &&
+            !exploration_over_) {
+          exploration_over_ = true;
+          navigator_.Cancel(ctx_.Now());
+          PublishStatus();
+        }
+      });
+  map_sub_ = ctx_.Subscribe<ralc_msgs::OccupancyGrid>(topics::kGlobalMap, [this](const ralc_msgs::OccupancyGrid& m) {
+    if (const auto g = grid::FromMsg(m)) navigator_.SetMap(*g, ctx_.Now());
+  });
+  odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
+    pose_.OnOdometry(m);
+    if (const auto p = pose_.T_map_base()) navigator_.SetPose(*p, ctx_.Now());
+  });
+  graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
+    pose_.OnPoseGraph(m);
+    if (const auto p = pose_.T_map_base()) navigator_.SetPose(*p, ctx_.Now());
+  });
+  depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
+    DepthScan s;
+    s.angle_min_rad = m.angle_min_rad();
+    s.angle_increment_rad = m.angle_increment_rad();
+    s.range_min_m = m.range_min_m();
+    s.range_max_m = m.range_max_m();
+    s.ranges = m.ranges();
+    s.mount = Pose2{options_.depth_mount[0], options_.depth_mount[1], options_.depth_mount[2]};
+    if (!std::isfinite(s.angle_min_rad) || !std::isfinite(s.angle_increment_rad) || s.ranges.size() > 100000) return;
+    navigator_.SetDepth(s, ctx_.Now());
+  });
+  ctx_.AddTimer(1.0 / options_.control_rate_hz, [this] { OnControl(); });
+}
+
+NavigatorNode::~NavigatorNode() {
+  ctx_.log().info("{} goals: {} reached, {} failed; last: {}", goals_, reached_, failed_, last_status_.message);
+}
+
+void NavigatorNode::OnControl() {
+  const Command c = navigator_.Step(ctx_.Now());
+  ralc_msgs::TwistStamped2D cmd;
+  cmd.header().stamp_ns(ctx_.Now());
+  cmd.header().frame_id("base");
+  cmd.header().seq(cmd_seq_++);
+  cmd.twist().vx(exploration_over_ ? 0.0 : c.v);
+  cmd.twist().wz(exploration_over_ ? 0.0 : c.w);
+  cmd_pub_->Write(cmd);
+  const Status& s = navigator_.status();
+  const bool changed = s.state != last_status_.state || s.goal_id != last_status_.goal_id;
+  if (changed || last_status_ns_ < 0 || ctx_.Now() - last_status_ns_ >= common::SecondsToNs(options_.status_period_s)) {
+    PublishStatus();
+  }
+}
+
+void NavigatorNode::PublishStatus() {
+  const Status& s = navigator_.status();
+  if (s.state != last_status_.state || s.goal_id != last_status_.goal_id) {
+    if (s.state == NavState::kReached) ++reached_;
+    if (s.state == NavState::kFailed) ++failed_;
+    if (s.state == NavState::kFailed || s.state == NavState::kReached || s.state == NavState::kCanceled) {
+      ctx_.log().info("goal {}: {}", s.goal_id, s.message);
+    }
+  }
+  ralc_msgs::NavigationStatus m;
+  m.header().stamp_ns(ctx_.Now());
+  m.header().frame_id("map");
+  m.header().seq(status_seq_++);
+  m.goal_id(s.goal_id);
+  m.state(ToMsg(s.state));
+  m.distance_remaining_m(static_cast<float>(s.distance_remaining_m));
+  m.consecutive_failures(s.consecutive_failures);
+  m.message(s.message);
+  status_pub_->Write(m);
+  last_status_ = s;
+  last_status_ns_ = ctx_.Now();
+}
+
+}  // namespace ralc::navigator

@@ -1,0 +1,13 @@
+# ralc_explorer: the exploration flow chart (components/explorer).
+explorer:
+  method: frontier
+  cycle_period_s: 1.0           # planning cycle, sim time
+  no_frontier_cycles: 3         # cycles without a reachable frontier before returning to the dock
+  same_target_m: 0.6
+  goal_tolerance_m: 0.35
+  dock_tolerance_m: 0.25
+  max_consecutive_failures: 10
+  dock_attempts: 3
+  start_timeout_s: 30
+exit_when_done: true            # end the process (and a stack with shutdown_on_exit) when done
+report_json: ""

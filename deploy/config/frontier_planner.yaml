@@ -1,0 +1,16 @@
+# ralc_frontier_planner: frontiers of the global map and their cost (components/frontier_planner).
+planner:
+  costmap:
+    robot_radius_m: 0.17
+    safety_margin_m: 0.05       # lethal closer than radius + margin to an occupied cell
+    inflation_m: 0.4            # extra path cost decays to 0 over this beyond the lethal distance
+    clearance_cost: 3.0
+  beta_angle: 0.5               # beta_1: metres of path per radian of turn
+  beta_switch: 1.0              # beta_3: metres of path a change of target costs
+  beta_gain: 0.02               # beta_4: metres of path per frontier cell
+  min_frontier_cells: 6
+  max_cluster_extent_m: 2.0
+  reach_radius_m: 1.0           # targets: a reachable cell within this of the frontier
+  same_target_m: 0.6
+  blacklist_radius_m: 0.6
+  unreachable_cycles: 3
