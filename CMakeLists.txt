@@ -64,4 +64,5 @@ install(DIRECTORY ${CMAKE_BINARY_DIR}/bin/ DESTINATION bin USE_SOURCE_PERMISSION
   PATTERN "tests" EXCLUDE)
 install(DIRECTORY deploy/profiles deploy/config deploy/stacks DESTINATION share/ralc)
 install(FILES sim_bridge/plans/home.yaml sim_bridge/plans/home.pgm sim_bridge/plans/office.yaml
-  sim_bridge/plans/office.pgm DESTINATION share/ralc/plans)
+  sim_bridge/plans/office.pgm sim_bridge/plans/two_rooms.yaml sim_bridge/plans/two_rooms.pgm
+  DESTINATION share/ralc/plans)

@@ -62,6 +62,13 @@ ralc_add_test(slam_multiprocess_test
   TIMEOUT 240
   DOMAIN 80)
 
+ralc_add_test(explore_multiprocess_test
+  SOURCES explore_multiprocess_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 300
+  DOMAIN 85)
+
 # `ralc bench sim` end to end, short.
 ralc_add_test(bench_sim_smoke_test
   SOURCES bench_sim_smoke_test.cc

@@ -342,7 +342,7 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   auto flags = std::make_shared<ExploreFlags>();
   auto* cmd = parent.add_subcommand(
       "explore", "Explore a plan with the whole stack as separate processes; map, metrics and a picture in --out");
-  cmd->add_option("--plan", flags->plan, "Built-in plan (home, office) or a map_server .yaml / HouseExpo .json")
+  cmd->add_option("--plan", flags->plan, "Built-in plan (home, office, two_rooms) or a map_server .yaml / HouseExpo .json")
       ->capture_default_str();
   cmd->add_option("--method", flags->method, "Exploration method (frontier)")->capture_default_str();
   cmd->add_option("--seed", flags->seed, "Simulator seed (sensor noise, landmarks)")->capture_default_str();

@@ -74,7 +74,7 @@ void AddSimCommand(CLI::App& parent, int& exit_code) {
   sim->require_subcommand(1);
   auto flags = std::make_shared<RenderFlags>();
   auto* render = sim->add_subcommand("render", "Draw a plan's walls, free space, landmarks and dock into a PNG");
-  render->add_option("--plan", flags->plan, "Built-in plan (home, office) or a map_server .yaml / HouseExpo .json")
+  render->add_option("--plan", flags->plan, "Built-in plan (home, office, two_rooms) or a map_server .yaml / HouseExpo .json")
       ->required();
   render->add_option("-o,--output", flags->output, "PNG file to write")->required();
   render->add_option("--dock", flags->dock, "Dock pose x,y,yaw in metres/radians (default: chosen automatically)")

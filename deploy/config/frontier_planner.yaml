@@ -14,3 +14,4 @@ planner:
   same_target_m: 0.6
   blacklist_radius_m: 0.6
   unreachable_cycles: 3
+  max_failures: 3               # a blacklisted place is retried when nothing else is left, until this

@@ -6,7 +6,7 @@ navigator:
     inflation_m: 0.4
     clearance_cost: 3.0
   max_speed_m_s: 0.3
-  max_turn_rad_s: 1.2
+  max_turn_rad_s: 0.8
   max_accel_m_s2: 0.5
   lookahead_m: 0.35
   rotate_in_place_rad: 0.7
@@ -18,6 +18,8 @@ navigator:
   max_recoveries: 2
   goal_timeout_factor: 3.0
   heartbeat_timeout_s: 3.0
+  align_heading: true           # at the goal, face the goal's heading (the frontier it was chosen for)
+  heading_tolerance_rad: 0.3
 control_rate_hz: 20
 status_period_s: 1.0
 depth_mount: [0.12, 0.0, 0.0]

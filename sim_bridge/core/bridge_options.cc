@@ -25,7 +25,7 @@ const common::config::Schema<LockstepOptions>& LockstepOptions::Schema() {
 const common::config::Schema<BridgeOptions>& BridgeOptions::Schema() {
   static const auto schema =
       common::config::Schema<BridgeOptions>()
-          .Field("plan", &BridgeOptions::plan, "built-in plan (home, office) or a .yaml / .json floor plan")
+          .Field("plan", &BridgeOptions::plan, "built-in plan (home, office, two_rooms) or a .yaml / .json floor plan")
           .Field("real_time_factor", &BridgeOptions::real_time_factor,
                  "free running: sim seconds per wall second (0: as fast as possible)", Range<double>{0.0, 100000.0})
           .Field("max_sim_time_s", &BridgeOptions::max_sim_time_s, "stop at this sim time (0: never)",

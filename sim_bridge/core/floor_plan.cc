@@ -273,7 +273,7 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
   return plan;
 }
 
-std::vector<std::string> BuiltinPlans() { return {"home", "office"}; }
+std::vector<std::string> BuiltinPlans() { return {"home", "office", "two_rooms"}; }
 
 std::string DefaultPlansDir() {
   if (const char* d = std::getenv("RALC_PLANS_DIR"); d != nullptr && *d != '\0') return d;

@@ -208,7 +208,7 @@ TEST(MapServer, ExploreBenchMapsLoadAsTheyAre) {
 
 TEST(LoadPlan, ResolvesBuiltinsAndFileTypes) {
   TempDir dir;
-  EXPECT_NE(ErrorOf([&] { LoadPlan("castle", dir.path()); }).find("not a built-in plan (home, office)"),
+  EXPECT_NE(ErrorOf([&] { LoadPlan("castle", dir.path()); }).find("not a built-in plan (home, office, two_rooms)"),
             std::string::npos);
   const auto f = dir.Write("l.json", R"({"verts": [[0,0],[2,0],[2,2],[0,2]]})");
   EXPECT_NEAR(LoadPlan(f, dir.path()).FreeArea_m2(), 4.0, 0.05);

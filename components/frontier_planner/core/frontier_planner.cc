@@ -30,6 +30,9 @@ const common::config::Schema<FrontierOptions>& FrontierOptions::Schema() {
                  Range<double>{0, 10})
           .Field("blacklist_radius_m", &FrontierOptions::blacklist_radius_m, "around a blacklisted target",
                  Range<double>{0, 10})
+          .Field("max_failures", &FrontierOptions::max_failures,
+                 "a blacklisted place is retried when nothing else is left until it failed this often",
+                 Range<int>{1, 1000})
           .Field("unreachable_cycles", &FrontierOptions::unreachable_cycles,
                  "a cluster unreachable this many cycles in a row is blacklisted", Range<int>{1, 1000});
   return schema;
@@ -53,7 +56,10 @@ bool IsFrontierCell(const grid::Costmap& m, int cell) {
   const auto& g = m.grid();
   const int c = cell % g.width, r = cell / g.width;
   for (const auto& [dc, dr] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-    if (g.InBounds(c + dc, r + dr) && m.Unknown(g.Index(c + dc, r + dr))) return true;
+    // Unknown, or observed too little to be free or occupied (the fringe of what the sensor saw).
+    if (!g.InBounds(c + dc, r + dr)) continue;
+    const int v = g.Index(c + dc, r + dr);
+    if (!m.Free(v) && !m.Occupied(v)) return true;
   }
   return false;
 }
@@ -160,7 +166,14 @@ std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& m, int start)
 FrontierPlanner::FrontierPlanner(const FrontierOptions& options) : options_(options) {}
 
 void FrontierPlanner::ReportFailure(double x, double y, const std::string& reason) {
-  blacklist_.push_back({x, y, reason});
+  for (auto& b : blacklist_) {
+    if (std::hypot(b.x - x, b.y - y) <= options_.blacklist_radius_m) {
+      ++b.failures;
+      b.reason = reason;
+      return;
+    }
+  }
+  blacklist_.push_back({x, y, reason, 1});
 }
 
 void FrontierPlanner::SetPrevious(double x, double y) { previous_ = std::pair{x, y}; }
@@ -225,6 +238,7 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
   const int reach = static_cast<int>(std::ceil(options_.reach_radius_m / map.resolution_m));
   const double r2 = 1.0 * reach * reach;
   std::vector<std::pair<std::pair<double, double>, int>> streak;
+  std::vector<std::size_t> soft;  // candidates blacklisted for now
   double best_cost = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < out.frontiers.size(); ++i) {
     Frontier& f = out.frontiers[i];
@@ -255,20 +269,24 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
       }
       streak.push_back({{f.centroid_x, f.centroid_y}, n});
       if (n == options_.unreachable_cycles) {
-        blacklist_.push_back({f.centroid_x, f.centroid_y, f.reason + " (" + std::to_string(n) + " cycles)"});
+        ReportFailure(f.centroid_x, f.centroid_y, f.reason + " (" + std::to_string(n) + " cycles)");
       }
       continue;
     }
     std::tie(f.target_x, f.target_y) = m.Centre(target);
-    if (const BlacklistEntry* b = Blacklisted(f.target_x, f.target_y)) {
-      f.reason = "blacklisted: " + b->reason;
+    const BlacklistEntry* b = Blacklisted(f.target_x, f.target_y);
+    if (b == nullptr) b = Blacklisted(f.centroid_x, f.centroid_y);
+    if (b != nullptr && b->failures >= options_.max_failures) {
+      f.reason = "blacklisted (" + std::to_string(b->failures) + " failures): " + b->reason;
       continue;
     }
-    if (const BlacklistEntry* b = Blacklisted(f.centroid_x, f.centroid_y)) {
-      f.reason = "blacklisted: " + b->reason;
-      continue;
+    if (b != nullptr) {
+      f.reason = "blacklisted for now (" + std::to_string(b->failures) + " of " +
+                 std::to_string(options_.max_failures) +
+                 " failures; tried again when nothing else is left): " + b->reason;
+      soft.push_back(i);
     }
-    f.reachable = true;
+    f.reachable = b == nullptr;
     f.path_length_m = wf.length[target];
     // The heading of the first 0.5 m of the path.
     const std::vector<int> path = wf.PathTo(target);
@@ -285,7 +303,15 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
             : (previous_ ? 1.0 : 0.0);
     f.cost = f.path_length_m + options_.beta_angle * f.turn_rad + options_.beta_switch * f.switch_cost -
              options_.beta_gain * f.gain;
-    if (f.cost < best_cost) best_cost = f.cost, out.best = i;
+    if (b == nullptr && f.cost < best_cost) best_cost = f.cost, out.best = i;
+  }
+  // Nothing else left: the places blacklisted for now get another chance.
+  bool retry = false;
+  if (!std::isfinite(best_cost)) {
+    for (const std::size_t i : soft) {
+      if (out.frontiers[i].cost < best_cost) best_cost = out.frontiers[i].cost, out.best = i, retry = true;
+    }
+    if (retry) out.frontiers[out.best].reachable = true;
   }
   unreachable_streak_ = std::move(streak);
   char buf[256];
@@ -303,9 +329,9 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
     previous_ = std::pair{f.target_x, f.target_y};
     std::snprintf(buf, sizeof buf,
                   "target (%.2f, %.2f): C = %.2f (path %.2f m, turn %.2f rad, switch %.0f, gain %.0f cells) of %zu "
-                  "clusters",
+                  "clusters%s",
                   f.target_x, f.target_y, f.cost, f.path_length_m, f.turn_rad, f.switch_cost, f.gain,
-                  out.frontiers.size());
+                  out.frontiers.size(), retry ? "; a place blacklisted for now, tried again" : "");
   }
   out.reason = buf;
   out.scan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -13,7 +13,9 @@
 // C_S: 1 when the target differs from the previous one (farther than same_target_m), else 0;
 // G:   the frontier cluster's size in cells.
 //
-// Frontier cells are known-free cells with an unknown 4-neighbour. WFD runs a breadth-first search over
+// Frontier cells are known-free cells with a 4-neighbour that is unknown or neither free nor occupied
+// (cells seen too little to be classified are the fringe of the map just as unknown ones are: a band of
+// them at the end of the depth camera's range would otherwise hide every frontier). WFD runs a breadth-first search over
 // the known free space from the robot ("map-open" list) and, at each frontier cell it meets, a second one
 // along the connected frontier cells ("frontier-open" list), so only the space the robot can see from
 // where it is is scanned. Each cycle scans anew: on the home plan at 5 cm a full scan is ~1 ms (docs),
@@ -21,8 +23,10 @@
 //
 // A cluster is unreachable when no traversable cell within reach_radius_m of any of its cells is reached
 // by the wavefront; a target the navigator failed to reach is blacklisted (ReportFailure) and so is a
-// cluster found unreachable unreachable_cycles cycles in a row, each with its reason. "No frontier" and
-// "no reachable frontier" are explicit outcomes.
+// cluster found unreachable unreachable_cycles cycles in a row, each with its reason. A blacklisted place
+// is skipped while other frontiers are left and tried again when none is (a failure may have been
+// transient: a pose correction, a map not yet settled), until it failed max_failures times. "No frontier"
+// and "no reachable frontier" are explicit outcomes.
 
 #include <cstdint>
 #include <optional>
@@ -47,6 +51,7 @@ struct FrontierOptions {
   double reach_radius_m = 1.0;        // a target is a reachable cell within this of the frontier
   double same_target_m = 0.6;         // a target this close to the previous one is the same (no switch cost)
   double blacklist_radius_m = 0.6;    // around a blacklisted target
+  int max_failures = 3;               // a blacklisted place is retried when nothing else is left, until this
   int unreachable_cycles = 3;         // a cluster unreachable this many cycles in a row is blacklisted
 
   static const common::config::Schema<FrontierOptions>& Schema();
@@ -84,10 +89,11 @@ struct Proposal {
 
 struct BlacklistEntry {
   double x = 0, y = 0;
-  std::string reason;
+  std::string reason;  // the last failure's
+  int failures = 1;    // soft below max_failures (retried when no other frontier is left), then for good
 };
 
-// Frontier cells (known free with an unknown 4-neighbour) grouped into connected frontiers by WFD from
+// Frontier cells (known free with an unknown or unclassified 4-neighbour) grouped into connected frontiers by WFD from
 // `start` (through known free cells), in discovery order. Exposed for tests.
 std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& costmap, int start);
 

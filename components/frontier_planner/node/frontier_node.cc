@@ -1,5 +1,8 @@
 #include "components/frontier_planner/node/frontier_node.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "components/common/core/topics.h"
 
 namespace ralc::frontier {
@@ -35,11 +38,19 @@ FrontierNode::FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions&
   nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(
       topics::kNavigationStatus, [this](const ralc_msgs::NavigationStatus& m) {
         const auto it = goals_.find(m.goal_id());
-        if (it == goals_.end() || m.state() != ralc_msgs::NAV_FAILED) return;
-        planner_.ReportFailure(it->second.x, it->second.y, "navigation: " + m.message());
-        ctx_.log().info("target ({:.2f}, {:.2f}) blacklisted: navigation: {}", it->second.x, it->second.y, m.message());
-        ++failures_;
-        goals_.erase(it);
+        if (it == goals_.end()) return;
+        if (m.state() == ralc_msgs::NAV_FAILED) {
+          planner_.ReportFailure(it->second.x, it->second.y, "navigation: " + m.message());
+          ctx_.log().info("target ({:.2f}, {:.2f}) blacklisted: navigation: {}", it->second.x, it->second.y,
+                          m.message());
+          ++failures_;
+          goals_.erase(it);
+        } else if (m.state() == ralc_msgs::NAV_REACHED) {
+          // Reached and facing the frontier: a frontier still proposed there is one the sensor cannot
+          // resolve (the fringe of a wall, a glass-like gap); it counts as a failure of that place.
+          reached_.push_back(it->second);
+          goals_.erase(it);
+        }
       });
   state_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationState>(
       topics::kExplorationState, [this](const ralc_msgs::ExplorationState& m) { OnState(m); });
@@ -67,7 +78,20 @@ void FrontierNode::OnState(const ralc_msgs::ExplorationState& m) {
     p.valid(false);
     p.reason(!map_ ? "no map yet" : "no pose yet");
   } else {
-    const Proposal r = planner_.Plan(*map_, *robot);
+    Proposal r = planner_.Plan(*map_, *robot);
+    // A target reached in an earlier cycle proposed again: blacklist the place (soft) and plan anew.
+    for (int again = 0; again < 3 && r.target() != nullptr; ++again) {
+      const Frontier* f = r.target();
+      const auto visited = std::find_if(reached_.begin(), reached_.end(), [&](const Pose2& v) {
+        return std::hypot(v.x - f->target_x, v.y - f->target_y) <= options_.planner.same_target_m;
+      });
+      if (visited == reached_.end()) break;
+      planner_.ReportFailure(f->target_x, f->target_y, "reached, and still a frontier");
+      ctx_.log().info("target ({:.2f}, {:.2f}) reached but still a frontier: blacklisted for now", f->target_x,
+                      f->target_y);
+      reached_.erase(visited);
+      r = planner_.Plan(*map_, *robot);
+    }
     ++plans_;
     scan_ms_total_ += r.scan_ms;
     scan_ms_max_ = std::max(scan_ms_max_, r.scan_ms);

@@ -7,6 +7,7 @@
 
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "components/common/runtime/node_context.h"
 #include "components/frontier_planner/core/frontier_planner.h"
@@ -35,6 +36,7 @@ class FrontierNode : public runtime::Node {
   grid::MapPose pose_;
   std::uint32_t last_cycle_ = 0;
   std::map<std::uint64_t, Pose2> goals_;  // frontier goals by id, to blacklist failed ones
+  std::vector<Pose2> reached_;            // targets reached: proposed again, they are blacklisted
   std::uint64_t seq_ = 0, plans_ = 0, failures_ = 0;
   double scan_ms_total_ = 0, scan_ms_max_ = 0;
   std::string last_reason_;

@@ -193,8 +193,21 @@ TEST(FrontierPlanner, AFailedTargetIsNotProposedAgain) {
   bool named = false;
   for (const auto& f : q.frontiers) named |= f.reason.find("navigation: blocked") != std::string::npos;
   EXPECT_TRUE(named);
+  // Both failed once: nothing else is left, so the cheaper one is tried again...
   planner.ReportFailure(q.target()->target_x, q.target()->target_y, "navigation: timeout");
-  EXPECT_EQ(planner.Plan(g, robot).outcome, Outcome::kNoReachableFrontier);
+  const Proposal again = planner.Plan(g, robot);
+  ASSERT_EQ(again.outcome, Outcome::kTarget);
+  EXPECT_NE(again.reason.find("tried again"), std::string::npos) << again.reason;
+  // ... until every place failed max_failures (3) times.
+  for (int k = 0; k < 2; ++k) {
+    planner.ReportFailure(x, y, "navigation: blocked");
+    planner.ReportFailure(q.target()->target_x, q.target()->target_y, "navigation: timeout");
+  }
+  EXPECT_EQ(planner.blacklist().size(), 2u);
+  EXPECT_EQ(planner.blacklist()[0].failures, 3);
+  const Proposal none = planner.Plan(g, robot);
+  EXPECT_EQ(none.outcome, Outcome::kNoReachableFrontier);
+  EXPECT_NE(none.frontiers[0].reason.find("3 failures"), std::string::npos) << none.frontiers[0].reason;
 }
 
 TEST(FrontierPlanner, ARegionKeepsOnlyItsFrontiersAndSaysWhenItHasNone) {

@@ -102,7 +102,11 @@ const common::config::Schema<NavigatorOptions>& NavigatorOptions::Schema() {
           .Field("goal_timeout_factor", &NavigatorOptions::goal_timeout_factor,
                  "a goal fails after factor * path length / max speed + 20 s", Range<double>{1.0, 100.0})
           .Field("heartbeat_timeout_s", &NavigatorOptions::heartbeat_timeout_s,
-                 "no heartbeat from the goal source in this long: stop and fail", Range<double>{0.05, 600.0});
+                 "no heartbeat from the goal source in this long: stop and fail", Range<double>{0.05, 600.0})
+          .Field("align_heading", &NavigatorOptions::align_heading,
+                 "at the goal's position, turn to the goal's heading before reporting it reached")
+          .Field("heading_tolerance_rad", &NavigatorOptions::heading_tolerance_rad, "for align_heading",
+                 Range<double>{0.01, 3.2});
   return schema;
 }
 
@@ -408,6 +412,12 @@ Command Navigator::Step(TimeNs now) {
 
   const double to_target = DistanceToTarget();
   auto reached = [&]() {
+    const double heading_error = pose_graph::WrapAngle(target_.theta - pose_.theta);
+    if (options_.align_heading && std::abs(heading_error) > options_.heading_tolerance_rad) {
+      status_.message = "at goal " + std::to_string(status_.goal_id) + ": turning to its heading";
+      last_v_ = 0;
+      return Command{0.0, Clip(kRotateGain * heading_error, options_.max_turn_rad_s)};
+    }
     Finish(NavState::kReached, FailReason::kNone,
            "reached goal " + std::to_string(status_.goal_id) + ": " + Format("%.2f", to_target) + " m from " +
                Point(target_.x, target_.y) + " after " + Format("%.1f", NsToSeconds(now - goal_start_)) + " s" +

@@ -50,6 +50,11 @@ struct NavigatorOptions {
   int max_recoveries = 2;            // per goal; the next stuck or blocked spell fails the goal
   double goal_timeout_factor = 3.0;  // a goal fails after factor * (path length / max_speed) + 20 s
   double heartbeat_timeout_s = 3.0;  // no Heartbeat() in this long during a goal: stop, fail "source_silent"
+  // At the goal's position, turn on the spot to the goal's heading (within heading_tolerance_rad) before
+  // reporting it reached: an explorer's goal faces the frontier it was chosen for, and a forward-looking
+  // camera only maps what it faces.
+  bool align_heading = false;
+  double heading_tolerance_rad = 0.3;
 
   static const common::config::Schema<NavigatorOptions>& Schema();
 };

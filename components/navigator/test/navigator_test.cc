@@ -660,7 +660,7 @@ TEST(NavigatorOptions, SchemaRejectsOutOfRangeValues) {
   EXPECT_DOUBLE_EQ(o.max_speed_m_s, 0.4);
   EXPECT_DOUBLE_EQ(o.costmap.safety_margin_m, 0.1);
   EXPECT_DOUBLE_EQ(o.lookahead_m, 0.35);                     // absent keys keep their defaults
-  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 14u);  // costmap + 13
+  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 16u);  // costmap + 15
 }
 
 TEST(Navigator, NamesStatesAndReasons) {
