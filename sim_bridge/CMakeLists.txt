@@ -5,7 +5,7 @@ find_package(PNG REQUIRED)
 ralc_add_core_library(ralc_sim_core
   SOURCES core/floor_plan.cc core/walls.cc core/world.cc core/render.cc core/sensors.cc core/simulator.cc
           core/bridge_options.cc core/tour.cc
-  DEPS ralc_common_core box2d::box2d PNG::PNG nlohmann_json::nlohmann_json)
+  DEPS ralc_common_core ralc_grid_core box2d::box2d PNG::PNG nlohmann_json::nlohmann_json)
 target_compile_definitions(ralc_sim_core PRIVATE RALC_SOURCE_PLANS_DIR="${CMAKE_SOURCE_DIR}/sim_bridge/plans")
 
 ralc_add_library(ralc_sim_node

@@ -273,6 +273,20 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
   return plan;
 }
 
+grid::OccupancyGrid ToOccupancyGrid(const FloorPlan& plan) {
+  grid::OccupancyGrid g;
+  g.resolution_m = plan.resolution_m;
+  g.width = plan.width;
+  g.height = plan.height;
+  g.origin_x = plan.origin_x;
+  g.origin_y = plan.origin_y;
+  g.data.resize(plan.cells.size());
+  for (std::size_t i = 0; i < plan.cells.size(); ++i) {
+    g.data[i] = plan.cells[i] == Cell::kFree ? 0 : (plan.cells[i] == Cell::kOccupied ? 100 : -1);
+  }
+  return g;
+}
+
 std::vector<std::string> BuiltinPlans() { return {"home", "office", "two_rooms"}; }
 
 std::string DefaultPlansDir() {

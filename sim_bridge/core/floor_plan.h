@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "components/grid/core/occupancy_grid.h"
+
 namespace ralc::sim {
 
 enum class Cell : std::uint8_t { kFree = 0, kOccupied = 1, kUnknown = 2 };
@@ -72,6 +74,9 @@ FloorPlan LoadMapServer(const std::string& yaml_path);
 // HouseExpo JSON: `verts`, one outer polygon in metres (interior walls are thin slits of it). Rasterized at
 // `resolution_m`: a cell is free when its centre is inside the polygon; a margin of solid cells surrounds it.
 FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m = 0.05);
+
+// The plan as an occupancy grid (free 0, occupied 100, unknown -1): what a perfect mapper would publish.
+grid::OccupancyGrid ToOccupancyGrid(const FloorPlan& plan);
 
 // A built-in plan name (see BuiltinPlans()) or a file (.yaml map_server, .json HouseExpo).
 // `plans_dir` is where the built-in plans live.

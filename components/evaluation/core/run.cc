@@ -69,19 +69,7 @@ std::optional<Pose2> PoseAt(const std::vector<StampedPose>& trajectory, common::
   return best->pose;
 }
 
-Grid GridFromPlan(const sim::FloorPlan& plan) {
-  Grid g;
-  g.resolution_m = plan.resolution_m;
-  g.width = plan.width;
-  g.height = plan.height;
-  g.origin_x = plan.origin_x;
-  g.origin_y = plan.origin_y;
-  g.data.resize(plan.cells.size());
-  for (std::size_t i = 0; i < plan.cells.size(); ++i) {
-    g.data[i] = plan.cells[i] == sim::Cell::kFree ? 0 : (plan.cells[i] == sim::Cell::kOccupied ? 100 : -1);
-  }
-  return g;
-}
+Grid GridFromPlan(const sim::FloorPlan& plan) { return sim::ToOccupancyGrid(plan); }
 
 Grid ReadMapServerGrid(const std::string& yaml_path) { return GridFromPlan(sim::LoadMapServer(yaml_path)); }
 
@@ -305,24 +293,20 @@ sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, i
         if (map.InBounds(c, r) && (c - c0) * (c - c0) + (r - r0) * (r - r0) <= radius * radius)
           swept[map.Index(c, r)] = std::max(swept[map.Index(c, r)], v);
   };
-  for (std::size_t i = 0; i < trajectory.size(); ++i) {
-    const Pose2& a = trajectory[i];
-    const Pose2& b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
-    const int steps = std::max(1, static_cast<int>(std::hypot(b.x - a.x, b.y - a.y) / (0.5 * map.resolution_m)));
-    for (int k = 0; k < steps; ++k) {
-      const double t = static_cast<double>(k) / steps;
-      mark(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), 1, rad);
+  // Along the trajectory: the disc (1), then the centre line on top (2).
+  auto sweep = [&](std::uint8_t v, int radius) {
+    for (std::size_t i = 0; i < trajectory.size(); ++i) {
+      const Pose2& a = trajectory[i];
+      const Pose2& b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
+      const int steps = std::max(1, static_cast<int>(std::hypot(b.x - a.x, b.y - a.y) / (0.5 * map.resolution_m)));
+      for (int k = 0; k < steps; ++k) {
+        const double t = static_cast<double>(k) / steps;
+        mark(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), v, radius);
+      }
     }
-  }
-  for (std::size_t i = 0; i < trajectory.size(); ++i) {
-    const Pose2& a = trajectory[i];
-    const Pose2& b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
-    const int steps = std::max(1, static_cast<int>(std::hypot(b.x - a.x, b.y - a.y) / (0.5 * map.resolution_m)));
-    for (int k = 0; k < steps; ++k) {
-      const double t = static_cast<double>(k) / steps;
-      mark(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), 2, 0);
-    }
-  }
+  };
+  sweep(1, rad);
+  sweep(2, 0);
   if (!trajectory.empty()) mark(trajectory.front().x, trajectory.front().y, 3, rad);
   for (int row = 0; row < map.height; ++row) {
     for (int col = 0; col < map.width; ++col) {

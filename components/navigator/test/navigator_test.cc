@@ -36,19 +36,7 @@ void AddWall(sim::FloorPlan& p, double x0, double y0, double x1, double y1) {
 }
 
 // The plan as the mapper would publish it: free 0, occupied 100, unknown -1.
-grid::OccupancyGrid ToGrid(const sim::FloorPlan& p) {
-  grid::OccupancyGrid g;
-  g.resolution_m = p.resolution_m;
-  g.width = p.width;
-  g.height = p.height;
-  g.origin_x = p.origin_x;
-  g.origin_y = p.origin_y;
-  g.data.resize(p.cells.size());
-  for (std::size_t k = 0; k < p.cells.size(); ++k) {
-    g.data[k] = p.cells[k] == sim::Cell::kFree ? 0 : p.cells[k] == sim::Cell::kOccupied ? 100 : -1;
-  }
-  return g;
-}
+grid::OccupancyGrid ToGrid(const sim::FloorPlan& p) { return sim::ToOccupancyGrid(p); }
 
 Pose2 ToPose(const sim::Pose2& p) { return Pose2{p.x, p.y, p.yaw}; }
 
