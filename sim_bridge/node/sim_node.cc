@@ -145,10 +145,20 @@ void SimBridgeNode::PublishClock(std::uint64_t tick, common::TimeNs t) {
   c.tick(tick);
   c.lockstep(options_.lockstep.enabled);
   c.real_time_factor(options_.real_time_factor);
-  for (const auto& [topic, next] : seq_) {
+  // What the simulator published up to this tick, and what the components published up to their last
+  // acks (each lockstep component processes all of it, in one order, before its timers of this tick).
+  std::map<std::string, std::uint64_t> marks;
+  for (const auto& [topic, next] : seq_) marks[topic] = next - 1;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [name, a] : acks_) {
+      for (const auto& [topic, seq] : a.published) marks[topic] = std::max(marks[topic], seq);
+    }
+  }
+  for (const auto& [topic, last] : marks) {
     ralc_msgs::TopicWatermark w;
     w.topic(topic);
-    w.last_seq(next - 1);
+    w.last_seq(last);
     c.watermarks().push_back(w);
   }
   clock_pub_->Write(c);

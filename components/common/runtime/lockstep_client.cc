@@ -21,6 +21,10 @@ void LockstepClient::Received(const std::string& topic, std::uint64_t seq) {
   TryAck();
 }
 
+void LockstepClient::Hold(const std::string& topic, std::uint64_t seq, std::function<void()> deliver) {
+  held_[{topic, seq}].push_back(std::move(deliver));
+}
+
 void LockstepClient::Published(const std::string& topic, std::uint64_t seq) {
   auto& last = published_[topic];
   last = std::max(last, seq);
@@ -54,6 +58,20 @@ void LockstepClient::TryAck() {
   const ralc_msgs::SimClock tick = *pending_;
   pending_.reset();
   clock_.Set(tick.sim_time_ns());
+  // The tick's messages, in (topic, seq) order: those the watermarks cover, and those on topics they
+  // do not name. Later ones stay for the next tick.
+  std::map<std::string, std::uint64_t> marks;
+  for (const auto& w : tick.watermarks()) marks[w.topic()] = w.last_seq();
+  for (auto it = held_.begin(); it != held_.end();) {
+    const auto m = marks.find(it->first.first);
+    if (m != marks.end() && it->first.second > m->second) {
+      ++it;
+      continue;
+    }
+    auto callbacks = std::move(it->second);
+    it = held_.erase(it);
+    for (auto& f : callbacks) f();
+  }
   timers_.RunDueComponentTimers();
   SendAck(tick.tick());
   last_acked_tick_ = tick.tick();

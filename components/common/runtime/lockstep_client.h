@@ -6,6 +6,7 @@
 // component-clock timers due, and acknowledges the tick with the last message it published on each topic.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -31,6 +32,11 @@ class LockstepClient {
   void Subscribed(const std::string& topic);
   void Received(const std::string& topic, std::uint64_t seq);
   void Published(const std::string& topic, std::uint64_t seq);
+  // Every received message is held and delivered at the next tick the clock's watermarks cover it (all
+  // that was published up to the tick before), in one fixed order (topic, then seq), before that tick's
+  // timers run: what a component sees at each tick, and in which order, does not depend on delivery
+  // timing. A message on a topic no watermark names (published outside lockstep) goes with the next tick.
+  void Hold(const std::string& topic, std::uint64_t seq, std::function<void()> deliver);
 
   // Acks start once the node exists: a tick seen before is held until then.
   void Start();
@@ -50,6 +56,7 @@ class LockstepClient {
   std::map<std::string, std::uint64_t> received_;   // topic -> last seq received
   std::map<std::string, std::uint64_t> published_;  // topic -> last seq published
   std::optional<ralc_msgs::SimClock> pending_;
+  std::map<std::pair<std::string, std::uint64_t>, std::vector<std::function<void()>>> held_;
   std::optional<std::uint64_t> last_acked_tick_;
   bool started_ = false;
   std::uint64_t acked_ = 0;

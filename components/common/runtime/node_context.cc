@@ -122,6 +122,10 @@ NodeContext::NodeContext(std::string name, dds::Participant& participant, const 
       request_stop_(std::move(request_stop)),
       lockstep_(lockstep) {}
 
+void LockstepHold(LockstepClient* client, const std::string& topic, std::uint64_t seq, std::function<void()> deliver) {
+  client->Hold(topic, seq, std::move(deliver));
+}
+
 dds::SeqHook NodeContext::PublishedHook(const std::string& topic) {
   return [client = lockstep_, topic](std::uint64_t seq) { client->Published(topic, seq); };
 }

@@ -65,6 +65,9 @@ class TimerService {
 
 class LockstepClient;
 
+// LockstepClient::Hold, for the templates below (the client's header includes this one).
+void LockstepHold(LockstepClient* client, const std::string& topic, std::uint64_t seq, std::function<void()> deliver);
+
 class NodeContext {
  public:
   // `request_stop(exit_code, reason)` ends the hosting process (or container) cleanly. With a lockstep
@@ -92,6 +95,14 @@ class NodeContext {
   std::unique_ptr<dds::Subscriber<T>> Subscribe(const common::topics::TopicInfo& topic,
                                                 std::function<void(const T&)> callback) {
     dds::SeqHook hook = lockstep_ != nullptr ? ReceivedHook(std::string(topic.name)) : nullptr;
+    if constexpr (dds::detail::HasHeader<T>::value) {
+      // Lockstep: delivered at the tick boundary, in a fixed order (LockstepClient::Hold).
+      if (lockstep_ != nullptr) {
+        callback = [client = lockstep_, name = std::string(topic.name), cb = std::move(callback)](const T& m) {
+          LockstepHold(client, name, m.header().seq(), [cb, m] { cb(m); });
+        };
+      }
+    }
     return std::make_unique<dds::Subscriber<T>>(participant_, topic, std::move(callback), strand_, std::move(hook));
   }
 
