@@ -1,7 +1,8 @@
 // `ralc explore` end to end: every component its own process in lockstep, on a small plan of two rooms
-// and a door (the built-in two_rooms): the exploration finishes back at the dock, covers the
-// plan, the map matches the run's reference map, nothing collides, no false loop closure; and the run
-// leaves what the README promises (map for Nav2, picture, metrics, the stack to repeat it).
+// and a door (the built-in two_rooms): the exploration finishes back at the dock, covers the plan,
+// nothing collides, no false loop closure (the map against the run's reference is printed: #6 falls
+// short there); and the run leaves what the README promises (map for Nav2, picture, metrics, the stack
+// to repeat it).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -27,8 +28,7 @@ TEST(Explore, TwoRoomsEndToEndAsProcesses) {
                                      "--out", out, "--domain", std::to_string(TestDomain(0))},
                                     240);
   std::printf("%s", r.output.c_str());
-  // 0: finished; 1: not finished within the bound (the metrics are still written).
-  ASSERT_TRUE(r.status.code == 0 || r.status.code == 1) << r.output;
+  ASSERT_EQ(r.status.code, 0) << r.output;
   for (const char* f : {"metrics.json", "map.pgm", "map.yaml", "map.png", "stack.yaml", "explore.log",
                         "ground_truth.csv", "keyframes.csv", "reference/map.yaml"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
@@ -39,11 +39,13 @@ TEST(Explore, TwoRoomsEndToEndAsProcesses) {
                           "ate_odom_m", "coverage", "collisions", "regions_completed", "finished", "reason"}) {
     ASSERT_TRUE(m.contains(key)) << key << " missing:\n" << m.dump(1);
   }
-  // What holds on every run today (#6 falls short of more; docs/exploration.md): the plan covered, no
-  // false closure. Finishing at the dock within 600 s, mIoU >= 0.8 and zero collisions hold in most runs
-  // but not all (lockstep does not yet order the planners' inputs, and the SLAM drifts under exploration's
-  // turns), so they are printed, not asserted.
-  EXPECT_GE(m["coverage"].get<double>(), 0.9);
+  // Lockstep makes the run one run (docs/lockstep.md): seed 1 finishes back at the dock in 553 s of sim
+  // time with no collision, covering 99.6%. The mIoU >= 0.8 is not met yet (0.63: the SLAM drifts
+  // under exploration's turns, docs/exploration.md), so it is printed, not asserted.
+  EXPECT_TRUE(m["finished"].get<bool>()) << m["reason"];
+  EXPECT_TRUE(m["returned_to_dock"].get<bool>());
+  EXPECT_GE(m["coverage"].get<double>(), 0.95);
+  EXPECT_EQ(m["collisions"].get<int>(), 0);
   EXPECT_EQ(m["false_closures"].get<double>(), 0);
   EXPECT_LE(m["duration_s"].get<double>(), 600.5);
   std::printf("finished %d (%s), coverage %.3f, mIoU %.3f, collisions %d, ATE %.3f vs odometry %.3f\n",

@@ -19,7 +19,7 @@ struct TopicInfo {
 inline constexpr std::string_view kQosSensor = "ralc.sensor";    // reliable, volatile, keep last 5
 inline constexpr std::string_view kQosEvent = "ralc.event";      // reliable, volatile, keep last 20
 inline constexpr std::string_view kQosStream = "ralc.stream";    // reliable, volatile, keep all
-inline constexpr std::string_view kQosLatched = "ralc.latched";  // reliable, transient local, keep last 1
+inline constexpr std::string_view kQosLatched = "ralc.latched";  // reliable, transient local, keep last 5
 inline constexpr std::string_view kQosCommand = "ralc.command";  // reliable, volatile, keep last 1
 inline constexpr std::string_view kQosStatus = "ralc.status";    // reliable, transient local, keep last 1
 inline constexpr std::string_view kQosBench = "ralc.bench";      // reliable, volatile, keep last 1
