@@ -127,11 +127,14 @@ TEST(PubSub, LatchedTopicReachesALateJoiner) {
   Inbox<ralc_msgs::OccupancyGrid> inbox;
   Subscriber<ralc_msgs::OccupancyGrid> sub(b, common::topics::kGlobalMap,
                                            [&](const ralc_msgs::OccupancyGrid& g) { inbox.Push(g); });
-  ASSERT_TRUE(inbox.WaitFor(1));
+  ASSERT_TRUE(inbox.WaitFor(2));
   std::this_thread::sleep_for(100ms);
-  ASSERT_EQ(inbox.items.size(), 1u) << "keep-last-1 transient local delivers only the newest map";
-  EXPECT_EQ(inbox.items[0].width(), 2u);
-  EXPECT_EQ(inbox.items[0].data().size(), 1000u * 1000u);
+  // ralc.latched keeps the last 5 (so that lockstep loses nothing under load): a late joiner gets them,
+  // in order, the newest last.
+  ASSERT_EQ(inbox.items.size(), 2u);
+  EXPECT_EQ(inbox.items[0].width(), 1u);
+  EXPECT_EQ(inbox.items[1].width(), 2u);
+  EXPECT_EQ(inbox.items[1].data().size(), 1000u * 1000u);
 }
 
 TEST(PubSub, TopicWithAnotherTypeIsRefused) {

@@ -109,11 +109,15 @@ TEST(FrontierPlanner, TheTurnTermPrefersTheFrontierAhead) {
     FrontierPlanner planner(o);
     const Proposal p = planner.Plan(g, Pose2{g.CellX(80), g.CellY(30), yaw});
     ASSERT_EQ(p.outcome, Outcome::kTarget) << p.reason;
+    ASSERT_NE(p.target(), nullptr);
     const Frontier& f = *p.target();
     EXPECT_EQ(f.target_x > g.CellX(80), yaw == 0.0) << "yaw " << yaw;
     EXPECT_LT(f.turn_rad, 0.3);
-    for (const auto& other : p.frontiers)
-      if (&other != &f) EXPECT_GT(other.turn_rad, 2.8);
+    for (const auto& other : p.frontiers) {
+      if (&other != &f) {
+        EXPECT_GT(other.turn_rad, 2.8);
+      }
+    }
   }
 }
 
@@ -132,8 +136,11 @@ TEST(FrontierPlanner, TheSwitchTermKeepsThePreviousTarget) {
   ASSERT_EQ(second.outcome, Outcome::kTarget);
   EXPECT_LT(second.target()->target_x, g.CellX(80));
   EXPECT_EQ(second.target()->switch_cost, 0.0);
-  for (const auto& f : second.frontiers)
-    if (f.target_x > g.CellX(80)) EXPECT_EQ(f.switch_cost, 1.0);
+  for (const auto& f : second.frontiers) {
+    if (f.target_x > g.CellX(80)) {
+      EXPECT_EQ(f.switch_cost, 1.0);
+    }
+  }
   // Without the switch cost the east door wins.
   o.beta_switch = 0;
   FrontierPlanner fickle(o);
@@ -189,6 +196,7 @@ TEST(FrontierPlanner, AFailedTargetIsNotProposedAgain) {
   planner.ReportFailure(x, y, "navigation: blocked");
   const Proposal q = planner.Plan(g, robot);
   ASSERT_EQ(q.outcome, Outcome::kTarget);
+  ASSERT_NE(q.target(), nullptr);
   EXPECT_GT(std::hypot(q.target()->target_x - x, q.target()->target_y - y), 2.0);
   bool named = false;
   for (const auto& f : q.frontiers) named |= f.reason.find("navigation: blocked") != std::string::npos;
