@@ -1,5 +1,8 @@
 #include "components/common/runtime/lockstep_client.h"
 
+#include <chrono>
+#include <cstdio>
+
 #include "components/common/core/topics.h"
 #include "components/common/runtime/node_context.h"
 
@@ -50,11 +53,23 @@ void LockstepClient::OnClock(const ralc_msgs::SimClock& clock) {
 
 void LockstepClient::TryAck() {
   if (!started_ || !pending_) return;
+  // A watermark of a topic another component publishes may name a message this one can never receive:
+  // published before the two had discovered each other (volatile topics are not replayed). Such a wait
+  // ends after kMissingWaitS of wall time (the simulator repeats the tick every 200 ms, which brings us
+  // back here), once per topic and reported, rather than stalling the run.
+  const auto now = std::chrono::steady_clock::now();
   for (const auto& w : pending_->watermarks()) {
-    if (subscribed_.count(w.topic()) == 0) continue;
+    if (subscribed_.count(w.topic()) == 0 || given_up_.count({w.topic(), w.last_seq()}) != 0) continue;
     auto it = received_.find(w.topic());
-    if (it == received_.end() || it->second < w.last_seq()) return;  // still in flight
+    if (it == received_.end() || it->second < w.last_seq()) {  // still in flight
+      if (!waiting_since_) waiting_since_ = now;
+      if (std::chrono::duration<double>(now - *waiting_since_).count() < kMissingWaitS) return;
+      std::fprintf(stderr, "[%s] lockstep: %s seq %llu never arrived; going on without it\n", name_.c_str(),
+                   w.topic().c_str(), static_cast<unsigned long long>(w.last_seq()));
+      given_up_.insert({w.topic(), w.last_seq()});
+    }
   }
+  waiting_since_.reset();
   const ralc_msgs::SimClock tick = *pending_;
   pending_.reset();
   clock_.Set(tick.sim_time_ns());

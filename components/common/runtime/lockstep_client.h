@@ -5,6 +5,7 @@
 // simulator's last message on every sim topic it subscribes to, advances the component clock, runs the
 // component-clock timers due, and acknowledges the tick with the last message it published on each topic.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -57,6 +58,9 @@ class LockstepClient {
   std::map<std::string, std::uint64_t> published_;  // topic -> last seq published
   std::optional<ralc_msgs::SimClock> pending_;
   std::map<std::pair<std::string, std::uint64_t>, std::vector<std::function<void()>>> held_;
+  static constexpr double kMissingWaitS = 1.0;
+  std::optional<std::chrono::steady_clock::time_point> waiting_since_;
+  std::set<std::pair<std::string, std::uint64_t>> given_up_;
   std::optional<std::uint64_t> last_acked_tick_;
   bool started_ = false;
   std::uint64_t acked_ = 0;
