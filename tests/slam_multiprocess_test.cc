@@ -127,7 +127,12 @@ struct Scenario {
   double duration_s = 200;
   int min_closures = 5;
   std::vector<std::string> sim_sets;  // extra sim_bridge --set overrides
+  // A gyro whose bias wanders ten times as fast as the default's (and vio told so): a 200 s tour with the
+  // default gyro drifts about 3 cm, too little for loop closures to have anything to halve.
+  bool poor_gyro = false;
 };
+
+constexpr const char* kPoorGyroWalk = "0.0004";  // rad/s^2/sqrt(Hz), against the default 0.00004
 
 // The SLAM stack (seeds 3) writing the run files of docs/evaluation.md into `dir`/`tag`. With
 // `ground_truth`, vio publishes the simulator's poses and pose_graph closes no loop: the reference run.
@@ -137,8 +142,12 @@ std::string SlamStack(const TempDir& dir, const std::string& tag, bool ground_tr
   std::filesystem::create_directories(d);
   auto set = [](const std::string& kv) { return ", \"--set\", \"" + kv + "\""; };
   const std::string drive = sc.route.empty() ? set("tour_seed=3") : set("route=" + sc.route);
-  std::string extra;
+  std::string extra, vio_extra;
   for (const auto& kv : sc.sim_sets) extra += set(kv);
+  if (sc.poor_gyro) {
+    extra += set(std::string("sim.imu.gyro_bias_random_walk=") + kPoorGyroWalk);
+    vio_extra += set(std::string("estimator.gyro_bias_random_walk=") + kPoorGyroWalk);
+  }
   return dir.Write(tag + ".yaml",
                    "processes:\n"
                    "  - name: sim_probe\n    component: sim_probe\n    config: " +
@@ -149,7 +158,7 @@ std::string SlamStack(const TempDir& dir, const std::string& tag, bool ground_tr
                        "  - name: vio\n    component: vio\n    config: " +
                        SourcePath("deploy/config/vio.yaml") + "\n    args: [\"--lockstep\"" +
                        set("odometry_csv=" + d + "/odometry.csv") +
-                       set(std::string("ground_truth=") + (ground_truth ? "true" : "false")) +
+                       set(std::string("ground_truth=") + (ground_truth ? "true" : "false")) + vio_extra +
                        "]\n"
                        "  - name: pose_graph\n    component: pose_graph\n    config: " +
                        SourcePath("deploy/config/pose_graph.yaml") + "\n    args: [\"--lockstep\"" +
@@ -184,11 +193,11 @@ TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheRefere
   // Both runs at once, on their own domains (the machine has two cores; each run is mostly one busy process
   // at a time in lockstep).
   auto launch = [&](const std::string& tag, bool ground_truth, int domain) {
-    return ralc::testing::Run(Bin("ralc"),
-                              {"launch", SlamStack(dir, tag, ground_truth, sc, plan), "--domain",
-                               std::to_string(TestDomain(domain)), "--max-runtime",
-                               std::to_string(static_cast<int>(150 * ralc::testing::TimeScale()))},
-                              180);
+    return ralc::testing::Run(
+        Bin("ralc"),
+        {"launch", SlamStack(dir, tag, ground_truth, sc, plan), "--domain", std::to_string(TestDomain(domain)),
+         "--max-runtime", std::to_string(static_cast<int>(150 * ralc::testing::TimeScale()))},
+        180);
   };
   auto reference = std::async(std::launch::async, [&] { return launch("reference", true, 3); });
   const auto r = launch("slam", false, 2);
@@ -219,8 +228,8 @@ TEST_P(SlamProcesses, LoopClosuresHalveTheOdometryErrorAndTheMapMatchesTheRefere
 INSTANTIATE_TEST_SUITE_P(
     Plans, SlamProcesses,
     ::testing::Values(
-        // The built-in home, a seeded tour through its rooms for 200 s.
-        Scenario{"home", "sim_bridge/plans/home.yaml", "", 200, 20, {}},
+        // The built-in home, a seeded tour through its rooms for 200 s, with the poor gyro.
+        Scenario{"home", "sim_bridge/plans/home.yaml", "", 200, 20, {}, true},
         // Explore-Bench's "loop" (25 x 25 m, a 3 m wide square corridor): one and a half laps in 400 s, the
         // big loop closed at the start and every keyframe of the second lap on the first.
         Scenario{"explore_bench_loop",
@@ -236,7 +245,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "",
                  200,
                  10,
-                 {"sim.features.repeated_fraction=0.7", "sim.features.repeated_descriptors=4"}}),
+                 {"sim.features.repeated_fraction=0.7", "sim.features.repeated_descriptors=4"},
+                 true}),
     [](const ::testing::TestParamInfo<Scenario>& p) { return p.param.name; });
 
 }  // namespace

@@ -5,7 +5,7 @@ estimator:
   wheel_base_m: 0.23
   slip_sigma: 0.02
   gyro_noise_density: 0.004
-  gyro_bias_random_walk: 0.0004
+  gyro_bias_random_walk: 0.00004
   gyro_initial_bias_sigma: 0.005
   camera_mount: [0.1, 0.0, 0.0]
   range_sigma_base_m: 0.01

@@ -102,10 +102,10 @@ class WheelEncoders {
 struct ImuOptions {
   bool enabled = true;
   double rate_hz = 100.0;
-  double gyro_noise_density = 0.004;      // rad/s/sqrt(Hz): white noise sigma = density * sqrt(rate)
-  double gyro_bias_random_walk = 0.0004;  // rad/s^2/sqrt(Hz): bias sigma grows as walk * sqrt(t)
-  double gyro_initial_bias = 0.002;       // rad/s, z axis
-  double accel_noise_density = 0.02;      // m/s^2/sqrt(Hz)
+  double gyro_noise_density = 0.004;       // rad/s/sqrt(Hz): white noise sigma = density * sqrt(rate)
+  double gyro_bias_random_walk = 0.00004;  // rad/s^2/sqrt(Hz): bias sigma grows as walk * sqrt(t)
+  double gyro_initial_bias = 0.002;        // rad/s, z axis
+  double accel_noise_density = 0.02;       // m/s^2/sqrt(Hz)
   double gravity_m_s2 = 9.81;
 
   static const common::config::Schema<ImuOptions>& Schema();

@@ -34,7 +34,10 @@ const common::config::Schema<FrontierOptions>& FrontierOptions::Schema() {
                  "a blacklisted place is retried when nothing else is left until it failed this often",
                  Range<int>{1, 1000})
           .Field("unreachable_cycles", &FrontierOptions::unreachable_cycles,
-                 "a cluster unreachable this many cycles in a row is blacklisted", Range<int>{1, 1000});
+                 "a cluster unreachable this many cycles in a row is blacklisted", Range<int>{1, 1000})
+          .Field("target_persistence_cycles", &FrontierOptions::target_persistence_cycles,
+                 "the previous target is kept while its frontier is missing this many cycles in a row",
+                 Range<int>{0, 1000});
   return schema;
 }
 
@@ -165,18 +168,23 @@ std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& m, int start)
 
 FrontierPlanner::FrontierPlanner(const FrontierOptions& options) : options_(options) {}
 
-void FrontierPlanner::ReportFailure(double x, double y, const std::string& reason) {
+void FrontierPlanner::ReportFailure(double x, double y, const std::string& reason, bool for_good) {
   for (auto& b : blacklist_) {
     if (std::hypot(b.x - x, b.y - y) <= options_.blacklist_radius_m) {
-      ++b.failures;
+      b.failures = for_good ? std::max(b.failures, options_.max_failures) : b.failures + 1;
       b.reason = reason;
       return;
     }
   }
-  blacklist_.push_back({x, y, reason, 1});
+  blacklist_.push_back({x, y, reason, for_good ? options_.max_failures : 1});
 }
 
-void FrontierPlanner::SetPrevious(double x, double y) { previous_ = std::pair{x, y}; }
+void FrontierPlanner::SetPrevious(double x, double y) {
+  if (previous_ && std::hypot(previous_->first - x, previous_->second - y) <= options_.same_target_m) return;
+  previous_ = std::pair{x, y};
+  previous_centroid_ = {x, y};
+  previous_missing_ = 0;
+}
 
 const BlacklistEntry* FrontierPlanner::Blacklisted(double x, double y) const {
   for (const auto& b : blacklist_) {
@@ -305,6 +313,36 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
              options_.beta_gain * f.gain;
     if (b == nullptr && f.cost < best_cost) best_cost = f.cost, out.best = i;
   }
+  // The previous target's frontier missing from this map update: keep going there for a few cycles.
+  bool kept = false;
+  const bool same_region = region.has_value() == last_region_.has_value() &&
+                           (!region || (region->min_x == last_region_->min_x && region->min_y == last_region_->min_y &&
+                                        region->max_x == last_region_->max_x && region->max_y == last_region_->max_y));
+  last_region_ = region;
+  if (previous_ && same_region) {
+    const bool present = std::any_of(out.frontiers.begin(), out.frontiers.end(),
+                                     [](const Frontier& f) { return f.reachable && f.switch_cost == 0.0; });
+    const int cell = m.CellAt(previous_->first, previous_->second);
+    const BlacklistEntry* b = Blacklisted(previous_->first, previous_->second);
+    if (present) {
+      previous_missing_ = 0;
+    } else if (previous_missing_ < options_.target_persistence_cycles && cell >= 0 && wf.Reached(cell) &&
+               b == nullptr) {
+      ++previous_missing_;
+      Frontier f;
+      f.centroid_x = previous_centroid_.first;
+      f.centroid_y = previous_centroid_.second;
+      f.target_x = previous_->first;
+      f.target_y = previous_->second;
+      f.reachable = true;
+      f.path_length_m = wf.length[cell];
+      f.cost = f.path_length_m;
+      out.frontiers.push_back(f);
+      out.best = out.frontiers.size() - 1;
+      best_cost = f.cost;
+      kept = true;
+    }
+  }
   // Nothing else left: the places blacklisted for now get another chance.
   bool retry = false;
   if (!std::isfinite(best_cost)) {
@@ -327,11 +365,18 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
     out.outcome = Outcome::kTarget;
     const Frontier& f = out.frontiers[out.best];
     previous_ = std::pair{f.target_x, f.target_y};
-    std::snprintf(buf, sizeof buf,
-                  "target (%.2f, %.2f): C = %.2f (path %.2f m, turn %.2f rad, switch %.0f, gain %.0f cells) of %zu "
-                  "clusters%s",
-                  f.target_x, f.target_y, f.cost, f.path_length_m, f.turn_rad, f.switch_cost, f.gain,
-                  out.frontiers.size(), retry ? "; a place blacklisted for now, tried again" : "");
+    previous_centroid_ = {f.centroid_x, f.centroid_y};
+    if (kept) {
+      std::snprintf(buf, sizeof buf,
+                    "target (%.2f, %.2f) kept: its frontier is missing from this map (%d of %d cycles), path %.2f m",
+                    f.target_x, f.target_y, previous_missing_, options_.target_persistence_cycles, f.path_length_m);
+    } else {
+      std::snprintf(buf, sizeof buf,
+                    "target (%.2f, %.2f): C = %.2f (path %.2f m, turn %.2f rad, switch %.0f, gain %.0f cells) of %zu "
+                    "clusters%s",
+                    f.target_x, f.target_y, f.cost, f.path_length_m, f.turn_rad, f.switch_cost, f.gain,
+                    out.frontiers.size(), retry ? "; a place blacklisted for now, tried again" : "");
+    }
   }
   out.reason = buf;
   out.scan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

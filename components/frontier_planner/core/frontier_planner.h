@@ -15,18 +15,19 @@
 //
 // Frontier cells are known-free cells with a 4-neighbour that is unknown or neither free nor occupied
 // (cells seen too little to be classified are the fringe of the map just as unknown ones are: a band of
-// them at the end of the depth camera's range would otherwise hide every frontier). WFD runs a breadth-first search over
-// the known free space from the robot ("map-open" list) and, at each frontier cell it meets, a second one
-// along the connected frontier cells ("frontier-open" list), so only the space the robot can see from
-// where it is is scanned. Each cycle scans anew: on the home plan at 5 cm a full scan is ~1 ms (docs),
-// so keeping the lists across map updates (incremental WFD) does not pay at 1 Hz.
+// them at the end of the depth camera's range would otherwise hide every frontier). WFD runs a breadth-first search
+// over the known free space from the robot ("map-open" list) and, at each frontier cell it meets, a second one along
+// the connected frontier cells ("frontier-open" list), so only the space the robot can see from where it is is scanned.
+// Each cycle scans anew: on the home plan at 5 cm a full scan is ~1 ms (docs), so keeping the lists across map updates
+// (incremental WFD) does not pay at 1 Hz.
 //
 // A cluster is unreachable when no traversable cell within reach_radius_m of any of its cells is reached
 // by the wavefront; a target the navigator failed to reach is blacklisted (ReportFailure) and so is a
 // cluster found unreachable unreachable_cycles cycles in a row, each with its reason. A blacklisted place
 // is skipped while other frontiers are left and tried again when none is (a failure may have been
 // transient: a pose correction, a map not yet settled), until it failed max_failures times. "No frontier"
-// and "no reachable frontier" are explicit outcomes.
+// and "no reachable frontier" are explicit outcomes. A frontier flickering out of one map update keeps
+// its place as the target (target_persistence_cycles).
 
 #include <cstdint>
 #include <optional>
@@ -53,6 +54,10 @@ struct FrontierOptions {
   double blacklist_radius_m = 0.6;    // around a blacklisted target
   int max_failures = 3;               // a blacklisted place is retried when nothing else is left, until this
   int unreachable_cycles = 3;         // a cluster unreachable this many cycles in a row is blacklisted
+  // The previous target is kept while its frontier is missing from up to this many cycles in a row (and
+  // it is still reachable): frontier cells flicker as cells near the classification thresholds change with
+  // every map update, and without this the robot turned back and forth between two far-apart targets.
+  int target_persistence_cycles = 3;
 
   static const common::config::Schema<FrontierOptions>& Schema();
 };
@@ -105,8 +110,9 @@ class FrontierPlanner {
   // `region` count when given. Remembers the chosen target as the previous one (switch cost).
   Proposal Plan(const grid::OccupancyGrid& map, const Pose2& robot, const std::optional<Rect>& region = {});
 
-  // The navigator could not reach a target near (x, y): no frontier there is proposed again.
-  void ReportFailure(double x, double y, const std::string& reason);
+  // The navigator could not reach a target near (x, y): no frontier there is proposed again while others
+  // are left (max_failures times), or never again when `for_good` (the robot was there and looked).
+  void ReportFailure(double x, double y, const std::string& reason, bool for_good = false);
   // The target actually pursued (the explorer's goal), if it differs from the one proposed last.
   void SetPrevious(double x, double y);
   const std::vector<BlacklistEntry>& blacklist() const { return blacklist_; }
@@ -117,6 +123,9 @@ class FrontierPlanner {
   FrontierOptions options_;
   std::vector<BlacklistEntry> blacklist_;
   std::optional<std::pair<double, double>> previous_;
+  std::pair<double, double> previous_centroid_{0, 0};  // of the previous target's frontier
+  int previous_missing_ = 0;                           // cycles in a row without a frontier at previous_
+  std::optional<Rect> last_region_;                    // a target is kept only within the same region
   // Clusters unreachable in consecutive cycles, by centroid.
   std::vector<std::pair<std::pair<double, double>, int>> unreachable_streak_;
 };

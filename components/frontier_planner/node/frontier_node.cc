@@ -10,8 +10,12 @@ namespace ralc::frontier {
 namespace topics = common::topics;
 
 const common::config::Schema<FrontierNodeOptions>& FrontierNodeOptions::Schema() {
-  static const auto schema = common::config::Schema<FrontierNodeOptions>().Nested(
-      "planner", &FrontierNodeOptions::planner, FrontierOptions::Schema(), "frontier detection and cost");
+  static const auto schema =
+      common::config::Schema<FrontierNodeOptions>()
+          .Nested("planner", &FrontierNodeOptions::planner, FrontierOptions::Schema(), "frontier detection and cost")
+          .Field("reached_settle_s", &FrontierNodeOptions::reached_settle_s,
+                 "a reached target proposed again this long after is blacklisted for good",
+                 common::config::Range<double>{0.0, 600.0});
   return schema;
 }
 
@@ -46,9 +50,9 @@ FrontierNode::FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions&
           ++failures_;
           goals_.erase(it);
         } else if (m.state() == ralc_msgs::NAV_REACHED) {
-          // Reached and facing the frontier: a frontier still proposed there is one the sensor cannot
-          // resolve (the fringe of a wall, a glass-like gap); it counts as a failure of that place.
-          reached_.push_back(it->second);
+          // Reached and facing the frontier: a frontier still proposed there once the last look is in
+          // the map is one the sensor cannot resolve (the fringe of a wall, a gap it cannot see through).
+          reached_.push_back({it->second, ctx_.Now()});
           goals_.erase(it);
         }
       });
@@ -79,16 +83,18 @@ void FrontierNode::OnState(const ralc_msgs::ExplorationState& m) {
     p.reason(!map_ ? "no map yet" : "no pose yet");
   } else {
     Proposal r = planner_.Plan(*map_, *robot);
-    // A target reached in an earlier cycle proposed again: blacklist the place (soft) and plan anew.
+    // A target reached in an earlier cycle proposed again once the map has settled: blacklist the place
+    // for good and plan anew. Before that the robot stays (the same goal again, reached at once).
+    const common::TimeNs settle_ns = common::SecondsToNs(options_.reached_settle_s);
     for (int again = 0; again < 3 && r.target() != nullptr; ++again) {
       const Frontier* f = r.target();
-      const auto visited = std::find_if(reached_.begin(), reached_.end(), [&](const Pose2& v) {
-        return std::hypot(v.x - f->target_x, v.y - f->target_y) <= options_.planner.same_target_m;
+      const auto visited = std::find_if(reached_.begin(), reached_.end(), [&](const Reached& v) {
+        return std::hypot(v.target.x - f->target_x, v.target.y - f->target_y) <= options_.planner.same_target_m &&
+               ctx_.Now() - v.stamp_ns >= settle_ns;
       });
       if (visited == reached_.end()) break;
-      planner_.ReportFailure(f->target_x, f->target_y, "reached, and still a frontier");
-      ctx_.log().info("target ({:.2f}, {:.2f}) reached but still a frontier: blacklisted for now", f->target_x,
-                      f->target_y);
+      planner_.ReportFailure(f->target_x, f->target_y, "reached, and still a frontier", /*for_good=*/true);
+      ctx_.log().info("target ({:.2f}, {:.2f}) reached but still a frontier: blacklisted", f->target_x, f->target_y);
       reached_.erase(visited);
       r = planner_.Plan(*map_, *robot);
     }

@@ -17,6 +17,9 @@ namespace ralc::frontier {
 
 struct FrontierNodeOptions {
   FrontierOptions planner;
+  // A target the navigator reached and the planner proposes again this long after (sim time, for the
+  // last look to reach the map) is a frontier the sensor cannot resolve: never proposed again.
+  double reached_settle_s = 3.0;
 
   static const common::config::Schema<FrontierNodeOptions>& Schema();
 };
@@ -36,7 +39,11 @@ class FrontierNode : public runtime::Node {
   grid::MapPose pose_;
   std::uint32_t last_cycle_ = 0;
   std::map<std::uint64_t, Pose2> goals_;  // frontier goals by id, to blacklist failed ones
-  std::vector<Pose2> reached_;            // targets reached: proposed again, they are blacklisted
+  struct Reached {
+    Pose2 target;
+    common::TimeNs stamp_ns = 0;
+  };
+  std::vector<Reached> reached_;  // targets reached: proposed again after reached_settle_s, blacklisted
   std::uint64_t seq_ = 0, plans_ = 0, failures_ = 0;
   double scan_ms_total_ = 0, scan_ms_max_ = 0;
   std::string last_reason_;

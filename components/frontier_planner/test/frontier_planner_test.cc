@@ -218,6 +218,62 @@ TEST(FrontierPlanner, AFailedTargetIsNotProposedAgain) {
   EXPECT_NE(none.frontiers[0].reason.find("3 failures"), std::string::npos) << none.frontiers[0].reason;
 }
 
+TEST(FrontierPlanner, APlaceReachedAndStillAFrontierIsNeverTriedAgain) {
+  const OccupancyGrid g = TwoDoors();
+  FrontierPlanner planner(Options());
+  const Pose2 robot{g.CellX(78), g.CellY(30), 0};
+  const Proposal p = planner.Plan(g, robot);
+  ASSERT_EQ(p.outcome, Outcome::kTarget);
+  const double x = p.target()->target_x, y = p.target()->target_y;
+  planner.ReportFailure(x, y, "reached, and still a frontier", /*for_good=*/true);
+  ASSERT_EQ(planner.blacklist().size(), 1u);
+  EXPECT_EQ(planner.blacklist()[0].failures, Options().max_failures);
+  const Proposal q = planner.Plan(g, robot);
+  ASSERT_EQ(q.outcome, Outcome::kTarget);
+  EXPECT_GT(std::hypot(q.target()->target_x - x, q.target()->target_y - y), 2.0);
+  // The other door failed once (soft): it is tried again, the first one is not.
+  planner.ReportFailure(q.target()->target_x, q.target()->target_y, "navigation: timeout");
+  const Proposal again = planner.Plan(g, robot);
+  ASSERT_EQ(again.outcome, Outcome::kTarget);
+  EXPECT_NEAR(again.target()->target_x, q.target()->target_x, 1e-9) << again.reason;
+}
+
+TEST(FrontierPlanner, KeepsTheTargetWhileItsFrontierFlickersOutOfAFewMaps) {
+  // The robot heads for the east door; a map update loses that frontier (its cells now look classified):
+  // the west door, 4 m the other way, must not take over at once.
+  const OccupancyGrid g = TwoDoors();
+  OccupancyGrid flicker = g;
+  Fill(flicker, 140, 18, 160, 42, 0);  // beyond the east door: known free, walled off from the unknown
+  Fill(flicker, 140, 17, 160, 18, 100);
+  Fill(flicker, 140, 42, 160, 43, 100);
+  Fill(flicker, 159, 18, 160, 42, 100);
+  FrontierOptions o = Options();
+  FrontierPlanner planner(o);
+  const Pose2 robot{g.CellX(100), g.CellY(30), 0};
+  const Proposal p = planner.Plan(g, robot);
+  ASSERT_EQ(p.outcome, Outcome::kTarget);
+  const double ex = p.target()->target_x;
+  ASSERT_GT(ex, g.CellX(120)) << p.reason;  // the east door, nearer
+  for (int k = 1; k <= o.target_persistence_cycles; ++k) {
+    const Proposal q = planner.Plan(flicker, robot);
+    ASSERT_EQ(q.outcome, Outcome::kTarget) << q.reason;
+    EXPECT_NEAR(q.target()->target_x, ex, 1e-9) << q.reason;
+    EXPECT_NE(q.reason.find("kept"), std::string::npos) << q.reason;
+  }
+  // Missing for longer: gone. The west door.
+  const Proposal west = planner.Plan(flicker, robot);
+  ASSERT_EQ(west.outcome, Outcome::kTarget);
+  EXPECT_LT(west.target()->target_x, g.CellX(40)) << west.reason;
+  // Back after a single missing cycle: the count starts again.
+  FrontierPlanner again(o);
+  again.Plan(g, robot);
+  again.Plan(flicker, robot);
+  again.Plan(g, robot);
+  for (int k = 1; k <= o.target_persistence_cycles; ++k) {
+    EXPECT_NEAR(again.Plan(flicker, robot).target()->target_x, ex, 1e-9);
+  }
+}
+
 TEST(FrontierPlanner, ARegionKeepsOnlyItsFrontiersAndSaysWhenItHasNone) {
   const OccupancyGrid g = TwoDoors();
   FrontierPlanner planner(Options());

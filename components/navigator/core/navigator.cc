@@ -32,6 +32,9 @@ constexpr double kApproachGain = 0.8;       // 1/s: v <= gain * remaining distan
 constexpr double kMinApproachSpeed = 0.05;  // m/s: ... but not below this
 constexpr double kTimeoutSlack = 20.0;      // s
 constexpr double kSearchWindow = 1.0;       // m: the projection looks this far beyond the lookahead
+constexpr double kMemoryRange = 1.5;        // m: returns kept from each scan for the obstacle memory
+constexpr double kMemoryWidthExtra = 0.1;   // m: the remembered band is this much wider than the corridor
+constexpr double kMemoryLengthExtra = 0.2;  // m: and this much longer
 
 std::string Point(double x, double y) {
   char buf[64];
@@ -106,7 +109,9 @@ const common::config::Schema<NavigatorOptions>& NavigatorOptions::Schema() {
           .Field("align_heading", &NavigatorOptions::align_heading,
                  "at the goal's position, turn to the goal's heading before reporting it reached")
           .Field("heading_tolerance_rad", &NavigatorOptions::heading_tolerance_rad, "for align_heading",
-                 Range<double>{0.01, 3.2});
+                 Range<double>{0.01, 3.2})
+          .Field("obstacle_memory_s", &NavigatorOptions::obstacle_memory_s,
+                 "what blocked the robot stays in its costmap this long (0: off)", Range<double>{0.0, 3600.0});
   return schema;
 }
 
@@ -122,20 +127,57 @@ void Navigator::SetMap(const grid::OccupancyGrid& map_frame_grid, TimeNs now) {
                       " cells, " + std::to_string(g.data.size()) + " values)";
     return;
   }
-  if (costmap_) {
-    const auto& old = costmap_->grid();
+  if (map_) {
+    const auto& old = *map_;
     if (old.width == g.width && old.height == g.height && old.resolution_m == g.resolution_m &&
         old.origin_x == g.origin_x && old.origin_y == g.origin_y && old.data == g.data) {
       return;  // the same map again: nothing to replan
     }
   }
-  costmap_.emplace(g, options_.costmap);
+  map_ = g;
+  RebuildCostmap(now);
   map_dirty_ = true;
   // A map that blocks the rest of the path: replan now (a recovery replans when it ends anyway).
   if (status_.state == NavState::kFollowing && !path_.empty() && PoseFresh(now)) {
     Project();
     if (!RemainingPathClear() && Plan(now, "the map update blocked the path")) ResetProgress(now);
   }
+}
+
+void Navigator::RebuildCostmap(TimeNs now) {
+  if (!map_) return;
+  const TimeNs keep = SecondsToNs(options_.obstacle_memory_s);
+  memory_.erase(
+      std::remove_if(memory_.begin(), memory_.end(), [&](const Remembered& r) { return now - r.stamp_ns > keep; }),
+      memory_.end());
+  if (memory_.empty()) {
+    costmap_.emplace(*map_, options_.costmap);
+    return;
+  }
+  grid::OccupancyGrid g = *map_;
+  for (const Remembered& r : memory_) {
+    const int c = static_cast<int>(std::floor((r.x - g.origin_x) / g.resolution_m));
+    const int row = static_cast<int>(std::floor((r.y - g.origin_y) / g.resolution_m));
+    if (g.InBounds(c, row)) g.data[g.Index(c, row)] = 100;
+  }
+  costmap_.emplace(g, options_.costmap);
+}
+
+void Navigator::RememberObstaclesAhead(TimeNs now) {
+  if (options_.obstacle_memory_s <= 0 || !map_ || !have_depth_ || NsToSeconds(now - depth_time_) > kMaxDepthAge) {
+    return;
+  }
+  // The returns in and around the stop corridor: what held the robot up.
+  const double half_width = options_.costmap.robot_radius_m + kCorridorExtra + kMemoryWidthExtra;
+  const double length = options_.costmap.robot_radius_m + options_.stop_distance_m + kMemoryLengthExtra;
+  const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
+  std::size_t added = 0;
+  for (const auto& [x, y] : scan_points_) {
+    if (x < 0 || x > length || std::abs(y) > half_width) continue;
+    memory_.push_back({pose_.x + c * x - s * y, pose_.y + s * x + c * y, now});
+    ++added;
+  }
+  if (added > 0) RebuildCostmap(now);
 }
 
 void Navigator::SetPose(const Pose2& T_map_base, TimeNs now) {
@@ -196,12 +238,14 @@ void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
   const double half_width = options_.costmap.robot_radius_m + kCorridorExtra;
   const double c = std::cos(scan.mount.theta), s = std::sin(scan.mount.theta);
   std::optional<double> nearest;
+  scan_points_.clear();
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
     const double r = scan.ranges[i];
     if (!std::isfinite(r) || r <= scan.range_min_m || (scan.range_max_m > 0 && r > scan.range_max_m)) continue;
     const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
     const double xs = r * std::cos(a), ys = r * std::sin(a);
     const double x = scan.mount.x + c * xs - s * ys, y = scan.mount.y + s * xs + c * ys;
+    if (x >= 0 && x <= kMemoryRange) scan_points_.emplace_back(x, y);
     if (x < 0 || std::abs(y) > half_width) continue;
     if (!nearest || x < *nearest) nearest = x;
   }
@@ -515,6 +559,7 @@ Command Navigator::Follow(TimeNs now, double dt) {
 // --- Recovery. ---------------------------------------------------------------------------------------
 
 void Navigator::StartRecovery(FailReason cause, TimeNs now) {
+  if (cause == FailReason::kBlocked) RememberObstaclesAhead(now);
   const std::string id = " (goal " + std::to_string(status_.goal_id) + ")";
   const std::string where = " at " + Point(pose_.x, pose_.y);
   if (recoveries_ >= options_.max_recoveries) {

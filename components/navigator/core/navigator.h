@@ -4,8 +4,9 @@
 // map (A* on a grid::Costmap from the robot's cell to the goal's, shortened by line of sight), follows the
 // shortened path with pure pursuit within the differential drive's limits, and guards the plan with what
 // the map does not know yet: a reactive stop on the depth camera's returns, replanning when the map
-// changes, stuck detection with a recovery (back up, turn back to the path, replan), a per-goal timeout and
-// a heartbeat from the goal source (no fresh heartbeat: no motion).
+// changes, stuck detection with a recovery (back up, turn back to the path, replan; what blocked the robot is
+// remembered in the costmap for obstacle_memory_s), a per-goal timeout and a heartbeat from the goal source
+// (no fresh heartbeat: no motion).
 //
 // Pure and deterministic: every input carries its time (nanoseconds on one clock, simulated or wall), and
 // Step() is called at the control rate (20 Hz) with the time it runs at; no threads, no clocks, no I/O.
@@ -55,6 +56,11 @@ struct NavigatorOptions {
   // camera only maps what it faces.
   bool align_heading = false;
   double heading_tolerance_rad = 0.3;
+  // Obstacle memory: when the reactive stop holds the robot up long enough to start a recovery, the depth
+  // returns ahead of it are marked occupied in the costmap it plans on, for this long (sim time; 0: off),
+  // across goals. Without it the replan after the recovery took the same way into what the global map
+  // does not show (a corner the map has a little off, a chair leg) until the goal failed, and the next.
+  double obstacle_memory_s = 60.0;
 
   static const common::config::Schema<NavigatorOptions>& Schema();
 };
@@ -118,6 +124,8 @@ class Navigator {
   Command Step(TimeNs now);
 
   const Status& status() const { return status_; }
+  // Obstacle memory: remembered points (map frame) that blocked the robot, still in the costmap.
+  std::size_t remembered_obstacles() const { return memory_.size(); }
   // The current shortened path in the map frame, robot side first (for display); empty without a goal.
   const std::vector<std::pair<double, double>>& path() const { return path_; }
   const NavigatorOptions& options() const { return options_; }
@@ -140,8 +148,19 @@ class Navigator {
   double LimitAccel(double v, double dt) const;
   double DistanceToTarget() const;
 
+  // The costmap from the global map plus the remembered obstacles; drops the expired ones first.
+  void RebuildCostmap(TimeNs now);
+  void RememberObstaclesAhead(TimeNs now);
+
   NavigatorOptions options_;
+  std::optional<grid::OccupancyGrid> map_;  // the global map as received
   std::optional<grid::Costmap> costmap_;
+  struct Remembered {
+    double x = 0, y = 0;  // map frame
+    TimeNs stamp_ns = 0;
+  };
+  std::vector<Remembered> memory_;
+  std::vector<std::pair<double, double>> scan_points_;  // the latest scan's returns near the robot (base frame)
   bool have_pose_ = false;
   Pose2 pose_;
   TimeNs pose_time_ = 0;

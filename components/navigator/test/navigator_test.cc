@@ -259,7 +259,9 @@ TEST(NavigatorLoop, AGoalInAClosedOffAreaIsUnreachable) {
 
 TEST(NavigatorLoop, StopsBeforeAnUnmappedObstacleAndFailsBlocked) {
   const sim::FloorPlan plan = MakeRoom(6, 2);
-  Loop loop(plan, sim::Pose2{0.8, 1.0, 0.0});
+  NavigatorOptions o;
+  o.obstacle_memory_s = 0;  // without the memory: the same way in after every recovery
+  Loop loop(plan, sim::Pose2{0.8, 1.0, 0.0}, o);
   loop.world.AddObstacle(2.5, 1.0, 0.1, 0.3, 0.0);  // the map does not have it; its face is at x = 2.4
   loop.nav.SetGoal(3, Pose2{5.0, 1.0, 0.0}, 0.0, loop.now);
   double min_gap = 1e9, max_x = 0, speed_at_first_stop = -1;
@@ -287,6 +289,29 @@ TEST(NavigatorLoop, StopsBeforeAnUnmappedObstacleAndFailsBlocked) {
   EXPECT_GT(min_gap, 0.1);              // ... and stopped well before it (stop distance 0.25 m),
   EXPECT_LT(speed_at_first_stop, 0.1);  // slowing down on the way rather than braking hard at the last moment
   EXPECT_LT(loop.seconds(), 40.0);
+}
+
+TEST(NavigatorLoop, RemembersWhatBlockedItAndGoesAroundWhatTheMapNeverShows) {
+  const sim::FloorPlan plan = MakeRoom(6, 2.4);
+  Loop loop(plan, sim::Pose2{0.8, 1.2, 0.0});
+  loop.world.AddObstacle(2.5, 0.8, 0.15, 0.5, 0.0);  // y 0.3 .. 1.3 at x 2.35 .. 2.65: free above it
+  loop.nav.SetGoal(5, Pose2{5.0, 1.2, 0.0}, 0.0, loop.now);
+  EXPECT_LT(MaxY(loop.nav.path()), 1.3);  // straight through it, as the map has it (and always will)
+  ASSERT_TRUE(loop.RunUntilDone(60.0));
+  EXPECT_EQ(loop.nav.status().state, NavState::kReached) << loop.nav.status().message;
+  EXPECT_GE(loop.recoveries, 1);  // blocked once: what it saw went into the costmap, the replan went around
+  EXPECT_GT(loop.nav.remembered_obstacles(), 0u);
+  EXPECT_EQ(loop.world.collisions(), 0);
+  EXPECT_LE(loop.DistanceTo(5.0, 1.2), 0.2);
+  // A later goal back through the same place plans around it from the start ...
+  loop.nav.SetGoal(6, Pose2{0.8, 1.2, 0.0}, 0.0, loop.now);
+  EXPECT_GT(MaxY(loop.nav.path()), 1.3) << loop.nav.status().message;
+  // ... until the memory expires (obstacle_memory_s of map updates later).
+  loop.nav.Cancel(loop.now);
+  loop.now += SecondsToNs(NavigatorOptions{}.obstacle_memory_s + 1);
+  loop.plan.cells[0] = sim::Cell::kFree;  // a different map, so that the navigator takes it
+  loop.nav.SetMap(ToGrid(loop.plan), loop.now);
+  EXPECT_EQ(loop.nav.remembered_obstacles(), 0u);
 }
 
 TEST(NavigatorLoop, StopsForAnUnmappedObstacleThenGoesAroundItOnceMapped) {
@@ -446,6 +471,7 @@ TEST(NavigatorLoop, AGoalTimesOut) {
   NavigatorOptions o;
   o.max_recoveries = 100;
   o.goal_timeout_factor = 1.0;
+  o.obstacle_memory_s = 0;  // with it, the box across the room makes the goal unreachable instead
   Loop loop(plan, sim::Pose2{0.8, 1.0, 0.0}, o);
   loop.world.AddObstacle(2.5, 1.0, 0.1, 1.0, 0.0);
   loop.nav.SetGoal(11, Pose2{5.0, 1.0, 0.0}, 0.0, loop.now);
@@ -648,7 +674,7 @@ TEST(NavigatorOptions, SchemaRejectsOutOfRangeValues) {
   EXPECT_DOUBLE_EQ(o.max_speed_m_s, 0.4);
   EXPECT_DOUBLE_EQ(o.costmap.safety_margin_m, 0.1);
   EXPECT_DOUBLE_EQ(o.lookahead_m, 0.35);                     // absent keys keep their defaults
-  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 16u);  // costmap + 15
+  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 17u);  // costmap + 16
 }
 
 TEST(Navigator, NamesStatesAndReasons) {

@@ -311,6 +311,9 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
 
   // Keyframes, at camera frames.
   KeyframeData kf;
+  Eigen::Matrix3d edge_cov = Eigen::Matrix3d::Zero();
+  Pose2 edge;
+  bool kf_cov_available = false;
   if (!have_keyframe_) {
     kf.has_edge = false;
   } else {
@@ -324,6 +327,9 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
     kf.covariance = H * P_ * H.transpose();
     kf.covariance = 0.5 * (kf.covariance + kf.covariance.transpose());
     kf.covariance.diagonal().array() += 1e-12;
+    edge_cov = kf.covariance;
+    edge = rel;
+    kf_cov_available = true;
   }
   kf.id = next_keyframe_id_++;
   kf.stamp_ns = frame.stamp_ns;
@@ -334,6 +340,34 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
   have_keyframe_ = true;
   ++stats_.keyframes;
   CloneInto(kK);
+  RestartAtKeyframe(kf_cov_available ? &edge_cov : nullptr, edge);
+}
+
+void VioEstimator::RestartAtKeyframe(const Eigen::Matrix3d* edge_covariance, const Pose2& edge) {
+  // The absolute uncertainty of the keyframe, for the odometry's reported covariance only.
+  if (edge_covariance != nullptr) {
+    const double c = std::cos(keyframe_abs_pose_.theta), s = std::sin(keyframe_abs_pose_.theta);
+    Eigen::Matrix3d Ja = Eigen::Matrix3d::Identity();
+    Ja(0, 2) = -s * edge.x - c * edge.y;
+    Ja(1, 2) = c * edge.x - s * edge.y;
+    Eigen::Matrix3d Jb = Eigen::Matrix3d::Identity();
+    Jb.block<2, 2>(0, 0) << c, -s, s, c;
+    keyframe_abs_cov_ = Ja * keyframe_abs_cov_ * Ja.transpose() + Jb * *edge_covariance * Jb.transpose();
+  }
+  keyframe_abs_pose_ = StatePose(kK);
+  // Every measurement is relative (visual odometry against the clones, the zero-velocity update on the
+  // bias), so the pose's absolute uncertainty never informs one. Kept in P it grows without bound and,
+  // its correlations linearized at estimates that later updates moved, leaks into relative updates as
+  // spurious information on the absolute heading: long explorations showed 0.2-0.3 rad heading jumps from
+  // VO updates whose own heading innovation was 0.05 rad. So the pose block restarts at each keyframe,
+  // exactly known relative to it (the keyframe formulation of relative-pose filters): the current pose
+  // and both clones equal the keyframe with zero covariance, uncorrelated with the bias, which keeps its
+  // variance. Edge covariances and VO gates only ever used the relative part, which this leaves intact.
+  const double bias_var = P_(kB, kB);
+  P_.setZero();
+  P_.diagonal().setConstant(1e-12);
+  P_(kB, kB) = bias_var;
+  x_.segment<3>(kC) = x_.segment<3>(kP);
 }
 
 std::vector<KeyframeData> VioEstimator::TakeKeyframes() {
@@ -346,7 +380,21 @@ OdometryEstimate VioEstimator::Current() const {
   OdometryEstimate o;
   o.stamp_ns = now_ns_;
   o.pose = StatePose(kP);
-  o.covariance = P_.block<3, 3>(kP, kP);
+  if (have_keyframe_) {
+    // The keyframe's absolute uncertainty composed with the pose's, relative to it.
+    Eigen::Matrix<double, 3, kN> H;
+    const Pose2 rel = RelativeToClone(kK, &H);
+    const Eigen::Matrix3d rel_cov = H * P_ * H.transpose();
+    const double c = std::cos(keyframe_abs_pose_.theta), s = std::sin(keyframe_abs_pose_.theta);
+    Eigen::Matrix3d Ja = Eigen::Matrix3d::Identity();
+    Ja(0, 2) = -s * rel.x - c * rel.y;
+    Ja(1, 2) = c * rel.x - s * rel.y;
+    Eigen::Matrix3d Jb = Eigen::Matrix3d::Identity();
+    Jb.block<2, 2>(0, 0) << c, -s, s, c;
+    o.covariance = Ja * keyframe_abs_cov_ * Ja.transpose() + Jb * rel_cov * Jb.transpose();
+  } else {
+    o.covariance = P_.block<3, 3>(kP, kP);
+  }
   o.v_m_s = last_v_;
   o.w_rad_s = last_w_;
   o.gyro_bias = x_(kB);

@@ -59,7 +59,7 @@ struct VioOptions {
   double slip_sigma = 0.02;                         // relative sigma of each wheel's travel over an interval
   double wheel_sigma_floor_m = 1e-4;                // absolute floor of that sigma while moving
   double gyro_noise_density = 0.004;                // rad/s/sqrt(Hz)
-  double gyro_bias_random_walk = 0.0004;            // rad/s^2/sqrt(Hz)
+  double gyro_bias_random_walk = 0.00004;           // rad/s^2/sqrt(Hz)
   double gyro_initial_bias_sigma = 0.005;           // rad/s
   std::vector<double> camera_mount{0.1, 0.0, 0.0};  // x, y, yaw of the feature camera in the base frame
   double range_sigma_base_m = 0.01;                 // feature range noise: base + prop * range + quad * range^2
@@ -135,7 +135,11 @@ class VioEstimator {
   enum class VoResult { kUpdated, kTooFewMatches, kGated, kNoReference };
   // Visual odometry of `frame` against `reference`, whose pose is the clone at `clone`; updates on success.
   VoResult MeasureAgainst(int clone, const FeatureFrame& reference, const FeatureFrame& frame);
-  void CloneInto(int index);  // state and covariance of the current pose into the clone at `index`
+  void CloneInto(int index);
+  // After a keyframe: the pose block restarts, exactly known relative to the keyframe (see the .cc).
+  void RestartAtKeyframe(
+      const Eigen::Matrix3d* edge_covariance,
+      const pose_graph::Pose2& edge);  // state and covariance of the current pose into the clone at `index`
   pose_graph::Pose2 StatePose(int index) const;
   void SetStatePose(int index, const pose_graph::Pose2& p);
   // Between(clone, current) and its Jacobian with respect to the full state.
@@ -161,6 +165,8 @@ class VioEstimator {
   FeatureFrame keyframe_frame_;
 
   bool have_keyframe_ = false;
+  pose_graph::Pose2 keyframe_abs_pose_;                         // the last keyframe in the odom frame
+  Eigen::Matrix3d keyframe_abs_cov_ = Eigen::Matrix3d::Zero();  // its accumulated uncertainty
   std::uint64_t next_keyframe_id_ = 0;
   std::vector<KeyframeData> keyframes_;
 };

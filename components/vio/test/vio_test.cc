@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <map>
 #include <random>
 
 #include "components/vio/core/estimator.h"
@@ -104,6 +105,8 @@ struct DriftResult {
   double true_bias = 0, estimated_bias = 0;
   // Relative pose error over 10 m of travel: mean translation error (m) and mean heading error (rad).
   double rpe10_m = 0, rpe10_rad = 0;
+  // The same for the chain of keyframe edges (what the pose graph receives: each edge's delta composed).
+  double chain_rpe10_m = 0, chain_rpe10_rad = 0;
 };
 
 // Mean relative pose error over every stretch of `length` metres of travel.
@@ -141,6 +144,8 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
   sim::Pose2 last_gt = sim.dock();
   std::vector<double> dist;
   std::vector<Pose2> est_track, gt_track;
+  std::map<TimeNs, std::pair<double, Pose2>> gt_at;  // stamp -> (distance, ground truth)
+  std::vector<KeyframeData> keyframes;
   const int ticks = static_cast<int>(seconds / so.tick_s);
   for (int k = 0; k < ticks; ++k) {
     const auto [v, w] = tour.Command(sim.world().RobotPose());
@@ -165,7 +170,9 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
       }
       r.distance_m += std::hypot(g.pose.x - last_gt.x, g.pose.y - last_gt.y);
       last_gt = g.pose;
+      gt_at[g.stamp_ns] = {r.distance_m, truth};
     }
+    for (auto& kf : vio.TakeKeyframes()) keyframes.push_back(std::move(kf));
     const Pose2 est = origin * vio.Current().pose;
     const double err = std::hypot(est.x - last_gt.x, est.y - last_gt.y);
     r.max_error_m = std::max(r.max_error_m, err);
@@ -176,9 +183,24 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
     gt_track.push_back(Pose2{last_gt.x, last_gt.y, last_gt.yaw});
   }
   RelativeError(dist, est_track, gt_track, 10.0, &r);
+  std::vector<double> kf_dist;
+  std::vector<Pose2> chain, kf_gt;
+  Pose2 composed;
+  for (const auto& kf : keyframes) {
+    const auto it = gt_at.find(kf.stamp_ns);
+    if (it == gt_at.end()) continue;
+    if (kf.has_edge) composed = composed * kf.delta;
+    chain.push_back(composed);
+    kf_dist.push_back(it->second.first);
+    kf_gt.push_back(it->second.second);
+  }
+  DriftResult c;
+  RelativeError(kf_dist, chain, kf_gt, 10.0, &c);
+  r.chain_rpe10_m = c.rpe10_m;
+  r.chain_rpe10_rad = c.rpe10_rad;
   r.stats = vio.stats();
   r.estimated_bias = vio.Current().gyro_bias;
-  r.keyframes = vio.TakeKeyframes().size();
+  r.keyframes = keyframes.size();
   return r;
 }
 
@@ -197,6 +219,8 @@ TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
   std::printf("per 10 m of travel: VIO %.3f m (%.2f%%) and %.4f rad; wheels + gyro %.3f m (%.2f%%) and %.4f rad\n",
               with.rpe10_m, 10 * with.rpe10_m, with.rpe10_rad, without.rpe10_m, 10 * without.rpe10_m,
               without.rpe10_rad);
+  std::printf("keyframe edges composed, per 10 m: %.3f m (%.2f%%) and %.4f rad\n", with.chain_rpe10_m,
+              10 * with.chain_rpe10_m, with.chain_rpe10_rad);
   std::printf("gyro bias: true %.5f, estimated %.5f (VIO), %.5f (wheels + gyro)\n", with.true_bias, with.estimated_bias,
               without.estimated_bias);
   std::printf("wheels + gyro only: final error %.3f m (%.2f%%), max %.3f m, heading %.4f rad\n", without.final_error_m,
@@ -204,6 +228,7 @@ TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
   EXPECT_GT(with.distance_m, 15.0);
   EXPECT_GT(with.stats.vo_updates, 500u);
   EXPECT_LT(with.rpe10_m, 0.3) << "drift per 10 m below 3% of the distance";
+  EXPECT_LT(with.chain_rpe10_m, 0.3) << "the same for the keyframe edges the pose graph receives";
   EXPECT_LT(with.max_error_m / with.distance_m, 0.03);
   EXPECT_GT(with.keyframes, 20u);
   EXPECT_LT(with.rpe10_rad, without.rpe10_rad) << "the camera must help the heading";
