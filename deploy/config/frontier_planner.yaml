@@ -2,7 +2,7 @@
 planner:
   costmap:
     robot_radius_m: 0.17
-    safety_margin_m: 0.05       # lethal closer than radius + margin to an occupied cell
+    safety_margin_m: 0.08       # lethal closer than radius + margin to an occupied cell
     inflation_m: 0.4            # extra path cost decays to 0 over this beyond the lethal distance
     clearance_cost: 3.0
   beta_angle: 0.5               # beta_1: metres of path per radian of turn

@@ -2,7 +2,7 @@
 navigator:
   costmap:
     robot_radius_m: 0.17
-    safety_margin_m: 0.05
+    safety_margin_m: 0.08
     inflation_m: 0.4
     clearance_cost: 3.0
   max_speed_m_s: 0.3

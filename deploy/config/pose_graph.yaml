@@ -10,7 +10,7 @@ backend:
     inlier_sigmas: 3.0
     min_inliers: 8
     max_rms_sigmas: 1.5
-    max_sigma_m: 0.15             # weak closures are refused
+    max_sigma_m: 0.10             # weak closures are refused
     max_sigma_rad: 0.07
     consistency_chi2: 16.27
     information_scale: 0.5

@@ -222,6 +222,14 @@ void SimBridgeNode::Loop() {
     }
     ApplyInputs();
     const TickOutput out = sim_.Tick();
+    if (sim_.world().collisions() > collisions_logged_) {
+      collisions_logged_ = sim_.world().collisions();
+      const Pose2 p = sim_.world().RobotPose();
+      ctx_.log().warn(
+          "collision {} at sim t = {:.2f} s: robot at ({:.2f}, {:.2f}, yaw {:.2f}), v {:.2f} m/s, w {:.2f} rad/s",
+          collisions_logged_, common::NsToSeconds(out.sim_time_ns), p.x, p.y, p.yaw, sim_.world().LinearSpeed(),
+          sim_.world().AngularSpeed());
+    }
     Publish(out);
     PublishClock(out.tick, out.sim_time_ns);
     const double sim_s = common::NsToSeconds(out.sim_time_ns);

@@ -45,6 +45,7 @@ class SimBridgeNode : public runtime::Node {
   runtime::NodeContext& ctx_;
   BridgeOptions options_;
   Simulator sim_;
+  int collisions_logged_ = 0;
   std::unique_ptr<dds::Publisher<ralc_msgs::DepthScan>> depth_pub_;
   std::unique_ptr<dds::Publisher<ralc_msgs::Imu>> imu_pub_;
   std::unique_ptr<dds::Publisher<ralc_msgs::WheelTicks>> wheel_pub_;

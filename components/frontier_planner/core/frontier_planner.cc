@@ -35,6 +35,8 @@ const common::config::Schema<FrontierOptions>& FrontierOptions::Schema() {
                  Range<int>{1, 1000})
           .Field("unreachable_cycles", &FrontierOptions::unreachable_cycles,
                  "a cluster unreachable this many cycles in a row is blacklisted", Range<int>{1, 1000})
+          .Field("max_pocket_m2", &FrontierOptions::max_pocket_m2,
+                 "enclosed unknown pockets smaller than this make no frontier (0: all do)", Range<double>{0, 1000})
           .Field("target_persistence_cycles", &FrontierOptions::target_persistence_cycles,
                  "the previous target is kept while its frontier is missing this many cycles in a row",
                  Range<int>{0, 1000});
@@ -54,15 +56,29 @@ const char* ToString(Outcome o) {
 
 namespace {
 
-bool IsFrontierCell(const grid::Costmap& m, int cell) {
+// A cell observed, but too little to be free or occupied, next to an occupied one: the fringe of a wall or
+// of furniture (rays grazing it), which no further look resolves.
+bool WallFringe(const grid::Costmap& m, int c, int r) {
+  const auto& g = m.grid();
+  for (int dr = -1; dr <= 1; ++dr) {
+    for (int dc = -1; dc <= 1; ++dc) {
+      if (g.InBounds(c + dc, r + dr) && m.Occupied(g.Index(c + dc, r + dr))) return true;
+    }
+  }
+  return false;
+}
+
+bool IsFrontierCell(const grid::Costmap& m, const std::vector<bool>& ignored, int cell) {
   if (!m.Free(cell)) return false;
   const auto& g = m.grid();
   const int c = cell % g.width, r = cell / g.width;
   for (const auto& [dc, dr] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-    // Unknown, or observed too little to be free or occupied (the fringe of what the sensor saw).
+    // Unknown, or observed too little to be free or occupied (the fringe of what the sensor saw) unless
+    // that is a wall's fringe.
     if (!g.InBounds(c + dc, r + dr)) continue;
     const int v = g.Index(c + dc, r + dr);
-    if (!m.Free(v) && !m.Occupied(v)) return true;
+    if (m.Free(v) || m.Occupied(v) || (!ignored.empty() && ignored[v])) continue;
+    if (g.data[v] < 0 || !WallFringe(m, c + dc, r + dr)) return true;
   }
   return false;
 }
@@ -116,7 +132,42 @@ std::vector<std::vector<int>> Split(const grid::OccupancyGrid& g, const std::vec
 
 }  // namespace
 
-std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& m, int start) {
+std::vector<bool> SmallUnknownPockets(const grid::Costmap& m, double max_area_m2) {
+  const auto& g = m.grid();
+  std::vector<bool> out(m.size(), false);
+  if (max_area_m2 <= 0) return out;
+  const auto max_cells = static_cast<std::size_t>(max_area_m2 / (g.resolution_m * g.resolution_m));
+  std::vector<bool> seen(m.size(), false);
+  std::vector<int> component, stack;
+  for (int start = 0; start < m.size(); ++start) {
+    if (seen[start] || m.Free(start) || m.Occupied(start)) continue;
+    component.clear();
+    stack.assign(1, start);
+    seen[start] = true;
+    bool border = false;
+    while (!stack.empty()) {
+      const int p = stack.back();
+      stack.pop_back();
+      component.push_back(p);
+      const int c = p % g.width, r = p / g.width;
+      border |= c == 0 || r == 0 || c == g.width - 1 || r == g.height - 1;
+      for (const auto& [dc, dr] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        if (!g.InBounds(c + dc, r + dr)) continue;
+        const int v = g.Index(c + dc, r + dr);
+        if (!seen[v] && !m.Free(v) && !m.Occupied(v)) {
+          seen[v] = true;
+          stack.push_back(v);
+        }
+      }
+    }
+    if (!border && component.size() < max_cells) {
+      for (const int p : component) out[p] = true;
+    }
+  }
+  return out;
+}
+
+std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& m, int start, const std::vector<bool>& ignored) {
   std::vector<std::vector<int>> frontiers;
   if (start < 0 || start >= m.size() || !m.Free(start)) return frontiers;
   const auto& g = m.grid();
@@ -128,7 +179,7 @@ std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& m, int start)
   while (!map_queue.empty()) {
     const int p = map_queue.front();
     map_queue.pop_front();
-    if (!frontier_seen[p] && IsFrontierCell(m, p)) {
+    if (!frontier_seen[p] && IsFrontierCell(m, ignored, p)) {
       // Extract the whole frontier p belongs to.
       std::vector<int> frontier;
       std::deque<int> fq{p};
@@ -142,7 +193,7 @@ std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& m, int start)
           for (int dc = -1; dc <= 1; ++dc) {
             if ((dr == 0 && dc == 0) || !g.InBounds(qc + dc, qr + dr)) continue;
             const int v = g.Index(qc + dc, qr + dr);
-            if (!frontier_seen[v] && IsFrontierCell(m, v)) {
+            if (!frontier_seen[v] && IsFrontierCell(m, ignored, v)) {
               frontier_seen[v] = true;
               fq.push_back(v);
             }
@@ -214,7 +265,7 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
   }
   // Frontiers, restricted to the region, without the tiny ones; clusters.
   std::size_t raw = 0, small = 0;
-  for (auto& f : DetectFrontiers(m, free_start)) {
+  for (auto& f : DetectFrontiers(m, free_start, SmallUnknownPockets(m, options_.max_pocket_m2))) {
     ++raw;
     if (region) {
       f.erase(std::remove_if(f.begin(), f.end(),

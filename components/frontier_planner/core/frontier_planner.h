@@ -15,7 +15,10 @@
 //
 // Frontier cells are known-free cells with a 4-neighbour that is unknown or neither free nor occupied
 // (cells seen too little to be classified are the fringe of the map just as unknown ones are: a band of
-// them at the end of the depth camera's range would otherwise hide every frontier). WFD runs a breadth-first search
+// them at the end of the depth camera's range would otherwise hide every frontier), except an unclassified
+// cell touching an occupied one (a wall's fringe: rays grazing it) and the cells of small enclosed pockets
+// of unknown (max_pocket_m2: the inside of furniture). Both left the robot visiting dozens of places
+// across the home that no look could resolve. WFD runs a breadth-first search
 // over the known free space from the robot ("map-open" list) and, at each frontier cell it meets, a second one along
 // the connected frontier cells ("frontier-open" list), so only the space the robot can see from where it is is scanned.
 // Each cycle scans anew: on the home plan at 5 cm a full scan is ~1 ms (docs), so keeping the lists across map updates
@@ -44,10 +47,14 @@ using pose_graph::Pose2;
 
 struct FrontierOptions {
   grid::CostmapOptions costmap;
-  double beta_angle = 0.5;            // beta_1: metres of path per radian of turn
-  double beta_switch = 1.0;           // beta_3: metres of path a change of target is worth
-  double beta_gain = 0.02;            // beta_4: metres of path per frontier cell
-  int min_frontier_cells = 6;         // smaller frontiers (sensor noise at wall corners) are ignored
+  double beta_angle = 0.5;     // beta_1: metres of path per radian of turn
+  double beta_switch = 1.0;    // beta_3: metres of path a change of target is worth
+  double beta_gain = 0.02;     // beta_4: metres of path per frontier cell
+  int min_frontier_cells = 6;  // smaller frontiers (sensor noise at wall corners) are ignored
+  // An enclosed pocket of unknown smaller than this makes no frontier: the inside of furniture, whose faces
+  // the depth camera never closes completely (a few free cells carved into them), and holes the map left
+  // between observations. Looking at them again resolves nothing; a room, even a closet, is larger.
+  double max_pocket_m2 = 1.0;
   double max_cluster_extent_m = 2.0;  // longer frontiers are cut into clusters of at most this length
   double reach_radius_m = 1.0;        // a target is a reachable cell within this of the frontier
   double same_target_m = 0.6;         // a target this close to the previous one is the same (no switch cost)
@@ -98,9 +105,15 @@ struct BlacklistEntry {
   int failures = 1;    // soft below max_failures (retried when no other frontier is left), then for good
 };
 
-// Frontier cells (known free with an unknown or unclassified 4-neighbour) grouped into connected frontiers by WFD from
-// `start` (through known free cells), in discovery order. Exposed for tests.
-std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& costmap, int start);
+// Frontier cells (known free with an unknown or unclassified 4-neighbour, not counting an unclassified cell
+// at a wall, nor a cell in `ignored`) grouped into connected frontiers by WFD from `start` (through known
+// free cells), in discovery order. Exposed for tests.
+std::vector<std::vector<int>> DetectFrontiers(const grid::Costmap& costmap, int start,
+                                              const std::vector<bool>& ignored = {});
+
+// The cells of every pocket of unknown or unclassified cells (4-connected) that is enclosed by known cells
+// (it does not reach the grid's border) and smaller than max_area_m2.
+std::vector<bool> SmallUnknownPockets(const grid::Costmap& costmap, double max_area_m2);
 
 class FrontierPlanner {
  public:

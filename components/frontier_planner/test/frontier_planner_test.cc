@@ -63,6 +63,45 @@ TEST(Wfd, FindsExactlyTheFreeCellsNextToUnknownThatTheRobotCanSee) {
   EXPECT_TRUE(DetectFrontiers(m, g.Index(0, 0)).empty()) << "a start in a wall";
 }
 
+TEST(Wfd, NeitherAWallsFringeNorTheInsideOfFurnitureIsAFrontier) {
+  OccupancyGrid g = Grid(140, 80);
+  Room(g, 0, 0, 120, 80);
+  // Furniture: a 0.6 x 1.0 m block (120 cells inside) whose faces the camera did not close: its inside
+  // unknown, two free cells carved into its top face.
+  Fill(g, 20, 20, 32, 40, 100);
+  Fill(g, 21, 21, 31, 39, 0);
+  Fill(g, 21, 21, 31, 39, -1);
+  Fill(g, 24, 39, 26, 40, 0);
+  // A wall's fringe: cells along the south wall seen too little to classify (rays grazing it).
+  Fill(g, 40, 1, 70, 2, 40);
+  // An opening in the east wall onto the unknown, seen as a band of unclassified cells (the end of the
+  // camera's range): the fringe of the map.
+  Fill(g, 119, 30, 120, 50, 40);
+  // A 2 x 1.5 m unexplored area enclosed by walls, seen through a gap: larger than any furniture.
+  Fill(g, 80, 55, 120, 80, 100);
+  Fill(g, 81, 56, 119, 79, -1);
+  Fill(g, 95, 55, 99, 56, 0);
+  const grid::Costmap m(g, Options().costmap);
+  std::set<int> found;
+  for (const auto& f : DetectFrontiers(m, g.Index(60, 40), SmallUnknownPockets(m, Options().max_pocket_m2))) {
+    found.insert(f.begin(), f.end());
+  }
+  auto any_in = [&](int c0, int r0, int c1, int r1) {
+    for (int r = r0; r < r1; ++r)
+      for (int c = c0; c < c1; ++c)
+        if (found.count(g.Index(c, r))) return true;
+    return false;
+  };
+  EXPECT_FALSE(any_in(19, 19, 33, 41)) << "the furniture";
+  EXPECT_FALSE(any_in(39, 1, 71, 3)) << "the wall's fringe";
+  EXPECT_TRUE(any_in(118, 32, 119, 48)) << "the band at the opening";
+  EXPECT_TRUE(any_in(94, 54, 100, 56)) << "the gap into the enclosed area";
+  // Without the pocket rule the furniture's carved face is a frontier.
+  std::set<int> all;
+  for (const auto& f : DetectFrontiers(m, g.Index(60, 40))) all.insert(f.begin(), f.end());
+  EXPECT_TRUE(all.count(g.Index(24, 39)) || all.count(g.Index(25, 39)));
+}
+
 TEST(FrontierPlanner, CutsLongFrontiersAndRanksByPathLength) {
   // A 5 x 8 m room open along its whole north side (8 m of frontier) and a small opening west.
   OccupancyGrid g = Grid(200, 140);

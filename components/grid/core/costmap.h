@@ -19,7 +19,7 @@ namespace ralc::grid {
 
 struct CostmapOptions {
   double robot_radius_m = 0.17;
-  double safety_margin_m = 0.05;  // lethal: closer than radius + margin to an occupied cell's centre
+  double safety_margin_m = 0.08;  // lethal: closer than radius + margin to an occupied cell's centre
   double inflation_m = 0.4;       // beyond the lethal distance the cost decays to 0 over this distance
   double clearance_cost = 3.0;    // extra cost per metre travelled right at the lethal distance
   int occupied_percent = 65;      // a cell at or above this is an obstacle (map_server's 0.65)

@@ -47,7 +47,8 @@ TEST(Costmap, InflatesOccupiedCellsByTheRadiusAndMargin) {
   OccupancyGrid g = Room(80, 80);
   g.data[g.Index(20, 20)] = 100;  // a post
   g.data[g.Index(5, 30)] = -1;    // unknown
-  CostmapOptions o;               // 0.17 + 0.05 = 0.22 m = 4.4 cells
+  CostmapOptions o;
+  o.safety_margin_m = 0.05;  // 0.17 + 0.05 = 0.22 m = 4.4 cells
   const Costmap m(g, o);
   EXPECT_FALSE(m.Traversable(g.Index(20, 24)));  // 4 cells from the post
   EXPECT_TRUE(m.Traversable(g.Index(20, 25)));   // 5 cells

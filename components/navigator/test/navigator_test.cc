@@ -10,6 +10,7 @@
 #include <string>
 
 #include "components/common/core/errors.h"
+#include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/sensors.h"
 #include "sim_bridge/core/world.h"
 #include "sim_bridge/test/test_plans.h"
@@ -338,6 +339,21 @@ TEST(NavigatorLoop, StopsForAnUnmappedObstacleThenGoesAroundItOnceMapped) {
   EXPECT_EQ(loop.nav.status().state, NavState::kReached) << loop.nav.status().message;
   EXPECT_EQ(loop.world.collisions(), 0);
   EXPECT_LE(loop.DistanceTo(5.0, 1.2), 0.2);
+}
+
+TEST(NavigatorLoop, ARecoveryDoesNotBackUpIntoAWallBehind) {
+  // Blocked at once by an unmapped box ahead, with the room's west wall 8 cm behind the robot: the
+  // recovery's back-up (0.15 m) must stop short of the wall, which the map has and the camera cannot see.
+  const sim::FloorPlan plan = MakeRoom(6, 2);
+  NavigatorOptions o;
+  o.obstacle_memory_s = 0;
+  Loop loop(plan, sim::Pose2{0.35, 1.0, 0.0}, o);
+  loop.world.AddObstacle(0.85, 1.0, 0.1, 0.3, 0.0);  // its face at x = 0.75
+  loop.nav.SetGoal(8, Pose2{5.0, 1.0, 0.0}, 0.0, loop.now);
+  ASSERT_TRUE(loop.RunUntilDone(60.0));
+  EXPECT_EQ(loop.nav.status().reason, FailReason::kBlocked) << loop.nav.status().message;
+  EXPECT_GE(loop.recoveries, 1);
+  EXPECT_EQ(loop.world.collisions(), 0);
 }
 
 TEST(NavigatorLoop, StopsWhenTheGoalSourceFallsSilent) {

@@ -40,8 +40,13 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
   const sim::FloorPlan plan = sim::LoadPlan(plan_name, sim::DefaultPlansDir());
   sim::SimOptions so = base;
   so.seed = seed;
+  // A gyro whose bias wanders ten times as fast as the default's (vio told so), as in
+  // slam_multiprocess_test: with the default one a 200 s tour drifts too little to measure closures by.
+  constexpr double kPoorGyroWalk = 4e-4;
+  so.imu.gyro_bias_random_walk = kPoorGyroWalk;
   sim::Simulator simulator(plan, so);
   vio::VioOptions vo;
+  vo.gyro_bias_random_walk = kPoorGyroWalk;
   vo.camera_mount = so.features.mount;
   vo.wheel_radius_m = so.robot.wheel_radius_m;
   vo.wheel_base_m = so.robot.wheel_base_m;

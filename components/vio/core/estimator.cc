@@ -126,19 +126,29 @@ void VioEstimator::AddFeatures(FeatureFrame frame) {
 }
 
 double VioEstimator::IntegrateGyro(TimeNs t0, TimeNs t1, bool* have) {
-  // Zero-order hold: each reading holds until the next one.
+  // Each reading is the rate over the interval since the previous reading (a rate gyro's output averaged
+  // over its sample period; the simulator's exactly): backward hold. The part of [t0, t1] after the last
+  // reading takes the next reading's rate when that has arrived, else the latest one's. (A forward hold
+  // lagged the integrated heading by one gyro period: 8 mrad while turning at 0.8 rad/s, which visual
+  // odometry measured and the filter took for bias.)
   double integral = 0;
   TimeNs cur = t0;
   while (!gyro_.empty() && gyro_.front().stamp_ns <= t1) {
     const GyroSample s = gyro_.front();
     gyro_.pop_front();
-    if (have_rate_ && s.stamp_ns > cur) integral += rate_ * 1e-9 * static_cast<double>(s.stamp_ns - cur);
+    if (s.stamp_ns > cur) integral += s.wz * 1e-9 * static_cast<double>(s.stamp_ns - cur);
     cur = std::max(cur, s.stamp_ns);
     rate_ = s.wz;
     have_rate_ = true;
   }
-  if (have_rate_) integral += rate_ * 1e-9 * static_cast<double>(t1 - cur);
-  *have = have_rate_;
+  if (t1 > cur) {
+    if (!gyro_.empty()) {
+      integral += gyro_.front().wz * 1e-9 * static_cast<double>(t1 - cur);
+    } else if (have_rate_) {
+      integral += rate_ * 1e-9 * static_cast<double>(t1 - cur);
+    }
+  }
+  *have = have_rate_ || !gyro_.empty();
   return integral;
 }
 
@@ -261,7 +271,7 @@ VioEstimator::VoResult VioEstimator::MeasureAgainst(int clone, const FeatureFram
   Eigen::Matrix<double, 3, kN> H;
   const Pose2 predicted = RelativeToClone(clone, &H);  // base motion since the reference frame
   const FeatureNoise noise{options_.range_sigma_base_m, options_.range_sigma_prop, options_.range_sigma_quad_per_m,
-                           options_.bearing_sigma_rad};
+                           options_.bearing_sigma_rad, /*full_covariance=*/true};
   MatchGate gate;
   gate.base_m = options_.match_gate_m;
   gate.noise_sigmas = 3.0;

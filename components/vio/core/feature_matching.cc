@@ -16,6 +16,13 @@ double FeatureNoise::Sigma(const Feature& f) const {
   return std::hypot(sr, f.range_m * bearing_rad);
 }
 
+Eigen::Matrix2d FeatureNoise::Covariance(const Feature& f) const {
+  const double sr = range_base_m + range_prop * f.range_m + range_quad_per_m * f.range_m * f.range_m;
+  const double st = std::max(f.range_m * bearing_rad, 1e-4);
+  const Eigen::Vector2d u(std::cos(f.bearing_rad), std::sin(f.bearing_rad)), v(-u.y(), u.x());
+  return sr * sr * u * u.transpose() + st * st * v * v.transpose();
+}
+
 FrameAlignment MatchAndAlign(const std::vector<Feature>& reference, const std::vector<Feature>& current,
                              const Pose2& predicted_base, const Pose2& mount, const FeatureNoise& noise,
                              const MatchGate& gate, const AlignmentOptions& ransac) {
@@ -46,7 +53,11 @@ FrameAlignment MatchAndAlign(const std::vector<Feature>& reference, const std::v
     used_ref[m.ref] = used_cur[m.cur] = true;
     const Feature& fa = reference[m.ref];
     const Feature& fb = current[m.cur];
-    pairs.push_back(PointPair{FeaturePoint(fa), FeaturePoint(fb), std::hypot(noise.Sigma(fa), noise.Sigma(fb))});
+    PointPair pair{FeaturePoint(fa), FeaturePoint(fb), std::hypot(noise.Sigma(fa), noise.Sigma(fb))};
+    pair.has_covariance = noise.full_covariance;
+    pair.cov_a = noise.Covariance(fa);
+    pair.cov_b = noise.Covariance(fb);
+    pairs.push_back(pair);
   }
   FrameAlignment out;
   out.alignment = AlignRansac(pairs, ransac);

@@ -31,7 +31,14 @@ struct FeatureNoise {
   double range_prop = 0.02;
   double range_quad_per_m = 0.004;
   double bearing_rad = 0.005;
+  // Align with each feature's full covariance (precise across its ray, not along it) rather than the
+  // isotropic sigma. Visual odometry does (its rotation comes from the bearings: 2-5x less heading drift);
+  // loop-closure verification does not (its gates are calibrated on the isotropic fit, and with the full
+  // covariances the Explore-Bench loop accepted a closure 0.26 m off along a corridor).
+  bool full_covariance = false;
   double Sigma(const Feature& f) const;
+  // In the camera frame: the range sigma along the ray, bearing sigma times range across it.
+  Eigen::Matrix2d Covariance(const Feature& f) const;
 };
 
 // A reference feature is a candidate for a current one when it has the same descriptor and lies within

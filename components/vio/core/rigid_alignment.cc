@@ -1,6 +1,7 @@
 #include "components/vio/core/rigid_alignment.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
@@ -13,12 +14,54 @@ Eigen::Vector2d Apply(const Pose2& t, const Eigen::Vector2d& p) {
   return {c * p.x() - s * p.y() + t.x, s * p.x() + c * p.y() + t.y};
 }
 
+// The information (inverse covariance) of a - (R b + t) for pair p at rotation theta.
+Eigen::Matrix2d Weight(const PointPair& p, double theta) {
+  if (!p.has_covariance) return Eigen::Matrix2d::Identity() / (p.sigma * p.sigma);
+  const Eigen::Matrix2d R = Eigen::Rotation2Dd(theta).toRotationMatrix();
+  return (p.cov_a + R * p.cov_b * R.transpose()).inverse();
+}
+
+double Mahalanobis2(const PointPair& p, const Pose2& t) {
+  const Eigen::Vector2d r = p.a - Apply(t, p.b);
+  return r.dot(Weight(p, t.theta) * r);
+}
+
 std::vector<int> Inliers(const std::vector<PointPair>& pairs, const Pose2& t, double k) {
   std::vector<int> in;
   for (int i = 0; i < static_cast<int>(pairs.size()); ++i) {
-    if ((pairs[i].a - Apply(t, pairs[i].b)).norm() <= k * pairs[i].sigma) in.push_back(i);
+    if (Mahalanobis2(pairs[i], t) <= k * k) in.push_back(i);
   }
   return in;
+}
+
+// d (R b + t) / d (x, y, theta).
+Eigen::Matrix<double, 2, 3> ApplyJacobian(const Pose2& t, const Eigen::Vector2d& b) {
+  const double c = std::cos(t.theta), s = std::sin(t.theta);
+  Eigen::Matrix<double, 2, 3> J;
+  J << 1, 0, -s * b.x() - c * b.y(),  //
+      0, 1, c * b.x() - s * b.y();
+  return J;
+}
+
+// The isotropic closed-form fit, refined by Gauss-Newton on the full covariances when the pairs have them.
+Pose2 Fit(const std::vector<PointPair>& pairs, const std::vector<int>& use) {
+  Pose2 t = FitRigid(pairs, use);
+  if (use.empty() || !pairs[use.front()].has_covariance) return t;
+  for (int it = 0; it < 5; ++it) {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (const int i : use) {
+      const Eigen::Matrix<double, 2, 3> J = ApplyJacobian(t, pairs[i].b);
+      const Eigen::Matrix2d W = Weight(pairs[i], t.theta);
+      H += J.transpose() * W * J;
+      g += J.transpose() * W * (pairs[i].a - Apply(t, pairs[i].b));
+    }
+    const Eigen::Vector3d d = H.ldlt().solve(g);
+    if (!d.allFinite()) break;
+    t = Pose2{t.x + d.x(), t.y + d.y(), pose_graph::WrapAngle(t.theta + d.z())};
+    if (d.norm() < 1e-9) break;
+  }
+  return t;
 }
 
 }  // namespace
@@ -68,27 +111,22 @@ AlignmentResult AlignRansac(const std::vector<PointPair>& pairs, const Alignment
     if (in.size() > best.size()) best = std::move(in);
   }
   if (static_cast<int>(best.size()) < options.min_inliers) return result;
-  Pose2 t = FitRigid(pairs, best);
+  Pose2 t = Fit(pairs, best);
   for (int round = 0; round < 2; ++round) {
     std::vector<int> in = Inliers(pairs, t, options.inlier_sigmas);
     if (static_cast<int>(in.size()) < options.min_inliers) return result;
     best = std::move(in);
-    t = FitRigid(pairs, best);
+    t = Fit(pairs, best);
   }
   // Covariance of (x, y, theta) from the Gauss-Newton information of the weighted residuals
   // r_i = a_i - (R b_i + t): d r / d (x, y) = -I, d r / d theta = -R' b_i.
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   double sq = 0, sq_w = 0;
-  const double c = std::cos(t.theta), s = std::sin(t.theta);
   for (const int i : best) {
-    const Eigen::Vector2d& b = pairs[i].b;
-    Eigen::Matrix<double, 2, 3> J;
-    J << 1, 0, -s * b.x() - c * b.y(),  //
-        0, 1, c * b.x() - s * b.y();
-    info += J.transpose() * J / (pairs[i].sigma * pairs[i].sigma);
-    const double r2 = (pairs[i].a - Apply(t, b)).squaredNorm();
-    sq += r2;
-    sq_w += r2 / (pairs[i].sigma * pairs[i].sigma);
+    const Eigen::Matrix<double, 2, 3> J = ApplyJacobian(t, pairs[i].b);
+    info += J.transpose() * Weight(pairs[i], t.theta) * J;
+    sq += (pairs[i].a - Apply(t, pairs[i].b)).squaredNorm();
+    sq_w += Mahalanobis2(pairs[i], t);
   }
   Eigen::LDLT<Eigen::Matrix3d> ldlt(info);
   if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() <= 1e-12).any()) return result;

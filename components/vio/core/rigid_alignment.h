@@ -18,6 +18,12 @@ struct PointPair {
   Eigen::Vector2d a;    // in frame a
   Eigen::Vector2d b;    // in frame b
   double sigma = 0.05;  // isotropic noise of a - (R b + t), metres (both points' noise combined)
+  // Each point's covariance in its own frame, when known: a stereo feature is far better known across its
+  // ray (bearing) than along it (range), and weighting by the full covariance is what lets the bearings
+  // fix the rotation. Without them the isotropic sigma is used throughout.
+  bool has_covariance = false;
+  Eigen::Matrix2d cov_a = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d cov_b = Eigen::Matrix2d::Zero();
 };
 
 struct AlignmentOptions {
@@ -40,7 +46,9 @@ struct AlignmentResult {
 // Weighted least-squares fit on the given pairs (all of them), closed form.
 Pose2 FitRigid(const std::vector<PointPair>& pairs, const std::vector<int>& use);
 
-// RANSAC over two-pair hypotheses, then a weighted refit on the inliers (twice, re-selecting inliers).
+// RANSAC over two-pair hypotheses, then a weighted refit on the inliers (twice, re-selecting inliers):
+// closed form with the isotropic sigmas, then Gauss-Newton on the full covariances where the pairs have
+// them. A pair agrees when its residual's Mahalanobis distance is below inlier_sigmas.
 // ok = false when fewer than min_inliers agree.
 AlignmentResult AlignRansac(const std::vector<PointPair>& pairs, const AlignmentOptions& options);
 

@@ -107,6 +107,8 @@ struct DriftResult {
   double rpe10_m = 0, rpe10_rad = 0;
   // The same for the chain of keyframe edges (what the pose graph receives: each edge's delta composed).
   double chain_rpe10_m = 0, chain_rpe10_rad = 0;
+  // Largest gap between a keyframe's odometry pose and the first keyframe's composed with the edges.
+  double chain_gap_m = 0, chain_gap_rad = 0;
 };
 
 // Mean relative pose error over every stretch of `length` metres of travel.
@@ -127,10 +129,15 @@ void RelativeError(const std::vector<double>& dist, const std::vector<Pose2>& es
   r->rpe10_rad = n ? sum_r / n : 0;
 }
 
-DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
+DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool perfect_gyro = false) {
   const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
   sim::SimOptions so;
   so.seed = seed;
+  if (perfect_gyro) {
+    so.imu.gyro_noise_density = 0;
+    so.imu.gyro_bias_random_walk = 0;
+    so.imu.gyro_initial_bias = 0;
+  }
   sim::Simulator sim(plan, so);
   VioOptions vo;
   vo.camera_mount = so.features.mount;
@@ -189,7 +196,10 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed) {
   for (const auto& kf : keyframes) {
     const auto it = gt_at.find(kf.stamp_ns);
     if (it == gt_at.end()) continue;
+    if (!kf.has_edge) composed = kf.T_odom_base;
     if (kf.has_edge) composed = composed * kf.delta;
+    r.chain_gap_m = std::max(r.chain_gap_m, std::hypot(composed.x - kf.T_odom_base.x, composed.y - kf.T_odom_base.y));
+    r.chain_gap_rad = std::max(r.chain_gap_rad, std::abs(pose_graph::WrapAngle(composed.theta - kf.T_odom_base.theta)));
     chain.push_back(composed);
     kf_dist.push_back(it->second.first);
     kf_gt.push_back(it->second.second);
@@ -229,11 +239,24 @@ TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
   EXPECT_GT(with.stats.vo_updates, 500u);
   EXPECT_LT(with.rpe10_m, 0.3) << "drift per 10 m below 3% of the distance";
   EXPECT_LT(with.chain_rpe10_m, 0.3) << "the same for the keyframe edges the pose graph receives";
+  // The odometry is the chain of keyframe edges: no correction reaches past a keyframe (which the edges
+  // already sent could not follow).
+  EXPECT_LT(with.chain_gap_m, 1e-6);
+  EXPECT_LT(with.chain_gap_rad, 1e-6);
   EXPECT_LT(with.max_error_m / with.distance_m, 0.03);
   EXPECT_GT(with.keyframes, 20u);
   EXPECT_LT(with.rpe10_rad, without.rpe10_rad) << "the camera must help the heading";
   EXPECT_LT(with.rpe10_m, without.rpe10_m) << "and the position";
   EXPECT_GT(with.stats.vo_keyframe_updates, with.stats.vo_updates / 2) << "mostly against the keyframe";
+}
+
+// The gyro's timing: each reading is the rate since the previous one. Integrated that way, a noise-free,
+// bias-free gyro gives the heading exactly over a 200 s tour (a forward hold was 4 mrad off per 10 m).
+TEST(VioEstimator, WithAPerfectGyroTheHeadingIsExact) {
+  const DriftResult r = Drive(false, 200.0, 5, /*perfect_gyro=*/true);
+  EXPECT_GT(r.distance_m, 15.0);
+  EXPECT_LT(r.heading_error_rad, 1e-3);
+  EXPECT_LT(r.rpe10_rad, 1e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, VioDrift, ::testing::Values(3, 5, 9));
