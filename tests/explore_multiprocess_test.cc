@@ -1,8 +1,7 @@
 // `ralc explore` end to end: every component its own process in lockstep, on a small plan of two rooms
 // and a door (the built-in two_rooms): the exploration finishes back at the dock, covers the plan,
-// nothing collides, no false loop closure (the map against the run's reference is printed: #6 falls
-// short there); and the run leaves what the README promises (map for Nav2, picture, metrics, the stack
-// to repeat it).
+// nothing collides, no false loop closure, the map matches the run's reference (mIoU >= 0.8); and the run
+// leaves what the README promises (map for Nav2, picture, metrics, the stack to repeat it).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -48,6 +47,7 @@ TEST(Explore, TwoRoomsEndToEndAsProcesses) {
   EXPECT_EQ(m["collisions"].get<int>(), 0);
   EXPECT_EQ(m["false_closures"].get<double>(), 0);
   EXPECT_LE(m["duration_s"].get<double>(), 600.5);
+  EXPECT_GE(m["miou"].get<double>(), 0.8) << "the map against the reference (the same submaps at the true poses)";
   std::printf("finished %d (%s), coverage %.3f, mIoU %.3f, collisions %d, ATE %.3f vs odometry %.3f\n",
               m["finished"].get<bool>() ? 1 : 0, m["reason"].get<std::string>().c_str(), m["coverage"].get<double>(),
               m["miou"].get<double>(), m["collisions"].get<int>(), m["ate_m"].get<double>(),
