@@ -5,7 +5,7 @@
 #      time (same seed, same trajectory);
 #   3. the SLAM stack: the robot tours the home for 200 s of sim time while vio, sensing and pose_graph
 #      build odometry, submaps and a loop-closed pose graph (each process prints its statistics);
-#   4. a whole exploration of the built-in two_rooms plan (`ralc explore`), into ./explore_two_rooms.
+#   4. a whole exploration of the built-in home (`ralc explore`), into ./explore_home.
 # Extra arguments go to every `ralc launch` call.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,4 +14,4 @@ build="${RALC_BUILD_DIR:-$root/build}"
 "$build/bin/ralc" launch "$root/deploy/stacks/demo.yaml" --max-runtime 120 "$@"
 "$build/bin/ralc" launch "$root/deploy/stacks/sim_lockstep.yaml" --max-runtime 120 "$@"
 "$build/bin/ralc" launch "$root/deploy/stacks/slam_lockstep.yaml" --max-runtime 300 "$@"
-exec "$build/bin/ralc" explore --plan two_rooms --lockstep --timeout 900 --out "${RALC_EXPLORE_OUT:-explore_two_rooms}"
+exec "$build/bin/ralc" explore --plan home --lockstep --timeout 2400 --out "${RALC_EXPLORE_OUT:-explore_home}"

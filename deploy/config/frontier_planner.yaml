@@ -14,4 +14,7 @@ planner:
   same_target_m: 0.6
   blacklist_radius_m: 0.6
   unreachable_cycles: 3
+  max_pocket_m2: 1.0            # enclosed pockets of unknown smaller than this make no frontier (furniture)
+  target_persistence_cycles: 3  # the previous target is kept while its frontier is missing this many cycles
   max_failures: 3               # a blacklisted place is retried when nothing else is left, until this
+reached_settle_s: 3.0           # a reached target proposed again this long after is blacklisted for good
