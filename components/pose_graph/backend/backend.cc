@@ -22,6 +22,8 @@ const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
                  Range<double>{0.1, 100.0})
           .Field("gate_sigmas", &O::gate_sigmas, "uncertainty gate in standard deviations", Range<double>{0.0, 100.0})
           .Field("max_candidates", &O::max_candidates, "candidates tried per keyframe", Range<int>{1, 1000})
+          .Field("heading_weight_m_per_rad", &O::heading_weight_m_per_rad,
+                 "candidates ranked by distance plus this times the heading difference", Range<double>{0, 100})
           .Field("match_gate_m", &O::match_gate_m, "descriptor association gate around the prediction",
                  Range<double>{0.01, 10.0})
           .Field("ransac_iterations", &O::ransac_iterations, "RANSAC hypotheses", Range<int>{1, 1000000})
@@ -110,7 +112,10 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
 
   // 1. Candidates: old enough, near enough by the current estimate.
   const LoopClosureOptions& lc = options_.loop_closure;
-  std::vector<std::pair<double, NodeId>> near;
+  // Ranked by distance plus heading difference (heading_weight_m_per_rad): a forward-looking camera
+  // shares landmarks with a keyframe that looked the same way, far more than with a nearer one that faced
+  // the other way.
+  std::vector<std::pair<double, NodeId>> near;  // (rank, candidate)
   const Pose2& xk = graph_.node(k.id).pose;
   if (static_cast<int>(order_.size()) > lc.min_separation) {
     for (std::size_t i = 0; i + lc.min_separation < order_.size(); ++i) {
@@ -119,19 +124,23 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
       const Pose2& xc = graph_.node(c).pose;
       const double d = std::hypot(xc.x - xk.x, xc.y - xk.y);
       // A cheap pre-filter before the covariances: no plausible gate reaches 10 m beyond the overlap.
-      if (d < lc.view_overlap_m + 10.0) near.emplace_back(d, c);
+      if (d < lc.view_overlap_m + 10.0) {
+        near.emplace_back(d + lc.heading_weight_m_per_rad * std::abs(WrapAngle(xc.theta - xk.theta)), c);
+      }
     }
   }
   std::sort(near.begin(), near.end());
-  if (near.size() > 10) near.resize(10);  // joint marginals for the 10 nearest only (one Covariance call)
+  if (near.size() > 10) near.resize(10);  // joint marginals for the 10 best ranked only (one Covariance call)
   std::vector<LoopClosureRecord> accepted;
   if (!near.empty()) {
     CovarianceQuery q;
     for (const auto& [d, c] : near) q.pairs.emplace_back(c, k.id);
     const CovarianceResult cov = ComputeCovariances(graph_, q);
     int tried = 0;
-    for (const auto& [d, c] : near) {
+    for (const auto& [rank, c] : near) {
       if (tried >= lc.max_candidates) break;
+      const Pose2& xc_pos = graph_.node(c).pose;
+      const double d = std::hypot(xc_pos.x - xk.x, xc_pos.y - xk.y);
       // The relative pose's covariance from the joint marginal.
       Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Identity() * 1e6;
       if (cov.ok) {

@@ -36,8 +36,9 @@ struct LoopClosureOptions {
   int min_separation = 15;      // keyframes between the new one and a candidate
   double view_overlap_m = 2.5;  // candidates whose cameras may have seen the same landmarks
   double gate_sigmas = 3.0;
-  int max_candidates = 3;     // the nearest ones (by predicted distance) are tried
-  double match_gate_m = 0.3;  // association gate around the prediction, plus gate_sigmas sigma
+  int max_candidates = 3;                 // the best ranked ones are tried: predicted distance plus
+  double heading_weight_m_per_rad = 1.0;  // this times the heading difference (0: distance only)
+  double match_gate_m = 0.3;              // association gate around the prediction, plus gate_sigmas sigma
   int ransac_iterations = 300;
   double inlier_sigmas = 3.0;
   int min_inliers = 8;

@@ -118,7 +118,9 @@ TEST_P(BackendTour, ClosesLoopsWithoutFalseOnesAndHalvesTheOdometryError) {
       static_cast<unsigned long>(r.stats.rejected_weak), static_cast<unsigned long>(r.stats.rejected_inconsistent),
       r.ate_optimized_m, r.ate_odometry_m, static_cast<unsigned long>(r.stats.optimizations),
       1e3 * r.stats.total_optimization_s / std::max<std::uint64_t>(1, r.stats.optimizations));
-  EXPECT_GT(r.closures, 5u);
+  // Candidates ranked by distance and heading find 80-158 closures on these seeds (by distance alone:
+  // 25-66).
+  EXPECT_GE(r.closures, 70u);
   EXPECT_EQ(r.false_closures, 0u);
   EXPECT_LE(r.ate_optimized_m, 0.5 * r.ate_odometry_m);
 }
