@@ -70,6 +70,18 @@ void BetweenJacobians(const Pose2& c, const Pose2& p, Eigen::Matrix3d* Jc, Eigen
       0, 0, -1;
 }
 
+// The covariance of a * delta (first order) from those of a (heading theta_a) and of delta, independent.
+Eigen::Matrix3d ComposedCovariance(double theta_a, const Eigen::Matrix3d& cov_a, const Pose2& delta,
+                                   const Eigen::Matrix3d& cov_delta) {
+  const double c = std::cos(theta_a), s = std::sin(theta_a);
+  Eigen::Matrix3d Ja = Eigen::Matrix3d::Identity();
+  Ja(0, 2) = -s * delta.x - c * delta.y;
+  Ja(1, 2) = c * delta.x - s * delta.y;
+  Eigen::Matrix3d Jd = Eigen::Matrix3d::Identity();
+  Jd.block<2, 2>(0, 0) << c, -s, s, c;
+  return Ja * cov_a * Ja.transpose() + Jd * cov_delta * Jd.transpose();
+}
+
 }  // namespace
 
 VioEstimator::VioEstimator(const VioOptions& options) : options_(options) {
@@ -356,13 +368,7 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
 void VioEstimator::RestartAtKeyframe(const Eigen::Matrix3d* edge_covariance, const Pose2& edge) {
   // The absolute uncertainty of the keyframe, for the odometry's reported covariance only.
   if (edge_covariance != nullptr) {
-    const double c = std::cos(keyframe_abs_pose_.theta), s = std::sin(keyframe_abs_pose_.theta);
-    Eigen::Matrix3d Ja = Eigen::Matrix3d::Identity();
-    Ja(0, 2) = -s * edge.x - c * edge.y;
-    Ja(1, 2) = c * edge.x - s * edge.y;
-    Eigen::Matrix3d Jb = Eigen::Matrix3d::Identity();
-    Jb.block<2, 2>(0, 0) << c, -s, s, c;
-    keyframe_abs_cov_ = Ja * keyframe_abs_cov_ * Ja.transpose() + Jb * *edge_covariance * Jb.transpose();
+    keyframe_abs_cov_ = ComposedCovariance(keyframe_abs_pose_.theta, keyframe_abs_cov_, edge, *edge_covariance);
   }
   keyframe_abs_pose_ = StatePose(kK);
   // Every measurement is relative (visual odometry against the clones, the zero-velocity update on the
@@ -395,13 +401,7 @@ OdometryEstimate VioEstimator::Current() const {
     Eigen::Matrix<double, 3, kN> H;
     const Pose2 rel = RelativeToClone(kK, &H);
     const Eigen::Matrix3d rel_cov = H * P_ * H.transpose();
-    const double c = std::cos(keyframe_abs_pose_.theta), s = std::sin(keyframe_abs_pose_.theta);
-    Eigen::Matrix3d Ja = Eigen::Matrix3d::Identity();
-    Ja(0, 2) = -s * rel.x - c * rel.y;
-    Ja(1, 2) = c * rel.x - s * rel.y;
-    Eigen::Matrix3d Jb = Eigen::Matrix3d::Identity();
-    Jb.block<2, 2>(0, 0) << c, -s, s, c;
-    o.covariance = Ja * keyframe_abs_cov_ * Ja.transpose() + Jb * rel_cov * Jb.transpose();
+    o.covariance = ComposedCovariance(keyframe_abs_pose_.theta, keyframe_abs_cov_, rel, rel_cov);
   } else {
     o.covariance = P_.block<3, 3>(kP, kP);
   }
