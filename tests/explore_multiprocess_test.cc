@@ -70,6 +70,11 @@ TEST(Explore, RefusesWhatItCannotDo) {
       {"explore", "--plan", "castle", "--out", dir.path() + "/x", "--domain", std::to_string(TestDomain(1))}, 30);
   EXPECT_EQ(plan.status.code, 2) << plan.output;
   EXPECT_NE(plan.output.find("not a built-in plan"), std::string::npos) << plan.output;
+  const auto timeout = ralc::testing::Run(
+      Bin("ralc"),
+      {"explore", "--timeout", "-5", "--out", dir.path() + "/x", "--domain", std::to_string(TestDomain(1))}, 30);
+  EXPECT_EQ(timeout.status.code, 2) << timeout.output;
+  EXPECT_NE(timeout.output.find("--timeout"), std::string::npos) << timeout.output;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // submaps at ground-truth poses (the reference map) — started through the launcher, with live progress
 // from exploration/state; at the end `--out DIR` holds the run files (docs/evaluation.md), map.pgm/yaml
 // for Nav2, map.png with the trajectory and metrics.json.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -40,7 +41,7 @@ struct ExploreFlags {
   bool lockstep = false;
   double rtf = 0;  // > 0: free running at this real-time factor instead of lockstep
   std::string out = "explore_out";
-  double timeout_s = 1800;  // sim time
+  double timeout_s = 0;  // sim time; 0: AutoTimeout of the plan
   int domain = -1;
   std::string profile;
   bool verbose = false;
@@ -190,7 +191,14 @@ nlohmann::json ReadJsonOr(const fs::path& p) {
   }
 }
 
-int RunExplore(const ExploreFlags& flags) {
+// The default sim-time bound: 1800 s, or 15 s per m² of the plan's free space when that is more (the
+// explorations measured took 2-7 s per m²; docs/exploration.md), so a 450 m² building is not cut short.
+double AutoTimeout(const sim::FloorPlan& plan) {
+  constexpr double kMinimum = 1800, kPerM2 = 15;
+  return std::max(kMinimum, kPerM2 * plan.FreeArea_m2());
+}
+
+int RunExplore(ExploreFlags flags) {
   const auto wall0 = std::chrono::steady_clock::now();
   launch::StackSpec stack;
   launch::LaunchOptions options;
@@ -200,8 +208,9 @@ int RunExplore(const ExploreFlags& flags) {
     if (flags.method != "frontier") {
       throw common::InputError("", "--method", "'" + flags.method + "': only 'frontier' exists so far");
     }
-    if (!(flags.timeout_s > 0)) throw common::InputError("", "--timeout", "must be > 0");
+    if (!(flags.timeout_s >= 0)) throw common::InputError("", "--timeout", "must be >= 0 (0: from the plan's size)");
     plan = sim::LoadPlan(flags.plan, sim::DefaultPlansDir());
+    if (flags.timeout_s == 0) flags.timeout_s = AutoTimeout(plan);
     // A file plan by absolute path (the processes run elsewhere); a built-in one by name.
     plan_arg = fs::exists(flags.plan) ? fs::absolute(flags.plan).string() : flags.plan;
     fs::create_directories(flags.out + "/reference");
@@ -231,10 +240,12 @@ int RunExplore(const ExploreFlags& flags) {
     std::cerr << "ralc explore: error: " << e.what() << std::endl;
     return common::kExitBadInput;
   }
-  std::printf("[explore] %s on %s (%.1f m^2 free), seed %lld, %s; processes' output in %s/explore.log\n",
-              flags.method.c_str(), plan.name.c_str(), plan.FreeArea_m2(), static_cast<long long>(flags.seed),
-              flags.rtf > 0 ? ("free running at " + std::to_string(flags.rtf).substr(0, 5) + "x").c_str() : "lockstep",
-              dir.c_str());
+  std::printf(
+      "[explore] %s on %s (%.1f m^2 free), seed %lld, %s, at most %.0f s of sim time; processes' output in "
+      "%s/explore.log\n",
+      flags.method.c_str(), plan.name.c_str(), plan.FreeArea_m2(), static_cast<long long>(flags.seed),
+      flags.rtf > 0 ? ("free running at " + std::to_string(flags.rtf).substr(0, 5) + "x").c_str() : "lockstep",
+      flags.timeout_s, dir.c_str());
   std::fflush(stdout);
 
   std::atomic<bool> stop{false};
@@ -342,7 +353,8 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   auto flags = std::make_shared<ExploreFlags>();
   auto* cmd = parent.add_subcommand(
       "explore", "Explore a plan with the whole stack as separate processes; map, metrics and a picture in --out");
-  cmd->add_option("--plan", flags->plan, "Built-in plan (home, office, two_rooms) or a map_server .yaml / HouseExpo .json")
+  cmd->add_option("--plan", flags->plan,
+                  "Built-in plan (home, office, two_rooms) or a map_server .yaml / HouseExpo .json")
       ->capture_default_str();
   cmd->add_option("--method", flags->method, "Exploration method (frontier)")->capture_default_str();
   cmd->add_option("--seed", flags->seed, "Simulator seed (sensor noise, landmarks)")->capture_default_str();
@@ -352,7 +364,10 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
       ->check(CLI::PositiveNumber)
       ->excludes(lockstep);
   cmd->add_option("--out", flags->out, "Output directory")->capture_default_str();
-  cmd->add_option("--timeout", flags->timeout_s, "Give up after this much sim time (seconds)")->capture_default_str();
+  cmd->add_option("--timeout", flags->timeout_s,
+                  "Give up after this much sim time (seconds; 0: 1800 s or 15 s per m^2 of the plan's free space, "
+                  "whichever is more)")
+      ->capture_default_str();
   cmd->add_option("--domain", flags->domain, "DDS domain id (default: $RALC_DOMAIN_ID, else 0)");
   cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: localhost-only)");
   cmd->add_flag("-v,--verbose", flags->verbose, "The processes' output on the terminal instead of explore.log");
