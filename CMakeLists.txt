@@ -54,6 +54,7 @@ endif()
 add_subdirectory(idl)
 add_subdirectory(components)
 add_subdirectory(sim_bridge)
+add_subdirectory(components/container)  # links node libraries of components/ and sim_bridge/
 if(RALC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

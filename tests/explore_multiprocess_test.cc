@@ -38,9 +38,8 @@ TEST(Explore, TwoRoomsEndToEndAsProcesses) {
                           "ate_odom_m", "coverage", "collisions", "regions_completed", "finished", "reason"}) {
     ASSERT_TRUE(m.contains(key)) << key << " missing:\n" << m.dump(1);
   }
-  // Lockstep makes the run one run (docs/lockstep.md): seed 1 finishes back at the dock in 553 s of sim
-  // time with no collision, covering 99.6%. The mIoU >= 0.8 is not met yet (0.63: the SLAM drifts
-  // under exploration's turns, docs/exploration.md), so it is printed, not asserted.
+  // Lockstep makes the run one run (docs/lockstep.md): seed 1 finishes back at the dock in about 90 s of
+  // sim time with no collision, covering 99%, mIoU 0.89.
   EXPECT_TRUE(m["finished"].get<bool>()) << m["reason"];
   EXPECT_TRUE(m["returned_to_dock"].get<bool>());
   EXPECT_GE(m["coverage"].get<double>(), 0.95);
@@ -56,6 +55,32 @@ TEST(Explore, TwoRoomsEndToEndAsProcesses) {
   EXPECT_NE(r.output.find("[explore] sim"), std::string::npos);
   EXPECT_NE(r.output.find("coverage"), std::string::npos);
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(0)), std::vector<std::string>{});
+}
+
+TEST(Explore, TwoRoomsComposedInOneProcess) {
+  // The same nodes as nodes of one ralc_container process (--composed): the same acceptance, and the
+  // composed.yaml that runs it.
+  TempDir dir;
+  const auto shm_before = ralc::testing::ShmFiles();
+  const std::string out = dir.path() + "/run";
+  const auto r = ralc::testing::Run(Bin("ralc"),
+                                    {"explore", "--plan", "two_rooms", "--seed", "1", "--lockstep", "--composed",
+                                     "--timeout", "600", "--out", out, "--domain", std::to_string(TestDomain(2))},
+                                    240);
+  std::printf("%s", r.output.c_str());
+  ASSERT_EQ(r.status.code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(out + "/composed.yaml"));
+  const auto m = nlohmann::json::parse(ralc::testing::ReadFile(out + "/metrics.json"));
+  EXPECT_TRUE(m["composed"].get<bool>());
+  EXPECT_TRUE(m["finished"].get<bool>()) << m["reason"];
+  EXPECT_GE(m["coverage"].get<double>(), 0.95);
+  EXPECT_EQ(m["collisions"].get<int>(), 0);
+  EXPECT_EQ(m["false_closures"].get<double>(), 0);
+  EXPECT_GE(m["miou"].get<double>(), 0.8);
+  // One process: the launcher started one.
+  const std::string log = ralc::testing::ReadFile(out + "/explore.log");
+  EXPECT_NE(log.find("nodes composed"), std::string::npos);
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(2)), std::vector<std::string>{});
 }
 
 TEST(Explore, RefusesWhatItCannotDo) {

@@ -45,6 +45,7 @@ struct ExploreFlags {
   int domain = -1;
   std::string profile;
   bool verbose = false;
+  bool composed = false;  // every node in one process (ralc_container) instead of one process each
 };
 
 // Where the component configs are: $RALC_CONFIG_DIR, the installed share/ralc/config, or the sources.
@@ -224,7 +225,15 @@ int RunExplore(ExploreFlags flags) {
       s << StackYaml(flags, plan_arg, dir);
       if (!s) throw common::InputError(dir + "/stack.yaml", "", "cannot write");
     }
-    stack = launch::LoadStack(dir + "/stack.yaml");
+    if (flags.composed) {
+      // The same stack, its processes as nodes of one ralc_container process.
+      std::ofstream s(dir + "/composed.yaml");
+      s << "# Written by `ralc explore --composed`: the processes of stack.yaml as nodes of one process.\n"
+        << "name: explore_composed\nprocesses:\n  - name: explore\n    component: container\n    config: "
+        << Quote(dir + "/stack.yaml") << "\n    shutdown_on_exit: true\n";
+      if (!s) throw common::InputError(dir + "/composed.yaml", "", "cannot write");
+    }
+    stack = launch::LoadStack(dir + (flags.composed ? "/composed.yaml" : "/stack.yaml"));
     options.domain = flags.domain >= 0 ? flags.domain : dds::DefaultDomainId();
     dds::ValidateDomainId(options.domain);
     options.profile = dds::ResolveProfileFile(flags.profile);
@@ -325,6 +334,7 @@ int RunExplore(ExploreFlags flags) {
   }
   metrics["reason"] = reason;
   metrics["method"] = flags.method;
+  metrics["composed"] = flags.composed;
   metrics["plan"] = plan.name;
   metrics["seed"] = flags.seed;
   if (simr.contains("sim_time_s") && wall_s > 0)
@@ -371,6 +381,8 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--domain", flags->domain, "DDS domain id (default: $RALC_DOMAIN_ID, else 0)");
   cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: localhost-only)");
   cmd->add_flag("-v,--verbose", flags->verbose, "The processes' output on the terminal instead of explore.log");
+  cmd->add_flag("--composed", flags->composed,
+                "Every component a node of one process (ralc_container) instead of a process of its own");
   cmd->callback([flags, &exit_code] { exit_code = RunExplore(*flags); });
 }
 

@@ -12,7 +12,7 @@ backend:
     min_inliers: 8
     max_rms_sigmas: 1.5
     max_sigma_m: 0.10             # weak closures are refused
-    max_sigma_rad: 0.07
+    max_sigma_rad: 0.05
     consistency_chi2: 16.27
     information_scale: 0.5
     cauchy_width: 1.0

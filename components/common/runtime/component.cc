@@ -21,50 +21,41 @@ namespace {
 
 using common::InputError;
 
-// Where the process is asked to stop from: signals, --max-runtime, the node.
-class StopSignal {
- public:
-  void Request(int exit_code, const std::string& reason) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (requested_) return;
-      requested_ = true;
-      exit_code_ = exit_code;
-      reason_ = reason;
-    }
-    cv_.notify_all();
-  }
-  // Waits until requested or `timeout_s` (> 0) passed; on timeout requests itself with exit 0.
-  void Wait(double timeout_s) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (timeout_s > 0) {
-      if (!cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return requested_; })) {
-        requested_ = true;
-        exit_code_ = common::kExitOk;
-        reason_ = "max runtime reached";
-      }
-    } else {
-      cv_.wait(lock, [&] { return requested_; });
-    }
-  }
-  int exit_code() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return exit_code_;
-  }
-  std::string reason() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return reason_;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  bool requested_ = false;
-  int exit_code_ = common::kExitOk;
-  std::string reason_;
-};
-
 }  // namespace
+
+void StopSignal::Request(int exit_code, const std::string& reason) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (requested_) return;
+    requested_ = true;
+    exit_code_ = exit_code;
+    reason_ = reason;
+  }
+  cv_.notify_all();
+}
+
+void StopSignal::Wait(double timeout_s) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (timeout_s > 0) {
+    if (!cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return requested_; })) {
+      requested_ = true;
+      exit_code_ = common::kExitOk;
+      reason_ = "max runtime reached";
+    }
+  } else {
+    cv_.wait(lock, [&] { return requested_; });
+  }
+}
+
+int StopSignal::exit_code() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return exit_code_;
+}
+
+std::string StopSignal::reason() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return reason_;
+}
 
 ComponentRunner::ComponentRunner(ComponentInfo info) : info_(std::move(info)) {}
 
@@ -108,6 +99,113 @@ int ComponentRunner::ParseFlags(int argc, char** argv) {
   return -1;
 }
 
+struct NodeHost::Impl {
+  Impl(const RunnerFlags& f, const std::string& profile_path, std::shared_ptr<spdlog::logger> log,
+       std::function<void(int, const std::string&)> stop)
+      : flags(f), profile(profile_path), logger(std::move(log)), request_stop(std::move(stop)) {}
+
+  void PublishStatus() {
+    ralc_msgs::ComponentStatus msg;
+    msg.header().stamp_ns(wall.Now());
+    msg.header().frame_id("");
+    msg.header().seq(heartbeat_seq++);
+    msg.name(flags.name);
+    msg.host(host);
+    msg.pid(pid);
+    msg.state(dds::ToMsg(state));
+    const auto h = health.Get();
+    msg.severity(dds::ToMsg(h.severity));
+    msg.message(h.message);
+    msg.uptime_s(common::NsToSeconds(monotonic.Now() - started));
+    status_pub->Write(msg);
+  }
+
+  RunnerFlags flags;
+  std::string profile;
+  std::shared_ptr<spdlog::logger> logger;
+  std::function<void(int, const std::string&)> request_stop;
+  common::HealthReport health;
+  common::ComponentState state = common::ComponentState::kStarting;
+  const common::MonotonicClock monotonic;
+  const common::TimeNs started = monotonic.Now();
+  const std::string host = common::HostName();
+  const std::uint32_t pid = static_cast<std::uint32_t>(getpid());
+  std::uint64_t heartbeat_seq = 0;
+  common::WallClock wall;
+  common::ManualClock sim_clock;
+  std::unique_ptr<dds::Participant> participant;
+  std::shared_ptr<dds::Strand> strand;
+  std::unique_ptr<TimerService> timers;
+  std::unique_ptr<dds::Publisher<ralc_msgs::ComponentStatus>> status_pub;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::SimClock>> clock_sub;
+  std::unique_ptr<LockstepClient> lockstep;
+  std::unique_ptr<NodeContext> ctx;
+  std::unique_ptr<Node> node;
+  bool stopped = false;
+};
+
+NodeHost::NodeHost(const RunnerFlags& flags, const std::string& profile, std::shared_ptr<spdlog::logger> logger,
+                   std::function<void(int, const std::string&)> request_stop)
+    : impl_(std::make_unique<Impl>(flags, profile, logger, std::move(request_stop))), logger_(std::move(logger)) {
+  Impl& m = *impl_;
+  m.participant = std::make_unique<dds::Participant>(dds::ParticipantOptions{flags.name, flags.domain, profile});
+  const common::Clock& clock = flags.sim_time ? static_cast<const common::Clock&>(m.sim_clock) : m.wall;
+  m.strand = std::make_shared<dds::Strand>([&m](const std::string& what) {
+    m.logger->error("callback failed: {}", what);
+    m.health.Set(common::Severity::kError, "callback failed: " + what);
+  });
+  m.timers = std::make_unique<TimerService>(clock, m.strand, /*manual_component=*/flags.lockstep);
+  m.status_pub = std::make_unique<dds::Publisher<ralc_msgs::ComponentStatus>>(*m.participant, common::topics::kStatus);
+  if (flags.lockstep) {
+    m.lockstep = std::make_unique<LockstepClient>(flags.name, *m.participant, m.sim_clock, *m.timers, m.strand);
+  } else if (flags.sim_time) {
+    m.clock_sub = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(*m.participant, common::topics::kSimClock,
+                                                                         [&m](const ralc_msgs::SimClock& c) {
+                                                                           m.sim_clock.Set(c.sim_time_ns());
+                                                                           m.timers->Notify();
+                                                                         });
+  }
+  m.ctx = std::make_unique<NodeContext>(flags.name, *m.participant, clock, m.strand, *m.timers, m.health, m.logger,
+                                        m.request_stop, m.lockstep.get());
+}
+
+NodeHost::~NodeHost() {
+  if (impl_ && impl_->node) Stop("destroyed");
+  if (impl_ && !impl_->stopped) {
+    impl_->timers->Stop();
+    impl_->strand->Close();
+  }
+}
+
+void NodeHost::Start(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node) {
+  Impl& m = *impl_;
+  m.node = make_node(*m.ctx);
+  if (m.lockstep) m.lockstep->Start();
+  m.state = common::ComponentState::kActive;
+  m.strand->Run([&m] { m.PublishStatus(); });
+  m.timers->Add(
+      1.0, [&m] { m.PublishStatus(); }, common::TimerClock::kWall);
+  m.logger->info("active (domain {}, profile {}, pid {})", m.flags.domain, m.profile, m.pid);
+}
+
+void NodeHost::Stop(const std::string& reason) {
+  Impl& m = *impl_;
+  if (m.stopped) return;
+  m.stopped = true;
+  m.logger->info("stopping: {}", reason);
+  m.strand->Run([&m] {
+    m.state = common::ComponentState::kStopping;
+    m.PublishStatus();
+  });
+  m.timers->Stop();
+  m.strand->Close();
+  m.node.reset();
+  m.clock_sub.reset();
+  m.lockstep.reset();
+  m.state = common::ComponentState::kStopped;
+  m.PublishStatus();
+}
+
 int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node) {
   std::string profile;
   try {
@@ -120,101 +218,23 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
 
   StopSignal stop;
   common::SignalWatcher signals([&](const char* name) { stop.Request(common::kExitOk, name); });
-  common::HealthReport health;
-  common::ComponentState state = common::ComponentState::kStarting;
-  const common::MonotonicClock monotonic;
-  const common::TimeNs started = monotonic.Now();
-
-  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<NodeHost> host;
   try {
-    participant = std::make_unique<dds::Participant>(dds::ParticipantOptions{flags_.name, flags_.domain, profile});
+    host = std::make_unique<NodeHost>(flags_, profile, logger,
+                                      [&](int code, const std::string& reason) { stop.Request(code, reason); });
+    host->Start(make_node);
   } catch (const InputError& e) {
+    host.reset();
     return BadInput(e.what());
   } catch (const std::exception& e) {
-    logger->critical("{}", e.what());
+    logger->critical("cannot start: {}", e.what());
+    host.reset();
     return common::kExitFailure;
   }
-
-  int exit_code = common::kExitOk;
-  {
-    common::WallClock wall;
-    common::ManualClock sim_clock;
-    const common::Clock& clock = flags_.sim_time ? static_cast<const common::Clock&>(sim_clock) : wall;
-    auto strand = std::make_shared<dds::Strand>([&](const std::string& what) {
-      logger->error("callback failed: {}", what);
-      health.Set(common::Severity::kError, "callback failed: " + what);
-    });
-    TimerService timers(clock, strand, /*manual_component=*/flags_.lockstep);
-
-    const std::string host = common::HostName();
-    const auto pid = static_cast<std::uint32_t>(getpid());
-    std::uint64_t heartbeat_seq = 0;
-    dds::Publisher<ralc_msgs::ComponentStatus> status_pub(*participant, common::topics::kStatus);
-    auto publish_status = [&] {
-      ralc_msgs::ComponentStatus msg;
-      msg.header().stamp_ns(wall.Now());
-      msg.header().frame_id("");
-      msg.header().seq(heartbeat_seq++);
-      msg.name(flags_.name);
-      msg.host(host);
-      msg.pid(pid);
-      msg.state(dds::ToMsg(state));
-      const auto h = health.Get();
-      msg.severity(dds::ToMsg(h.severity));
-      msg.message(h.message);
-      msg.uptime_s(common::NsToSeconds(monotonic.Now() - started));
-      status_pub.Write(msg);
-    };
-
-    std::unique_ptr<dds::Subscriber<ralc_msgs::SimClock>> clock_sub;
-    std::unique_ptr<LockstepClient> lockstep;
-    if (flags_.lockstep) {
-      lockstep = std::make_unique<LockstepClient>(flags_.name, *participant, sim_clock, timers, strand);
-    } else if (flags_.sim_time) {
-      clock_sub = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(*participant, common::topics::kSimClock,
-                                                                         [&](const ralc_msgs::SimClock& c) {
-                                                                           sim_clock.Set(c.sim_time_ns());
-                                                                           timers.Notify();
-                                                                         });
-    }
-
-    auto request_stop = [&](int code, const std::string& reason) { stop.Request(code, reason); };
-    NodeContext ctx(flags_.name, *participant, clock, strand, timers, health, logger, request_stop, lockstep.get());
-    std::unique_ptr<Node> node;
-    try {
-      node = make_node(ctx);
-    } catch (const InputError& e) {
-      timers.Stop();
-      return BadInput(e.what());
-    } catch (const std::exception& e) {
-      logger->critical("cannot start: {}", e.what());
-      timers.Stop();
-      return common::kExitFailure;
-    }
-
-    if (lockstep) lockstep->Start();
-    state = common::ComponentState::kActive;
-    strand->Run(publish_status);
-    timers.Add(1.0, publish_status, common::TimerClock::kWall);
-    logger->info("active (domain {}, profile {}, pid {})", flags_.domain, profile, pid);
-
-    stop.Wait(flags_.max_runtime_s);
-    exit_code = stop.exit_code();
-    logger->info("stopping: {}", stop.reason());
-
-    strand->Run([&] {
-      state = common::ComponentState::kStopping;
-      publish_status();
-    });
-    timers.Stop();
-    strand->Close();
-    node.reset();
-    clock_sub.reset();
-    lockstep.reset();
-    state = common::ComponentState::kStopped;
-    publish_status();
-  }
-  participant.reset();
+  stop.Wait(flags_.max_runtime_s);
+  const int exit_code = stop.exit_code();
+  host->Stop(stop.reason());
+  host.reset();
   logger->info("stopped (exit code {})", exit_code);
   return exit_code;
 }

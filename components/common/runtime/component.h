@@ -24,9 +24,11 @@
 // and exits with code 2 before anything is started. SIGINT/SIGTERM and --max-runtime stop cleanly
 // (exit 0); a node asking to stop chooses the exit code.
 
+#include <condition_variable>
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -53,6 +55,51 @@ struct RunnerFlags {
   bool lockstep = false;
   bool check_config = false;
   bool print_config = false;
+};
+
+class LockstepClient;
+
+// Where a process is asked to stop from: signals, --max-runtime, a node. The first request wins.
+class StopSignal {
+ public:
+  void Request(int exit_code, const std::string& reason);
+  // Waits until requested or `timeout_s` (> 0) passed; on timeout requests itself with exit 0.
+  void Wait(double timeout_s);
+  int exit_code() const;
+  std::string reason() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool requested_ = false;
+  int exit_code_ = common::kExitOk;
+  std::string reason_;
+};
+
+// One node and what it runs on: its participant, clock (wall or sim), strand, timers, heartbeat
+// (`system/status` every second) and, with --lockstep, its lockstep client. A process hosts one
+// (RunComponent) or several (ralc_container, the composed stack).
+class NodeHost {
+ public:
+  // Creates the participant (InputError for a bad domain or profile, std::runtime_error when Fast DDS
+  // refuses) and the clock, strand and timers; `request_stop(code, reason)` is what the node's RequestStop
+  // calls. The profile must be loaded already.
+  NodeHost(const RunnerFlags& flags, const std::string& profile, std::shared_ptr<spdlog::logger> logger,
+           std::function<void(int, const std::string&)> request_stop);
+  ~NodeHost();
+  NodeHost(const NodeHost&) = delete;
+  NodeHost& operator=(const NodeHost&) = delete;
+
+  // Builds the node (its constructor's InputError or other exceptions propagate) and starts it.
+  void Start(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node);
+  // Stops timers and callbacks, destroys the node, publishes the last heartbeat. Idempotent.
+  void Stop(const std::string& reason);
+  spdlog::logger& log() { return *logger_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<spdlog::logger> logger_;
 };
 
 // Non-template part of RunComponent.

@@ -42,8 +42,10 @@ class Costmap {
   bool Occupied(int cell) const { return grid_.data[cell] >= options_.occupied_percent; }
   // Free and far enough from every occupied cell for the robot's disc with the margin.
   bool Traversable(int cell) const { return traversable_[cell]; }
-  // Metres from the cell's centre to the nearest occupied cell's centre (large when none). The occupied
-  // cell's edge is up to half a cell (a corner 0.7 cell) nearer: the safety margin counts from centres.
+  // Metres from the cell's centre to the nearest obstacle cell's centre (large when none): occupied, or
+  // neither free nor occupied next to an occupied one (an obstacle's fringe; unknown cells are not
+  // obstacles). The obstacle cell's edge is up to half a cell (a corner 0.7 cell) nearer: the safety
+  // margin counts from centres.
   double Clearance(int cell) const { return clearance_[cell]; }
   // Multiplier of the distance travelled through the cell (1 far from obstacles).
   double StepCost(int cell) const { return step_cost_[cell]; }

@@ -43,6 +43,23 @@ TEST(DistanceTransform, MatchesBruteForce) {
   }
 }
 
+TEST(Costmap, AnObstaclesFringeIsInflatedButUnknownSpaceIsNot) {
+  OccupancyGrid g = Room(80, 80);
+  g.data[g.Index(20, 20)] = 100;  // a post, with a cell seen too little to classify east of it
+  g.data[g.Index(21, 20)] = 40;
+  g.data[g.Index(50, 50)] = 40;  // an unclassified cell in the open
+  g.data[g.Index(60, 20)] = -1;  // unknown
+  CostmapOptions o;
+  o.safety_margin_m = 0.05;  // lethal 0.22 m = 4.4 cells
+  const Costmap m(g, o);
+  EXPECT_FALSE(m.Traversable(g.Index(25, 20)));  // 4 cells from the fringe cell (5 from the post)
+  EXPECT_TRUE(m.Traversable(g.Index(26, 20)));
+  EXPECT_NEAR(m.Clearance(g.Index(26, 20)), 0.25, 1e-6);
+  EXPECT_TRUE(m.Traversable(g.Index(52, 50)));  // not an obstacle's fringe: only itself is not traversable
+  EXPECT_FALSE(m.Traversable(g.Index(50, 50)));
+  EXPECT_TRUE(m.Traversable(g.Index(62, 20)));  // unknown is not inflated
+}
+
 TEST(Costmap, InflatesOccupiedCellsByTheRadiusAndMargin) {
   OccupancyGrid g = Room(80, 80);
   g.data[g.Index(20, 20)] = 100;  // a post

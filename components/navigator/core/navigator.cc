@@ -32,6 +32,7 @@ constexpr double kApproachGain = 0.8;       // 1/s: v <= gain * remaining distan
 constexpr double kMinApproachSpeed = 0.05;  // m/s: ... but not below this
 constexpr double kTimeoutSlack = 20.0;      // s
 constexpr double kSearchWindow = 1.0;       // m: the projection looks this far beyond the lookahead
+constexpr double kChordExtra = 0.04;        // m: the lookahead chord keeps this beyond the lethal distance
 constexpr double kTouchExtra = 0.04;        // m: the disc plus this from an occupied cell's centre touches it
 constexpr double kArcTime = 1.0;            // s: a motion is checked against the map this far ahead
 constexpr double kArcMin = 0.1;             // m: but at least this far
@@ -379,14 +380,29 @@ std::pair<double, double> Navigator::LookaheadPoint() const {
   // The point lookahead_m along the path, pulled in while the straight chord to it leaves the traversable
   // cells: pure pursuit cuts corners, and the shortened path's corners lie on the lethal boundary, so a
   // full lookahead around the end of a wall would steer the disc into it.
+  // The chord must also keep kChordExtra beyond the lethal distance: the arc pure pursuit drives bulges
+  // past its chord, and near furniture corners that bulge touched them.
   const auto& m = *costmap_;
   const int from = m.CellAt(pose_.x, pose_.y);
+  const double keep = options_.costmap.robot_radius_m + options_.costmap.safety_margin_m + kChordExtra;
+  auto chord_clear = [&](const std::pair<double, double>& to) {
+    const double len = std::hypot(to.first - pose_.x, to.second - pose_.y);
+    const double step = 0.5 * m.grid().resolution_m;
+    const double here = m.Clearance(from);
+    for (double t = 0; t <= len; t += step) {
+      const double a = len > 0 ? t / len : 0;
+      const int c = m.CellAt(pose_.x + a * (to.first - pose_.x), pose_.y + a * (to.second - pose_.y));
+      // Where the robot already is closer (it starts inside the band), only getting closer counts.
+      if (c < 0 || m.Clearance(c) < std::min(keep, here - 1e-3)) return false;
+    }
+    return true;
+  };
   std::pair<double, double> point;
   for (const double f : {1.0, 0.75, 0.5, 0.3, 0.15}) {
     point = PointAlongPath(proj_s_ + f * options_.lookahead_m);
     const int to = m.CellAt(point.first, point.second);
     // A robot in an inflated cell (a map update) has no clear chord: follow the path as planned.
-    if (from < 0 || to < 0 || !m.Traversable(from) || m.LineOfSight(from, to)) break;
+    if (from < 0 || to < 0 || !m.Traversable(from) || (m.LineOfSight(from, to) && chord_clear(point))) break;
   }
   return point;
 }

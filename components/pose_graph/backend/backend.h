@@ -44,7 +44,7 @@ struct LoopClosureOptions {
   int min_inliers = 8;
   double max_rms_sigmas = 1.5;      // largest inlier RMS, in units of each pair's sigma
   double max_sigma_m = 0.10;        // weak closures (few, far features) are not worth their risk: largest
-  double max_sigma_rad = 0.07;      // standard deviation of a closure's translation and rotation
+  double max_sigma_rad = 0.05;      // standard deviation of a closure's translation and rotation
   double consistency_chi2 = 16.27;  // the measured relative pose against the prediction (3 dof, 99.9%)
   double information_scale = 0.5;   // on the alignment's information (correlated feature errors)
   double cauchy_width = 1.0;        // robust kernel of loop closures, in whitened units

@@ -1,0 +1,178 @@
+// ralc_container: the processes of a stack as nodes of one process (the composed mode of `ralc explore
+// --composed`). `ralc_container --config STACK.yaml` (or a stack process with `component: container`)
+// reads the stack and gives each of its component processes a NodeHost of its own (participant, clock,
+// strand, timers, heartbeat, lockstep client), configured from the process's config and args exactly as
+// the separate process would be: the same node classes, in one address space (Fast DDS delivers between
+// participants of one process without the network or shared memory). Its own heartbeat goes out under
+// --name. A node asking to stop (the explorer done, the simulator at its time limit) stops them all.
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "components/common/core/errors.h"
+#include "components/common/core/logging.h"
+#include "components/common/core/signals.h"
+#include "components/common/dds/participant.h"
+#include "components/common/runtime/component.h"
+#include "components/explorer/node/explorer_node.h"
+#include "components/frontier_planner/node/frontier_node.h"
+#include "components/launch/core/stack.h"
+#include "components/mapper/node/mapper_node.h"
+#include "components/navigator/node/navigator_node.h"
+#include "components/pose_graph/node/pose_graph_node.h"
+#include "components/sensing/node/sensing_node.h"
+#include "components/vio/node/vio_node.h"
+#include "sim_bridge/core/bridge_options.h"
+#include "sim_bridge/core/floor_plan.h"
+#include "sim_bridge/node/sim_node.h"
+
+namespace {
+
+using ralc::common::InputError;
+using ralc::runtime::Node;
+using ralc::runtime::NodeContext;
+using ralc::runtime::RunnerFlags;
+
+using Factory = std::function<std::unique_ptr<Node>(NodeContext&)>;
+// Loads a component's options from its flags (config file and overrides; InputError when bad) and
+// returns the factory of its node.
+using Loader = std::function<Factory(const RunnerFlags&)>;
+
+template <class Options, class Make>
+Loader Entry(Make make) {
+  return [make](const RunnerFlags& f) -> Factory {
+    Options o = Options::Schema().LoadFileWithOverrides(f.config_path, f.overrides);
+    if constexpr (ralc::runtime::detail::HasValidateInputs<Options>::value) Options::ValidateInputs(o);
+    return [make, o](NodeContext& ctx) -> std::unique_ptr<Node> { return make(ctx, o); };
+  };
+}
+
+const std::map<std::string, Loader>& Registry() {
+  using namespace ralc;  // NOLINT
+  static const std::map<std::string, Loader> registry = {
+      {"sim_bridge", Entry<sim::BridgeOptions>([](NodeContext& ctx, const sim::BridgeOptions& o) {
+         return std::make_unique<sim::SimBridgeNode>(ctx, o, sim::LoadPlan(o.plan, sim::DefaultPlansDir()));
+       })},
+      {"vio", Entry<vio::VioNodeOptions>([](NodeContext& ctx, const vio::VioNodeOptions& o) {
+         return std::make_unique<vio::VioNode>(ctx, o);
+       })},
+      {"sensing", Entry<sensing::SensingNodeOptions>([](NodeContext& ctx, const sensing::SensingNodeOptions& o) {
+         return std::make_unique<sensing::SensingNode>(ctx, o);
+       })},
+      {"pose_graph",
+       Entry<pose_graph::PoseGraphNodeOptions>([](NodeContext& ctx, const pose_graph::PoseGraphNodeOptions& o) {
+         return std::make_unique<pose_graph::PoseGraphNode>(ctx, o);
+       })},
+      {"mapper", Entry<mapper::MapperNodeOptions>([](NodeContext& ctx, const mapper::MapperNodeOptions& o) {
+         return std::make_unique<mapper::MapperNode>(ctx, o);
+       })},
+      {"frontier_planner",
+       Entry<frontier::FrontierNodeOptions>([](NodeContext& ctx, const frontier::FrontierNodeOptions& o) {
+         return std::make_unique<frontier::FrontierNode>(ctx, o);
+       })},
+      {"navigator",
+       Entry<navigator::NavigatorNodeOptions>([](NodeContext& ctx, const navigator::NavigatorNodeOptions& o) {
+         return std::make_unique<navigator::NavigatorNode>(ctx, o);
+       })},
+      {"explorer", Entry<explorer::ExplorerNodeOptions>([](NodeContext& ctx, const explorer::ExplorerNodeOptions& o) {
+         return std::make_unique<explorer::ExplorerNode>(ctx, o);
+       })},
+  };
+  return registry;
+}
+
+// The container's own heartbeat.
+class ContainerNode : public Node {};
+
+struct NodeSpec {
+  RunnerFlags flags;
+  Factory factory;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace runtime = ralc::runtime;
+  runtime::ComponentRunner runner(
+      {"container", "The processes of a stack (--config STACK.yaml) as nodes of one process"});
+  if (const int rc = runner.ParseFlags(argc, argv); rc >= 0) return rc;
+  const RunnerFlags& flags = runner.flags();
+  if (flags.config_path.empty())
+    return runner.BadInput("command line: key '--config': the stack to compose is required");
+
+  std::vector<NodeSpec> nodes;
+  try {
+    const ralc::launch::StackSpec stack = ralc::launch::LoadStack(flags.config_path);
+    for (std::size_t i = 0; i < stack.processes.size(); ++i) {
+      const auto& p = stack.processes[i];
+      const std::string key = "processes[" + std::to_string(i) + "]";
+      if (!p.is_component()) {
+        throw InputError(stack.file, key, "'" + p.name + "' is a program, not a component: it cannot be composed");
+      }
+      const auto it = Registry().find(p.component);
+      if (it == Registry().end()) {
+        throw InputError(stack.file, key + ".component", "'" + p.component + "' cannot be composed");
+      }
+      std::vector<std::string> args = {"ralc_" + p.component,        "--name",      p.name,         "--domain",
+                                       std::to_string(flags.domain), "--log-level", flags.log_level};
+      if (!flags.profile.empty()) args.insert(args.end(), {"--profile", flags.profile});
+      if (!p.config.empty()) args.insert(args.end(), {"--config", p.config});
+      args.insert(args.end(), p.args.begin(), p.args.end());
+      std::vector<char*> av;
+      for (auto& a : args) av.push_back(a.data());
+      runtime::ComponentRunner node_runner({p.component, ""});
+      if (node_runner.ParseFlags(static_cast<int>(av.size()), av.data()) >= 0) {
+        throw InputError(stack.file, key + ".args", "not accepted by " + p.component + " (above)");
+      }
+      nodes.push_back({node_runner.flags(), it->second(node_runner.flags())});
+    }
+  } catch (const InputError& e) {
+    return runner.BadInput(e.what());
+  }
+  if (flags.check_config) {
+    std::cout << flags.config_path << ": ok (" << nodes.size() << " nodes)\n";
+    return ralc::common::kExitOk;
+  }
+
+  std::string profile;
+  try {
+    profile = ralc::dds::ResolveProfileFile(flags.profile);
+    ralc::dds::LoadProfiles(profile);
+  } catch (const InputError& e) {
+    return runner.BadInput(e.what());
+  }
+  const auto level = ralc::common::ParseLogLevel(flags.log_level);
+  auto logger = ralc::common::SetUpLogging(flags.name, level);
+  runtime::StopSignal stop;
+  ralc::common::SignalWatcher signals([&](const char* name) { stop.Request(ralc::common::kExitOk, name); });
+  auto request_stop = [&](int code, const std::string& reason) { stop.Request(code, reason); };
+  std::vector<std::unique_ptr<runtime::NodeHost>> hosts;
+  auto stop_all = [&](const std::string& reason) {
+    for (auto it = hosts.rbegin(); it != hosts.rend(); ++it) (*it)->Stop(reason);
+    hosts.clear();
+  };
+  try {
+    hosts.push_back(std::make_unique<runtime::NodeHost>(flags, profile, logger, request_stop));
+    hosts.back()->Start([](NodeContext&) { return std::make_unique<ContainerNode>(); });
+    for (auto& n : nodes) {
+      auto node_logger = ralc::common::SetUpLogging(n.flags.name, level);
+      hosts.push_back(std::make_unique<runtime::NodeHost>(n.flags, profile, node_logger, request_stop));
+      hosts.back()->Start(n.factory);
+    }
+  } catch (const InputError& e) {
+    stop_all("start failed");
+    return runner.BadInput(e.what());
+  } catch (const std::exception& e) {
+    logger->critical("cannot start: {}", e.what());
+    stop_all("start failed");
+    return ralc::common::kExitFailure;
+  }
+  logger->info("{} nodes composed", nodes.size());
+  stop.Wait(flags.max_runtime_s);
+  const int exit_code = stop.exit_code();
+  stop_all(stop.reason());
+  logger->info("stopped (exit code {})", exit_code);
+  return exit_code;
+}
