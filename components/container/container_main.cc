@@ -12,9 +12,6 @@
 #include <vector>
 
 #include "components/common/core/errors.h"
-#include "components/common/core/logging.h"
-#include "components/common/core/signals.h"
-#include "components/common/dds/participant.h"
 #include "components/common/runtime/component.h"
 #include "components/explorer/node/explorer_node.h"
 #include "components/frontier_planner/node/frontier_node.h"
@@ -86,11 +83,6 @@ const std::map<std::string, Loader>& Registry() {
 // The container's own heartbeat.
 class ContainerNode : public Node {};
 
-struct NodeSpec {
-  RunnerFlags flags;
-  Factory factory;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,7 +94,9 @@ int main(int argc, char** argv) {
   if (flags.config_path.empty())
     return runner.BadInput("command line: key '--config': the stack to compose is required");
 
-  std::vector<NodeSpec> nodes;
+  // The container's own heartbeat (under --name) first, then the stack's processes in order.
+  std::vector<runtime::ComponentRunner::HostedNode> hosted = {
+      {flags, [](NodeContext&) { return std::make_unique<ContainerNode>(); }}};
   try {
     const ralc::launch::StackSpec stack = ralc::launch::LoadStack(flags.config_path);
     for (std::size_t i = 0; i < stack.processes.size(); ++i) {
@@ -126,53 +120,16 @@ int main(int argc, char** argv) {
       if (node_runner.ParseFlags(static_cast<int>(av.size()), av.data()) >= 0) {
         throw InputError(stack.file, key + ".args", "not accepted by " + p.component + " (above)");
       }
-      nodes.push_back({node_runner.flags(), it->second(node_runner.flags())});
+      hosted.push_back({node_runner.flags(), it->second(node_runner.flags())});
     }
   } catch (const InputError& e) {
     return runner.BadInput(e.what());
   }
+  const std::size_t composed = hosted.size() - 1;
   if (flags.check_config) {
-    std::cout << flags.config_path << ": ok (" << nodes.size() << " nodes)\n";
+    std::cout << flags.config_path << ": ok (" << composed << " nodes)\n";
     return ralc::common::kExitOk;
   }
 
-  std::string profile;
-  try {
-    profile = ralc::dds::ResolveProfileFile(flags.profile);
-    ralc::dds::LoadProfiles(profile);
-  } catch (const InputError& e) {
-    return runner.BadInput(e.what());
-  }
-  const auto level = ralc::common::ParseLogLevel(flags.log_level);
-  auto logger = ralc::common::SetUpLogging(flags.name, level);
-  runtime::StopSignal stop;
-  ralc::common::SignalWatcher signals([&](const char* name) { stop.Request(ralc::common::kExitOk, name); });
-  auto request_stop = [&](int code, const std::string& reason) { stop.Request(code, reason); };
-  std::vector<std::unique_ptr<runtime::NodeHost>> hosts;
-  auto stop_all = [&](const std::string& reason) {
-    for (auto it = hosts.rbegin(); it != hosts.rend(); ++it) (*it)->Stop(reason);
-    hosts.clear();
-  };
-  try {
-    hosts.push_back(std::make_unique<runtime::NodeHost>(flags, profile, logger, request_stop));
-    hosts.back()->Start([](NodeContext&) { return std::make_unique<ContainerNode>(); });
-    for (auto& n : nodes) {
-      auto node_logger = ralc::common::SetUpLogging(n.flags.name, level);
-      hosts.push_back(std::make_unique<runtime::NodeHost>(n.flags, profile, node_logger, request_stop));
-      hosts.back()->Start(n.factory);
-    }
-  } catch (const InputError& e) {
-    stop_all("start failed");
-    return runner.BadInput(e.what());
-  } catch (const std::exception& e) {
-    logger->critical("cannot start: {}", e.what());
-    stop_all("start failed");
-    return ralc::common::kExitFailure;
-  }
-  logger->info("{} nodes composed", nodes.size());
-  stop.Wait(flags.max_runtime_s);
-  const int exit_code = stop.exit_code();
-  stop_all(stop.reason());
-  logger->info("stopped (exit code {})", exit_code);
-  return exit_code;
+  return runner.RunHosts(hosted, [&](spdlog::logger& log) { log.info("{} nodes composed", composed); });
 }

@@ -21,41 +21,50 @@ namespace {
 
 using common::InputError;
 
-}  // namespace
-
-void StopSignal::Request(int exit_code, const std::string& reason) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (requested_) return;
-    requested_ = true;
-    exit_code_ = exit_code;
-    reason_ = reason;
-  }
-  cv_.notify_all();
-}
-
-void StopSignal::Wait(double timeout_s) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (timeout_s > 0) {
-    if (!cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return requested_; })) {
+// Where the process is asked to stop from: signals, --max-runtime, the node.
+class StopSignal {
+ public:
+  void Request(int exit_code, const std::string& reason) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (requested_) return;
       requested_ = true;
-      exit_code_ = common::kExitOk;
-      reason_ = "max runtime reached";
+      exit_code_ = exit_code;
+      reason_ = reason;
     }
-  } else {
-    cv_.wait(lock, [&] { return requested_; });
+    cv_.notify_all();
   }
-}
+  // Waits until requested or `timeout_s` (> 0) passed; on timeout requests itself with exit 0.
+  void Wait(double timeout_s) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (timeout_s > 0) {
+      if (!cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return requested_; })) {
+        requested_ = true;
+        exit_code_ = common::kExitOk;
+        reason_ = "max runtime reached";
+      }
+    } else {
+      cv_.wait(lock, [&] { return requested_; });
+    }
+  }
+  int exit_code() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return exit_code_;
+  }
+  std::string reason() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return reason_;
+  }
 
-int StopSignal::exit_code() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return exit_code_;
-}
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool requested_ = false;
+  int exit_code_ = common::kExitOk;
+  std::string reason_;
+};
 
-std::string StopSignal::reason() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return reason_;
-}
+}  // namespace
 
 ComponentRunner::ComponentRunner(ComponentInfo info) : info_(std::move(info)) {}
 
@@ -146,7 +155,7 @@ struct NodeHost::Impl {
 
 NodeHost::NodeHost(const RunnerFlags& flags, const std::string& profile, std::shared_ptr<spdlog::logger> logger,
                    std::function<void(int, const std::string&)> request_stop)
-    : impl_(std::make_unique<Impl>(flags, profile, logger, std::move(request_stop))), logger_(std::move(logger)) {
+    : impl_(std::make_unique<Impl>(flags, profile, std::move(logger), std::move(request_stop))) {
   Impl& m = *impl_;
   m.participant = std::make_unique<dds::Participant>(dds::ParticipantOptions{flags.name, flags.domain, profile});
   const common::Clock& clock = flags.sim_time ? static_cast<const common::Clock&>(m.sim_clock) : m.wall;
@@ -207,6 +216,11 @@ void NodeHost::Stop(const std::string& reason) {
 }
 
 int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node) {
+  return RunHosts({{flags_, make_node}});
+}
+
+int ComponentRunner::RunHosts(const std::vector<HostedNode>& nodes,
+                              const std::function<void(spdlog::logger&)>& on_started) {
   std::string profile;
   try {
     profile = dds::ResolveProfileFile(flags_.profile);
@@ -218,23 +232,35 @@ int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)
 
   StopSignal stop;
   common::SignalWatcher signals([&](const char* name) { stop.Request(common::kExitOk, name); });
-  std::unique_ptr<NodeHost> host;
-  try {
-    host = std::make_unique<NodeHost>(flags_, profile, logger,
-                                      [&](int code, const std::string& reason) { stop.Request(code, reason); });
-    host->Start(make_node);
-  } catch (const InputError& e) {
-    host.reset();
-    return BadInput(e.what());
-  } catch (const std::exception& e) {
-    logger->critical("cannot start: {}", e.what());
-    host.reset();
-    return common::kExitFailure;
+  auto request_stop = [&](int code, const std::string& reason) { stop.Request(code, reason); };
+  std::vector<std::unique_ptr<NodeHost>> hosts;  // started ones, in order
+  auto stop_all = [&](const std::string& reason) {
+    for (auto it = hosts.rbegin(); it != hosts.rend(); ++it) (*it)->Stop(reason);
+    hosts.clear();
+  };
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const HostedNode& n = nodes[i];
+    auto node_logger = i == 0 ? logger : common::SetUpLogging(n.flags.name, common::ParseLogLevel(n.flags.log_level));
+    std::unique_ptr<NodeHost> host;
+    try {
+      host = std::make_unique<NodeHost>(n.flags, profile, node_logger, request_stop);
+      host->Start(n.make_node);
+    } catch (const InputError& e) {
+      host.reset();
+      stop_all("start failed");
+      return BadInput(e.what());
+    } catch (const std::exception& e) {
+      logger->critical("cannot start: {}", e.what());
+      host.reset();
+      stop_all("start failed");
+      return common::kExitFailure;
+    }
+    hosts.push_back(std::move(host));
   }
+  if (on_started) on_started(*logger);
   stop.Wait(flags_.max_runtime_s);
   const int exit_code = stop.exit_code();
-  host->Stop(stop.reason());
-  host.reset();
+  stop_all(stop.reason());
   logger->info("stopped (exit code {})", exit_code);
   return exit_code;
 }

@@ -24,11 +24,9 @@
 // and exits with code 2 before anything is started. SIGINT/SIGTERM and --max-runtime stop cleanly
 // (exit 0); a node asking to stop chooses the exit code.
 
-#include <condition_variable>
 #include <functional>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -59,23 +57,6 @@ struct RunnerFlags {
 
 class LockstepClient;
 
-// Where a process is asked to stop from: signals, --max-runtime, a node. The first request wins.
-class StopSignal {
- public:
-  void Request(int exit_code, const std::string& reason);
-  // Waits until requested or `timeout_s` (> 0) passed; on timeout requests itself with exit 0.
-  void Wait(double timeout_s);
-  int exit_code() const;
-  std::string reason() const;
-
- private:
-  mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  bool requested_ = false;
-  int exit_code_ = common::kExitOk;
-  std::string reason_;
-};
-
 // One node and what it runs on: its participant, clock (wall or sim), strand, timers, heartbeat
 // (`system/status` every second) and, with --lockstep, its lockstep client. A process hosts one
 // (RunComponent) or several (ralc_container, the composed stack).
@@ -94,12 +75,10 @@ class NodeHost {
   void Start(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node);
   // Stops timers and callbacks, destroys the node, publishes the last heartbeat. Idempotent.
   void Stop(const std::string& reason);
-  spdlog::logger& log() { return *logger_; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  std::shared_ptr<spdlog::logger> logger_;
 };
 
 // Non-template part of RunComponent.
@@ -119,6 +98,16 @@ class ComponentRunner {
   // Creates the participant, clock, strand, timers and heartbeat, builds the node, and runs until a signal,
   // --max-runtime, or the node's RequestStop. Returns the exit code.
   int Run(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node);
+
+  // Several nodes in this process (a container), each with its own flags and NodeHost, started in order
+  // (the first with this runner's logger), `on_started` called once all are; runs like Run until a signal,
+  // this runner's --max-runtime or any node's RequestStop, then stops them in reverse order. A node that
+  // fails to start stops the ones started before it.
+  struct HostedNode {
+    RunnerFlags flags;
+    std::function<std::unique_ptr<Node>(NodeContext&)> make_node;
+  };
+  int RunHosts(const std::vector<HostedNode>& nodes, const std::function<void(spdlog::logger&)>& on_started = {});
 
  private:
   ComponentInfo info_;
