@@ -56,29 +56,17 @@ const char* ToString(Outcome o) {
 
 namespace {
 
-// A cell observed, but too little to be free or occupied, next to an occupied one: the fringe of a wall or
-// of furniture (rays grazing it), which no further look resolves.
-bool WallFringe(const grid::Costmap& m, int c, int r) {
-  const auto& g = m.grid();
-  for (int dr = -1; dr <= 1; ++dr) {
-    for (int dc = -1; dc <= 1; ++dc) {
-      if (g.InBounds(c + dc, r + dr) && m.Occupied(g.Index(c + dc, r + dr))) return true;
-    }
-  }
-  return false;
-}
-
 bool IsFrontierCell(const grid::Costmap& m, const std::vector<bool>& ignored, int cell) {
   if (!m.Free(cell)) return false;
   const auto& g = m.grid();
   const int c = cell % g.width, r = cell / g.width;
   for (const auto& [dc, dr] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
     // Unknown, or observed too little to be free or occupied (the fringe of what the sensor saw) unless
-    // that is a wall's fringe.
+    // that is an obstacle's fringe (rays grazing a wall or furniture: no further look resolves it).
     if (!g.InBounds(c + dc, r + dr)) continue;
     const int v = g.Index(c + dc, r + dr);
     if (m.Free(v) || m.Occupied(v) || (!ignored.empty() && ignored[v])) continue;
-    if (g.data[v] < 0 || !WallFringe(m, c + dc, r + dr)) return true;
+    if (!m.Obstacle(v)) return true;
   }
   return false;
 }

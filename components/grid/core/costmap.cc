@@ -51,25 +51,23 @@ Costmap::Costmap(const OccupancyGrid& grid, const CostmapOptions& options) : gri
   // An obstacle's fringe (a cell seen too little to classify, next to an occupied one) keeps the robot
   // away as the obstacle does: furniture corners, seen at grazing angles, are often that, and paths
   // passing one cell from them brought the robot's disc against the real corner.
-  std::vector<bool> obstacle = occupied;
+  auto touches_occupied = [&](int c, int r) {
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        if (grid_.InBounds(c + dc, r + dr) && occupied[grid_.Index(c + dc, r + dr)]) return true;
+      }
+    }
+    return false;
+  };
+  obstacle_ = occupied;
   for (int r = 0; r < grid_.height; ++r) {
     for (int c = 0; c < grid_.width; ++c) {
-      const int k = r * grid_.width + c;
-      const int v = grid_.data[k];
-      if (occupied[k] || v < options_.free_percent) continue;
-      for (int dr = -1; dr <= 1 && !obstacle[k]; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int rr = r + dr, cc = c + dc;
-          if (rr >= 0 && cc >= 0 && rr < grid_.height && cc < grid_.width && occupied[rr * grid_.width + cc]) {
-            obstacle[k] = true;
-            break;
-          }
-        }
-      }
+      const int k = grid_.Index(c, r);
+      if (!occupied[k] && grid_.data[k] >= options_.free_percent && touches_occupied(c, r)) obstacle_[k] = true;
     }
   }
   const double res = grid_.resolution_m;
-  const auto d = DistanceTransform(obstacle, grid_.width, grid_.height, 1e6);
+  const auto d = DistanceTransform(obstacle_, grid_.width, grid_.height, 1e6);
   clearance_.resize(n);
   step_cost_.resize(n);
   traversable_.assign(n, false);

@@ -40,12 +40,13 @@ class Costmap {
   bool Free(int cell) const { return free_[cell]; }  // known free (not occupied, not unknown)
   bool Unknown(int cell) const { return grid_.data[cell] < 0; }
   bool Occupied(int cell) const { return grid_.data[cell] >= options_.occupied_percent; }
+  // Occupied, or neither free nor occupied next to an occupied cell (an obstacle's fringe); unknown cells
+  // are not obstacles. Clearance and inflation count from these.
+  bool Obstacle(int cell) const { return obstacle_[cell]; }
   // Free and far enough from every occupied cell for the robot's disc with the margin.
   bool Traversable(int cell) const { return traversable_[cell]; }
-  // Metres from the cell's centre to the nearest obstacle cell's centre (large when none): occupied, or
-  // neither free nor occupied next to an occupied one (an obstacle's fringe; unknown cells are not
-  // obstacles). The obstacle cell's edge is up to half a cell (a corner 0.7 cell) nearer: the safety
-  // margin counts from centres.
+  // Metres from the cell's centre to the nearest Obstacle cell's centre (large when none). The obstacle
+  // cell's edge is up to half a cell (a corner 0.7 cell) nearer: the safety margin counts from centres.
   double Clearance(int cell) const { return clearance_[cell]; }
   // Multiplier of the distance travelled through the cell (1 far from obstacles).
   double StepCost(int cell) const { return step_cost_[cell]; }
@@ -61,7 +62,7 @@ class Costmap {
  private:
   OccupancyGrid grid_;
   CostmapOptions options_;
-  std::vector<bool> free_, traversable_;
+  std::vector<bool> free_, traversable_, obstacle_;
   std::vector<float> clearance_, step_cost_;
 };
 

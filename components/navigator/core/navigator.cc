@@ -34,8 +34,7 @@ constexpr double kTimeoutSlack = 20.0;      // s
 constexpr double kSearchWindow = 1.0;       // m: the projection looks this far beyond the lookahead
 constexpr double kChordExtra = 0.04;        // m: the lookahead chord keeps this beyond the lethal distance
 constexpr double kTouchExtra = 0.04;        // m: the disc plus this from an occupied cell's centre touches it
-constexpr double kArcTime = 1.0;            // s: a motion is checked against the map this far ahead
-constexpr double kArcMin = 0.1;             // m: but at least this far
+constexpr double kBackUpCheck = 0.1;        // m: the back-up is checked against the map this far behind
 constexpr double kMemoryRange = 1.5;        // m: returns kept from each scan for the obstacle memory
 constexpr double kMemoryWidthExtra = 0.1;   // m: the remembered band is this much wider than the corridor
 constexpr double kMemoryLengthExtra = 0.2;  // m: and this much longer
@@ -160,30 +159,26 @@ void Navigator::RebuildCostmap(TimeNs now) {
   }
   grid::OccupancyGrid g = *map_;
   for (const Remembered& r : memory_) {
-    const int c = static_cast<int>(std::floor((r.x - g.origin_x) / g.resolution_m));
-    const int row = static_cast<int>(std::floor((r.y - g.origin_y) / g.resolution_m));
-    if (g.InBounds(c, row)) g.data[g.Index(c, row)] = 100;
+    if (g.InBounds(g.Col(r.x), g.Row(r.y))) g.data[g.Index(g.Col(r.x), g.Row(r.y))] = 100;
   }
   costmap_.emplace(g, options_.costmap);
 }
 
-bool Navigator::ArcCollides(double v, double w) const {
-  if (!costmap_ || v == 0) return false;
+bool Navigator::BackUpCollides() const {
+  if (!costmap_) return false;
   const auto& m = *costmap_;
   const double touch = options_.costmap.robot_radius_m + kTouchExtra;
   auto clearance_at = [&](double x, double y) {
     const int c = m.CellAt(x, y);
     return c < 0 ? kInf : m.Clearance(c);
   };
-  double x = pose_.x, y = pose_.y, th = pose_.theta;
-  const double start = clearance_at(x, y);
-  const double horizon = std::max(kArcMin, std::abs(v) * kArcTime);
-  constexpr double kStep = 0.02;  // m
-  const double dt = kStep / std::abs(v);
-  for (double s = 0; s < horizon; s += kStep) {
-    th += w * dt;
-    x += v * std::cos(th) * dt;
-    y += v * std::sin(th) * dt;
+  const double start = clearance_at(pose_.x, pose_.y);
+  const double bx = -std::cos(pose_.theta), by = -std::sin(pose_.theta);  // backwards
+  constexpr double kStep = 0.02;                                          // m
+  double x = pose_.x, y = pose_.y;
+  for (double s = 0; s < kBackUpCheck; s += kStep) {
+    x += kStep * bx;
+    y += kStep * by;
     const double c = clearance_at(x, y);
     if (c < touch && c < start - 1e-3) return true;
   }
@@ -637,7 +632,7 @@ Command Navigator::Recover(TimeNs now, double dt) {
     const double moved = std::hypot(pose_.x - recovery_start_.x, pose_.y - recovery_start_.y);
     // Not into what the map has behind (the camera does not see there).
     if (moved < kBackUpDistance && NsToSeconds(now - phase_start_) < 2.0 * kBackUpDistance / kBackUpSpeed &&
-        !ArcCollides(-kBackUpSpeed, 0.0)) {
+        !BackUpCollides()) {
       cmd.v = LimitAccel(-kBackUpSpeed, dt);
       last_v_ = cmd.v;
       return cmd;

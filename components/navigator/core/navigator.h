@@ -151,9 +151,9 @@ class Navigator {
   // The costmap from the global map plus the remembered obstacles; drops the expired ones first.
   void RebuildCostmap(TimeNs now);
   void RememberObstaclesAhead(TimeNs now);
-  // Whether driving (v, w) for the next kArcTime brings the robot's disc against an occupied cell of the
-  // costmap, nearer than it is now (the recovery's back-up checks what the camera cannot see behind).
-  bool ArcCollides(double v, double w) const;
+  // Whether backing up kBackUpCheck brings the robot's disc against an obstacle of the costmap, nearer than
+  // it is now (the recovery's back-up: the camera cannot see behind).
+  bool BackUpCollides() const;
 
   NavigatorOptions options_;
   std::optional<grid::OccupancyGrid> map_;  // the global map as received

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 #include "components/vio/core/rigid_alignment.h"
 
@@ -115,7 +116,12 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   // Ranked by distance plus heading difference (heading_weight_m_per_rad): a forward-looking camera
   // shares landmarks with a keyframe that looked the same way, far more than with a nearer one that faced
   // the other way.
-  std::vector<std::pair<double, NodeId>> near;  // (rank, candidate)
+  struct Near {
+    double rank, distance;
+    NodeId id;
+    bool operator<(const Near& o) const { return std::tie(rank, id) < std::tie(o.rank, o.id); }
+  };
+  std::vector<Near> near;
   const Pose2& xk = graph_.node(k.id).pose;
   if (static_cast<int>(order_.size()) > lc.min_separation) {
     for (std::size_t i = 0; i + lc.min_separation < order_.size(); ++i) {
@@ -125,7 +131,7 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
       const double d = std::hypot(xc.x - xk.x, xc.y - xk.y);
       // A cheap pre-filter before the covariances: no plausible gate reaches 10 m beyond the overlap.
       if (d < lc.view_overlap_m + 10.0) {
-        near.emplace_back(d + lc.heading_weight_m_per_rad * std::abs(WrapAngle(xc.theta - xk.theta)), c);
+        near.push_back({d + lc.heading_weight_m_per_rad * std::abs(WrapAngle(xc.theta - xk.theta)), d, c});
       }
     }
   }
@@ -134,13 +140,11 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   std::vector<LoopClosureRecord> accepted;
   if (!near.empty()) {
     CovarianceQuery q;
-    for (const auto& [d, c] : near) q.pairs.emplace_back(c, k.id);
+    for (const Near& n : near) q.pairs.emplace_back(n.id, k.id);
     const CovarianceResult cov = ComputeCovariances(graph_, q);
     int tried = 0;
-    for (const auto& [rank, c] : near) {
+    for (const auto& [rank, d, c] : near) {
       if (tried >= lc.max_candidates) break;
-      const Pose2& xc_pos = graph_.node(c).pose;
-      const double d = std::hypot(xc_pos.x - xk.x, xc_pos.y - xk.y);
       // The relative pose's covariance from the joint marginal.
       Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Identity() * 1e6;
       if (cov.ok) {

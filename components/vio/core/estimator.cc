@@ -333,9 +333,6 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
 
   // Keyframes, at camera frames.
   KeyframeData kf;
-  Eigen::Matrix3d edge_cov = Eigen::Matrix3d::Zero();
-  Pose2 edge;
-  bool kf_cov_available = false;
   if (!have_keyframe_) {
     kf.has_edge = false;
   } else {
@@ -349,9 +346,6 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
     kf.covariance = H * P_ * H.transpose();
     kf.covariance = 0.5 * (kf.covariance + kf.covariance.transpose());
     kf.covariance.diagonal().array() += 1e-12;
-    edge_cov = kf.covariance;
-    edge = rel;
-    kf_cov_available = true;
   }
   kf.id = next_keyframe_id_++;
   kf.stamp_ns = frame.stamp_ns;
@@ -362,13 +356,13 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
   have_keyframe_ = true;
   ++stats_.keyframes;
   CloneInto(kK);
-  RestartAtKeyframe(kf_cov_available ? &edge_cov : nullptr, edge);
+  RestartAtKeyframe(keyframes_.back());
 }
 
-void VioEstimator::RestartAtKeyframe(const Eigen::Matrix3d* edge_covariance, const Pose2& edge) {
+void VioEstimator::RestartAtKeyframe(const KeyframeData& kf) {
   // The absolute uncertainty of the keyframe, for the odometry's reported covariance only.
-  if (edge_covariance != nullptr) {
-    keyframe_abs_cov_ = ComposedCovariance(keyframe_abs_pose_.theta, keyframe_abs_cov_, edge, *edge_covariance);
+  if (kf.has_edge) {
+    keyframe_abs_cov_ = ComposedCovariance(keyframe_abs_pose_.theta, keyframe_abs_cov_, kf.delta, kf.covariance);
   }
   keyframe_abs_pose_ = StatePose(kK);
   // Every measurement is relative (visual odometry against the clones, the zero-velocity update on the

@@ -135,11 +135,9 @@ class VioEstimator {
   enum class VoResult { kUpdated, kTooFewMatches, kGated, kNoReference };
   // Visual odometry of `frame` against `reference`, whose pose is the clone at `clone`; updates on success.
   VoResult MeasureAgainst(int clone, const FeatureFrame& reference, const FeatureFrame& frame);
-  void CloneInto(int index);
-  // After a keyframe: the pose block restarts, exactly known relative to the keyframe (see the .cc).
-  void RestartAtKeyframe(
-      const Eigen::Matrix3d* edge_covariance,
-      const pose_graph::Pose2& edge);  // state and covariance of the current pose into the clone at `index`
+  void CloneInto(int index);  // state and covariance of the current pose into the clone at `index`
+  // After keyframe `kf` (cloned into kK): the pose block restarts, exactly known relative to it (see the .cc).
+  void RestartAtKeyframe(const KeyframeData& kf);
   pose_graph::Pose2 StatePose(int index) const;
   void SetStatePose(int index, const pose_graph::Pose2& p);
   // Between(clone, current) and its Jacobian with respect to the full state.

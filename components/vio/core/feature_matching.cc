@@ -11,13 +11,14 @@ Eigen::Vector2d FeaturePoint(const Feature& f) {
   return Eigen::Vector2d(f.range_m * std::cos(f.bearing_rad), f.range_m * std::sin(f.bearing_rad));
 }
 
-double FeatureNoise::Sigma(const Feature& f) const {
-  const double sr = range_base_m + range_prop * f.range_m + range_quad_per_m * f.range_m * f.range_m;
-  return std::hypot(sr, f.range_m * bearing_rad);
+double FeatureNoise::RangeSigma(const Feature& f) const {
+  return range_base_m + range_prop * f.range_m + range_quad_per_m * f.range_m * f.range_m;
 }
 
+double FeatureNoise::Sigma(const Feature& f) const { return std::hypot(RangeSigma(f), f.range_m * bearing_rad); }
+
 Eigen::Matrix2d FeatureNoise::Covariance(const Feature& f) const {
-  const double sr = range_base_m + range_prop * f.range_m + range_quad_per_m * f.range_m * f.range_m;
+  const double sr = RangeSigma(f);
   const double st = std::max(f.range_m * bearing_rad, 1e-4);
   const Eigen::Vector2d u(std::cos(f.bearing_rad), std::sin(f.bearing_rad)), v(-u.y(), u.x());
   return sr * sr * u * u.transpose() + st * st * v * v.transpose();
@@ -54,9 +55,11 @@ FrameAlignment MatchAndAlign(const std::vector<Feature>& reference, const std::v
     const Feature& fa = reference[m.ref];
     const Feature& fb = current[m.cur];
     PointPair pair{FeaturePoint(fa), FeaturePoint(fb), std::hypot(noise.Sigma(fa), noise.Sigma(fb))};
-    pair.has_covariance = noise.full_covariance;
-    pair.cov_a = noise.Covariance(fa);
-    pair.cov_b = noise.Covariance(fb);
+    if (noise.full_covariance) {
+      pair.has_covariance = true;
+      pair.cov_a = noise.Covariance(fa);
+      pair.cov_b = noise.Covariance(fb);
+    }
     pairs.push_back(pair);
   }
   FrameAlignment out;

@@ -36,7 +36,8 @@ struct FeatureNoise {
   // loop-closure verification does not (its gates are calibrated on the isotropic fit, and with the full
   // covariances the Explore-Bench loop accepted a closure 0.26 m off along a corridor).
   bool full_covariance = false;
-  double Sigma(const Feature& f) const;
+  double RangeSigma(const Feature& f) const;  // base + prop * r + quad * r^2
+  double Sigma(const Feature& f) const;       // hypot(range sigma, bearing sigma * r)
   // In the camera frame: the range sigma along the ray, bearing sigma times range across it.
   Eigen::Matrix2d Covariance(const Feature& f) const;
 };

@@ -124,9 +124,11 @@ AlignmentResult AlignRansac(const std::vector<PointPair>& pairs, const Alignment
   double sq = 0, sq_w = 0;
   for (const int i : best) {
     const Eigen::Matrix<double, 2, 3> J = ApplyJacobian(t, pairs[i].b);
-    info += J.transpose() * Weight(pairs[i], t.theta) * J;
-    sq += (pairs[i].a - Apply(t, pairs[i].b)).squaredNorm();
-    sq_w += Mahalanobis2(pairs[i], t);
+    const Eigen::Matrix2d W = Weight(pairs[i], t.theta);
+    const Eigen::Vector2d r = pairs[i].a - Apply(t, pairs[i].b);
+    info += J.transpose() * W * J;
+    sq += r.squaredNorm();
+    sq_w += r.dot(W * r);
   }
   Eigen::LDLT<Eigen::Matrix3d> ldlt(info);
   if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() <= 1e-12).any()) return result;
