@@ -9,5 +9,6 @@ explorer:
   max_consecutive_failures: 10
   dock_attempts: 3
   start_timeout_s: 30
+  look_around_steps: 4          # one turn on the spot at the dock, at the start and after the return (0: none)
 exit_when_done: true            # end the process (and a stack with shutdown_on_exit) when done
 report_json: ""

@@ -52,6 +52,9 @@ class SimWorld::ContactCounter : public b2ContactListener {
     if (IsRobotContact(c)) {
       ++w_.collisions_;
       ++w_.contacts_;
+      b2WorldManifold m;
+      c->GetWorldManifold(&m);
+      if (c->GetManifold()->pointCount > 0) w_.last_contact_ = {m.points[0].x, m.points[0].y};
     }
   }
   void EndContact(b2Contact* c) override {

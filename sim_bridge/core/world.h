@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "components/common/core/config.h"
 #include "sim_bridge/core/floor_plan.h"
@@ -65,6 +66,8 @@ class SimWorld {
   const WheelState& wheels() const { return wheels_; }
   int collisions() const { return collisions_; }
   bool InContact() const { return contacts_ > 0; }
+  // Where the latest collision began (world frame; the robot's pose when no contact point was reported).
+  std::pair<double, double> LastContactPoint() const { return last_contact_; }
 
   // Moves the robot (e.g. "returned to the dock by hand"); velocities reset. False if the pose is blocked.
   bool Teleport(const Pose2& pose);
@@ -100,6 +103,7 @@ class SimWorld {
   WheelState wheels_;
   int collisions_ = 0;
   int contacts_ = 0;
+  std::pair<double, double> last_contact_{0.0, 0.0};
 };
 
 // A free pose far from walls: the free cell with the largest clearance (ties: nearest the plan's centre).

@@ -1,6 +1,7 @@
 #include "sim_bridge/node/sim_node.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -225,10 +226,13 @@ void SimBridgeNode::Loop() {
     if (sim_.world().collisions() > collisions_logged_) {
       collisions_logged_ = sim_.world().collisions();
       const Pose2 p = sim_.world().RobotPose();
+      const auto [cx, cy] = sim_.world().LastContactPoint();
+      const double c = std::cos(p.yaw), s = std::sin(p.yaw);
       ctx_.log().warn(
-          "collision {} at sim t = {:.2f} s: robot at ({:.2f}, {:.2f}, yaw {:.2f}), v {:.2f} m/s, w {:.2f} rad/s",
+          "collision {} at sim t = {:.2f} s: robot at ({:.2f}, {:.2f}, yaw {:.2f}), v {:.2f} m/s, w {:.2f} rad/s; "
+          "contact at ({:.3f}, {:.3f}), ({:.3f}, {:.3f}) in the robot's frame",
           collisions_logged_, common::NsToSeconds(out.sim_time_ns), p.x, p.y, p.yaw, sim_.world().LinearSpeed(),
-          sim_.world().AngularSpeed());
+          sim_.world().AngularSpeed(), cx, cy, c * (cx - p.x) + s * (cy - p.y), -s * (cx - p.x) + c * (cy - p.y));
     }
     Publish(out);
     PublishClock(out.tick, out.sim_time_ns);

@@ -24,7 +24,10 @@ const common::config::Schema<ExplorerOptions>& ExplorerOptions::Schema() {
                  "failed goals in a row before the exploration fails", Range<int>{1, 1000})
           .Field("dock_attempts", &ExplorerOptions::dock_attempts, "tries to return to the dock", Range<int>{1, 100})
           .Field("start_timeout_s", &ExplorerOptions::start_timeout_s, "map and pose must arrive within this",
-                 Range<double>{0.1, 3600});
+                 Range<double>{0.1, 3600})
+          .Field("look_around_steps", &ExplorerOptions::look_around_steps,
+                 "turns on the spot at the dock at the start and the end, making one full turn (0: none)",
+                 Range<int>{0, 16});
   return schema;
 }
 
@@ -56,12 +59,31 @@ void Explorer::Transition(Phase to, const std::string& why) {
   if (to == Phase::kFinished) state_.finished = true;
 }
 
-std::optional<Goal> Explorer::Send(const Pose2& target, double tolerance, bool to_dock) {
-  goal_ = Goal{next_goal_id_++, target, tolerance, to_dock};
+std::optional<Goal> Explorer::Send(const Pose2& target, double tolerance, bool to_dock, bool look_around) {
+  goal_ = Goal{next_goal_id_++, target, tolerance, to_dock, look_around};
   nav_.reset();
   ++state_.goals_sent;
   state_.goal_id = goal_->id;
   return goal_;
+}
+
+std::optional<Goal> Explorer::StartLookAround() {
+  look_headings_.clear();
+  const int n = options_.look_around_steps;
+  if (n <= 0 || !pose_) return std::nullopt;
+  constexpr double kTwoPi = 6.283185307179586;
+  for (int k = n; k >= 1; --k) look_headings_.push_back(pose_graph::WrapAngle(pose_->theta + kTwoPi * k / n));
+  return NextLookAround();
+}
+
+std::optional<Goal> Explorer::NextLookAround() {
+  const int n = options_.look_around_steps;
+  const int k = n - static_cast<int>(look_headings_.size()) + 1;
+  const Pose2 target{pose_->x, pose_->y, look_headings_.back()};  // where the robot is: a turn on the spot
+  look_headings_.pop_back();
+  if (!state_.message.empty()) state_.message += "; ";
+  state_.message += "looking around at the dock: turn " + std::to_string(k) + " of " + std::to_string(n);
+  return Send(target, options_.dock_tolerance_m, false, true);
 }
 
 std::optional<Goal> Explorer::Cycle(TimeNs now) {
@@ -79,10 +101,10 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
     nav_message = nav_->message;
     if (nav_->outcome == NavOutcome::kReached) {
       ++state_.goals_reached;
-      consecutive_failures_ = 0;
+      if (!goal_->look_around) consecutive_failures_ = 0;
     } else {
       ++state_.goals_failed;
-      ++consecutive_failures_;
+      if (!goal_->look_around) ++consecutive_failures_;  // a turn that failed is skipped
     }
   }
   const bool reached = goal_done && nav_ && nav_->outcome == NavOutcome::kReached;
@@ -93,6 +115,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
         state_.returned_to_dock = true;
         goal_.reset();
         state_.goal_id = 0;
+        if (auto look = StartLookAround()) return look;
         Transition(Phase::kFinished, "no reachable frontier left; back at the dock");
         return std::nullopt;
       }
@@ -103,9 +126,20 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
         return std::nullopt;
       }
     }
+    const bool looked = goal_ && goal_->look_around;
     goal_.reset();
     nav_.reset();
     state_.goal_id = 0;
+    if (looked) {
+      if (!look_headings_.empty()) return NextLookAround();
+      if (state_.phase == Phase::kReturning) {
+        Transition(Phase::kFinished, "no reachable frontier left; back at the dock");
+        return std::nullopt;
+      }
+      // The start's look-around is over: exploration proper begins.
+    }
+  } else if (goal_ && goal_->look_around) {
+    return std::nullopt;  // turning on the spot; proposals wait
   }
 
   switch (state_.phase) {
@@ -113,6 +147,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
       if (have_map_ && pose_) {
         dock_ = *pose_;
         Transition(Phase::kExploring, "map and pose received");
+        if (auto look = StartLookAround()) return look;
       } else if (state_.elapsed_s > options_.start_timeout_s) {
         Transition(Phase::kFailed, std::string("no ") + (have_map_ ? "pose" : "map") + " within " +
                                        std::to_string(options_.start_timeout_s).substr(0, 4) + " s");

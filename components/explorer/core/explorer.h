@@ -9,6 +9,14 @@
 //              already damps flip-flopping); a failed goal counts towards max_consecutive_failures (the
 //              planner blacklists its target by itself);
 //   returning: drive to the dock (where the robot was when the map appeared); reached -> finished.
+//   look-around: at the dock, when the exploration starts and again when it is back, the robot turns on
+//              the spot once around (look_around_steps goals at the dock's position, each a quarter turn
+//              further for 4). The start's turn maps the robot's surroundings before the first frontier
+//              is chosen; together the two give the pose graph keyframes at the dock in every direction,
+//              so that the return closes the loop with the start whatever way the robot came back (an
+//              exploration ends where it began; without the turns a corridor walked out southwards and
+//              back westwards shared no view, and the whole run's drift stayed in the map). A failed
+//              turn is skipped and counts as no failed goal.
 //   failed:    no map or pose within start_timeout_s, too many failed goals in a row, or the dock
 //              unreachable after dock_attempts tries (finished with returned_to_dock = false then).
 //
@@ -17,6 +25,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "components/common/core/clock.h"
 #include "components/common/core/config.h"
@@ -37,6 +46,7 @@ struct ExplorerOptions {
   int max_consecutive_failures = 10;
   int dock_attempts = 3;
   double start_timeout_s = 30.0;
+  int look_around_steps = 4;  // turns on the spot at the dock, at the start and at the end (0: none)
 
   static const common::config::Schema<ExplorerOptions>& Schema();
 };
@@ -65,6 +75,7 @@ struct Goal {
   Pose2 target;
   double tolerance_m = 0;
   bool to_dock = false;
+  bool look_around = false;  // one of the turns on the spot at the dock
 };
 
 struct State {
@@ -95,7 +106,10 @@ class Explorer {
   const std::optional<Pose2>& dock() const { return dock_; }
 
  private:
-  std::optional<Goal> Send(const Pose2& target, double tolerance, bool to_dock);
+  std::optional<Goal> Send(const Pose2& target, double tolerance, bool to_dock, bool look_around = false);
+  // Queues the look-around's headings and sends the first (nullopt when look_around_steps is 0).
+  std::optional<Goal> StartLookAround();
+  std::optional<Goal> NextLookAround();
   void Transition(Phase to, const std::string& why);
 
   ExplorerOptions options_;
@@ -108,6 +122,8 @@ class Explorer {
   std::optional<Goal> goal_;
   std::uint64_t next_goal_id_ = 1;
   int no_frontier_ = 0, consecutive_failures_ = 0, dock_failures_ = 0;
+  std::vector<double> look_headings_;  // the look-around's headings still to face, next last
+  bool look_around_done_ = false;      // the end's look-around (after the return) is over
 };
 
 }  // namespace ralc::explorer

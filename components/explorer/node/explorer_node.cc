@@ -119,7 +119,7 @@ void ExplorerNode::OnCycle() {
     g.header().frame_id("map");
     g.header().seq(goal_seq_++);
     g.goal_id(goal->id);
-    g.source(goal->to_dock ? ralc_msgs::PLANNER_NONE : ralc_msgs::PLANNER_FRONTIER);
+    g.source(goal->to_dock || goal->look_around ? ralc_msgs::PLANNER_NONE : ralc_msgs::PLANNER_FRONTIER);
     g.target().x(goal->target.x);
     g.target().y(goal->target.y);
     g.target().yaw(goal->target.theta);

@@ -13,9 +13,15 @@ constexpr TimeNs kSecond = 1'000'000'000;
 
 FrontierProposal Target(std::uint32_t cycle, double x, double y) { return {cycle, true, Pose2{x, y, 0}, "target"}; }
 FrontierProposal None(std::uint32_t cycle) { return {cycle, false, {}, "no frontier"}; }
+// The flow chart without the turns on the spot at the dock (their own test below).
+ExplorerOptions NoLookAround() {
+  ExplorerOptions o;
+  o.look_around_steps = 0;
+  return o;
+}
 
 TEST(Explorer, WaitsForMapAndPoseThenFollowsTheFrontierPlanner) {
-  Explorer e(ExplorerOptions{});
+  Explorer e(NoLookAround());
   EXPECT_FALSE(e.Cycle(0));
   EXPECT_EQ(e.state().phase, Phase::kWaiting);
   e.SetMapReceived(kSecond);
@@ -44,7 +50,7 @@ TEST(Explorer, WaitsForMapAndPoseThenFollowsTheFrontierPlanner) {
 }
 
 TEST(Explorer, ReturnsToTheDockWhenNoFrontierIsLeftAndFinishesThere) {
-  ExplorerOptions o;
+  ExplorerOptions o = NoLookAround();
   o.no_frontier_cycles = 2;
   Explorer e(o);
   e.SetMapReceived(0);
@@ -79,7 +85,7 @@ TEST(Explorer, ReturnsToTheDockWhenNoFrontierIsLeftAndFinishesThere) {
 }
 
 TEST(Explorer, FinishesWithoutTheDockWhenItCannotGetThere) {
-  ExplorerOptions o;
+  ExplorerOptions o = NoLookAround();
   o.no_frontier_cycles = 1;
   o.dock_attempts = 2;
   Explorer e(o);
@@ -101,7 +107,7 @@ TEST(Explorer, FinishesWithoutTheDockWhenItCannotGetThere) {
 }
 
 TEST(Explorer, FailsOnTooManyFailedGoalsOrNoMap) {
-  ExplorerOptions o;
+  ExplorerOptions o = NoLookAround();
   o.max_consecutive_failures = 3;
   Explorer e(o);
   e.SetMapReceived(0);
@@ -120,7 +126,7 @@ TEST(Explorer, FailsOnTooManyFailedGoalsOrNoMap) {
   EXPECT_NE(e.state().message.find("3 goals failed in a row (last: timeout)"), std::string::npos) << e.state().message;
   EXPECT_FALSE(e.state().finished);
 
-  ExplorerOptions quick;
+  ExplorerOptions quick = NoLookAround();
   quick.start_timeout_s = 2;
   Explorer lonely(quick);
   lonely.SetPose(Pose2{}, 0);
@@ -131,7 +137,7 @@ TEST(Explorer, FailsOnTooManyFailedGoalsOrNoMap) {
 }
 
 TEST(Explorer, ASuccessResetsTheFailureCount) {
-  ExplorerOptions o;
+  ExplorerOptions o = NoLookAround();
   o.max_consecutive_failures = 2;
   Explorer e(o);
   e.SetMapReceived(0);
@@ -147,6 +153,54 @@ TEST(Explorer, ASuccessResetsTheFailureCount) {
   e.OnProposal(Target(e.state().cycle, 40, 0));
   EXPECT_TRUE(e.Cycle(5 * kSecond));
   EXPECT_EQ(e.state().phase, Phase::kExploring);
+}
+
+TEST(Explorer, LooksAroundAtTheDockAtTheStartAndAfterTheReturn) {
+  ExplorerOptions o;
+  o.no_frontier_cycles = 1;
+  ASSERT_EQ(o.look_around_steps, 4) << "the default";
+  Explorer e(o);
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{1, 2, 3.0}, 0);
+  // Four quarter turns on the spot, counter-clockwise, ending at the start's heading; the planner's
+  // proposals wait meanwhile, and a failed turn is skipped without counting as a failed goal.
+  auto turns = [&](TimeNs t0, const Pose2& at, std::uint32_t fail_turn) -> std::optional<Goal> {
+    auto g = e.Cycle(t0);
+    for (std::uint32_t k = 1; k <= 4; ++k) {
+      SCOPED_TRACE(k);
+      EXPECT_TRUE(g);
+      if (!g) return std::nullopt;
+      EXPECT_TRUE(g->look_around);
+      EXPECT_FALSE(g->to_dock);
+      EXPECT_EQ(g->target.x, at.x);
+      EXPECT_EQ(g->target.y, at.y);
+      EXPECT_NEAR(pose_graph::WrapAngle(g->target.theta - at.theta - k * 1.5707963267948966), 0, 1e-9);
+      EXPECT_NE(e.state().message.find("turn " + std::to_string(k) + " of 4"), std::string::npos) << e.state().message;
+      e.OnProposal(Target(e.state().cycle, 9, 9));
+      EXPECT_FALSE(e.Cycle(t0 + (2 * k - 1) * kSecond)) << "still turning";
+      e.OnNavigation({g->id, k == fail_turn ? NavOutcome::kFailed : NavOutcome::kReached, "x"});
+      e.SetPose(Pose2{at.x, at.y, g->target.theta}, 0);
+      g = e.Cycle(t0 + 2 * k * kSecond);
+    }
+    return g;
+  };
+  const auto first = turns(0, Pose2{1, 2, 3.0}, 2);
+  EXPECT_EQ(e.state().phase, Phase::kExploring);
+  ASSERT_TRUE(first) << "the frontier's goal once the turn is complete";
+  EXPECT_FALSE(first->look_around);
+  EXPECT_EQ(first->target.x, 9);
+  // Nothing left: back to the dock, then the turn again where the robot stopped, then finished.
+  e.OnNavigation({first->id, NavOutcome::kReached, "x"});
+  e.OnProposal(None(e.state().cycle));
+  const auto dock = e.Cycle(20 * kSecond);
+  ASSERT_TRUE(dock && dock->to_dock);
+  e.OnNavigation({dock->id, NavOutcome::kReached, "x"});
+  e.SetPose(Pose2{1.1, 2, 3.0}, 0);
+  EXPECT_FALSE(turns(21 * kSecond, Pose2{1.1, 2, 3.0}, 0));
+  EXPECT_EQ(e.state().phase, Phase::kFinished);
+  EXPECT_TRUE(e.state().returned_to_dock);
+  EXPECT_NE(e.state().message.find("back at the dock"), std::string::npos) << e.state().message;
+  EXPECT_EQ(e.state().goals_failed, 1u);
 }
 
 TEST(Explorer, OptionsRejectAnUnknownMethod) {

@@ -38,6 +38,11 @@ constexpr double kBackUpCheck = 0.1;        // m: the back-up is checked against
 constexpr double kMemoryRange = 1.5;        // m: returns kept from each scan for the obstacle memory
 constexpr double kMemoryWidthExtra = 0.1;   // m: the remembered band is this much wider than the corridor
 constexpr double kMemoryLengthExtra = 0.2;  // m: and this much longer
+constexpr double kNearCell = 0.02;          // m: the near-field guard keeps one return per cell this size
+constexpr double kNearStep = 0.01;          // m: its arcs are checked this finely
+constexpr double kNearClear = 0.05;         // m: a ray this far past a kept return clears it
+constexpr double kGuardClearance = 0.03;    // m: it keeps the disc this far from a return (Box2D's skin is 1 cm)
+constexpr double kHistory = 2.0;            // s: poses and commands kept to place returns and predict the pose
 
 std::string Point(double x, double y) {
   char buf[64];
@@ -114,7 +119,12 @@ const common::config::Schema<NavigatorOptions>& NavigatorOptions::Schema() {
           .Field("heading_tolerance_rad", &NavigatorOptions::heading_tolerance_rad, "for align_heading",
                  Range<double>{0.01, 3.2})
           .Field("obstacle_memory_s", &NavigatorOptions::obstacle_memory_s,
-                 "what blocked the robot stays in its costmap this long (0: off)", Range<double>{0.0, 3600.0});
+                 "what blocked the robot stays in its costmap this long (0: off)", Range<double>{0.0, 3600.0})
+          .Field("near_field_memory_s", &NavigatorOptions::near_field_memory_s,
+                 "depth returns near the robot kept this long against its camera's blind spots (0: off)",
+                 Range<double>{0.0, 60.0})
+          .Field("near_field_range_m", &NavigatorOptions::near_field_range_m,
+                 "depth returns within this of the robot are kept", Range<double>{0.2, 3.0});
   return schema;
 }
 
@@ -199,14 +209,59 @@ void Navigator::RememberObstaclesAhead(TimeNs now) {
     memory_.push_back({pose_.x + c * x - s * y, pose_.y + s * x + c * y, now});
     ++added;
   }
+  // And the near-field guard's returns in front of the robot's centre, out of the camera's view now.
+  for (const auto& [key, p] : near_) {
+    const double dx = p.x - pose_.x, dy = p.y - pose_.y;
+    if (c * dx + s * dy < 0 || std::hypot(dx, dy) > options_.costmap.robot_radius_m + kMemoryWidthExtra) continue;
+    memory_.push_back({p.x, p.y, now});
+    ++added;
+  }
   if (added > 0) RebuildCostmap(now);
 }
 
-void Navigator::SetPose(const Pose2& T_map_base, TimeNs now) {
+void Navigator::SetPose(const Pose2& T_map_base, TimeNs now, TimeNs stamp_ns) {
   if (!std::isfinite(T_map_base.x) || !std::isfinite(T_map_base.y) || !std::isfinite(T_map_base.theta)) return;
   pose_ = T_map_base;
   pose_time_ = now;
+  pose_stamp_ = stamp_ns >= 0 ? stamp_ns : now;
   have_pose_ = true;
+  // A newer estimate for the same or an earlier time (a pose graph update) replaces what it covers.
+  while (!pose_history_.empty() && pose_history_.back().t >= pose_stamp_) pose_history_.pop_back();
+  pose_history_.push_back({pose_stamp_, pose_});
+  while (pose_history_.size() > 1 && NsToSeconds(pose_stamp_ - pose_history_.front().t) > kHistory) {
+    pose_history_.pop_front();
+  }
+}
+
+Pose2 Navigator::PoseAt(TimeNs t) const {
+  if (pose_history_.empty()) return pose_;
+  if (t <= pose_stamp_) {
+    // Between two received poses (or the oldest kept).
+    auto after = std::lower_bound(pose_history_.begin(), pose_history_.end(), t,
+                                  [](const StampedPose& p, TimeNs x) { return p.t < x; });
+    if (after == pose_history_.begin()) return after->pose;
+    const auto before = std::prev(after);
+    const double a =
+        static_cast<double>(t - before->t) / static_cast<double>(std::max<TimeNs>(1, after->t - before->t));
+    const Pose2& p = before->pose;
+    const Pose2& q = after->pose;
+    return Pose2{p.x + a * (q.x - p.x), p.y + a * (q.y - p.y),
+                 pose_graph::WrapAngle(p.theta + a * pose_graph::WrapAngle(q.theta - p.theta))};
+  }
+  // Beyond the newest: drive it on by the commands sent since (each holds until the next).
+  Pose2 p = pose_;
+  TimeNs from = pose_stamp_;
+  for (std::size_t i = 0; i < sent_.size() && from < t; ++i) {
+    const TimeNs until = i + 1 < sent_.size() ? std::min(t, sent_[i + 1].t) : t;
+    if (until <= from) continue;
+    const double dt = NsToSeconds(until - from), v = sent_[i].cmd.v, w = sent_[i].cmd.w;
+    const double th = p.theta + 0.5 * w * dt;  // midpoint heading: exact enough over a tick
+    p.x += v * dt * std::cos(th);
+    p.y += v * dt * std::sin(th);
+    p.theta = pose_graph::WrapAngle(p.theta + w * dt);
+    from = until;
+  }
+  return p;
 }
 
 void Navigator::SetGoal(std::uint64_t goal_id, const Pose2& target, double tolerance_m, TimeNs now) {
@@ -274,6 +329,77 @@ void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
   depth_ahead_m_ = nearest;
   depth_time_ = now;
   have_depth_ = true;
+  if (options_.near_field_memory_s > 0 && have_pose_) {
+    const Pose2 at = PoseAt(scan.stamp_ns >= 0 ? scan.stamp_ns : now);  // where the robot was when it looked
+    const double cb = std::cos(at.theta), sb = std::sin(at.theta);
+    // Kept returns the camera now sees through (a ray that went past them) are gone: something moved.
+    const Pose2 sensor = at * scan.mount;
+    const double cs = std::cos(sensor.theta), ss = std::sin(sensor.theta);
+    for (auto it = near_.begin(); it != near_.end();) {
+      const double dx = it->second.x - sensor.x, dy = it->second.y - sensor.y;
+      const double xs = cs * dx + ss * dy, ys = -ss * dx + cs * dy;
+      const double r = std::hypot(xs, ys);
+      const double i = scan.angle_increment_rad != 0
+                           ? std::round((std::atan2(ys, xs) - scan.angle_min_rad) / scan.angle_increment_rad)
+                           : -1;
+      bool seen_through = false;
+      if (i >= 0 && i < static_cast<double>(scan.ranges.size()) && r > scan.range_min_m + kNearClear &&
+          (scan.range_max_m <= 0 || r < scan.range_max_m)) {
+        const double ray = scan.ranges[static_cast<std::size_t>(i)];
+        seen_through = !std::isnan(ray) && ray > r + kNearClear;  // +inf: no return within range
+      }
+      it = seen_through ? near_.erase(it) : std::next(it);
+    }
+    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+      const double r = scan.ranges[i];
+      if (!std::isfinite(r) || r <= scan.range_min_m || (scan.range_max_m > 0 && r > scan.range_max_m)) continue;
+      const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
+      const double xs = r * std::cos(a), ys = r * std::sin(a);
+      const double x = scan.mount.x + c * xs - s * ys, y = scan.mount.y + s * xs + c * ys;
+      if (std::hypot(x, y) > options_.near_field_range_m) continue;
+      const double mx = at.x + cb * x - sb * y, my = at.y + sb * x + cb * y;
+      const auto key = (static_cast<std::int64_t>(std::floor(mx / kNearCell)) << 32) ^
+                       (static_cast<std::int64_t>(std::floor(my / kNearCell)) & 0xffffffff);
+      near_[key] = Remembered{mx, my, now};
+    }
+  }
+  KeepNearField(now);
+}
+
+void Navigator::KeepNearField(TimeNs now) {
+  const TimeNs keep = SecondsToNs(options_.near_field_memory_s);
+  const double range = options_.near_field_range_m + 0.5;  // the robot may move on a little before it is used
+  for (auto it = near_.begin(); it != near_.end();) {
+    const bool old = now - it->second.stamp_ns > keep;
+    const bool far = have_pose_ && std::hypot(it->second.x - pose_.x, it->second.y - pose_.y) > range;
+    it = old || far ? near_.erase(it) : std::next(it);
+  }
+}
+
+bool Navigator::NearFieldCollides(const Pose2& from, double distance, double k, std::string* what) const {
+  if (near_.empty() || distance == 0) return false;
+  const double touch = options_.costmap.robot_radius_m + kGuardClearance;
+  const double c = std::cos(from.theta), s = std::sin(from.theta);
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(distance) / kNearStep)));
+  for (const auto& [key, p] : near_) {
+    const double dx = p.x - from.x, dy = p.y - from.y;
+    const double px = c * dx + s * dy, py = -s * dx + c * dy;  // base frame
+    const double d0 = std::hypot(px, py);
+    if (d0 > touch + std::abs(distance)) continue;
+    for (int i = 1; i <= steps; ++i) {
+      const double l = distance * i / steps;
+      // The disc's centre after driving l along the arc of curvature k from the base frame's origin.
+      const double cx = std::abs(k) < 1e-6 ? l : std::sin(k * l) / k;
+      const double cy = std::abs(k) < 1e-6 ? 0.0 : (1.0 - std::cos(k * l)) / k;
+      const double d = std::hypot(px - cx, py - cy);
+      if (d < touch && d < d0 - 1e-3) {
+        if (what != nullptr)
+          *what = "an obstacle " + Format("%.2f", d0) + " m away at " + Point(p.x, p.y) + " beside the arc";
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 void Navigator::Heartbeat(TimeNs now) { heartbeat_ = std::max(heartbeat_, now); }
@@ -448,6 +574,13 @@ void Navigator::Finish(NavState state, FailReason reason, std::string message) {
 }
 
 Command Navigator::Step(TimeNs now) {
+  const Command cmd = StepImpl(now);
+  sent_.push_back({now, cmd});
+  while (sent_.size() > 1 && NsToSeconds(now - sent_.front().t) > kHistory) sent_.pop_front();
+  return cmd;
+}
+
+Command Navigator::StepImpl(TimeNs now) {
   const double dt = last_step_ ? std::clamp(NsToSeconds(now - *last_step_), 0.0, kMaxDt) : kNominalDt;
   last_step_ = now;
   if (!Active()) {
@@ -568,8 +701,26 @@ Command Navigator::Follow(TimeNs now, double dt) {
     const double gap = *depth_ahead_m_ - corridor - std::max(0.0, last_v_) * NsToSeconds(now - depth_time_);
     if (gap <= 0) {
       blocked = true;
+      blocked_by_ = "an obstacle " + Format("%.2f", *depth_ahead_m_) + " m ahead";
     } else {
       v = std::min(v, std::sqrt(2.0 * options_.max_accel_m_s2 * gap));
+    }
+  }
+  // The near-field guard: slower while the arc to a stop would touch a kept return; stopped when even
+  // the slowest approach would.
+  if (!blocked && v > 0) {
+    auto stopping = [&](double speed) {
+      return speed * speed / (2.0 * options_.max_accel_m_s2) + speed * kMaxDt + kCorridorExtra;
+    };
+    std::string what;
+    const Pose2 here = PoseAt(now);
+    while (NearFieldCollides(here, stopping(v), k, &what)) {
+      if (v <= kMinApproachSpeed) {
+        blocked = true;
+        blocked_by_ = what;
+        break;
+      }
+      v = std::max(kMinApproachSpeed, 0.5 * v);
     }
   }
 
@@ -580,8 +731,8 @@ Command Navigator::Follow(TimeNs now, double dt) {
     cmd.w = w_spot;
     if (!rotating_ && !blocked_since_) {
       blocked_since_ = now;
-      status_.message = "obstacle " + Format("%.2f", *depth_ahead_m_) + " m ahead" + " at " + Point(pose_.x, pose_.y) +
-                        ": stopped (goal " + std::to_string(status_.goal_id) + ")";
+      status_.message = blocked_by_ + ", robot at " + Point(pose_.x, pose_.y) + ": stopped (goal " +
+                        std::to_string(status_.goal_id) + ")";
     }
   } else {
     blocked_since_.reset();
@@ -602,8 +753,7 @@ void Navigator::StartRecovery(FailReason cause, TimeNs now) {
   if (recoveries_ >= options_.max_recoveries) {
     const std::string after = " after " + std::to_string(recoveries_) + " recoveries";
     if (cause == FailReason::kBlocked) {
-      Finish(NavState::kFailed, FailReason::kBlocked,
-             "blocked: an obstacle " + Format("%.2f", depth_ahead_m_.value_or(0.0)) + " m ahead" + where + after + id);
+      Finish(NavState::kFailed, FailReason::kBlocked, "blocked: " + blocked_by_ + where + after + id);
     } else {
       Finish(NavState::kFailed, FailReason::kStuck,
              "stuck: less than " + Format("%.2f", options_.stuck_progress_m) + " m of progress in " +
@@ -632,7 +782,7 @@ Command Navigator::Recover(TimeNs now, double dt) {
     const double moved = std::hypot(pose_.x - recovery_start_.x, pose_.y - recovery_start_.y);
     // Not into what the map has behind (the camera does not see there).
     if (moved < kBackUpDistance && NsToSeconds(now - phase_start_) < 2.0 * kBackUpDistance / kBackUpSpeed &&
-        !BackUpCollides()) {
+        !BackUpCollides() && !NearFieldCollides(PoseAt(now), -kBackUpCheck, 0.0)) {
       cmd.v = LimitAccel(-kBackUpSpeed, dt);
       last_v_ = cmd.v;
       return cmd;

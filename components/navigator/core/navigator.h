@@ -17,8 +17,10 @@
 // durations in seconds, times in nanoseconds.
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -61,6 +63,17 @@ struct NavigatorOptions {
   // across goals. Without it the replan after the recovery took the same way into what the global map
   // does not show (a corner the map has a little off, a chair leg) until the goal failed, and the next.
   double obstacle_memory_s = 60.0;
+  // Near-field guard: the depth camera is blind beside the robot's front (outside its field of view) and
+  // right in front of it (inside its minimum range), where a disc that drives on an arc meets a corner
+  // or a wall the map has a few centimetres off. Depth returns within near_field_range_m of the robot are
+  // kept (map frame, placed by the pose when the scan was taken, one per 2 cm cell) until the robot is
+  // 0.5 m farther away, a later ray passes through them, or near_field_memory_s (sim time; 0: off) go by.
+  // A forward command whose arc over its stopping distance would bring the disc within 3 cm of one of
+  // them, nearer than it is now, is slowed, down to a turn on the spot (safe for a disc), and held as the
+  // reactive stop holds it (a recovery after a while); the recovery's back-up is checked against them.
+  // Held by time alone the returns ran out while the robot waited in front of a corner, and it drove on.
+  double near_field_memory_s = 30.0;
+  double near_field_range_m = 0.8;
 
   static const common::config::Schema<NavigatorOptions>& Schema();
 };
@@ -97,7 +110,8 @@ struct DepthScan {
   double range_min_m = 0;
   double range_max_m = 0;
   std::vector<float> ranges;
-  Pose2 mount;  // T_base_sensor
+  Pose2 mount;           // T_base_sensor
+  TimeNs stamp_ns = -1;  // when it was taken (the near-field guard places it by the pose then); -1: now
 };
 
 class Navigator {
@@ -108,8 +122,11 @@ class Navigator {
   // replanned at once, else at most every replan_period_s. A grid whose data does not match its size, or
   // whose resolution is not positive, is ignored (the message says so).
   void SetMap(const grid::OccupancyGrid& map_frame_grid, TimeNs now);
-  // The robot's pose in the map frame. A pose older than 1 s counts as none.
-  void SetPose(const Pose2& T_map_base, TimeNs now);
+  // The robot's pose in the map frame, estimated for `stamp_ns` (-1: now). A pose received more than 1 s
+  // ago counts as none. The stamps let the near-field guard place depth returns by the pose when they
+  // were taken and check the robot where it is now: odometry arrives a tick or two after its stamp, in
+  // which the robot drives up to 5 cm (the commands sent since are integrated over the difference).
+  void SetPose(const Pose2& T_map_base, TimeNs now, TimeNs stamp_ns = -1);
   // Replaces any current goal (and counts as a heartbeat). tolerance_m <= 0: goal_tolerance_m. Re-sending
   // the current goal (same id and target, as a latched topic redelivers it) only counts as a heartbeat.
   void SetGoal(std::uint64_t goal_id, const Pose2& target, double tolerance_m, TimeNs now);
@@ -126,6 +143,8 @@ class Navigator {
   const Status& status() const { return status_; }
   // Obstacle memory: remembered points (map frame) that blocked the robot, still in the costmap.
   std::size_t remembered_obstacles() const { return memory_.size(); }
+  // Near-field guard: the returns it keeps (see near_field_memory_s).
+  std::size_t near_field_points() const { return near_.size(); }
   // The current shortened path in the map frame, robot side first (for display); empty without a goal.
   const std::vector<std::pair<double, double>>& path() const { return path_; }
   const NavigatorOptions& options() const { return options_; }
@@ -154,6 +173,15 @@ class Navigator {
   // Whether backing up kBackUpCheck brings the robot's disc against an obstacle of the costmap, nearer than
   // it is now (the recovery's back-up: the camera cannot see behind).
   bool BackUpCollides() const;
+  // The near-field guard: whether moving the disc `distance` along an arc of curvature k (base frame,
+  // negative distance backwards) brings it within kCorridorExtra of a kept return, nearer than it is now.
+  // Sets *what to the offending point when given.
+  bool NearFieldCollides(const Pose2& from, double distance, double k, std::string* what = nullptr) const;
+  void KeepNearField(TimeNs now);
+  // The pose at time t: interpolated between received poses, or the newest one driven on by the commands
+  // sent since its stamp.
+  Pose2 PoseAt(TimeNs t) const;
+  Command StepImpl(TimeNs now);
 
   NavigatorOptions options_;
   std::optional<grid::OccupancyGrid> map_;  // the global map as received
@@ -163,10 +191,23 @@ class Navigator {
     TimeNs stamp_ns = 0;
   };
   std::vector<Remembered> memory_;
+  std::unordered_map<std::int64_t, Remembered> near_;   // the near-field guard's returns by 2 cm cell
+  std::string blocked_by_;                              // what the reactive stop or the guard saw
   std::vector<std::pair<double, double>> scan_points_;  // the latest scan's returns near the robot (base frame)
   bool have_pose_ = false;
   Pose2 pose_;
-  TimeNs pose_time_ = 0;
+  TimeNs pose_time_ = 0;   // when it was received
+  TimeNs pose_stamp_ = 0;  // what time it is the pose of
+  struct StampedPose {
+    TimeNs t;
+    Pose2 pose;
+  };
+  struct SentCommand {
+    TimeNs t;
+    Command cmd;
+  };
+  std::deque<StampedPose> pose_history_;  // the last kHistory seconds
+  std::deque<SentCommand> sent_;          // the commands Step returned, the last kHistory seconds
   bool have_depth_ = false;
   std::optional<double> depth_ahead_m_;  // nearest return x (base frame) within the corridor's half-width
   TimeNs depth_time_ = 0;

@@ -69,11 +69,11 @@ NavigatorNode::NavigatorNode(runtime::NodeContext& ctx, const NavigatorNodeOptio
   });
   odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
     pose_.OnOdometry(m);
-    if (const auto p = pose_.T_map_base()) navigator_.SetPose(*p, ctx_.Now());
+    if (const auto p = pose_.T_map_base()) navigator_.SetPose(*p, ctx_.Now(), pose_.stamp_ns());
   });
   graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
     pose_.OnPoseGraph(m);
-    if (const auto p = pose_.T_map_base()) navigator_.SetPose(*p, ctx_.Now());
+    if (const auto p = pose_.T_map_base()) navigator_.SetPose(*p, ctx_.Now(), pose_.stamp_ns());
   });
   depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
     DepthScan s;
@@ -83,6 +83,7 @@ NavigatorNode::NavigatorNode(runtime::NodeContext& ctx, const NavigatorNodeOptio
     s.range_max_m = m.range_max_m();
     s.ranges = m.ranges();
     s.mount = Pose2{options_.depth_mount[0], options_.depth_mount[1], options_.depth_mount[2]};
+    s.stamp_ns = m.header().stamp_ns();
     if (!std::isfinite(s.angle_min_rad) || !std::isfinite(s.angle_increment_rad) || s.ranges.size() > 100000) return;
     navigator_.SetDepth(s, ctx_.Now());
   });

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "components/common/core/errors.h"
@@ -194,6 +195,98 @@ TEST(NavigatorLoop, MakesAHairpinTurnAroundTheEndOfAThinWall) {
   EXPECT_EQ(loop.nav.status().state, NavState::kReached) << loop.nav.status().message;
   EXPECT_EQ(loop.world.collisions(), 0);
   EXPECT_GT(min_clearance, 0.0);
+}
+
+// The near-field guard, kinematically: a return seen 0.3 m back (a corner of something the map does not
+// have) lies beside the robot's front now, where the depth camera is blind (outside its field of view and
+// inside its minimum range). The goal is to the left front: pure pursuit drives an arc into it. The poses
+// reach the navigator `lag_ticks` control ticks after their stamps (odometry's pipeline). Returns the
+// smallest distance between the robot's disc and the point over the approach.
+double ClosestApproachToABlindSpotPoint(double near_field_memory_s, int lag_ticks = 0) {
+  grid::OccupancyGrid g;
+  g.width = g.height = 100;                                        // 5 m at 5 cm
+  g.data.assign(static_cast<std::size_t>(g.width) * g.height, 0);  // all free: the map has nothing there
+  NavigatorOptions o;
+  o.near_field_memory_s = near_field_memory_s;
+  Navigator nav(o);
+  nav.SetMap(g, 0);
+  const Pose2 mount{0.12, 0.0, 0.0};
+  const double px = 1.15, py = 1.13;  // the point; (0.15, 0.13) from the robot's centre when the test starts
+  DepthScan seen;                     // one ray from 0.3 m back
+  const double sx = 0.7 + mount.x, sy = 1.0;
+  seen.angle_min_rad = std::atan2(py - sy, px - sx);
+  seen.range_min_m = 0.2;
+  seen.range_max_m = 4.0;
+  seen.ranges = {static_cast<float>(std::hypot(px - sx, py - sy))};
+  seen.mount = mount;
+  nav.SetPose(Pose2{0.7, 1.0, 0.0}, 0);
+  nav.SetDepth(seen, 0);
+  DepthScan blind = seen;  // nothing in view now
+  blind.ranges = {std::numeric_limits<float>::infinity()};
+  Pose2 pose{1.0, 1.0, 0.0};
+  TimeNs now = kStepNs;
+  nav.SetPose(pose, now);
+  nav.SetGoal(21, Pose2{2.2, 1.9, 0.0}, 0.0, now);
+  double closest = 1e9;
+  std::vector<Pose2> past(static_cast<std::size_t>(lag_ticks) + 1, pose);  // the last lag_ticks + 1 poses
+  for (int i = 0; i < 100 && nav.status().state == NavState::kFollowing; ++i) {
+    past.erase(past.begin());
+    past.push_back(pose);
+    nav.SetPose(past.front(), now, now - lag_ticks * kStepNs);
+    nav.Heartbeat(now);
+    if (i % 2 == 0) nav.SetDepth(blind, now);
+    const Command c = nav.Step(now);
+    pose.x += c.v * std::cos(pose.theta) * kDt;
+    pose.y += c.v * std::sin(pose.theta) * kDt;
+    pose.theta += c.w * kDt;
+    closest = std::min(closest, std::hypot(px - pose.x, py - pose.y) - o.costmap.robot_radius_m);
+    now += kStepNs;
+  }
+  return closest;
+}
+
+TEST(Navigator, TheNearFieldGuardForgetsAReturnARayPassesThroughButNotOneOutOfView) {
+  NavigatorOptions o;
+  Navigator nav(o);
+  DepthScan scan;  // three rays: -0.3, 0, +0.3 rad
+  scan.angle_min_rad = -0.3;
+  scan.angle_increment_rad = 0.3;
+  scan.range_min_m = 0.2;
+  scan.range_max_m = 4.0;
+  scan.ranges = {0.5f, 0.4f, 0.5f};
+  nav.SetPose(Pose2{0, 0, 0}, 0);
+  nav.SetDepth(scan, 0);
+  EXPECT_EQ(nav.near_field_points(), 3u);
+  // Turned away: nothing in view, nothing forgotten (the time limit is long).
+  DepthScan empty = scan;
+  empty.ranges.assign(3, std::numeric_limits<float>::infinity());
+  nav.SetPose(Pose2{0, 0, 2.0}, SecondsToNs(10));
+  nav.SetDepth(empty, SecondsToNs(10));
+  EXPECT_EQ(nav.near_field_points(), 3u);
+  // Back: the middle ray now reaches past its old return (moved away), a dropout (NaN) proves nothing.
+  DepthScan later = scan;
+  later.ranges = {std::numeric_limits<float>::quiet_NaN(), 1.5f, 0.5f};
+  nav.SetPose(Pose2{0, 0, 0}, SecondsToNs(11));
+  nav.SetDepth(later, SecondsToNs(11));
+  EXPECT_EQ(nav.near_field_points(), 2u) << "the middle one forgotten (its new return at 1.5 m is too far to keep)";
+  DepthScan open = empty;  // nothing within range, but for a dropout on the left
+  open.ranges[0] = std::numeric_limits<float>::quiet_NaN();
+  nav.SetPose(Pose2{0, 0, 0}, SecondsToNs(12));
+  nav.SetDepth(open, SecondsToNs(12));
+  EXPECT_EQ(nav.near_field_points(), 1u) << "only the one behind the dropout is left";
+  // And all of them after near_field_memory_s.
+  nav.SetPose(Pose2{0, 0, 2.0}, SecondsToNs(12 + o.near_field_memory_s + 1));
+  nav.SetDepth(empty, SecondsToNs(12 + o.near_field_memory_s + 1));
+  EXPECT_EQ(nav.near_field_points(), 0u);
+}
+
+TEST(Navigator, TheNearFieldGuardKeepsTheDiscOffAReturnTheCameraNoLongerSees) {
+  EXPECT_LT(ClosestApproachToABlindSpotPoint(0.0), 0.0) << "without the guard the arc runs into it";
+  const double kept = ClosestApproachToABlindSpotPoint(NavigatorOptions{}.near_field_memory_s);
+  EXPECT_GT(kept, 0.0);
+  EXPECT_LT(kept, 0.05) << "and held up only when it had to be";
+  // Poses 100 ms late: the guard checks where the commands sent since have taken the robot.
+  EXPECT_GT(ClosestApproachToABlindSpotPoint(NavigatorOptions{}.near_field_memory_s, 2), 0.0);
 }
 
 TEST(NavigatorLoop, StartsBesideTheEndOfAThinWallAndGoesAroundItWithoutTouching) {
@@ -690,7 +783,7 @@ TEST(NavigatorOptions, SchemaRejectsOutOfRangeValues) {
   EXPECT_DOUBLE_EQ(o.max_speed_m_s, 0.4);
   EXPECT_DOUBLE_EQ(o.costmap.safety_margin_m, 0.1);
   EXPECT_DOUBLE_EQ(o.lookahead_m, 0.35);                     // absent keys keep their defaults
-  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 17u);  // costmap + 16
+  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 19u);  // costmap + 16
 }
 
 TEST(Navigator, NamesStatesAndReasons) {

@@ -224,8 +224,8 @@ std::optional<LoopClosureRecord> Backend::TryClosure(NodeId candidate, NodeId cu
   f.kernel = RobustKernel::kCauchy;
   f.kernel_width = lc.cauchy_width;
   graph_.AddRelative(f);
-  return LoopClosureRecord{candidate, current,      f.measurement, static_cast<int>(al.inliers.size()),
-                           al.rms_m,  al.rms_sigmas};
+  return LoopClosureRecord{candidate, current,       f.measurement,           static_cast<int>(al.inliers.size()),
+                           al.rms_m,  al.rms_sigmas, R / lc.information_scale};
 }
 
 MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,

@@ -83,6 +83,7 @@ struct LoopClosureRecord {
   int inliers = 0;
   double rms_m = 0;
   double rms_sigmas = 0;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of the measurement (x, y, theta), as weighted
 };
 
 struct BackendStats {

@@ -92,15 +92,17 @@ void PoseGraphNode::WriteReport() const {
   const BackendStats& s = backend_.stats();
   nlohmann::json closures = nlohmann::json::array();
   for (const auto& c : backend_.closures()) {
-    closures.push_back({{"from", c.from},
-                        {"to", c.to},
-                        {"from_stamp_ns", backend_.stamp_of(c.from)},
-                        {"to_stamp_ns", backend_.stamp_of(c.to)},
-                        {"x", c.measurement.x},
-                        {"y", c.measurement.y},
-                        {"theta", c.measurement.theta},
-                        {"inliers", c.inliers},
-                        {"rms_sigmas", c.rms_sigmas}});
+    closures.push_back(
+        {{"from", c.from},
+         {"to", c.to},
+         {"from_stamp_ns", backend_.stamp_of(c.from)},
+         {"to_stamp_ns", backend_.stamp_of(c.to)},
+         {"x", c.measurement.x},
+         {"y", c.measurement.y},
+         {"theta", c.measurement.theta},
+         {"inliers", c.inliers},
+         {"rms_sigmas", c.rms_sigmas},
+         {"sigma", {std::sqrt(c.covariance(0, 0)), std::sqrt(c.covariance(1, 1)), std::sqrt(c.covariance(2, 2))}}});
   }
   const nlohmann::json report = {{"keyframes", s.keyframes},
                                  {"nodes", backend_.graph().num_nodes()},
