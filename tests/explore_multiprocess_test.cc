@@ -3,6 +3,7 @@
 // nothing collides, no false loop closure, the map matches the run's reference (mIoU >= 0.8); and the run
 // leaves what the README promises (map for Nav2, picture, metrics, the stack to repeat it).
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <filesystem>
 #include <fstream>
@@ -100,6 +101,25 @@ TEST(Explore, RefusesWhatItCannotDo) {
       {"explore", "--timeout", "-5", "--out", dir.path() + "/x", "--domain", std::to_string(TestDomain(1))}, 30);
   EXPECT_EQ(timeout.status.code, 2) << timeout.output;
   EXPECT_NE(timeout.output.find("--timeout"), std::string::npos) << timeout.output;
+}
+
+TEST(Explore, RefusesADomainAnotherStackIsRunningOn) {
+  // Two stacks on one domain would mix their sensors and goals (a run on a busy domain gave an ATE of
+  // 6.9 m): a process sending heartbeats there, and explore stops before starting anything.
+  const int domain = TestDomain(3);
+  launch::ChildProcess other(
+      {Bin("ralc_demo_listener"), {"--domain", std::to_string(domain), "--set", "expect=0"}, {}});
+  ralc::testing::OutputWatcher out(other);
+  ASSERT_FALSE(out.WaitFor("active \\(domain", std::chrono::seconds(20)).empty()) << out.Text();
+  TempDir dir;
+  const auto busy =
+      ralc::testing::Run(Bin("ralc"), {"explore", "--out", dir.path() + "/x", "--domain", std::to_string(domain)}, 60);
+  other.Signal(SIGTERM);
+  ASSERT_TRUE(other.Wait(10.0).has_value());
+  EXPECT_EQ(busy.status.code, 2) << busy.output;
+  EXPECT_NE(busy.output.find("DDS domain " + std::to_string(domain) + " is in use"), std::string::npos) << busy.output;
+  EXPECT_NE(busy.output.find("(pid " + std::to_string(other.pid()) + ")"), std::string::npos) << busy.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/x/metrics.json"));
 }
 
 }  // namespace

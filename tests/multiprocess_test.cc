@@ -17,65 +17,10 @@ namespace {
 
 using namespace std::chrono_literals;
 using ralc::testing::Bin;
+using ralc::testing::OutputWatcher;
 using ralc::testing::TestDomain;
 
 // Reads a child's merged output as it comes, so a test can wait for a line.
-class OutputWatcher {
- public:
-  explicit OutputWatcher(launch::ChildProcess& child) : child_(child) {}
-
-  // Waits for a line matching `pattern` after the last match; returns the match groups, empty on timeout.
-  std::smatch WaitFor(const std::string& pattern, std::chrono::milliseconds timeout) {
-    const std::regex re(pattern);
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (true) {
-      for (; next_ < lines_.size(); ++next_) {
-        std::smatch m;
-        if (std::regex_search(lines_[next_], m, re)) {
-          held_ = lines_[next_++];
-          std::regex_search(held_, m, re);
-          return m;
-        }
-      }
-      if (std::chrono::steady_clock::now() > deadline) return {};
-      Read(50);
-    }
-  }
-  // Reads whatever is left until the child closes its output.
-  void Drain(std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while ((child_.stdout_fd() >= 0 || child_.stderr_fd() >= 0) && std::chrono::steady_clock::now() < deadline) {
-      Read(50);
-    }
-  }
-  std::string Text() const {
-    std::string t;
-    for (const auto& l : lines_) t += l + "\n";
-    return t;
-  }
-
- private:
-  void Read(int timeout_ms) {
-    pollfd fds[2] = {{child_.stdout_fd(), POLLIN, 0}, {child_.stderr_fd(), POLLIN, 0}};
-    poll(fds, 2, timeout_ms);
-    char buf[4096];
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || fds[i].revents == 0) continue;
-      const ssize_t n = read(fds[i].fd, buf, sizeof(buf));
-      if (n > 0) {
-        for (auto& l : (i == 0 ? out_ : err_).Feed(buf, static_cast<std::size_t>(n))) lines_.push_back(l);
-      } else if (n == 0) {
-        i == 0 ? child_.CloseStdout() : child_.CloseStderr();
-      }
-    }
-  }
-  launch::ChildProcess& child_;
-  launch::LineBuffer out_, err_;
-  std::vector<std::string> lines_;
-  std::size_t next_ = 0;
-  std::string held_;
-};
-
 bool Alive(int pid) { return kill(pid, 0) == 0; }
 
 TEST(MultiProcess, AllMessagesArriveIntactBetweenTwoProcesses) {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -269,6 +270,27 @@ int RunExplore(ExploreFlags flags) {
     try {
       dds::Participant participant(dds::ParticipantOptions{"explore", options.domain, options.profile});
       launch::DdsHeartbeatSource heartbeats(participant);
+      // A second stack on the same domain would feed this one its sensors and goals. Best effort: no
+      // other participant discovered within 2 s, go; else wait up to 5 s for their heartbeats (a
+      // monitoring tool sends none). Under a loaded machine 1 s found nobody now and then.
+      const auto listen_start = std::chrono::steady_clock::now();
+      for (;;) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - listen_start).count();
+        std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> handles;
+        participant.raw()->get_discovered_participants(handles);
+        if (!heartbeats.Seen().empty() || (handles.empty() && waited >= 2.0) || waited >= 5.0) break;
+      }
+      if (const auto others = heartbeats.Seen(); !others.empty()) {
+        std::string names;
+        for (const auto& [name, pid] : others) {
+          names += (names.empty() ? "" : ", ") + name + " (pid " + std::to_string(pid) + ")";
+        }
+        throw common::InputError("", "--domain",
+                                 "DDS domain " + std::to_string(options.domain) + " is in use by " + names +
+                                     ": their messages would mix with this exploration's; stop them or pass a "
+                                     "free id");
+      }
       Progress progress(participant, plan.FreeArea_m2());
       launch::Launcher launcher(stack, options, heartbeats, flags.verbose ? stdout : log);
       for (const auto& p : stack.processes) launcher.CommandFor(p);
@@ -284,6 +306,7 @@ int RunExplore(ExploreFlags flags) {
     }
     std::fclose(log);
   }
+  if (rc == common::kExitBadInput) return rc;  // nothing ran
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   // Score the run.

@@ -1,6 +1,7 @@
 #include "tests/support/harness.h"
 
 #include <dirent.h>
+#include <poll.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -30,7 +31,7 @@ std::string Bin(const std::string& name) { return BinDir() + "/" + name; }
 
 int TestDomain(int offset) {
   const char* d = std::getenv("RALC_TEST_DOMAIN");
-  return (d != nullptr ? std::atoi(d) : 150) + offset;
+  return (d != nullptr ? std::atoi(d) : 90) + offset;  // outside ctest; below 102 (dds::DomainIdWarning)
 }
 
 launch::RunResult Run(const std::string& program, const std::vector<std::string>& args, double timeout_s,
@@ -151,6 +152,51 @@ std::string ReadFile(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+std::smatch OutputWatcher::WaitFor(const std::string& pattern, std::chrono::milliseconds timeout) {
+  const std::regex re(pattern);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    for (; next_ < lines_.size(); ++next_) {
+      std::smatch m;
+      if (std::regex_search(lines_[next_], m, re)) {
+        held_ = lines_[next_++];
+        std::regex_search(held_, m, re);
+        return m;
+      }
+    }
+    if (std::chrono::steady_clock::now() > deadline) return {};
+    Read(50);
+  }
+}
+
+void OutputWatcher::Drain(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while ((child_.stdout_fd() >= 0 || child_.stderr_fd() >= 0) && std::chrono::steady_clock::now() < deadline) {
+    Read(50);
+  }
+}
+
+std::string OutputWatcher::Text() const {
+  std::string t;
+  for (const auto& l : lines_) t += l + "\n";
+  return t;
+}
+
+void OutputWatcher::Read(int timeout_ms) {
+  pollfd fds[2] = {{child_.stdout_fd(), POLLIN, 0}, {child_.stderr_fd(), POLLIN, 0}};
+  poll(fds, 2, timeout_ms);
+  char buf[4096];
+  for (int i = 0; i < 2; ++i) {
+    if (fds[i].fd < 0 || fds[i].revents == 0) continue;
+    const ssize_t n = read(fds[i].fd, buf, sizeof(buf));
+    if (n > 0) {
+      for (auto& l : (i == 0 ? out_ : err_).Feed(buf, static_cast<std::size_t>(n))) lines_.push_back(l);
+    } else if (n == 0) {
+      i == 0 ? child_.CloseStdout() : child_.CloseStderr();
+    }
+  }
 }
 
 }  // namespace ralc::testing

@@ -4,6 +4,9 @@
 // ctest assigned to this test, running a binary with a time bound, and a check that no Fast DDS
 // shared-memory file is left behind.
 
+#include <chrono>
+#include <map>
+#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -46,6 +49,25 @@ std::set<std::string> ShmFiles();
 // process maps, still there after a short re-check (so a parallel test's segment in mid-creation or
 // mid-deletion does not count).
 std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int domain);
+
+// Collects a child's output lines (both streams) as they come.
+class OutputWatcher {
+ public:
+  explicit OutputWatcher(launch::ChildProcess& child) : child_(child) {}
+  // Waits for a line matching `pattern` after the last match; returns the match groups, empty on timeout.
+  std::smatch WaitFor(const std::string& pattern, std::chrono::milliseconds timeout);
+  // Reads whatever is left until the child closes its output.
+  void Drain(std::chrono::milliseconds timeout);
+  std::string Text() const;
+
+ private:
+  void Read(int timeout_ms);
+  launch::ChildProcess& child_;
+  launch::LineBuffer out_, err_;
+  std::vector<std::string> lines_;
+  std::size_t next_ = 0;
+  std::string held_;
+};
 
 // The lines of `text`.
 std::vector<std::string> Lines(const std::string& text);

@@ -7,6 +7,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <filesystem>
 #include <set>
+#include <spdlog/spdlog.h>
 #include <stdexcept>
 
 #include "components/common/core/errors.h"
@@ -131,10 +132,23 @@ void ValidateDomainId(int domain, const std::string& flag) {
   }
 }
 
+std::string DomainIdWarning(int domain) {
+  // RTPS well-known ports: 7400 + 250 * domain + {0, 1} (multicast) and + {10, 11} + 2 * participant id
+  // (unicast), for the first 50 participants (a stack has a dozen).
+  constexpr int kPortBase = 7400, kDomainGain = 250, kParticipants = 50;
+  constexpr int kEphemeralFirst = 32768, kEphemeralLast = 60999;
+  const int first = kPortBase + kDomainGain * domain, last = first + 11 + 2 * (kParticipants - 1);
+  if (last < kEphemeralFirst || first > kEphemeralLast) return "";
+  return "DDS domain " + std::to_string(domain) + " uses UDP ports " + std::to_string(first) + "-" +
+         std::to_string(last) + ", inside Linux's ephemeral range (32768-60999): other sockets may take them and "
+         "discovery fail now and then; domains 0-101 are safe";
+}
+
 Participant::Participant(const ParticipantOptions& options)
     : name_(options.name), domain_(options.domain), profile_file_(options.profile_file) {
   ValidateDomainId(domain_);
   InstallLogBridge();
+  if (const std::string w = DomainIdWarning(domain_); !w.empty()) spdlog::warn("{}", w);
   LoadProfiles(profile_file_);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;

@@ -44,6 +44,11 @@ int DefaultDomainId();
 
 // Checks 0 <= domain <= kMaxDomainId; InputError naming `flag` otherwise.
 void ValidateDomainId(int domain, const std::string& flag = "--domain");
+// Domains 102-214 put their UDP ports (7400 + 250 * domain + ...) inside Linux's ephemeral range
+// (32768-60999), where any program's outgoing sockets may hold them first: discovery then fails now and
+// then (seen here: a participant on domain 103 found nobody while two explorations ran). Returns the
+// warning for such a domain (a Participant logs it), empty for a safe one.
+std::string DomainIdWarning(int domain);
 
 struct ParticipantOptions {
   std::string name;  // participant name, as discovery tools show it

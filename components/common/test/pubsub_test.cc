@@ -97,6 +97,13 @@ TEST(Participant, DomainIdsAreValidated) {
   EXPECT_NO_THROW(ValidateDomainId(232));
   EXPECT_THROW(ValidateDomainId(233), common::InputError);
   EXPECT_THROW(ValidateDomainId(-1), common::InputError);
+  // Ports in Linux's ephemeral range (32768-60999) from domain 102 (7400 + 250 * 102 + 249 = 32899) to
+  // 214 (60900): a warning, not an error.
+  EXPECT_EQ(DomainIdWarning(0), "");
+  EXPECT_EQ(DomainIdWarning(101), "");
+  EXPECT_NE(DomainIdWarning(102).find("ephemeral"), std::string::npos);
+  EXPECT_NE(DomainIdWarning(214).find("domains 0-101 are safe"), std::string::npos);
+  EXPECT_EQ(DomainIdWarning(215), "");
 }
 
 TEST(PubSub, NestedMessageArrivesIntactBetweenParticipants) {

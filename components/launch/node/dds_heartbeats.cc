@@ -25,4 +25,11 @@ std::optional<Heartbeat> DdsHeartbeatSource::Latest(const std::string& name, int
   return it->second;
 }
 
+std::vector<std::pair<std::string, int>> DdsHeartbeatSource::Seen() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::pair<std::string, int>> seen;
+  for (const auto& [key, hb] : latest_) seen.push_back(key);
+  return seen;
+}
+
 }  // namespace ralc::launch

@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <utility>
+#include <vector>
 
 #include "components/common/dds/pubsub.h"
 #include "components/launch/core/launcher.h"
@@ -16,6 +17,8 @@ class DdsHeartbeatSource : public HeartbeatSource {
  public:
   explicit DdsHeartbeatSource(dds::Participant& participant);
   std::optional<Heartbeat> Latest(const std::string& name, int pid) const override;
+  // Every process (name, pid) a heartbeat came from so far.
+  std::vector<std::pair<std::string, int>> Seen() const;
 
  private:
   void OnStatus(const ralc_msgs::ComponentStatus& msg);

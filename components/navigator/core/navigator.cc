@@ -310,11 +310,12 @@ void Navigator::Cancel(TimeNs /*now*/) {
 }
 
 void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
-  // The nearest return ahead within the corridor's half-width, in the base frame. Rays behind the robot's
-  // centre are ignored (the corridor starts there).
+  // The returns in the base frame; the nearest ahead within the corridor's half-width. Rays behind the
+  // robot's centre are ignored (the corridor starts there).
   const double half_width = options_.costmap.robot_radius_m + kCorridorExtra;
   const double c = std::cos(scan.mount.theta), s = std::sin(scan.mount.theta);
   std::optional<double> nearest;
+  std::vector<std::pair<double, double>> returns;
   scan_points_.clear();
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
     const double r = scan.ranges[i];
@@ -322,6 +323,7 @@ void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
     const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
     const double xs = r * std::cos(a), ys = r * std::sin(a);
     const double x = scan.mount.x + c * xs - s * ys, y = scan.mount.y + s * xs + c * ys;
+    returns.emplace_back(x, y);
     if (x >= 0 && x <= kMemoryRange) scan_points_.emplace_back(x, y);
     if (x < 0 || std::abs(y) > half_width) continue;
     if (!nearest || x < *nearest) nearest = x;
@@ -331,31 +333,9 @@ void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
   have_depth_ = true;
   if (options_.near_field_memory_s > 0 && have_pose_) {
     const Pose2 at = PoseAt(scan.stamp_ns >= 0 ? scan.stamp_ns : now);  // where the robot was when it looked
+    ForgetSeenThrough(scan, at * scan.mount);
     const double cb = std::cos(at.theta), sb = std::sin(at.theta);
-    // Kept returns the camera now sees through (a ray that went past them) are gone: something moved.
-    const Pose2 sensor = at * scan.mount;
-    const double cs = std::cos(sensor.theta), ss = std::sin(sensor.theta);
-    for (auto it = near_.begin(); it != near_.end();) {
-      const double dx = it->second.x - sensor.x, dy = it->second.y - sensor.y;
-      const double xs = cs * dx + ss * dy, ys = -ss * dx + cs * dy;
-      const double r = std::hypot(xs, ys);
-      const double i = scan.angle_increment_rad != 0
-                           ? std::round((std::atan2(ys, xs) - scan.angle_min_rad) / scan.angle_increment_rad)
-                           : -1;
-      bool seen_through = false;
-      if (i >= 0 && i < static_cast<double>(scan.ranges.size()) && r > scan.range_min_m + kNearClear &&
-          (scan.range_max_m <= 0 || r < scan.range_max_m)) {
-        const double ray = scan.ranges[static_cast<std::size_t>(i)];
-        seen_through = !std::isnan(ray) && ray > r + kNearClear;  // +inf: no return within range
-      }
-      it = seen_through ? near_.erase(it) : std::next(it);
-    }
-    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
-      const double r = scan.ranges[i];
-      if (!std::isfinite(r) || r <= scan.range_min_m || (scan.range_max_m > 0 && r > scan.range_max_m)) continue;
-      const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
-      const double xs = r * std::cos(a), ys = r * std::sin(a);
-      const double x = scan.mount.x + c * xs - s * ys, y = scan.mount.y + s * xs + c * ys;
+    for (const auto& [x, y] : returns) {
       if (std::hypot(x, y) > options_.near_field_range_m) continue;
       const double mx = at.x + cb * x - sb * y, my = at.y + sb * x + cb * y;
       const auto key = (static_cast<std::int64_t>(std::floor(mx / kNearCell)) << 32) ^
@@ -364,6 +344,26 @@ void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
     }
   }
   KeepNearField(now);
+}
+
+void Navigator::ForgetSeenThrough(const DepthScan& scan, const Pose2& sensor) {
+  // Kept returns a ray of this scan went past are gone: something moved.
+  const double cs = std::cos(sensor.theta), ss = std::sin(sensor.theta);
+  for (auto it = near_.begin(); it != near_.end();) {
+    const double dx = it->second.x - sensor.x, dy = it->second.y - sensor.y;
+    const double xs = cs * dx + ss * dy, ys = -ss * dx + cs * dy;
+    const double r = std::hypot(xs, ys);
+    const double i = scan.angle_increment_rad != 0
+                         ? std::round((std::atan2(ys, xs) - scan.angle_min_rad) / scan.angle_increment_rad)
+                         : -1;
+    bool seen_through = false;
+    if (i >= 0 && i < static_cast<double>(scan.ranges.size()) && r > scan.range_min_m + kNearClear &&
+        (scan.range_max_m <= 0 || r < scan.range_max_m)) {
+      const double ray = scan.ranges[static_cast<std::size_t>(i)];
+      seen_through = !std::isnan(ray) && ray > r + kNearClear;  // +inf: no return within range
+    }
+    it = seen_through ? near_.erase(it) : std::next(it);
+  }
 }
 
 void Navigator::KeepNearField(TimeNs now) {

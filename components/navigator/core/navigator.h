@@ -178,6 +178,7 @@ class Navigator {
   // Sets *what to the offending point when given.
   bool NearFieldCollides(const Pose2& from, double distance, double k, std::string* what = nullptr) const;
   void KeepNearField(TimeNs now);
+  void ForgetSeenThrough(const DepthScan& scan, const Pose2& sensor);
   // The pose at time t: interpolated between received poses, or the newest one driven on by the commands
   // sent since its stamp.
   Pose2 PoseAt(TimeNs t) const;

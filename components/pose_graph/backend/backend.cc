@@ -23,6 +23,8 @@ const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
                  Range<double>{0.1, 100.0})
           .Field("gate_sigmas", &O::gate_sigmas, "uncertainty gate in standard deviations", Range<double>{0.0, 100.0})
           .Field("max_candidates", &O::max_candidates, "candidates tried per keyframe", Range<int>{1, 1000})
+          .Field("max_accepted", &O::max_accepted, "verified closures added per keyframe, the most precise first",
+                 Range<int>{1, 1000})
           .Field("heading_weight_m_per_rad", &O::heading_weight_m_per_rad,
                  "candidates ranked by distance plus this times the heading difference", Range<double>{0, 100})
           .Field("match_gate_m", &O::match_gate_m, "descriptor association gate around the prediction",
@@ -137,7 +139,7 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   }
   std::sort(near.begin(), near.end());
   if (near.size() > 10) near.resize(10);  // joint marginals for the 10 best ranked only (one Covariance call)
-  std::vector<LoopClosureRecord> accepted;
+  std::vector<VerifiedClosure> verified;
   if (!near.empty()) {
     CovarianceQuery q;
     for (const Near& n : near) q.pairs.emplace_back(n.id, k.id);
@@ -159,10 +161,22 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
       if (d - lc.gate_sigmas * sigma > lc.view_overlap_m) continue;
       ++tried;
       ++stats_.candidates_tried;
-      if (auto r = TryClosure(c, k.id, rel_cov)) accepted.push_back(*r);
+      if (auto v = TryClosure(c, k.id, rel_cov)) verified.push_back(std::move(*v));
     }
   }
-  for (const auto& r : accepted) closures_.push_back(r);
+  if (static_cast<int>(verified.size()) > lc.max_accepted) {
+    std::stable_sort(verified.begin(), verified.end(), [](const VerifiedClosure& a, const VerifiedClosure& b) {
+      return a.record.covariance.determinant() < b.record.covariance.determinant();
+    });
+    stats_.rejected_redundant += verified.size() - static_cast<std::size_t>(lc.max_accepted);
+    verified.resize(static_cast<std::size_t>(lc.max_accepted));
+  }
+  std::vector<LoopClosureRecord> accepted;
+  for (auto& v : verified) {
+    graph_.AddRelative(v.factor);
+    accepted.push_back(v.record);
+    closures_.push_back(v.record);
+  }
   stats_.closures_accepted += accepted.size();
   ++since_optimization_;
   if (!accepted.empty() || (options_.optimize_every > 0 && since_optimization_ >= options_.optimize_every)) {
@@ -171,7 +185,8 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   return accepted;
 }
 
-std::optional<LoopClosureRecord> Backend::TryClosure(NodeId candidate, NodeId current, const Eigen::Matrix3d& rel_cov) {
+std::optional<Backend::VerifiedClosure> Backend::TryClosure(NodeId candidate, NodeId current,
+                                                            const Eigen::Matrix3d& rel_cov) {
   const LoopClosureOptions& lc = options_.loop_closure;
   const KeyframeInput& a = keyframes_.at(candidate);
   const KeyframeInput& b = keyframes_.at(current);
@@ -223,9 +238,9 @@ std::optional<LoopClosureRecord> Backend::TryClosure(NodeId candidate, NodeId cu
   f.kind = FactorKind::kLoopClosure;
   f.kernel = RobustKernel::kCauchy;
   f.kernel_width = lc.cauchy_width;
-  graph_.AddRelative(f);
-  return LoopClosureRecord{candidate, current,       f.measurement,           static_cast<int>(al.inliers.size()),
-                           al.rms_m,  al.rms_sigmas, R / lc.information_scale};
+  return VerifiedClosure{LoopClosureRecord{candidate, current, f.measurement, static_cast<int>(al.inliers.size()),
+                                           al.rms_m, al.rms_sigmas, R / lc.information_scale},
+                         f};
 }
 
 MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,

@@ -38,7 +38,13 @@ struct LoopClosureOptions {
   double gate_sigmas = 3.0;
   int max_candidates = 3;                 // the best ranked ones are tried: predicted distance plus
   double heading_weight_m_per_rad = 1.0;  // this times the heading difference (0: distance only)
-  double match_gate_m = 0.3;              // association gate around the prediction, plus gate_sigmas sigma
+  // Of the verified closures of one keyframe, the max_accepted most precise ones (smallest covariance
+  // determinant) are added. They share the keyframe's observations, so their errors are correlated
+  // (Explore-Bench corner: three closures to one keyframe 9-16 cm off the same way, the optimized
+  // trajectory worse than the odometry); but over nine plans neither 1 nor 3 with a third of the
+  // information each did better than all of them (docs/slam.md), so all are added by default.
+  int max_accepted = 3;
+  double match_gate_m = 0.3;  // association gate around the prediction, plus gate_sigmas sigma
   int ransac_iterations = 300;
   double inlier_sigmas = 3.0;
   int min_inliers = 8;
@@ -94,6 +100,7 @@ struct BackendStats {
   std::uint64_t rejected_rms = 0;
   std::uint64_t rejected_inconsistent = 0;
   std::uint64_t rejected_weak = 0;
+  std::uint64_t rejected_redundant = 0;  // verified, but another closure of the same keyframe was more precise
   std::uint64_t optimizations = 0;
   double last_optimization_s = 0;
   double total_optimization_s = 0;
@@ -127,7 +134,11 @@ class Backend {
                                           std::vector<NodeId>* kept);
 
  private:
-  std::optional<LoopClosureRecord> TryClosure(NodeId candidate, NodeId current, const Eigen::Matrix3d& rel_cov);
+  struct VerifiedClosure {
+    LoopClosureRecord record;
+    RelativeFactor factor;
+  };
+  std::optional<VerifiedClosure> TryClosure(NodeId candidate, NodeId current, const Eigen::Matrix3d& rel_cov);
 
   BackendOptions options_;
   PoseGraph graph_;

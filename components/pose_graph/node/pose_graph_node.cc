@@ -62,9 +62,9 @@ PoseGraphNode::~PoseGraphNode() {
   const BackendStats& s = backend_.stats();
   ctx_.log().info(
       "{} keyframes, {} nodes, {} loop closures ({} candidates tried; rejected {} few inliers, {} rms, {} weak, {} "
-      "inconsistent), {} optimizations (mean {:.2f} ms), {} marginalized",
+      "inconsistent, {} redundant), {} optimizations (mean {:.2f} ms), {} marginalized",
       s.keyframes, backend_.graph().num_nodes(), s.closures_accepted, s.candidates_tried, s.rejected_few_inliers,
-      s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.optimizations,
+      s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.rejected_redundant, s.optimizations,
       s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0, s.marginalized);
   if (!options_.keyframes_csv.empty()) {
     if (std::FILE* f = std::fopen(options_.keyframes_csv.c_str(), "w")) {
@@ -112,7 +112,8 @@ void PoseGraphNode::WriteReport() const {
                                   {{"few_inliers", s.rejected_few_inliers},
                                    {"rms", s.rejected_rms},
                                    {"weak", s.rejected_weak},
-                                   {"inconsistent", s.rejected_inconsistent}}},
+                                   {"inconsistent", s.rejected_inconsistent},
+                                   {"redundant", s.rejected_redundant}}},
                                  {"optimizations", s.optimizations},
                                  {"total_optimization_s", s.total_optimization_s},
                                  {"marginalized", s.marginalized},

@@ -25,6 +25,7 @@ struct TourResult {
   std::size_t closures = 0, false_closures = 0;
   double ate_optimized_m = 0, ate_odometry_m = 0;
   std::size_t keyframes = 0;
+  int max_closures_per_keyframe = 0;
 };
 
 // ATE after the best rigid alignment (the evaluation library's definition).
@@ -92,8 +93,10 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
   TourResult r;
   r.stats = backend.stats();
   r.keyframes = truth.size();
+  std::map<std::uint64_t, int> per_keyframe;
   for (const auto& c : backend.closures()) {
     ++r.closures;
+    r.max_closures_per_keyframe = std::max(r.max_closures_per_keyframe, ++per_keyframe[c.to]);
     const Pose2 t = Between(truth.at(c.from), truth.at(c.to));
     const double et = std::hypot(c.measurement.x - t.x, c.measurement.y - t.y);
     const double er = std::abs(WrapAngle(c.measurement.theta - t.theta));
@@ -112,13 +115,14 @@ TEST_P(BackendTour, ClosesLoopsWithoutFalseOnesAndHalvesTheOdometryError) {
   const TourResult r = RunTour(300.0, GetParam());
   std::printf(
       "%zu keyframes, %zu closures (%zu false); tried %lu, rejected: %lu few inliers, %lu rms, %lu weak, %lu "
-      "inconsistent; ATE optimized %.3f m vs odometry %.3f m; %lu optimizations, mean %.2f ms\n",
+      "inconsistent, %lu redundant; ATE optimized %.3f m vs odometry %.3f m; %lu optimizations, mean %.2f ms\n",
       r.keyframes, r.closures, r.false_closures, static_cast<unsigned long>(r.stats.candidates_tried),
       static_cast<unsigned long>(r.stats.rejected_few_inliers), static_cast<unsigned long>(r.stats.rejected_rms),
       static_cast<unsigned long>(r.stats.rejected_weak), static_cast<unsigned long>(r.stats.rejected_inconsistent),
-      r.ate_optimized_m, r.ate_odometry_m, static_cast<unsigned long>(r.stats.optimizations),
+      static_cast<unsigned long>(r.stats.rejected_redundant), r.ate_optimized_m, r.ate_odometry_m,
+      static_cast<unsigned long>(r.stats.optimizations),
       1e3 * r.stats.total_optimization_s / std::max<std::uint64_t>(1, r.stats.optimizations));
-  // Candidates ranked by distance and heading find 80-158 closures on these seeds (by distance alone:
+  // Candidates ranked by distance and heading find 76-145 closures on these seeds (by distance alone:
   // 25-66).
   EXPECT_GE(r.closures, 70u);
   EXPECT_EQ(r.false_closures, 0u);
@@ -126,6 +130,22 @@ TEST_P(BackendTour, ClosesLoopsWithoutFalseOnesAndHalvesTheOdometryError) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, BackendTour, ::testing::Values(3, 5, 9));
+
+TEST(BackendTourOptions, MaxAcceptedKeepsTheMostPreciseClosuresOfEachKeyframe) {
+  BackendOptions one;
+  one.loop_closure.max_accepted = 1;
+  const TourResult all = RunTour(150.0, 3);
+  const TourResult r = RunTour(150.0, 3, {}, one);
+  // At most one closure per keyframe; the verified rest counted as redundant.
+  EXPECT_EQ(r.max_closures_per_keyframe, 1);
+  EXPECT_GT(all.max_closures_per_keyframe, 1);
+  EXPECT_GT(r.stats.rejected_redundant, 0u);
+  EXPECT_EQ(all.stats.rejected_redundant, 0u);
+  EXPECT_GT(r.closures, 0u);
+  EXPECT_LT(r.closures, all.closures);
+  EXPECT_EQ(r.false_closures, 0u);
+  EXPECT_LT(r.ate_optimized_m, r.ate_odometry_m);
+}
 
 TEST(BackendTourRobustness, ManyRepeatedDescriptorsGiveNoFalseClosure) {
   // 70% of the landmarks share 4 descriptors: descriptor matching alone would pair most features wrongly.
