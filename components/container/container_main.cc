@@ -46,36 +46,26 @@ Loader Entry(Make make) {
   };
 }
 
+// The entry of a node built from its context and options alone.
+template <class NodeT, class Options>
+Loader Plain() {
+  return Entry<Options>(
+      [](NodeContext& ctx, const Options& o) -> std::unique_ptr<Node> { return std::make_unique<NodeT>(ctx, o); });
+}
+
 const std::map<std::string, Loader>& Registry() {
   using namespace ralc;  // NOLINT
   static const std::map<std::string, Loader> registry = {
       {"sim_bridge", Entry<sim::BridgeOptions>([](NodeContext& ctx, const sim::BridgeOptions& o) {
          return std::make_unique<sim::SimBridgeNode>(ctx, o, sim::LoadPlan(o.plan, sim::DefaultPlansDir()));
        })},
-      {"vio", Entry<vio::VioNodeOptions>([](NodeContext& ctx, const vio::VioNodeOptions& o) {
-         return std::make_unique<vio::VioNode>(ctx, o);
-       })},
-      {"sensing", Entry<sensing::SensingNodeOptions>([](NodeContext& ctx, const sensing::SensingNodeOptions& o) {
-         return std::make_unique<sensing::SensingNode>(ctx, o);
-       })},
-      {"pose_graph",
-       Entry<pose_graph::PoseGraphNodeOptions>([](NodeContext& ctx, const pose_graph::PoseGraphNodeOptions& o) {
-         return std::make_unique<pose_graph::PoseGraphNode>(ctx, o);
-       })},
-      {"mapper", Entry<mapper::MapperNodeOptions>([](NodeContext& ctx, const mapper::MapperNodeOptions& o) {
-         return std::make_unique<mapper::MapperNode>(ctx, o);
-       })},
-      {"frontier_planner",
-       Entry<frontier::FrontierNodeOptions>([](NodeContext& ctx, const frontier::FrontierNodeOptions& o) {
-         return std::make_unique<frontier::FrontierNode>(ctx, o);
-       })},
-      {"navigator",
-       Entry<navigator::NavigatorNodeOptions>([](NodeContext& ctx, const navigator::NavigatorNodeOptions& o) {
-         return std::make_unique<navigator::NavigatorNode>(ctx, o);
-       })},
-      {"explorer", Entry<explorer::ExplorerNodeOptions>([](NodeContext& ctx, const explorer::ExplorerNodeOptions& o) {
-         return std::make_unique<explorer::ExplorerNode>(ctx, o);
-       })},
+      {"vio", Plain<vio::VioNode, vio::VioNodeOptions>()},
+      {"sensing", Plain<sensing::SensingNode, sensing::SensingNodeOptions>()},
+      {"pose_graph", Plain<pose_graph::PoseGraphNode, pose_graph::PoseGraphNodeOptions>()},
+      {"mapper", Plain<mapper::MapperNode, mapper::MapperNodeOptions>()},
+      {"frontier_planner", Plain<frontier::FrontierNode, frontier::FrontierNodeOptions>()},
+      {"navigator", Plain<navigator::NavigatorNode, navigator::NavigatorNodeOptions>()},
+      {"explorer", Plain<explorer::ExplorerNode, explorer::ExplorerNodeOptions>()},
   };
   return registry;
 }

@@ -123,7 +123,6 @@ class Explorer {
   std::uint64_t next_goal_id_ = 1;
   int no_frontier_ = 0, consecutive_failures_ = 0, dock_failures_ = 0;
   std::vector<double> look_headings_;  // the look-around's headings still to face, next last
-  bool look_around_done_ = false;      // the end's look-around (after the return) is over
 };
 
 }  // namespace ralc::explorer
