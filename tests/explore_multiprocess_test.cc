@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/harness.h"
@@ -82,6 +84,48 @@ TEST(Explore, TwoRoomsComposedInOneProcess) {
   const std::string log = ralc::testing::ReadFile(out + "/explore.log");
   EXPECT_NE(log.find("nodes composed"), std::string::npos);
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(2)), std::vector<std::string>{});
+}
+
+TEST(Explore, ComposedAndSeparateProcessesAreOneRunOfTheHome) {
+  // Lockstep makes a run depend on nothing but plan, seed and code (docs/lockstep.md): the first 40 s of
+  // the home as separate processes and as one composed process hand every component the same messages
+  // at the same ticks (their lockstep traces are equal line by line, payload digests included) and move
+  // the robot the same way. Both used to part at the explorer's first goal (t = 2-3 s), whose first
+  // message could reach a faster receiver a tick early.
+  TempDir dir;
+  std::map<std::string, std::string> traces;
+  for (const bool composed : {false, true}) {
+    const std::string run = dir.path() + (composed ? "/composed" : "/processes");
+    std::filesystem::create_directories(run + "/trace");
+    std::vector<std::string> args = {"explore", "--plan",     "home",      "--seed",
+                                     "1",       "--lockstep", "--timeout", "40",
+                                     "--out",   run + "/out", "--domain",  std::to_string(TestDomain(0))};
+    if (composed) args.push_back("--composed");
+    const auto r = ralc::testing::Run(Bin("ralc"), args, 120, {{"RALC_LOCKSTEP_TRACE", run + "/trace"}});
+    ASSERT_TRUE(std::filesystem::exists(run + "/out/ground_truth.csv")) << r.output;
+    traces[run] = ralc::testing::ReadFile(run + "/out/ground_truth.csv");
+  }
+  const std::string a = dir.path() + "/processes", b = dir.path() + "/composed";
+  EXPECT_GT(std::count(traces[a].begin(), traces[a].end(), '\n'), 700) << "40 s of ground truth at 20 Hz";
+  EXPECT_TRUE(traces[a] == traces[b]) << "the robot moved differently";
+  int compared = 0;
+  for (const auto& e : std::filesystem::directory_iterator(a + "/trace")) {
+    const std::string name = e.path().filename().string();
+    const std::string ta = ralc::testing::ReadFile(e.path().string());
+    const std::string tb = ralc::testing::ReadFile(b + "/trace/" + name);
+    if (ta == tb) {
+      ++compared;
+      continue;
+    }
+    std::size_t i = 0;
+    while (i < ta.size() && i < tb.size() && ta[i] == tb[i]) ++i;
+    const std::size_t line = ta.rfind('\n', i) == std::string::npos ? 0 : ta.rfind('\n', i) + 1;
+    ADD_FAILURE() << name << " parts at: " << ta.substr(line, ta.find('\n', line) - line) << " | "
+                  << tb.substr(line, tb.find('\n', line) - line);
+  }
+  EXPECT_GE(compared, 7) << "a trace per lockstep component";
+  EXPECT_NE(ralc::testing::ReadFile(a + "/trace/navigator.trace").find("deliver exploration/goal"), std::string::npos)
+      << "the explorer sent goals within the 40 s";
 }
 
 TEST(Explore, RefusesWhatItCannotDo) {

@@ -31,7 +31,7 @@ if(RALC_BUILD_TESTS)
     SOURCES test/config_test.cc test/clock_timer_test.cc test/stats_payload_test.cc
     DEPS ralc_common_core)
   ralc_add_test(common_dds_test
-    SOURCES test/pubsub_test.cc test/runtime_test.cc
+    SOURCES test/pubsub_test.cc test/runtime_test.cc test/lockstep_client_test.cc
     DEPS ralc_runtime ralc_test_support
     LABELS dds
     DOMAIN 10)

@@ -59,7 +59,26 @@ SimBridgeNode::SimBridgeNode(runtime::NodeContext& ctx, const BridgeOptions& opt
       std::lock_guard<std::mutex> lock(mutex_);
       Ack& a = acks_[m.component_name()];
       a.tick = std::max(a.tick, m.tick());
-      for (const auto& w : m.published()) a.published[w.topic()] = w.last_seq();
+      for (const auto& w : m.published()) {
+        if (w.none()) {
+          a.advertised.insert(w.topic());
+        } else {
+          a.advertised.erase(w.topic());
+          a.published[w.topic()] = w.last_seq();
+        }
+      }
+      // Watermarks are one seq per topic: two publishers on a topic would make a receiver deliver one's
+      // messages early (docs/lockstep.md). Said once per topic.
+      for (const auto& [other, b] : acks_) {
+        if (other == m.component_name()) continue;
+        for (const auto& w : m.published()) {
+          const bool both = b.published.count(w.topic()) != 0 || b.advertised.count(w.topic()) != 0;
+          if (both && shared_topics_warned_.insert(w.topic()).second) {
+            ctx_.log().warn("lockstep: {} and {} both publish {}: its messages may reach receivers a tick early", other,
+                            m.component_name(), w.topic());
+          }
+        }
+      }
       cv_.notify_all();
     });
   }
@@ -148,18 +167,28 @@ void SimBridgeNode::PublishClock(std::uint64_t tick, common::TimeNs t) {
   c.real_time_factor(options_.real_time_factor);
   // What the simulator published up to this tick, and what the components published up to their last
   // acks (each lockstep component processes all of it, in one order, before its timers of this tick).
+  // Topics advertised with nothing sent yet are named too (`none`): what arrives on them is held.
   std::map<std::string, std::uint64_t> marks;
+  std::set<std::string> empty;
   for (const auto& [topic, next] : seq_) marks[topic] = next - 1;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [name, a] : acks_) {
       for (const auto& [topic, seq] : a.published) marks[topic] = std::max(marks[topic], seq);
+      empty.insert(a.advertised.begin(), a.advertised.end());
     }
   }
   for (const auto& [topic, last] : marks) {
     ralc_msgs::TopicWatermark w;
     w.topic(topic);
     w.last_seq(last);
+    c.watermarks().push_back(w);
+  }
+  for (const auto& topic : empty) {
+    if (marks.count(topic) != 0) continue;
+    ralc_msgs::TopicWatermark w;
+    w.topic(topic);
+    w.none(true);
     c.watermarks().push_back(w);
   }
   clock_pub_->Write(c);

@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -72,8 +73,10 @@ class SimBridgeNode : public runtime::Node {
   struct Ack {
     std::uint64_t tick;
     std::map<std::string, std::uint64_t> published;
+    std::set<std::string> advertised;  // with nothing sent yet
   };
-  std::map<std::string, Ack> acks_;  // component -> latest ack
+  std::set<std::string> shared_topics_warned_;  // topics two lockstep components publish (a misconfiguration)
+  std::map<std::string, Ack> acks_;             // component -> latest ack
   bool stop_ = false;
   std::thread thread_;
 };

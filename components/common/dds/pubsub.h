@@ -4,6 +4,8 @@
 // XML profile the topic names (topics.h), never from code. A topic whose declared IDL type differs from
 // the C++ type is refused at construction.
 
+#include <fastdds/rtps/common/SerializedPayload.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
@@ -91,6 +93,33 @@ template <class T>
 struct HasHeader<T, std::void_t<decltype(std::declval<const T&>().header().seq())>> : std::true_type {};
 
 }  // namespace detail
+
+namespace detail {
+// Fields that measure wall time, which two otherwise identical runs never share: left out of digests.
+template <class T>
+void ClearWallTimeFields(T&) {}
+inline void ClearWallTimeFields(ralc_msgs::PoseGraph& m) {
+  m.stats().last_optimization_ms(0);
+  m.stats().mean_optimization_ms(0);
+}
+}  // namespace detail
+
+// FNV-1a digest of `message`'s CDR serialization, wall-time fields left out (for traces that compare
+// runs, not for security).
+template <class T>
+std::uint64_t PayloadDigest(const T& message) {
+  typename ralc_msgs::TypeSupport<T>::PubSubType type;
+  T m = message;
+  detail::ClearWallTimeFields(m);
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
+  if (!type.serialize(&m, &payload)) return 0;
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::uint32_t i = 0; i < payload.length; ++i) {
+    h ^= payload.data[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
 
 // Called with the Header.seq of each message written or taken (types with a Header only); the lockstep
 // client uses it to know what a component has published and received.

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <memory>
@@ -33,11 +34,22 @@ class LockstepClient {
   void Subscribed(const std::string& topic);
   void Received(const std::string& topic, std::uint64_t seq);
   void Published(const std::string& topic, std::uint64_t seq);
+  // A topic the component publishes: named in every ack (as `none` until the first message), so that the
+  // simulator's watermarks name it from the first tick on and receivers hold its first messages too.
+  void Advertised(const std::string& topic);
   // Every received message is held and delivered at the next tick the clock's watermarks cover it (all
   // that was published up to the tick before), in one fixed order (topic, then seq), before that tick's
   // timers run: what a component sees at each tick, and in which order, does not depend on delivery
   // timing. A message on a topic no watermark names (published outside lockstep) goes with the next tick.
   void Hold(const std::string& topic, std::uint64_t seq, std::function<void()> deliver);
+  // Same, with a digest of the message's serialized payload for the trace (below).
+  void Hold(const std::string& topic, std::uint64_t seq, std::uint64_t digest, std::function<void()> deliver);
+
+  // With RALC_LOCKSTEP_TRACE=DIR in the environment, every component under lockstep writes
+  // DIR/NAME.trace: per tick, each message delivered (topic, seq, FNV-1a digest of its CDR payload) and
+  // the ack. Two runs that should be identical are compared with `diff`; the first differing line names
+  // the tick and message where they parted (docs/lockstep.md).
+  bool tracing() const { return trace_ != nullptr; }
 
   // Acks start once the node exists: a tick seen before is held until then.
   void Start();
@@ -56,6 +68,7 @@ class LockstepClient {
   std::set<std::string> subscribed_;
   std::map<std::string, std::uint64_t> received_;   // topic -> last seq received
   std::map<std::string, std::uint64_t> published_;  // topic -> last seq published
+  std::set<std::string> advertised_;
   std::optional<ralc_msgs::SimClock> pending_;
   std::map<std::pair<std::string, std::uint64_t>, std::vector<std::function<void()>>> held_;
   static constexpr double kMissingWaitS = 1.0;
@@ -64,8 +77,15 @@ class LockstepClient {
   std::optional<std::uint64_t> last_acked_tick_;
   bool started_ = false;
   std::uint64_t acked_ = 0;
+  std::map<std::pair<std::string, std::uint64_t>, std::vector<std::uint64_t>> digests_;
+  std::FILE* trace_ = nullptr;
   std::unique_ptr<dds::Publisher<ralc_msgs::LockstepAck>> ack_pub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::SimClock>> clock_sub_;
+
+ public:
+  ~LockstepClient();
+  LockstepClient(const LockstepClient&) = delete;
+  LockstepClient& operator=(const LockstepClient&) = delete;
 };
 
 }  // namespace ralc::runtime

@@ -126,6 +126,15 @@ void LockstepHold(LockstepClient* client, const std::string& topic, std::uint64_
   client->Hold(topic, seq, std::move(deliver));
 }
 
+bool LockstepTracing(const LockstepClient* client) { return client->tracing(); }
+
+void LockstepAdvertised(LockstepClient* client, const std::string& topic) { client->Advertised(topic); }
+
+void LockstepHoldTraced(LockstepClient* client, const std::string& topic, std::uint64_t seq, std::uint64_t digest,
+                        std::function<void()> deliver) {
+  client->Hold(topic, seq, digest, std::move(deliver));
+}
+
 dds::SeqHook NodeContext::PublishedHook(const std::string& topic) {
   return [client = lockstep_, topic](std::uint64_t seq) { client->Published(topic, seq); };
 }

@@ -67,6 +67,11 @@ class LockstepClient;
 
 // LockstepClient::Hold, for the templates below (the client's header includes this one).
 void LockstepHold(LockstepClient* client, const std::string& topic, std::uint64_t seq, std::function<void()> deliver);
+// True when `client` writes a trace (then Hold takes a digest of each message, LockstepHoldTraced).
+bool LockstepTracing(const LockstepClient* client);
+void LockstepAdvertised(LockstepClient* client, const std::string& topic);
+void LockstepHoldTraced(LockstepClient* client, const std::string& topic, std::uint64_t seq, std::uint64_t digest,
+                        std::function<void()> deliver);
 
 class NodeContext {
  public:
@@ -86,7 +91,10 @@ class NodeContext {
   template <class T>
   std::unique_ptr<dds::Publisher<T>> Advertise(const common::topics::TopicInfo& topic) {
     auto pub = std::make_unique<dds::Publisher<T>>(participant_, topic);
-    if (lockstep_ != nullptr) pub->SetWriteHook(PublishedHook(std::string(topic.name)));
+    if (lockstep_ != nullptr) {
+      if constexpr (dds::detail::HasHeader<T>::value) LockstepAdvertised(lockstep_, std::string(topic.name));
+      pub->SetWriteHook(PublishedHook(std::string(topic.name)));
+    }
     return pub;
   }
 
@@ -99,7 +107,11 @@ class NodeContext {
       // Lockstep: delivered at the tick boundary, in a fixed order (LockstepClient::Hold).
       if (lockstep_ != nullptr) {
         callback = [client = lockstep_, name = std::string(topic.name), cb = std::move(callback)](const T& m) {
-          LockstepHold(client, name, m.header().seq(), [cb, m] { cb(m); });
+          if (LockstepTracing(client)) {
+            LockstepHoldTraced(client, name, m.header().seq(), dds::PayloadDigest(m), [cb, m] { cb(m); });
+          } else {
+            LockstepHold(client, name, m.header().seq(), [cb, m] { cb(m); });
+          }
         };
       }
     }
