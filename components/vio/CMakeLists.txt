@@ -1,6 +1,6 @@
 # components/vio: visual-inertial-wheel odometry and keyframes.
 ralc_add_core_library(ralc_vio_core
-  SOURCES core/rigid_alignment.cc core/feature_matching.cc core/estimator.cc core/input_sequencer.cc
+  SOURCES core/rigid_alignment.cc core/feature_matching.cc core/scan_matching.cc core/estimator.cc core/input_sequencer.cc
   DEPS ralc_common_core ralc_pose_graph_core)
 
 if(RALC_BUILD_TESTS)

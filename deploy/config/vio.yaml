@@ -14,6 +14,13 @@ estimator:
   bearing_sigma_rad: 0.005
   keyframe_distance_m: 0.3
   keyframe_angle_rad: 0.35
+  # Depth scan matching (sensors/depth rows aligned to the keyframe's, docs/slam.md): the depth camera's
+  # mount and range noise (sim_bridge's depth section).
+  scan_matching: true
+  depth_mount: [0.12, 0.0, 0.0]
+  depth_sigma_base_m: 0.002
+  depth_sigma_quad_per_m: 0.0025
+  scan_covariance_scale: 1.0
 max_input_wait_s: 0.5
 odometry_csv: ""
 ground_truth: false   # true: publish the simulator's ground truth (the reference map's localization)

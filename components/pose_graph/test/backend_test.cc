@@ -65,7 +65,7 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
     for (const auto& g : out.ground_truth) gt_at[g.stamp_ns] = Pose2{g.pose.x, g.pose.y, g.pose.yaw};
     for (const auto& g : out.imu) vio.AddGyro({g.stamp_ns, g.angular_velocity[2]});
     for (const auto& f : out.features) {
-      vio::FeatureFrame frame{f.stamp_ns, {}};
+      vio::FeatureFrame frame{f.stamp_ns, {}, {}};
       for (const auto& o : f.observations)
         frame.features.push_back({o.descriptor_id, o.bearing_rad, o.range_m, o.response});
       vio.AddFeatures(std::move(frame));

@@ -14,6 +14,9 @@
 //     measurement of the pose relative to that clone (Mahalanobis-gated). Measuring against the keyframe
 //     keeps the frame-to-frame errors from accumulating between keyframes; successive frames share the
 //     keyframe's feature noise, which the filter treats as independent (an approximation).
+//   depth rows (each camera frame's, when the depth camera took one at the same instant): aligned to the
+//     keyframe's row by point-to-line ICP; the alignment's heading updates the heading relative to the
+//     keyframe clone (scan_matching.h, docs/slam.md).
 //   keyframes (at camera frames): when the pose has moved keyframe_distance_m or turned
 //     keyframe_angle_rad since the last keyframe; each carries its motion since the previous keyframe with
 //     the filter's covariance of that relative pose, and the frame's features.
@@ -31,6 +34,7 @@
 #include "components/common/core/config.h"
 #include "components/pose_graph/core/se2.h"
 #include "components/vio/core/feature_matching.h"
+#include "components/vio/core/scan_matching.h"
 
 namespace ralc::vio {
 
@@ -51,6 +55,9 @@ struct GyroSample {
 struct FeatureFrame {
   TimeNs stamp_ns = 0;
   std::vector<Feature> features;
+  // The depth camera's row taken at the same instant (an RGB-D camera's), as points in the base frame
+  // (ScanPoints); empty when there is none.
+  std::vector<ScanPoint> scan;
 };
 
 struct VioOptions {
@@ -74,6 +81,17 @@ struct VioOptions {
   double vo_gate_chi2 = 16.27;       // Mahalanobis gate of a VO update (chi2, 3 dof, 99.9%)
   double keyframe_distance_m = 0.3;
   double keyframe_angle_rad = 0.35;
+  // Depth scan matching: each frame's depth row aligned to the keyframe's by point-to-line ICP
+  // (scan_matching.h); its heading is a second measurement of the heading relative to the keyframe clone
+  // (gated, 1 dof; the translation is not used, see docs/slam.md). It holds the heading where the camera
+  // sees too few features (a bare wall, a dim room).
+  bool scan_matching = true;
+  std::vector<double> depth_mount{0.12, 0.0, 0.0};  // x, y, yaw of the depth camera in the base frame
+  double depth_sigma_base_m = 0.002;                // its range noise: base + quad * range^2
+  double depth_sigma_quad_per_m = 0.0025;
+  // On the ICP heading variance: successive frames are matched against one keyframe scan, whose noise
+  // they share, and the line model is approximate; the filter takes each update as independent.
+  double scan_covariance_scale = 1.0;
 
   static const common::config::Schema<VioOptions>& Schema();
 };
@@ -105,6 +123,9 @@ struct VioStats {
   std::uint64_t vo_keyframe_updates = 0;  // of which against the keyframe (the rest: the previous frame)
   std::uint64_t vo_too_few_matches = 0;
   std::uint64_t vo_gated = 0;  // alignment found but inconsistent with the prediction
+  std::uint64_t scan_updates = 0;
+  std::uint64_t scan_failed = 0;  // too few returns or pairs, or a poor fit
+  std::uint64_t scan_gated = 0;
   std::uint64_t zero_velocity_updates = 0;
   std::uint64_t intervals_without_gyro = 0;  // heading from the wheels instead
   std::uint64_t stale_inputs = 0;            // samples older than what was already processed
@@ -135,6 +156,12 @@ class VioEstimator {
   enum class VoResult { kUpdated, kTooFewMatches, kGated, kNoReference };
   // Visual odometry of `frame` against `reference`, whose pose is the clone at `clone`; updates on success.
   VoResult MeasureAgainst(int clone, const FeatureFrame& reference, const FeatureFrame& frame);
+  // Depth scan matching of `frame` against the keyframe's scan; updates on success.
+  void ApplyScan(const FeatureFrame& frame);
+  // The EKF update with a measurement z of the pose relative to `clone` (predicted `predicted`, Jacobian
+  // H) with covariance R; false when the Mahalanobis gate rejects it.
+  bool UpdateRelative(const Pose2& z, const Pose2& predicted, const Eigen::Matrix<double, 3, kN>& H,
+                      const Eigen::Matrix3d& R);
   void CloneInto(int index);  // state and covariance of the current pose into the clone at `index`
   // After keyframe `kf` (cloned into kK): the pose block restarts, exactly known relative to it (see the .cc).
   void RestartAtKeyframe(const KeyframeData& kf);
@@ -161,6 +188,7 @@ class VioEstimator {
   bool have_prev_frame_ = false;
   FeatureFrame prev_frame_;
   FeatureFrame keyframe_frame_;
+  std::vector<ScanPoint> keyframe_scan_;
 
   bool have_keyframe_ = false;
   pose_graph::Pose2 keyframe_abs_pose_;                         // the last keyframe in the odom frame

@@ -65,9 +65,33 @@ VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
     sequencer_.Add(WheelSample{m.header().stamp_ns(), m.left_ticks(), m.right_ticks(), m.ticks_per_revolution()});
     Release();
   });
+  if (options_.estimator.scan_matching) {
+    // The depth row of each camera frame (same stamp). Under lockstep it is delivered before the frame's
+    // features (topic order); running free, a row that comes late is not used.
+    depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
+      DepthRow row;
+      row.stamp_ns = m.header().stamp_ns();
+      row.angle_min_rad = m.angle_min_rad();
+      row.angle_increment_rad = m.angle_increment_rad();
+      row.range_min_m = m.range_min_m();
+      row.range_max_m = m.range_max_m();
+      row.ranges = m.ranges();
+      if (!std::isfinite(row.angle_min_rad) || !std::isfinite(row.angle_increment_rad) || row.ranges.size() > 100000) {
+        return;
+      }
+      depth_rows_.push_back(std::move(row));
+      while (depth_rows_.size() > kDepthRowsKept) depth_rows_.pop_front();
+    });
+  }
   features_sub_ = ctx_.Subscribe<ralc_msgs::FeatureFrame>(topics::kFeatures, [this](const ralc_msgs::FeatureFrame& m) {
     FeatureFrame f;
     f.stamp_ns = m.header().stamp_ns();
+    for (const DepthRow& row : depth_rows_) {
+      if (row.stamp_ns != f.stamp_ns) continue;
+      const auto& dm = options_.estimator.depth_mount;
+      f.scan = ScanPoints(row, pose_graph::Pose2{dm[0], dm[1], dm[2]},
+                          DepthNoise{options_.estimator.depth_sigma_base_m, options_.estimator.depth_sigma_quad_per_m});
+    }
     f.features.reserve(m.observations().size());
     for (const auto& o : m.observations()) {
       if (!std::isfinite(o.bearing_rad()) || !std::isfinite(o.range_m()) || o.range_m() <= 0) continue;
@@ -82,9 +106,10 @@ VioNode::~VioNode() {
   const VioStats& s = vio_.stats();
   ctx_.log().info(
       "{} wheel samples, {} frames: {} VO updates ({} against the keyframe), {} with too few matches, {} gated; "
-      "{} zero-velocity updates, {} intervals without gyro, {} stale inputs; {} keyframes",
-      s.wheel_samples, s.frames, s.vo_updates, s.vo_keyframe_updates, s.vo_too_few_matches, s.vo_gated,
-      s.zero_velocity_updates, s.intervals_without_gyro, s.stale_inputs, s.keyframes);
+      "{} depth scan updates, {} failed, {} gated; {} zero-velocity updates, {} intervals without gyro, {} stale "
+      "inputs; {} keyframes",
+      s.wheel_samples, s.frames, s.vo_updates, s.vo_keyframe_updates, s.vo_too_few_matches, s.vo_gated, s.scan_updates,
+      s.scan_failed, s.scan_gated, s.zero_velocity_updates, s.intervals_without_gyro, s.stale_inputs, s.keyframes);
   if (csv_ != nullptr) std::fclose(csv_);
 }
 

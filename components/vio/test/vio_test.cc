@@ -13,11 +13,65 @@
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/simulator.h"
 #include "sim_bridge/core/tour.h"
+#include "sim_bridge/test/test_plans.h"
 
 namespace ralc::vio {
 namespace {
 
 using pose_graph::Pose2;
+
+// Depth rows of the simulator's camera at two poses in `world`.
+std::pair<std::vector<ScanPoint>, std::vector<ScanPoint>> TwoScans(const sim::FloorPlan& world, const Pose2& a,
+                                                                   const Pose2& delta) {
+  sim::SimWorld w(world, sim::RobotOptions{}, sim::Pose2{a.x, a.y, a.theta});
+  sim::DepthCamera depth(sim::DepthOptions{}, 3);
+  const auto& m = depth.options().mount;
+  const DepthNoise noise{depth.options().noise_base_m, depth.options().noise_quad_per_m};
+  auto row = [&](const sim::DepthScanData& d) {
+    return DepthRow{d.stamp_ns, d.angle_min_rad, d.angle_increment_rad, d.range_min_m, d.range_max_m, d.ranges};
+  };
+  const auto ra = ScanPoints(row(depth.Measure(w, 0)), Pose2{m[0], m[1], m[2]}, noise);
+  const Pose2 b = a * delta;
+  EXPECT_TRUE(w.Teleport(sim::Pose2{b.x, b.y, b.theta}));
+  const auto rb = ScanPoints(row(depth.Measure(w, 100'000'000)), Pose2{m[0], m[1], m[2]}, noise);
+  return {ra, rb};
+}
+
+TEST(ScanMatching, RecoversTheMotionBetweenTwoRowsInARoom) {
+  sim::FloorPlan room = sim::testing::MakeRoom(5, 4);
+  for (int r = 30; r < 50; ++r) {  // a box in the room, so that the view is not a lone corner
+    for (int c = 60; c < 70; ++c) room.cells[static_cast<std::size_t>(r) * room.width + c] = sim::Cell::kOccupied;
+  }
+  const Pose2 delta{0.25, 0.06, 0.12};
+  const auto [ref, cur] = TwoScans(room, Pose2{1.5, 1.6, 0.3}, delta);
+  ASSERT_GT(ref.size(), 60u);
+  const ScanAlignment a = AlignScans(ref, cur, Pose2{0.30, 0.02, 0.09});  // the prediction 6 cm, 0.03 rad off
+  ASSERT_TRUE(a.ok) << a.why;
+  EXPECT_NEAR(a.T.x, delta.x, 0.01);
+  EXPECT_NEAR(a.T.y, delta.y, 0.01);
+  EXPECT_NEAR(a.T.theta, delta.theta, 0.003);
+  EXPECT_LT(std::sqrt(a.covariance(2, 2)), 0.01);
+  EXPECT_LT(a.rms_m, 0.02);
+}
+
+TEST(ScanMatching, AgainstALoneWallOnlyTheHeadingAndTheDistanceToItAreKnown) {
+  // Facing a long wall (y = 4 m) head-on from 1.5 m, moving along it: nothing fixes x.
+  const sim::FloorPlan hall = sim::testing::MakeRoom(30, 4);
+  const auto [ref, cur] = TwoScans(hall, Pose2{15.0, 2.5, M_PI / 2}, Pose2{0.1, 0.0, 0.05});
+  const ScanAlignment a = AlignScans(ref, cur, Pose2{0.1, 0.08, 0.02});  // 8 cm along, 0.03 rad off
+  ASSERT_TRUE(a.ok) << a.why;
+  EXPECT_NEAR(a.T.theta, 0.05, 0.005);
+  EXPECT_NEAR(a.T.x, 0.1, 0.01) << "towards the wall: known";
+  // Along the wall (the robot's y): about where the prediction put it, and the covariance says it is
+  // poorly known (not unknown: the normals from adjacent returns are noisy, scan_matching.cc).
+  EXPECT_NEAR(a.T.y, 0.08, 0.03);
+  EXPECT_GT(a.covariance(1, 1), 10 * a.covariance(0, 0));
+}
+
+TEST(ScanMatching, RefusesTooFewReturns) {
+  std::vector<ScanPoint> few(5, ScanPoint{Eigen::Vector2d(1, 0), 0.01, 0});
+  EXPECT_FALSE(AlignScans(few, few, Pose2{}).ok);
+}
 
 TEST(RigidAlignment, RecoversTheTransformDespiteOutliers) {
   std::mt19937_64 rng(4);
@@ -78,11 +132,11 @@ TEST(InputSequencer, ReleasesInStampOrderOnceEveryLiveStreamCaughtUp) {
   // Wheels run ahead of the gyro: nothing past the gyro's latest stamp is released.
   seq.Add(GyroSample{0, 0.0});
   for (int k = 0; k <= 5; ++k) seq.Add(WheelSample{k * 20'000'000LL, 0, 0, 4096});
-  seq.Add(FeatureFrame{0, {}});
+  seq.Add(FeatureFrame{0, {}, {}});
   seq.Release(vio, on);
   EXPECT_TRUE(odometry.empty());
   seq.Add(GyroSample{50'000'000, 0.0});
-  seq.Add(FeatureFrame{100'000'000, {}});
+  seq.Add(FeatureFrame{100'000'000, {}, {}});
   seq.Release(vio, on);
   EXPECT_EQ(odometry, (std::vector<common::TimeNs>{20'000'000, 40'000'000}));
   // The camera goes silent: after max_wait it no longer holds the others back.
@@ -129,7 +183,10 @@ void RelativeError(const std::vector<double>& dist, const std::vector<Pose2>& es
   r->rpe10_rad = n ? sum_r / n : 0;
 }
 
-DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool perfect_gyro = false) {
+// `use_features`: camera frames at all (else wheels + gyro only); `see_features`: with their features
+// (false: a camera that sees none, only the depth rows).
+DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool perfect_gyro = false,
+                  bool scan_matching = true, bool see_features = true) {
   const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
   sim::SimOptions so;
   so.seed = seed;
@@ -141,6 +198,10 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool per
   sim::Simulator sim(plan, so);
   VioOptions vo;
   vo.camera_mount = so.features.mount;
+  vo.depth_mount = so.depth.mount;
+  vo.depth_sigma_base_m = so.depth.noise_base_m;
+  vo.depth_sigma_quad_per_m = so.depth.noise_quad_per_m;
+  vo.scan_matching = scan_matching;
   vo.wheel_radius_m = so.robot.wheel_radius_m;
   vo.wheel_base_m = so.robot.wheel_base_m;
   VioEstimator vio(vo);
@@ -161,9 +222,16 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool per
     for (const auto& g : out.imu) vio.AddGyro({g.stamp_ns, g.angular_velocity[2]});
     if (use_features) {
       for (const auto& f : out.features) {
-        FeatureFrame frame{f.stamp_ns, {}};
-        for (const auto& o : f.observations)
-          frame.features.push_back({o.descriptor_id, o.bearing_rad, o.range_m, o.response});
+        FeatureFrame frame{f.stamp_ns, {}, {}};
+        for (const auto& o : f.observations) {
+          if (see_features) frame.features.push_back({o.descriptor_id, o.bearing_rad, o.range_m, o.response});
+        }
+        for (const auto& d : out.depth) {
+          if (d.stamp_ns != f.stamp_ns) continue;
+          DepthRow row{d.stamp_ns, d.angle_min_rad, d.angle_increment_rad, d.range_min_m, d.range_max_m, d.ranges};
+          frame.scan = ScanPoints(row, Pose2{vo.depth_mount[0], vo.depth_mount[1], vo.depth_mount[2]},
+                                  DepthNoise{vo.depth_sigma_base_m, vo.depth_sigma_quad_per_m});
+        }
         vio.AddFeatures(std::move(frame));
       }
     }
@@ -219,13 +287,17 @@ class VioDrift : public ::testing::TestWithParam<std::int64_t> {};
 TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
   const DriftResult with = Drive(true, 200.0, GetParam());
   const DriftResult without = Drive(false, 200.0, GetParam());
+  const DriftResult features_only = Drive(true, 200.0, GetParam(), false, /*scan_matching=*/false);
   std::printf(
       "VIO: %.1f m travelled, final error %.3f m (%.2f%%), max %.3f m, heading %.4f rad; %lu VO updates, "
-      "%lu too few matches, %lu gated, %zu keyframes\n",
+      "%lu too few matches, %lu gated; %lu depth scan updates, %lu failed, %lu gated; %zu keyframes\n",
       with.distance_m, with.final_error_m, 100 * with.final_error_m / with.distance_m, with.max_error_m,
       with.heading_error_rad, static_cast<unsigned long>(with.stats.vo_updates),
       static_cast<unsigned long>(with.stats.vo_too_few_matches), static_cast<unsigned long>(with.stats.vo_gated),
-      with.keyframes);
+      static_cast<unsigned long>(with.stats.scan_updates), static_cast<unsigned long>(with.stats.scan_failed),
+      static_cast<unsigned long>(with.stats.scan_gated), with.keyframes);
+  std::printf("without depth scan matching, per 10 m: %.3f m (%.2f%%) and %.4f rad\n", features_only.rpe10_m,
+              100 * features_only.rpe10_m / 10.0, features_only.rpe10_rad);
   std::printf("per 10 m of travel: VIO %.3f m (%.2f%%) and %.4f rad; wheels + gyro %.3f m (%.2f%%) and %.4f rad\n",
               with.rpe10_m, 10 * with.rpe10_m, with.rpe10_rad, without.rpe10_m, 10 * without.rpe10_m,
               without.rpe10_rad);
@@ -248,6 +320,24 @@ TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
   EXPECT_LT(with.rpe10_rad, without.rpe10_rad) << "the camera must help the heading";
   EXPECT_LT(with.rpe10_m, without.rpe10_m) << "and the position";
   EXPECT_GT(with.stats.vo_keyframe_updates, with.stats.vo_updates / 2) << "mostly against the keyframe";
+}
+
+// Where the camera sees no features (a bare wall, a dim room: in explorations VO finds too few matches in
+// a third of the frames), the depth rows matched to the keyframe's still hold the heading and the
+// position: against wheels + gyro alone, side by side on the same tour.
+TEST(VioEstimator, WithoutFeaturesTheDepthScansHoldTheHeading) {
+  const DriftResult scans = Drive(true, 200.0, 3, false, /*scan_matching=*/true, /*see_features=*/false);
+  const DriftResult wheels = Drive(false, 200.0, 3);
+  std::printf(
+      "no features: depth scans %.3f m and %.4f rad per 10 m (%lu updates, %lu failed, %lu gated); wheels + "
+      "gyro %.3f m and %.4f rad\n",
+      scans.rpe10_m, scans.rpe10_rad, static_cast<unsigned long>(scans.stats.scan_updates),
+      static_cast<unsigned long>(scans.stats.scan_failed), static_cast<unsigned long>(scans.stats.scan_gated),
+      wheels.rpe10_m, wheels.rpe10_rad);
+  EXPECT_EQ(scans.stats.vo_updates, 0u);
+  EXPECT_GT(scans.stats.scan_updates, 1000u);
+  EXPECT_LT(scans.rpe10_rad, 0.5 * wheels.rpe10_rad);
+  EXPECT_LT(scans.rpe10_m, 0.5 * wheels.rpe10_m);
 }
 
 // The gyro's timing: each reading is the rate since the previous one. Integrated that way, a noise-free,

@@ -1,0 +1,70 @@
+#pragma once
+
+// Aligning two rows of a depth camera (a fan of rays) by point-to-line ICP: the current scan's points are
+// moved onto the lines through neighbouring points of the reference scan, from a predicted relative pose,
+// by Gauss-Newton with each pair weighted by both points' range noise (and a little for the line model)
+// and a Huber kernel. The result is the current base frame in the reference base frame with its
+// covariance (the inverse of the weighted normal matrix): against a single flat wall only the heading and
+// the distance to the wall are constrained, and the covariance says so (a large variance along the wall).
+// Visual odometry loses its features in front of a bare wall, where this still holds the heading.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "components/pose_graph/core/se2.h"
+
+namespace ralc::vio {
+
+using pose_graph::Pose2;
+
+// One row of a depth camera: ray i at angle_min_rad + i * angle_increment_rad in the sensor frame;
+// +inf: no return within range_max_m, NaN: no valid reading.
+struct DepthRow {
+  std::int64_t stamp_ns = 0;
+  double angle_min_rad = 0;
+  double angle_increment_rad = 0;
+  double range_min_m = 0;
+  double range_max_m = 0;
+  std::vector<float> ranges;
+};
+
+// Range noise sigma(r) = base + quad * r^2 (the simulator's depth camera model).
+struct DepthNoise {
+  double base_m = 0.002;
+  double quad_per_m = 0.0025;
+  double Sigma(double r) const { return base_m + quad_per_m * r * r; }
+};
+
+struct ScanPoint {
+  Eigen::Vector2d p;  // base frame
+  double sigma = 0;   // of its range
+  int ray = 0;        // its index in the row (neighbours for the normals)
+};
+
+// The row's valid returns in the base frame (`mount`: the sensor in the base frame).
+std::vector<ScanPoint> ScanPoints(const DepthRow& row, const Pose2& mount, const DepthNoise& noise);
+
+struct ScanMatchOptions {
+  double gate_m = 0.15;  // a pair's points are at most this far apart (after the first iteration: 3 rms, >= 5 cm)
+  double max_neighbour_m = 0.2;  // a reference point's line goes through neighbours at most this far
+  double line_sigma_m = 0.01;    // the line model's own error, added to the points' noise
+  double huber_sigmas = 2.0;     // Huber threshold in sigmas
+  int iterations = 20;
+  int min_pairs = 20;
+  double max_rms_m = 0.04;  // of the point-to-line distances at the end
+};
+
+struct ScanAlignment {
+  bool ok = false;
+  Pose2 T;  // the current base frame in the reference base frame
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  int pairs = 0;
+  double rms_m = 0;
+  std::string why;  // when not ok
+};
+
+ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vector<ScanPoint>& current,
+                         const Pose2& predicted, const ScanMatchOptions& options = ScanMatchOptions{});
+
+}  // namespace ralc::vio
