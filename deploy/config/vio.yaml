@@ -14,9 +14,9 @@ estimator:
   bearing_sigma_rad: 0.005
   keyframe_distance_m: 0.3
   keyframe_angle_rad: 0.35
-  # Depth scan matching (sensors/depth rows aligned to the keyframe's, docs/slam.md): the depth camera's
-  # mount and range noise (sim_bridge's depth section).
-  scan_matching: true
+  # Depth scan matching (experimental: sensors/depth rows aligned to the keyframe's where VO has no
+  # update, docs/slam.md): the depth camera's mount and range noise (sim_bridge's depth section).
+  scan_matching: false
   depth_mount: [0.12, 0.0, 0.0]
   depth_sigma_base_m: 0.002
   depth_sigma_quad_per_m: 0.0025

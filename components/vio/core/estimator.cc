@@ -330,7 +330,9 @@ bool VioEstimator::UpdateRelative(const Pose2& z, const Pose2& predicted, const 
 void VioEstimator::ApplyScan(const FeatureFrame& frame) {
   Eigen::Matrix<double, 3, kN> H;
   const Pose2 predicted = RelativeToClone(kK, &H);
-  const ScanAlignment a = AlignScans(keyframe_scan_, frame.scan, predicted);
+  ScanMatchOptions so;
+  so.mount = MountPose(options_.depth_mount);
+  const ScanAlignment a = AlignScans(keyframe_scan_, frame.scan, predicted, so);
   if (!a.ok) {
     ++stats_.scan_failed;
     return;
@@ -372,7 +374,11 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
     case VoResult::kGated: ++stats_.vo_gated; break;
     case VoResult::kNoReference: break;
   }
-  if (options_.scan_matching && have_keyframe_ && !keyframe_scan_.empty() && !frame.scan.empty()) ApplyScan(frame);
+  // Depth scan matching where VO had nothing (see VioOptions::scan_matching).
+  if (options_.scan_matching && r != VoResult::kUpdated && have_keyframe_ && !keyframe_scan_.empty() &&
+      !frame.scan.empty()) {
+    ApplyScan(frame);
+  }
   CloneInto(kC);
   prev_frame_ = frame;
   have_prev_frame_ = true;

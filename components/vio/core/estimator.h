@@ -14,9 +14,9 @@
 //     measurement of the pose relative to that clone (Mahalanobis-gated). Measuring against the keyframe
 //     keeps the frame-to-frame errors from accumulating between keyframes; successive frames share the
 //     keyframe's feature noise, which the filter treats as independent (an approximation).
-//   depth rows (each camera frame's, when the depth camera took one at the same instant): aligned to the
-//     keyframe's row by point-to-line ICP; the alignment's heading updates the heading relative to the
-//     keyframe clone (scan_matching.h, docs/slam.md).
+//   depth rows (optional, scan_matching): where VO has no update, the frame's depth row (taken at the same
+//     instant) aligned to the keyframe's by point-to-line ICP; the alignment's heading updates the heading
+//     relative to the keyframe clone (scan_matching.h, docs/slam.md).
 //   keyframes (at camera frames): when the pose has moved keyframe_distance_m or turned
 //     keyframe_angle_rad since the last keyframe; each carries its motion since the previous keyframe with
 //     the filter's covariance of that relative pose, and the frame's features.
@@ -81,11 +81,12 @@ struct VioOptions {
   double vo_gate_chi2 = 16.27;       // Mahalanobis gate of a VO update (chi2, 3 dof, 99.9%)
   double keyframe_distance_m = 0.3;
   double keyframe_angle_rad = 0.35;
-  // Depth scan matching: each frame's depth row aligned to the keyframe's by point-to-line ICP
-  // (scan_matching.h); its heading is a second measurement of the heading relative to the keyframe clone
-  // (gated, 1 dof; the translation is not used, see docs/slam.md). It holds the heading where the camera
-  // sees too few features (a bare wall, a dim room).
-  bool scan_matching = true;
+  // Depth scan matching (experimental, off by default): where VO has no update for a frame, the frame's
+  // depth row is aligned to the keyframe's by point-to-line ICP (scan_matching.h) and its heading is a
+  // measurement of the heading relative to the keyframe clone (gated, 1 dof; the translation is not used,
+  // see docs/slam.md). Without features it holds the heading 10x better than the gyro; in explorations
+  // its effect was lost in the spread of single runs (docs/slam.md has the numbers).
+  bool scan_matching = false;
   std::vector<double> depth_mount{0.12, 0.0, 0.0};  // x, y, yaw of the depth camera in the base frame
   double depth_sigma_base_m = 0.002;                // its range noise: base + quad * range^2
   double depth_sigma_quad_per_m = 0.0025;

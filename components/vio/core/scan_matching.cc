@@ -17,8 +17,8 @@ std::vector<ScanPoint> ScanPoints(const DepthRow& row, const Pose2& mount, const
     if (!std::isfinite(r) || r < row.range_min_m || (row.range_max_m > 0 && r > row.range_max_m)) continue;
     const double a = row.angle_min_rad + static_cast<double>(i) * row.angle_increment_rad;
     const double xs = r * std::cos(a), ys = r * std::sin(a);
-    out.push_back(
-        {Eigen::Vector2d(mount.x + c * xs - s * ys, mount.y + s * xs + c * ys), noise.Sigma(r), static_cast<int>(i)});
+    out.push_back({Eigen::Vector2d(mount.x + c * xs - s * ys, mount.y + s * xs + c * ys), noise.Sigma(r),
+                   static_cast<int>(i), a});
   }
   return out;
 }
@@ -31,7 +31,7 @@ struct Line {
   bool ok;
 };
 
-// The line through each reference point's neighbours in the row (both when it has them). Two adjacent
+// The line through each reference point's two neighbours in the row. Two adjacent
 // returns give a normal as noisy as the range noise over their spacing, which shows as some information
 // along a lone wall (ScanMatching.AgainstALoneWall...: 30x less than across it); a principal-direction
 // fit over +-4 neighbours was measured less accurate in rooms (corners inside the window) and not kept.
@@ -41,22 +41,19 @@ std::vector<Line> Lines(const std::vector<ScanPoint>& ref, double max_neighbour_
     auto near = [&](std::size_t j) {
       return std::abs(ref[j].ray - ref[i].ray) <= 2 && (ref[j].p - ref[i].p).norm() <= max_neighbour_m;
     };
+    // Both neighbours: a row's ends and the edges of gaps (occlusions) get no line, their one-sided
+    // lines bend round the edge.
     const bool has_prev = i > 0 && near(i - 1), has_next = i + 1 < ref.size() && near(i + 1);
-    Eigen::Vector2d t;
-    if (has_prev && has_next) {
-      t = ref[i + 1].p - ref[i - 1].p;
-    } else if (has_next) {
-      t = ref[i + 1].p - ref[i].p;
-    } else if (has_prev) {
-      t = ref[i].p - ref[i - 1].p;
-    } else {
+    if (!has_prev || !has_next) {
       lines[i].ok = false;
       continue;
     }
-    if (t.norm() < 1e-6) {
+    const Eigen::Vector2d t0 = ref[i + 1].p - ref[i - 1].p;
+    if (t0.norm() < 1e-6) {
       lines[i].ok = false;
       continue;
     }
+    Eigen::Vector2d t = t0;
     t.normalize();
     lines[i] = Line{ref[i].p, Eigen::Vector2d(-t.y(), t.x()), ref[i].sigma, true};
   }
@@ -74,6 +71,14 @@ ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vec
     return out;
   }
   const std::vector<Line> lines = Lines(reference, o.max_neighbour_m);
+  double fov_lo = 1e9, fov_hi = -1e9;
+  for (const ScanPoint& r : reference) {
+    fov_lo = std::min(fov_lo, r.bearing);
+    fov_hi = std::max(fov_hi, r.bearing);
+  }
+  fov_lo += o.fov_margin_rad;
+  fov_hi -= o.fov_margin_rad;
+  const double mc = std::cos(o.mount.theta), ms = std::sin(o.mount.theta);
   Eigen::Vector3d x(predicted.x, predicted.y, predicted.theta);
   double gate = o.gate_m, rms = 0;
   int pairs = 0;
@@ -86,6 +91,9 @@ ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vec
     pairs = 0;
     for (const ScanPoint& cp : current) {
       const Eigen::Vector2d q(c * cp.p.x() - s * cp.p.y() + x.x(), s * cp.p.x() + c * cp.p.y() + x.y());
+      const double dx = q.x() - o.mount.x, dy = q.y() - o.mount.y;
+      const double bearing = std::atan2(-ms * dx + mc * dy, mc * dx + ms * dy);
+      if (bearing < fov_lo || bearing > fov_hi) continue;
       // The nearest reference point with a line (brute force: a row has ~100 returns).
       double best = gate * gate;
       int k = -1;

@@ -37,9 +37,10 @@ struct DepthNoise {
 };
 
 struct ScanPoint {
-  Eigen::Vector2d p;  // base frame
-  double sigma = 0;   // of its range
-  int ray = 0;        // its index in the row (neighbours for the normals)
+  Eigen::Vector2d p;   // base frame
+  double sigma = 0;    // of its range
+  int ray = 0;         // its index in the row (neighbours for the normals)
+  double bearing = 0;  // of its ray in the sensor frame
 };
 
 // The row's valid returns in the base frame (`mount`: the sensor in the base frame).
@@ -53,6 +54,12 @@ struct ScanMatchOptions {
   int iterations = 20;
   int min_pairs = 20;
   double max_rms_m = 0.04;  // of the point-to-line distances at the end
+  // The sensor in the base frame: a current point is paired only when it lies inside the reference
+  // row's field of view (its bearing from the reference sensor within the reference's extreme rays,
+  // less fov_margin_rad); points the reference never covered would pair with its edge. (Measured on 15
+  // turns of 0.25-0.35 rad: worst heading error the same with and without, 0.009 rad.)
+  Pose2 mount;
+  double fov_margin_rad = 0.02;
 };
 
 struct ScanAlignment {

@@ -22,9 +22,9 @@ using pose_graph::Pose2;
 
 // Depth rows of the simulator's camera at two poses in `world`.
 std::pair<std::vector<ScanPoint>, std::vector<ScanPoint>> TwoScans(const sim::FloorPlan& world, const Pose2& a,
-                                                                   const Pose2& delta) {
+                                                                   const Pose2& delta, std::uint64_t seed = 3) {
   sim::SimWorld w(world, sim::RobotOptions{}, sim::Pose2{a.x, a.y, a.theta});
-  sim::DepthCamera depth(sim::DepthOptions{}, 3);
+  sim::DepthCamera depth(sim::DepthOptions{}, seed);
   const auto& m = depth.options().mount;
   const DepthNoise noise{depth.options().noise_base_m, depth.options().noise_quad_per_m};
   auto row = [&](const sim::DepthScanData& d) {
@@ -45,7 +45,9 @@ TEST(ScanMatching, RecoversTheMotionBetweenTwoRowsInARoom) {
   const Pose2 delta{0.25, 0.06, 0.12};
   const auto [ref, cur] = TwoScans(room, Pose2{1.5, 1.6, 0.3}, delta);
   ASSERT_GT(ref.size(), 60u);
-  const ScanAlignment a = AlignScans(ref, cur, Pose2{0.30, 0.02, 0.09});  // the prediction 6 cm, 0.03 rad off
+  ScanMatchOptions o;
+  o.mount = Pose2{0.12, 0.0, 0.0};                                           // the simulator's depth camera
+  const ScanAlignment a = AlignScans(ref, cur, Pose2{0.30, 0.02, 0.09}, o);  // the prediction 6 cm, 0.03 rad off
   ASSERT_TRUE(a.ok) << a.why;
   EXPECT_NEAR(a.T.x, delta.x, 0.01);
   EXPECT_NEAR(a.T.y, delta.y, 0.01);
@@ -58,7 +60,9 @@ TEST(ScanMatching, AgainstALoneWallOnlyTheHeadingAndTheDistanceToItAreKnown) {
   // Facing a long wall (y = 4 m) head-on from 1.5 m, moving along it: nothing fixes x.
   const sim::FloorPlan hall = sim::testing::MakeRoom(30, 4);
   const auto [ref, cur] = TwoScans(hall, Pose2{15.0, 2.5, M_PI / 2}, Pose2{0.1, 0.0, 0.05});
-  const ScanAlignment a = AlignScans(ref, cur, Pose2{0.1, 0.08, 0.02});  // 8 cm along, 0.03 rad off
+  ScanMatchOptions o;
+  o.mount = Pose2{0.12, 0.0, 0.0};
+  const ScanAlignment a = AlignScans(ref, cur, Pose2{0.1, 0.08, 0.02}, o);  // 8 cm along, 0.03 rad off
   ASSERT_TRUE(a.ok) << a.why;
   EXPECT_NEAR(a.T.theta, 0.05, 0.005);
   EXPECT_NEAR(a.T.x, 0.1, 0.01) << "towards the wall: known";
@@ -66,6 +70,38 @@ TEST(ScanMatching, AgainstALoneWallOnlyTheHeadingAndTheDistanceToItAreKnown) {
   // poorly known (not unknown: the normals from adjacent returns are noisy, scan_matching.cc).
   EXPECT_NEAR(a.T.y, 0.08, 0.03);
   EXPECT_GT(a.covariance(1, 1), 10 * a.covariance(0, 0));
+}
+
+TEST(ScanMatching, TurnsOnTheSpotAreMeasuredToAFewMilliradians) {
+  // Turning 0.25-0.35 rad (a keyframe's worth) from 15 headings, each with its own noise draw: the
+  // heading's error is what one row of 88 rays gives (about 0.004 rad rms: the lever arms along a wall
+  // are short), comparable to the gyro's over a keyframe interval, which is why scan matching only
+  // stands in where VO fails.
+  sim::FloorPlan room = sim::testing::MakeRoom(5, 4);
+  for (int r = 30; r < 50; ++r) {
+    for (int c = 60; c < 70; ++c) room.cells[static_cast<std::size_t>(r) * room.width + c] = sim::Cell::kOccupied;
+  }
+  double worst = 0, worst_untrimmed = 0, sum2 = 0;
+  int n = 0;
+  std::uint64_t seed = 0;
+  for (const double turn : {0.35, -0.35, 0.25}) {
+    for (const double yaw : {0.0, 0.8, 2.0, 3.5, 5.0}) {
+      const auto [ref, cur] = TwoScans(room, Pose2{2.0, 2.0, yaw}, Pose2{0.0, 0.0, turn}, ++seed);
+      ScanMatchOptions o;
+      o.mount = Pose2{0.12, 0.0, 0.0};
+      const ScanAlignment a = AlignScans(ref, cur, Pose2{0.0, 0.0, turn}, o);
+      o.fov_margin_rad = -10;  // every point paired
+      const ScanAlignment u = AlignScans(ref, cur, Pose2{0.0, 0.0, turn}, o);
+      if (a.ok) worst = std::max(worst, std::abs(a.T.theta - turn));
+      if (a.ok) sum2 += (a.T.theta - turn) * (a.T.theta - turn), ++n;
+      if (u.ok) worst_untrimmed = std::max(worst_untrimmed, std::abs(u.T.theta - turn));
+    }
+  }
+  std::printf("heading error over 15 turns: rms %.4f, worst %.4f rad (pairing every point: worst %.4f rad)\n",
+              std::sqrt(sum2 / std::max(n, 1)), worst, worst_untrimmed);
+  EXPECT_LT(std::sqrt(sum2 / std::max(n, 1)), 0.006);
+  EXPECT_EQ(n, 15) << "every turn aligned";
+  EXPECT_LT(worst, 0.015);
 }
 
 TEST(ScanMatching, RefusesTooFewReturns) {
@@ -186,7 +222,7 @@ void RelativeError(const std::vector<double>& dist, const std::vector<Pose2>& es
 // `use_features`: camera frames at all (else wheels + gyro only); `see_features`: with their features
 // (false: a camera that sees none, only the depth rows).
 DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool perfect_gyro = false,
-                  bool scan_matching = true, bool see_features = true) {
+                  bool scan_matching = false, bool see_features = true) {
   const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
   sim::SimOptions so;
   so.seed = seed;
@@ -287,17 +323,17 @@ class VioDrift : public ::testing::TestWithParam<std::int64_t> {};
 TEST_P(VioDrift, InTheHomeItStaysBelowThreePercentOfTheDistance) {
   const DriftResult with = Drive(true, 200.0, GetParam());
   const DriftResult without = Drive(false, 200.0, GetParam());
-  const DriftResult features_only = Drive(true, 200.0, GetParam(), false, /*scan_matching=*/false);
+  const DriftResult scans = Drive(true, 200.0, GetParam(), false, /*scan_matching=*/true);
   std::printf(
       "VIO: %.1f m travelled, final error %.3f m (%.2f%%), max %.3f m, heading %.4f rad; %lu VO updates, "
       "%lu too few matches, %lu gated; %lu depth scan updates, %lu failed, %lu gated; %zu keyframes\n",
       with.distance_m, with.final_error_m, 100 * with.final_error_m / with.distance_m, with.max_error_m,
       with.heading_error_rad, static_cast<unsigned long>(with.stats.vo_updates),
       static_cast<unsigned long>(with.stats.vo_too_few_matches), static_cast<unsigned long>(with.stats.vo_gated),
-      static_cast<unsigned long>(with.stats.scan_updates), static_cast<unsigned long>(with.stats.scan_failed),
-      static_cast<unsigned long>(with.stats.scan_gated), with.keyframes);
-  std::printf("without depth scan matching, per 10 m: %.3f m (%.2f%%) and %.4f rad\n", features_only.rpe10_m,
-              100 * features_only.rpe10_m / 10.0, features_only.rpe10_rad);
+      static_cast<unsigned long>(scans.stats.scan_updates), static_cast<unsigned long>(scans.stats.scan_failed),
+      static_cast<unsigned long>(scans.stats.scan_gated), with.keyframes);
+  std::printf("with depth scan matching (scan_matching: true), per 10 m: %.3f m (%.2f%%) and %.4f rad\n", scans.rpe10_m,
+              100 * scans.rpe10_m / 10.0, scans.rpe10_rad);
   std::printf("per 10 m of travel: VIO %.3f m (%.2f%%) and %.4f rad; wheels + gyro %.3f m (%.2f%%) and %.4f rad\n",
               with.rpe10_m, 10 * with.rpe10_m, with.rpe10_rad, without.rpe10_m, 10 * without.rpe10_m,
               without.rpe10_rad);
