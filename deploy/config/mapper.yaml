@@ -7,3 +7,4 @@ map:
   move_epsilon_m: 0.005      # keyframes moving less than this do not re-render
 publish_period_s: 1.0
 export_stem: ""              # <stem>.pgm + <stem>.yaml when the process ends
+export_period_s: 30          # ... and every 30 s (component clock) while the map changes; 0: only at the end

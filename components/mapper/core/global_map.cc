@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "components/common/core/errors.h"
@@ -147,8 +148,11 @@ std::optional<GridData> GlobalMap::Render(bool force) {
 }
 
 void ExportMapServer(const GridData& grid, const std::string& stem, const MapperOptions& options) {
+  // Each file written beside its final name and renamed over it: a reader (or a process that dies
+  // mid-export) never leaves half a map.
   const std::string pgm = stem + ".pgm", yaml = stem + ".yaml";
-  std::ofstream img(pgm, std::ios::binary);
+  const std::string pgm_tmp = pgm + ".tmp", yaml_tmp = yaml + ".tmp";
+  std::ofstream img(pgm_tmp, std::ios::binary);
   if (!img) throw common::InputError(pgm, "", "cannot write file");
   img << "P5\n# ralc mapper\n" << grid.width << ' ' << grid.height << "\n255\n";
   // PGM rows run from the top: the highest y first.
@@ -163,8 +167,9 @@ void ExportMapServer(const GridData& grid, const std::string& stem, const Mapper
       img.put(static_cast<char>(px));
     }
   }
+  img.close();
   if (!img) throw common::InputError(pgm, "", "write failed");
-  std::ofstream y(yaml);
+  std::ofstream y(yaml_tmp);
   if (!y) throw common::InputError(yaml, "", "cannot write file");
   const auto slash = pgm.find_last_of('/');
   y << "image: " << (slash == std::string::npos ? pgm : pgm.substr(slash + 1)) << "\n"
@@ -174,7 +179,10 @@ void ExportMapServer(const GridData& grid, const std::string& stem, const Mapper
     << "negate: 0\n"
     << "occupied_thresh: " << options.occupied_threshold << "\n"
     << "free_thresh: " << options.free_threshold << "\n";
+  y.close();
   if (!y) throw common::InputError(yaml, "", "write failed");
+  if (std::rename(pgm_tmp.c_str(), pgm.c_str()) != 0) throw common::InputError(pgm, "", "cannot rename into place");
+  if (std::rename(yaml_tmp.c_str(), yaml.c_str()) != 0) throw common::InputError(yaml, "", "cannot rename into place");
 }
 
 }  // namespace ralc::mapper

@@ -20,6 +20,9 @@ const common::config::Schema<MapperNodeOptions>& MapperNodeOptions::Schema() {
                  "mapping/global_map at most this often (when it changed)", Range<double>{0.05, 600.0})
           .Field("export_stem", &MapperNodeOptions::export_stem,
                  "write <stem>.pgm and <stem>.yaml (map_server) when the process ends")
+          .Field("export_period_s", &MapperNodeOptions::export_period_s,
+                 "with export_stem: also every this long while the map changes (0: only at the end)",
+                 Range<double>{0.0, 86400.0})
           .Choice("pose_source", &MapperNodeOptions::pose_source,
                   "submaps at the pose graph's poses, or at the ground truth's (the evaluation's reference map)",
                   {"pose_graph", "ground_truth"})
@@ -132,12 +135,25 @@ void MapperNode::ResolvePending() {
 }
 
 void MapperNode::OnTimer() {
-  if (options_.pose_source == "ground_truth") return;  // the reference is only exported
+  const common::TimeNs now = ctx_.Now();
+  const bool export_due = !options_.export_stem.empty() && options_.export_period_s > 0 &&
+                          (!last_export_ns_ || now - *last_export_ns_ >= common::SecondsToNs(options_.export_period_s));
+  const bool reference = options_.pose_source == "ground_truth";
+  if (reference && !export_due) return;  // the reference renders only to be exported
   const auto g = map_.Render();
   if (!g) return;
   ++renders_;
+  if (export_due) {
+    try {
+      ExportMapServer(*g, options_.export_stem, options_.map);
+    } catch (const std::exception& e) {
+      ctx_.log().warn("periodic export failed: {}", e.what());
+    }
+    last_export_ns_ = now;
+  }
+  if (reference) return;
   ralc_msgs::OccupancyGrid m;
-  m.header().stamp_ns(ctx_.Now());
+  m.header().stamp_ns(now);
   m.header().frame_id("map");
   m.header().seq(seq_++);
   m.resolution_m(static_cast<float>(g->resolution_m));

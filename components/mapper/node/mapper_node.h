@@ -6,6 +6,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "components/common/runtime/node_context.h"
@@ -17,6 +18,9 @@ struct MapperNodeOptions {
   MapperOptions map;
   double publish_period_s = 1.0;
   std::string export_stem;  // <stem>.pgm + <stem>.yaml when the process ends ("": not written)
+  // ... and every this long (component clock) while the map changes (0: only at the end), so that a
+  // process that dies leaves its map (Fast DDS 2.9 aborted a mapper once at a run's end).
+  double export_period_s = 30.0;
   // Where the submaps are placed: "pose_graph" (slam/pose_graph, the map frame) or "ground_truth" (the
   // simulator's pose at each keyframe's stamp, the plan frame): the latter is the evaluation's reference
   // map of the same run (docs/evaluation.md); it does not publish mapping/global_map.
@@ -50,6 +54,7 @@ class MapperNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::Keyframe>> keyframe_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseStamped2D>> truth_sub_;
   void ResolvePending();
+  std::optional<common::TimeNs> last_export_ns_;  // the last periodic export
 };
 
 }  // namespace ralc::mapper

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -106,6 +107,14 @@ TEST(GlobalMap, ExportsMapServerFiles) {
   EXPECT_NE(ss.str().find("image: map.pgm"), std::string::npos);
   EXPECT_NE(ss.str().find("resolution: 0.05"), std::string::npos);
   EXPECT_NE(ss.str().find("origin: [0, -0.5, 0.0]"), std::string::npos) << ss.str();
+  // Written beside and renamed into place: nothing half-written stays behind, and exporting again
+  // replaces the files.
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/map.pgm.tmp"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/map.yaml.tmp"));
+  const auto size = std::filesystem::file_size(dir.path() + "/map.pgm");
+  ExportMapServer(g, dir.path() + "/map", MapperOptions{});
+  EXPECT_EQ(std::filesystem::file_size(dir.path() + "/map.pgm"), size);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/map.pgm.tmp"));
   EXPECT_THROW(ExportMapServer(g, "/nonexistent/dir/map", MapperOptions{}), common::InputError);
 }
 
