@@ -1,0 +1,11 @@
+# components/pgs_planner: the pose-graph-stabilizing tour (paper, "Region refinement"): the convex hull
+# of the keyframe positions (QuickHull), traversed clockwise then counter-clockwise.
+ralc_add_core_library(ralc_pgs_planner_core
+  SOURCES core/quickhull.cc core/pgs_planner.cc
+  DEPS ralc_common_core)
+
+if(RALC_BUILD_TESTS)
+  ralc_add_test(pgs_planner_core_test
+    SOURCES test/pgs_planner_test.cc
+    DEPS ralc_pgs_planner_core)
+endif()
