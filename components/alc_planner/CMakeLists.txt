@@ -1,7 +1,7 @@
 # components/alc_planner: active loop closure (paper, "Active Loop Closure"): the uncertainty reduction
 # of a hypothetical loop closure between the robot and a candidate.
 ralc_add_core_library(ralc_alc_planner_core
-  SOURCES core/uncertainty.cc
+  SOURCES core/uncertainty.cc core/candidates.cc
   DEPS ralc_common_core ralc_pose_graph_core)
 
 if(RALC_BUILD_TESTS)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "components/alc_planner/core/candidates.h"
 #include "components/alc_planner/core/uncertainty.h"
 
 namespace ralc::alc_planner {
@@ -73,6 +74,81 @@ TEST(UncertaintyReduction, GrowsWithTheDriftBetweenThePosesAndShrinksWithTheClos
   EXPECT_GT(loose, 0.0) << "any closure reduces the uncertainty: Delta U > 1";
   EXPECT_THROW(ComputeUncertaintyReduction(g.poses[11], g.poses[0], g.Joint(11, 0), Eigen::Matrix3d::Zero()),
                std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ralc::alc_planner
+
+namespace ralc::alc_planner {
+namespace {
+
+TEST(AlcCandidates, GroupFeatureRichKeyframesByPlaceAndHeading) {
+  std::vector<KeyframeInfo> kf;
+  // Near the origin facing east: four rich keyframes (the richest, id 3, seeds the group).
+  kf.push_back({1, Pose2{0.0, 0.0, 0.0}, 30});
+  kf.push_back({2, Pose2{0.3, 0.1, 0.1}, 25});
+  kf.push_back({3, Pose2{0.5, -0.2, -0.1}, 60});
+  kf.push_back({4, Pose2{0.8, 0.0, 0.2}, 40});
+  // The same place facing west: a place of its own for a forward camera.
+  kf.push_back({5, Pose2{0.2, 0.0, 3.1}, 35});
+  kf.push_back({6, Pose2{0.4, 0.1, -3.1}, 35});
+  kf.push_back({7, Pose2{0.1, 0.2, 3.0}, 30});
+  // Elsewhere: two rich keyframes only (too few), and poor ones (too few features).
+  kf.push_back({8, Pose2{5.0, 0.0, 0.0}, 50});
+  kf.push_back({9, Pose2{5.2, 0.0, 0.0}, 50});
+  for (std::uint64_t i = 10; i < 15; ++i) kf.push_back({i, Pose2{-4.0, 0.1 * i, 0.0}, 5});
+  const auto c = BuildCandidates(kf, CandidateOptions{});
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].keyframe_id, 3u);
+  EXPECT_EQ(c[0].members.size(), 4u);
+  EXPECT_DOUBLE_EQ(c[0].richness, (30 + 25 + 60 + 40) / 4.0);
+  EXPECT_EQ(c[1].members.size(), 3u);
+  EXPECT_NEAR(std::abs(c[1].pose.theta), 3.1, 0.11);
+}
+
+TEST(AlcTarget, TradesUncertaintyReductionAgainstTravelAndSkipsWhatItCannotUse) {
+  // Four candidates; the robot at the origin. Joint covariances: robot and candidate uncorrelated, the
+  // candidate's uncertainty growing with its sigma (an old, drifted place has a larger one).
+  const Pose2 robot{0, 0, 0};
+  std::vector<Candidate> cands(5);
+  cands[0] = {10, Pose2{3, 0, 0}, {10}, 40};    // near, moderately uncertain
+  cands[1] = {11, Pose2{12, 0, 0}, {11}, 40};   // far, very uncertain
+  cands[2] = {12, Pose2{0, 4, 0}, {12}, 40};    // unreachable
+  cands[3] = {13, Pose2{0.3, 0, 0}, {13}, 40};  // where the robot is
+  cands[4] = {14, Pose2{-6, 0, 0}, {14}, 40};   // outside the region
+  auto joint = [](std::uint64_t id) -> std::optional<Eigen::Matrix<double, 6, 6>> {
+    const double s = id == 10 ? 0.15 : 0.5;
+    Eigen::Matrix<double, 6, 6> j = Eigen::Matrix<double, 6, 6>::Zero();
+    j.diagonal() << 1e-4, 1e-4, 1e-5, s * s, s * s, 0.1 * s * s;
+    return j;
+  };
+  auto path = [](const Pose2& p) -> std::optional<double> {
+    if (p.y > 3) return std::nullopt;
+    return std::hypot(p.x, p.y) * 1.2;
+  };
+  auto inside = [](const Pose2& p) { return p.x > -5; };
+  TargetOptions o;
+  TargetChoice c = SelectTarget(cands, robot, joint, path, inside, o);
+  ASSERT_TRUE(c.target);
+  EXPECT_EQ(c.evaluated.size(), 2u);
+  EXPECT_EQ(c.skipped.size(), 3u);
+  EXPECT_EQ(c.target->candidate.keyframe_id, 11u) << "the far one reduces far more";
+  EXPECT_TRUE(c.active);
+  // Travel weighs more: the near one wins.
+  o.distance_weight = 1.0;
+  c = SelectTarget(cands, robot, joint, path, inside, o);
+  ASSERT_TRUE(c.target);
+  EXPECT_EQ(c.target->candidate.keyframe_id, 10u);
+  // A threshold above the target's Delta U: a target, but the planner stays inactive.
+  o.du_threshold = c.target->delta_u + 1;
+  c = SelectTarget(cands, robot, joint, path, inside, o);
+  EXPECT_FALSE(c.active);
+  // The reasons say which and why.
+  std::string all;
+  for (const auto& s : c.skipped) all += s + "; ";
+  EXPECT_NE(all.find("12: unreachable"), std::string::npos) << all;
+  EXPECT_NE(all.find("13: the robot is there"), std::string::npos) << all;
+  EXPECT_NE(all.find("14: outside the region"), std::string::npos) << all;
 }
 
 }  // namespace
