@@ -26,6 +26,7 @@
 
 #include "components/common/core/clock.h"
 #include "components/common/core/config.h"
+#include "components/common/core/depth_row.h"
 #include "components/grid/core/costmap.h"
 #include "components/grid/core/occupancy_grid.h"
 #include "components/pose_graph/core/se2.h"
@@ -102,16 +103,10 @@ struct Status {
   std::string message;
 };
 
-// One row of a depth camera: ray i at angle_min_rad + i * angle_increment_rad in the sensor frame, ranges
-// in metres; +inf: no return within range_max_m, NaN: no valid reading.
-struct DepthScan {
-  double angle_min_rad = 0;
-  double angle_increment_rad = 0;
-  double range_min_m = 0;
-  double range_max_m = 0;
-  std::vector<float> ranges;
-  Pose2 mount;           // T_base_sensor
-  TimeNs stamp_ns = -1;  // when it was taken (the near-field guard places it by the pose then); -1: now
+// One row of a depth camera (common::DepthRow) with the camera's mount; stamp_ns -1: taken now.
+struct DepthScan : common::DepthRow {
+  DepthScan() { stamp_ns = -1; }  // when it was taken (the near-field guard places it by the pose then)
+  Pose2 mount;                    // T_base_sensor
 };
 
 class Navigator {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "components/common/core/topics.h"
+#include "components/common/dds/sensor_conversion.h"
 
 namespace ralc::navigator {
 
@@ -76,17 +77,14 @@ NavigatorNode::NavigatorNode(runtime::NodeContext& ctx, const NavigatorNodeOptio
     if (const auto p = pose_.T_map_base()) navigator_.SetPose(*p, ctx_.Now(), pose_.stamp_ns());
   });
   depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
+    auto row = dds::ToDepthRow(m);
+    if (!row) return;
     DepthScan s;
-    s.angle_min_rad = m.angle_min_rad();
-    s.angle_increment_rad = m.angle_increment_rad();
-    s.range_min_m = m.range_min_m();
-    s.range_max_m = m.range_max_m();
-    s.ranges = m.ranges();
+    static_cast<common::DepthRow&>(s) = std::move(*row);
     s.mount = Pose2{options_.depth_mount[0], options_.depth_mount[1], options_.depth_mount[2]};
-    s.stamp_ns = m.header().stamp_ns();
-    if (!std::isfinite(s.angle_min_rad) || !std::isfinite(s.angle_increment_rad) || s.ranges.size() > 100000) return;
     navigator_.SetDepth(s, ctx_.Now());
   });
+
   ctx_.AddTimer(1.0 / options_.control_rate_hz, [this] { OnControl(); });
 }
 

@@ -19,6 +19,7 @@
 
 #include "components/common/core/clock.h"
 #include "components/common/core/config.h"
+#include "components/common/core/depth_row.h"
 #include "components/grid/core/occupancy_grid.h"
 #include "components/pose_graph/core/se2.h"
 
@@ -46,14 +47,7 @@ struct SensingOptions {
   static const common::config::Schema<SensingOptions>& Schema();
 };
 
-struct Scan {
-  TimeNs stamp_ns = 0;
-  double angle_min_rad = 0;
-  double angle_increment_rad = 0;
-  double range_min_m = 0;
-  double range_max_m = 0;
-  std::vector<float> ranges;  // +inf: no return; NaN: invalid
-};
+using Scan = common::DepthRow;
 
 using Grid = grid::OccupancyGrid;
 

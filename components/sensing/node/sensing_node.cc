@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "components/common/core/topics.h"
+#include "components/common/dds/sensor_conversion.h"
 
 namespace ralc::sensing {
 
@@ -38,16 +39,9 @@ SensingNode::SensingNode(runtime::NodeContext& ctx, const SensingNodeOptions& op
     Publish(true);
   });
   depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
-    Scan s;
-    s.stamp_ns = m.header().stamp_ns();
-    s.angle_min_rad = m.angle_min_rad();
-    s.angle_increment_rad = m.angle_increment_rad();
-    s.range_min_m = m.range_min_m();
-    s.range_max_m = m.range_max_m();
-    s.ranges = m.ranges();
-    if (!std::isfinite(s.angle_min_rad) || !std::isfinite(s.angle_increment_rad) || s.ranges.size() > 100000) return;
-    builder_.AddScan(std::move(s));
+    if (auto s = dds::ToDepthRow(m)) builder_.AddScan(std::move(*s));
   });
+
   ctx_.AddTimer(options_.publish_period_s, [this] { Publish(true); });
 }
 

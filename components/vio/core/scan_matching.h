@@ -12,22 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "components/common/core/depth_row.h"
 #include "components/pose_graph/core/se2.h"
 
 namespace ralc::vio {
 
 using pose_graph::Pose2;
 
-// One row of a depth camera: ray i at angle_min_rad + i * angle_increment_rad in the sensor frame;
-// +inf: no return within range_max_m, NaN: no valid reading.
-struct DepthRow {
-  std::int64_t stamp_ns = 0;
-  double angle_min_rad = 0;
-  double angle_increment_rad = 0;
-  double range_min_m = 0;
-  double range_max_m = 0;
-  std::vector<float> ranges;
-};
+using DepthRow = common::DepthRow;
 
 // Range noise sigma(r) = base + quad * r^2 (the simulator's depth camera model).
 struct DepthNoise {

@@ -5,6 +5,7 @@
 
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
+#include "components/common/dds/sensor_conversion.h"
 
 namespace ralc::vio {
 
@@ -69,17 +70,9 @@ VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
     // The depth row of each camera frame (same stamp). Under lockstep it is delivered before the frame's
     // features (topic order); running free, a row that comes late is not used.
     depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
-      DepthRow row;
-      row.stamp_ns = m.header().stamp_ns();
-      row.angle_min_rad = m.angle_min_rad();
-      row.angle_increment_rad = m.angle_increment_rad();
-      row.range_min_m = m.range_min_m();
-      row.range_max_m = m.range_max_m();
-      row.ranges = m.ranges();
-      if (!std::isfinite(row.angle_min_rad) || !std::isfinite(row.angle_increment_rad) || row.ranges.size() > 100000) {
-        return;
-      }
-      depth_rows_.push_back(std::move(row));
+      auto row = dds::ToDepthRow(m);
+      if (!row) return;
+      depth_rows_.push_back(std::move(*row));
       while (depth_rows_.size() > kDepthRowsKept) depth_rows_.pop_front();
     });
   }

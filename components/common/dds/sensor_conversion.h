@@ -1,0 +1,16 @@
+#pragma once
+
+// Sensor messages into the cores' types, validated once for every subscriber.
+
+#include <optional>
+
+#include "components/common/core/depth_row.h"
+#include "idl/ralc_msgs.h"
+
+namespace ralc::dds {
+
+// The row of a sensors/depth message; nullopt when its angles are not finite or it holds more than
+// 100,000 rays (bad data, rejected rather than processed).
+std::optional<common::DepthRow> ToDepthRow(const ralc_msgs::DepthScan& m);
+
+}  // namespace ralc::dds
