@@ -308,17 +308,20 @@ VioEstimator::VoResult VioEstimator::MeasureAgainst(int clone, const FeatureFram
       MatchAndAlign(reference.features, frame.features, predicted, MountPose(options_.camera_mount), noise, gate, ao);
   if (!fa.ok) return VoResult::kTooFewMatches;
   const Eigen::Matrix3d R = options_.vo_covariance_scale * fa.covariance;
-  return UpdateRelative(fa.T_base, predicted, H, R) ? VoResult::kUpdated : VoResult::kGated;
+  const Eigen::Vector3d y(fa.T_base.x - predicted.x, fa.T_base.y - predicted.y,
+                          WrapAngle(fa.T_base.theta - predicted.theta));
+  return GatedUpdate<3>(y, H, R, options_.vo_gate_chi2) ? VoResult::kUpdated : VoResult::kGated;
 }
 
-bool VioEstimator::UpdateRelative(const Pose2& z, const Pose2& predicted, const Eigen::Matrix<double, 3, kN>& H,
-                                  const Eigen::Matrix3d& R) {
-  const Eigen::Vector3d y(z.x - predicted.x, z.y - predicted.y, WrapAngle(z.theta - predicted.theta));
-  const Eigen::Matrix3d S = H * P_ * H.transpose() + R;
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+template <int D>
+bool VioEstimator::GatedUpdate(const Eigen::Matrix<double, D, 1>& y, const Eigen::Matrix<double, D, kN>& H,
+                               const Eigen::Matrix<double, D, D>& R, double gate_chi2) {
+  using MatD = Eigen::Matrix<double, D, D>;
+  const MatD S = H * P_ * H.transpose() + R;
+  const Eigen::LDLT<MatD> ldlt(S);
   const double m2 = y.dot(ldlt.solve(y));
-  if (!(m2 <= options_.vo_gate_chi2)) return false;
-  const Eigen::Matrix<double, kN, 3> K = P_ * H.transpose() * ldlt.solve(Eigen::Matrix3d::Identity());
+  if (!(m2 <= gate_chi2)) return false;
+  const Eigen::Matrix<double, kN, D> K = P_ * H.transpose() * ldlt.solve(MatD::Identity());
   x_ += K * y;
   for (const int i : {kP, kC, kK}) x_(i + 2) = WrapAngle(x_(i + 2));
   const StateCov IKH = StateCov::Identity() - K * H;
@@ -341,20 +344,12 @@ void VioEstimator::ApplyScan(const FeatureFrame& frame) {
   // corridor the translation is constrained only by the normals' noise (scan_matching.cc), which as
   // information made the odometry overconfident there (Explore-Bench corridor mIoU 0.88 -> 0.71 with the
   // full 3-dof update).
-  const double y = WrapAngle(a.T.theta - predicted.theta);
-  const Eigen::Matrix<double, 1, kN> h = H.row(2);
-  const double r = options_.scan_covariance_scale * a.covariance(2, 2);
-  const double S = (h * P_ * h.transpose())(0, 0) + r;
-  if (!(y * y / S <= kHeadingGateChi2)) {
+  const Eigen::Matrix<double, 1, 1> y(WrapAngle(a.T.theta - predicted.theta));
+  const Eigen::Matrix<double, 1, 1> r(options_.scan_covariance_scale * a.covariance(2, 2));
+  if (!GatedUpdate<1>(y, H.row(2), r, kHeadingGateChi2)) {
     ++stats_.scan_gated;
     return;
   }
-  const Eigen::Matrix<double, kN, 1> K = P_ * h.transpose() / S;
-  x_ += K * y;
-  for (const int i : {kP, kC, kK}) x_(i + 2) = WrapAngle(x_(i + 2));
-  const StateCov IKH = StateCov::Identity() - K * h;
-  P_ = IKH * P_ * IKH.transpose() + r * K * K.transpose();
-  P_ = 0.5 * (P_ + P_.transpose());
   ++stats_.scan_updates;
 }
 

@@ -159,10 +159,11 @@ class VioEstimator {
   VoResult MeasureAgainst(int clone, const FeatureFrame& reference, const FeatureFrame& frame);
   // Depth scan matching of `frame` against the keyframe's scan; updates on success.
   void ApplyScan(const FeatureFrame& frame);
-  // The EKF update with a measurement z of the pose relative to `clone` (predicted `predicted`, Jacobian
-  // H) with covariance R; false when the Mahalanobis gate rejects it.
-  bool UpdateRelative(const Pose2& z, const Pose2& predicted, const Eigen::Matrix<double, 3, kN>& H,
-                      const Eigen::Matrix3d& R);
+  // The EKF update with innovation y (D measured dimensions, Jacobian H over the state, noise R), Joseph
+  // form; false when the Mahalanobis distance of y exceeds gate_chi2 (then nothing changes).
+  template <int D>
+  bool GatedUpdate(const Eigen::Matrix<double, D, 1>& y, const Eigen::Matrix<double, D, kN>& H,
+                   const Eigen::Matrix<double, D, D>& R, double gate_chi2);
   void CloneInto(int index);  // state and covariance of the current pose into the clone at `index`
   // After keyframe `kf` (cloned into kK): the pose block restarts, exactly known relative to it (see the .cc).
   void RestartAtKeyframe(const KeyframeData& kf);
