@@ -8,6 +8,7 @@
 
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
+#include "components/common/runtime/lockstep_client.h"
 #include "sim_bridge/node/conversions.h"
 
 namespace ralc::sim {
@@ -169,28 +170,16 @@ void SimBridgeNode::PublishClock(std::uint64_t tick, common::TimeNs t) {
   // acks (each lockstep component processes all of it, in one order, before its timers of this tick).
   // Topics advertised with nothing sent yet are named too (`none`): what arrives on them is held.
   std::map<std::string, std::uint64_t> marks;
-  std::set<std::string> empty;
+  std::set<std::string> advertised;
   for (const auto& [topic, next] : seq_) marks[topic] = next - 1;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [name, a] : acks_) {
       for (const auto& [topic, seq] : a.published) marks[topic] = std::max(marks[topic], seq);
-      empty.insert(a.advertised.begin(), a.advertised.end());
+      advertised.insert(a.advertised.begin(), a.advertised.end());
     }
   }
-  for (const auto& [topic, last] : marks) {
-    ralc_msgs::TopicWatermark w;
-    w.topic(topic);
-    w.last_seq(last);
-    c.watermarks().push_back(w);
-  }
-  for (const auto& topic : empty) {
-    if (marks.count(topic) != 0) continue;
-    ralc_msgs::TopicWatermark w;
-    w.topic(topic);
-    w.none(true);
-    c.watermarks().push_back(w);
-  }
+  c.watermarks(runtime::Watermarks(marks, advertised));
   clock_pub_->Write(c);
 }
 

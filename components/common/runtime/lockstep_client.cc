@@ -9,6 +9,25 @@
 
 namespace ralc::runtime {
 
+std::vector<ralc_msgs::TopicWatermark> Watermarks(const std::map<std::string, std::uint64_t>& last,
+                                                  const std::set<std::string>& advertised) {
+  std::vector<ralc_msgs::TopicWatermark> out;
+  for (const auto& [topic, seq] : last) {
+    ralc_msgs::TopicWatermark w;
+    w.topic(topic);
+    w.last_seq(seq);
+    out.push_back(w);
+  }
+  for (const auto& topic : advertised) {
+    if (last.count(topic) != 0) continue;
+    ralc_msgs::TopicWatermark w;
+    w.topic(topic);
+    w.none(true);
+    out.push_back(w);
+  }
+  return out;
+}
+
 LockstepClient::LockstepClient(std::string name, dds::Participant& participant, common::ManualClock& clock,
                                TimerService& timers, std::shared_ptr<dds::Strand> strand)
     : name_(std::move(name)), clock_(clock), timers_(timers), strand_(std::move(strand)) {
@@ -145,19 +164,7 @@ void LockstepClient::SendAck(std::uint64_t tick) {
   ralc_msgs::LockstepAck ack;
   ack.component_name(name_);
   ack.tick(tick);
-  for (const auto& [topic, seq] : published_) {
-    ralc_msgs::TopicWatermark w;
-    w.topic(topic);
-    w.last_seq(seq);
-    ack.published().push_back(w);
-  }
-  for (const auto& topic : advertised_) {
-    if (published_.count(topic) != 0) continue;
-    ralc_msgs::TopicWatermark w;
-    w.topic(topic);
-    w.none(true);
-    ack.published().push_back(w);
-  }
+  ack.published(Watermarks(published_, advertised_));
   ack_pub_->Write(ack);
 }
 

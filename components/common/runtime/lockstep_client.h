@@ -15,6 +15,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "components/common/core/clock.h"
 #include "components/common/dds/pubsub.h"
@@ -23,6 +24,11 @@
 namespace ralc::runtime {
 
 class TimerService;
+
+// The watermarks of `last` (topic -> last seq) and, marked `none`, of the `advertised` topics not in it:
+// what an ack's `published` and a tick's `watermarks` carry (docs/lockstep.md).
+std::vector<ralc_msgs::TopicWatermark> Watermarks(const std::map<std::string, std::uint64_t>& last,
+                                                  const std::set<std::string>& advertised);
 
 class LockstepClient {
  public:
