@@ -69,6 +69,14 @@ ralc_add_test(explore_multiprocess_test
   TIMEOUT 300
   DOMAIN 85)
 
+# R-ALC end to end: ralc against alcv2 on two_rooms (issue #7).
+ralc_add_test(ralc_scenario_test
+  SOURCES ralc_scenario_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 600
+  DOMAIN 15)
+
 # `ralc bench sim` end to end, short.
 ralc_add_test(bench_sim_smoke_test
   SOURCES bench_sim_smoke_test.cc

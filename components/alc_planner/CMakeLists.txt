@@ -9,3 +9,8 @@ if(RALC_BUILD_TESTS)
     SOURCES test/alc_planner_test.cc
     DEPS ralc_alc_planner_core)
 endif()
+
+ralc_add_library(ralc_alc_planner_node
+  SOURCES node/alc_node.cc
+  DEPS ralc_alc_planner_core ralc_grid_core ralc_map_inputs ralc_runtime)
+ralc_add_executable(ralc_alc_planner SOURCES alc_planner_main.cc DEPS ralc_alc_planner_node)

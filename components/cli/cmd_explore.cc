@@ -46,7 +46,8 @@ struct ExploreFlags {
   int domain = -1;
   std::string profile;
   bool verbose = false;
-  bool composed = false;  // every node in one process (ralc_container) instead of one process each
+  bool composed = false;          // every node in one process (ralc_container) instead of one process each
+  std::vector<std::string> sets;  // PROCESS.KEY=VALUE: a config override for one process of the stack
 };
 
 // Where the component configs are: $RALC_CONFIG_DIR, the installed share/ralc/config, or the sources.
@@ -73,6 +74,9 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
   std::ostringstream y;
   auto process = [&](const std::string& name, const std::string& component, const std::string& config,
                      std::vector<std::string> sets, bool shutdown_on_exit = false) {
+    for (const auto& s : f.sets) {
+      if (s.rfind(name + ".", 0) == 0) sets.push_back(s.substr(name.size() + 1));
+    }
     y << "  - name: " << name << "\n    component: " << component << "\n    config: " << Quote(cfg + "/" + config)
       << "\n    args: [";
     bool first = true;
@@ -99,6 +103,23 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
           {"pose_source=ground_truth", "export_stem=" + dir + "/reference/map",
            "keyframes_csv=" + dir + "/reference/keyframes.csv"});
   process("frontier_planner", "frontier_planner", "frontier_planner.yaml", {});
+  // The R-ALC pieces by method (docs/exploration.md): regions for ralc and ralc-nomarg, ALC and PGS for
+  // every method but plain frontier.
+  const bool regions = f.method == "ralc" || f.method == "ralc-nomarg";
+  const bool alc = f.method != "frontier";
+  std::string planners = "frontier_planner";
+  if (regions) {
+    process("region_manager", "region_manager", "region_manager.yaml",
+            {"regions.marginalize=" + std::string(f.method == "ralc" ? "true" : "false"),
+             "report_json=" + dir + "/regions.json"});
+    planners += ", region_manager";
+  }
+  if (alc) {
+    process("alc_planner", "alc_planner", "alc_planner.yaml",
+            {"restrict_to_region=" + std::string(regions ? "true" : "false")});
+    process("pgs_planner", "pgs_planner", "pgs_planner.yaml", {});
+    planners += ", alc_planner, pgs_planner";
+  }
   process("navigator", "navigator", "navigator.yaml", {});
   process("explorer", "explorer", "explorer.yaml",
           {"explorer.method=" + f.method, "report_json=" + dir + "/explorer.json"}, true);
@@ -106,9 +127,8 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
       "plan=" + plan_arg, "sim.seed=" + std::to_string(f.seed), "max_sim_time_s=" + std::to_string(f.timeout_s),
       "ground_truth_csv=" + dir + "/ground_truth.csv", "report_json=" + dir + "/sim_bridge.json"};
   if (lockstep) {
-    sim.push_back(
-        "lockstep.components=[vio, sensing, pose_graph, mapper, reference_mapper, frontier_planner, navigator, "
-        "explorer]");
+    sim.push_back("lockstep.components=[vio, sensing, pose_graph, mapper, reference_mapper, " + planners +
+                  ", navigator, explorer]");
   } else {
     sim.push_back("lockstep.enabled=false");
     sim.push_back("real_time_factor=" + std::to_string(f.rtf));
@@ -207,18 +227,37 @@ int RunExplore(ExploreFlags flags) {
   std::string dir, plan_arg;
   sim::FloorPlan plan;
   try {
-    if (flags.method != "frontier") {
-      throw common::InputError("", "--method", "'" + flags.method + "': only 'frontier' exists so far");
+    if (flags.method != "frontier" && flags.method != "ralc" && flags.method != "ralc-nomarg" &&
+        flags.method != "alcv2") {
+      throw common::InputError("", "--method",
+                               "'" + flags.method + "': expected one of ralc, ralc-nomarg, alcv2, frontier");
     }
     if (!(flags.timeout_s >= 0)) throw common::InputError("", "--timeout", "must be >= 0 (0: from the plan's size)");
+    for (const auto& s : flags.sets) {
+      const auto dot = s.find('.'), eq = s.find('=');
+      if (dot == std::string::npos || eq == std::string::npos || dot > eq || dot == 0) {
+        throw common::InputError(
+            "", "--set", "'" + s + "': expected PROCESS.KEY=VALUE (e.g. explorer.explorer.no_frontier_cycles=5)");
+      }
+      const std::string name = s.substr(0, dot);
+      std::vector<std::string> names = {"vio",       "sensing",          "pose_graph",
+                                        "mapper",    "reference_mapper", "frontier_planner",
+                                        "navigator", "explorer",         "sim_bridge"};
+      if (flags.method == "ralc" || flags.method == "ralc-nomarg") names.push_back("region_manager");
+      if (flags.method != "frontier") names.insert(names.end(), {"alc_planner", "pgs_planner"});
+      if (std::find(names.begin(), names.end(), name) == names.end()) {
+        throw common::InputError("", "--set", "'" + s + "': no process '" + name + "' in a " + flags.method + " run");
+      }
+    }
     plan = sim::LoadPlan(flags.plan, sim::DefaultPlansDir());
     if (flags.timeout_s == 0) flags.timeout_s = AutoTimeout(plan);
     // A file plan by absolute path (the processes run elsewhere); a built-in one by name.
     plan_arg = fs::exists(flags.plan) ? fs::absolute(flags.plan).string() : flags.plan;
     fs::create_directories(flags.out + "/reference");
     dir = fs::canonical(flags.out).string();
-    for (const char* stale : {"metrics.json", "map.pgm", "map.yaml", "map.png", "keyframes.csv", "pose_graph.json",
-                              "explorer.json", "sim_bridge.json", "sensing.json", "ground_truth.csv", "odometry.csv"}) {
+    for (const char* stale :
+         {"metrics.json", "map.pgm", "map.yaml", "map.png", "keyframes.csv", "pose_graph.json", "explorer.json",
+          "sim_bridge.json", "sensing.json", "regions.json", "ground_truth.csv", "odometry.csv"}) {
       fs::remove(fs::path(dir) / stale);
     }
     {
@@ -349,6 +388,9 @@ int RunExplore(ExploreFlags flags) {
   metrics["wall_s"] = wall_s;
   metrics["collisions"] = simr.value("collisions", -1);
   metrics["regions_completed"] = explorer.value("regions_completed", 0);
+  metrics["alc_goals"] = explorer.value("alc_goals", 0);
+  metrics["pgs_goals"] = explorer.value("pgs_goals", 0);
+  metrics["region_tour_goals"] = explorer.value("region_tour_goals", nlohmann::json::array());
   metrics["finished"] = explorer.value("finished", false);
   metrics["returned_to_dock"] = explorer.value("returned_to_dock", false);
   std::string reason = explorer.value("reason", std::string("the explorer left no report"));
@@ -371,11 +413,13 @@ int RunExplore(ExploreFlags flags) {
   };
   std::printf(
       "[explore] %s: %s\n[explore] %.0f s sim in %.0f s wall; coverage %.1f%%, mIoU %.3f, mDTE %.3f m, ATE %.3f m "
-      "(odometry %.3f m), %.0f loop closures (%.0f false), %.0f collisions, %.0f keyframes, %.0f submaps\n"
+      "(odometry %.3f m), %.0f loop closures (%.0f false), %.0f collisions, %.0f of %.0f keyframes left, %.0f submaps, "
+      "%.0f regions\n"
       "[explore] -> %s/{metrics.json, map.png, map.pgm, map.yaml}\n",
       metrics["finished"].get<bool>() ? "finished" : "not finished", reason.c_str(), num("duration_s"), wall_s,
       100 * num("coverage"), num("miou"), num("mdte_m"), num("ate_m"), num("ate_odom_m"), num("loop_closures"),
-      num("false_closures"), num("collisions"), num("keyframes_final"), num("submaps"), dir.c_str());
+      num("false_closures"), num("collisions"), num("keyframes_final"), num("keyframes_created"), num("submaps"),
+      num("regions_completed"), dir.c_str());
   if (rc == 0 && !metrics["finished"].get<bool>()) rc = common::kExitFailure;
   return rc;
 }
@@ -389,7 +433,10 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--plan", flags->plan,
                   "Built-in plan (home, office, two_rooms) or a map_server .yaml / HouseExpo .json")
       ->capture_default_str();
-  cmd->add_option("--method", flags->method, "Exploration method (frontier)")->capture_default_str();
+  cmd->add_option("--method", flags->method,
+                  "Exploration method: ralc (regions, ALC, PGS, marginalization), ralc-nomarg (without "
+                  "marginalization), alcv2 (ALC + frontier over the whole map, global PGS), frontier (plain)")
+      ->capture_default_str();
   cmd->add_option("--seed", flags->seed, "Simulator seed (sensor noise, landmarks)")->capture_default_str();
   auto* lockstep = cmd->add_flag("--lockstep", flags->lockstep,
                                  "Lockstep with the simulator: reproducible, as fast as the slowest process (default)");
@@ -404,6 +451,9 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--domain", flags->domain, "DDS domain id (default: $RALC_DOMAIN_ID, else 0)");
   cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: localhost-only)");
   cmd->add_flag("-v,--verbose", flags->verbose, "The processes' output on the terminal instead of explore.log");
+  cmd->add_option("--set", flags->sets,
+                  "PROCESS.KEY=VALUE: override one key of a process's config (repeatable; e.g. "
+                  "region_manager.regions.size.w_max=6); the process's own --set rules apply");
   cmd->add_flag("--composed", flags->composed,
                 "Every component a node of one process (ralc_container) instead of a process of its own");
   cmd->callback([flags, &exit_code] { exit_code = RunExplore(*flags); });

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "components/alc_planner/node/alc_node.h"
 #include "components/common/core/errors.h"
 #include "components/common/runtime/component.h"
 #include "components/explorer/node/explorer_node.h"
@@ -18,7 +19,9 @@
 #include "components/launch/core/stack.h"
 #include "components/mapper/node/mapper_node.h"
 #include "components/navigator/node/navigator_node.h"
+#include "components/pgs_planner/node/pgs_node.h"
 #include "components/pose_graph/node/pose_graph_node.h"
+#include "components/region_manager/node/region_manager_node.h"
 #include "components/sensing/node/sensing_node.h"
 #include "components/vio/node/vio_node.h"
 #include "sim_bridge/core/bridge_options.h"
@@ -66,6 +69,9 @@ const std::map<std::string, Loader>& Registry() {
       {"frontier_planner", Plain<frontier::FrontierNode, frontier::FrontierNodeOptions>()},
       {"navigator", Plain<navigator::NavigatorNode, navigator::NavigatorNodeOptions>()},
       {"explorer", Plain<explorer::ExplorerNode, explorer::ExplorerNodeOptions>()},
+      {"region_manager", Plain<region_manager::RegionManagerNode, region_manager::RegionManagerNodeOptions>()},
+      {"alc_planner", Plain<alc_planner::AlcNode, alc_planner::AlcNodeOptions>()},
+      {"pgs_planner", Plain<pgs_planner::PgsNode, pgs_planner::PgsNodeOptions>()},
   };
   return registry;
 }

@@ -9,3 +9,8 @@ if(RALC_BUILD_TESTS)
     SOURCES test/pgs_planner_test.cc
     DEPS ralc_pgs_planner_core)
 endif()
+
+ralc_add_library(ralc_pgs_planner_node
+  SOURCES node/pgs_node.cc
+  DEPS ralc_pgs_planner_core ralc_map_inputs ralc_runtime)
+ralc_add_executable(ralc_pgs_planner SOURCES pgs_planner_main.cc DEPS ralc_pgs_planner_node)

@@ -1,10 +1,15 @@
-# components/region_manager: the exploration's regions (paper, "Region Definition").
+# components/region_manager: the exploration's regions (paper, "Region Definition", "Region Based Exploration").
 ralc_add_core_library(ralc_region_manager_core
-  SOURCES core/region.cc
+  SOURCES core/region.cc core/region_manager.cc
   DEPS ralc_common_core)
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(region_manager_core_test
-    SOURCES test/region_test.cc
+    SOURCES test/region_test.cc test/region_manager_test.cc
     DEPS ralc_region_manager_core)
 endif()
+
+ralc_add_library(ralc_region_manager_node
+  SOURCES node/region_manager_node.cc
+  DEPS ralc_region_manager_core ralc_map_inputs ralc_runtime)
+ralc_add_executable(ralc_region_manager SOURCES region_manager_main.cc DEPS ralc_region_manager_node)

@@ -58,8 +58,13 @@ inline constexpr TopicInfo kGlobalMap{"mapping/global_map", "ralc_msgs::Occupanc
 
 // Exploration.
 inline constexpr TopicInfo kRegions{"exploration/regions", "ralc_msgs::RegionArray", kQosLatched, "on change"};
-inline constexpr TopicInfo kProposals{"exploration/proposals", "ralc_msgs::PlannerProposal", kQosEvent,
-                                      "1 Hz per planner"};
+// One proposals topic per planner: lockstep watermarks count one publisher's messages per topic.
+inline constexpr TopicInfo kFrontierProposals{"exploration/proposals/frontier", "ralc_msgs::PlannerProposal", kQosEvent,
+                                              "1 Hz (discovery)"};
+inline constexpr TopicInfo kAlcProposals{"exploration/proposals/alc", "ralc_msgs::PlannerProposal", kQosEvent,
+                                         "1 Hz (discovery, methods with ALC)"};
+inline constexpr TopicInfo kPgsProposals{"exploration/proposals/pgs", "ralc_msgs::PlannerProposal", kQosEvent,
+                                         "1 Hz (refinement, global stabilization)"};
 inline constexpr TopicInfo kGoal{"exploration/goal", "ralc_msgs::ExplorationGoal", kQosLatched, "on decision"};
 inline constexpr TopicInfo kExplorationState{"exploration/state", "ralc_msgs::ExplorationState", kQosLatched, "1 Hz"};
 
@@ -95,7 +100,9 @@ inline constexpr TopicInfo kAllTopics[] = {kDepth,
                                            kSubmap,
                                            kGlobalMap,
                                            kRegions,
-                                           kProposals,
+                                           kFrontierProposals,
+                                           kAlcProposals,
+                                           kPgsProposals,
                                            kGoal,
                                            kExplorationState,
                                            kNavigationStatus,

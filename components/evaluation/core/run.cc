@@ -179,6 +179,9 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) 
       m["pgo_runs"] = pg->at("optimizations").get<double>();
       if (m["pgo_runs"] > 0) m["pgo_time_mean_ms"] = 1e3 * pg->at("total_optimization_s").get<double>() / m["pgo_runs"];
       m["keyframes_created"] = pg->at("keyframes").get<double>();
+      // keyframes.csv holds every keyframe (marginalized ones through their anchors): the graph's own
+      // count at the end is the report's.
+      if (pg->contains("nodes")) m["keyframes_final"] = pg->at("nodes").get<double>();
       if (!truth.empty()) {
         const auto s = JudgeClosures(closures, truth, options.closure_bounds);
         m["false_closures"] = static_cast<double>(s.false_closures);

@@ -10,7 +10,8 @@ using common::config::Range;
 const common::config::Schema<ExplorerOptions>& ExplorerOptions::Schema() {
   static const auto schema =
       common::config::Schema<ExplorerOptions>()
-          .Choice("method", &ExplorerOptions::method, "exploration method", {"frontier"})
+          .Choice("method", &ExplorerOptions::method, "exploration method",
+                  {"frontier", "ralc", "ralc-nomarg", "alcv2"})
           .Field("cycle_period_s", &ExplorerOptions::cycle_period_s, "planning cycle (sim time)",
                  Range<double>{0.05, 60})
           .Field("no_frontier_cycles", &ExplorerOptions::no_frontier_cycles,
@@ -27,7 +28,15 @@ const common::config::Schema<ExplorerOptions>& ExplorerOptions::Schema() {
                  Range<double>{0.1, 3600})
           .Field("look_around_steps", &ExplorerOptions::look_around_steps,
                  "turns on the spot at the dock at the start and the end, making one full turn (0: none)",
-                 Range<int>{0, 16});
+                 Range<int>{0, 16})
+          .Field("alc_tolerance_m", &ExplorerOptions::alc_tolerance_m, "ALC targets", Range<double>{0.05, 5})
+          .Field("pgs_tolerance_m", &ExplorerOptions::pgs_tolerance_m, "PGS hull vertices", Range<double>{0.05, 5})
+          .Field("planner_timeout_cycles", &ExplorerOptions::planner_timeout_cycles,
+                 "cycles without a fresh ALC or PGS proposal before that planner is taken as absent",
+                 Range<int>{1, 1000})
+          .Field("region_timeout_cycles", &ExplorerOptions::region_timeout_cycles,
+                 "cycles between regions without the region manager opening one before the exploration fails",
+                 Range<int>{1, 1000});
   return schema;
 }
 
@@ -35,9 +44,21 @@ const char* ToString(Phase p) {
   switch (p) {
     case Phase::kWaiting: return "waiting";
     case Phase::kExploring: return "exploring";
+    case Phase::kRefinement: return "refining";
+    case Phase::kStabilizing: return "stabilizing";
     case Phase::kReturning: return "returning";
     case Phase::kFinished: return "finished";
     case Phase::kFailed: return "failed";
+  }
+  return "?";
+}
+
+const char* ToString(Planner p) {
+  switch (p) {
+    case Planner::kNone: return "none";
+    case Planner::kFrontier: return "frontier";
+    case Planner::kAlc: return "alc";
+    case Planner::kPgs: return "pgs";
   }
   return "?";
 }
@@ -49,6 +70,13 @@ void Explorer::SetMapReceived(TimeNs) { have_map_ = true; }
 void Explorer::OnProposal(const FrontierProposal& p) {
   if (!proposal_ || p.cycle >= proposal_->cycle) proposal_ = p;
 }
+void Explorer::OnAlcProposal(const PlannerProposal& p) {
+  if (!alc_ || p.cycle >= alc_->cycle) alc_ = p;
+}
+void Explorer::OnPgsProposal(const PlannerProposal& p) {
+  if (!pgs_ || p.cycle >= pgs_->cycle) pgs_ = p;
+}
+void Explorer::SetActiveRegion(std::uint32_t id) { manager_region_ = id; }
 void Explorer::OnNavigation(const NavReport& r) {
   if (goal_ && r.goal_id == goal_->id) nav_ = r;
 }
@@ -59,8 +87,20 @@ void Explorer::Transition(Phase to, const std::string& why) {
   if (to == Phase::kFinished) state_.finished = true;
 }
 
-std::optional<Goal> Explorer::Send(const Pose2& target, double tolerance, bool to_dock, bool look_around) {
-  goal_ = Goal{next_goal_id_++, target, tolerance, to_dock, look_around};
+bool Explorer::Fresh(const std::optional<PlannerProposal>& p) const {
+  // Answers the previous cycle's request (or a newer one), and was computed after the last outcome.
+  return p && p->cycle + 2 >= state_.cycle && p->cycle >= outcome_cycle_;
+}
+
+std::optional<Goal> Explorer::Send(const Pose2& target, double tolerance, bool to_dock, bool look_around,
+                                   Planner source) {
+  goal_ = Goal{next_goal_id_++, target, tolerance, to_dock, look_around, source};
+  state_.active_planner = source;
+  if (source == Planner::kAlc) ++state_.alc_goals;
+  if (source == Planner::kPgs) {
+    ++state_.pgs_goals;
+    ++(state_.phase == Phase::kStabilizing ? state_.global_tour_goals : tour_goals_);
+  }
   nav_.reset();
   ++state_.goals_sent;
   state_.goal_id = goal_->id;
@@ -99,12 +139,14 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
   if (goal_ && nav_ && nav_->outcome != NavOutcome::kActive) {
     goal_done = true;
     nav_message = nav_->message;
+    outcome_cycle_ = state_.cycle;
+    const bool counts = !goal_->look_around && goal_->source != Planner::kAlc && goal_->source != Planner::kPgs;
     if (nav_->outcome == NavOutcome::kReached) {
       ++state_.goals_reached;
-      if (!goal_->look_around) consecutive_failures_ = 0;
+      if (counts) consecutive_failures_ = 0;
     } else {
       ++state_.goals_failed;
-      if (!goal_->look_around) ++consecutive_failures_;  // a turn that failed is skipped
+      if (counts) ++consecutive_failures_;  // a turn, an ALC target or a hull vertex that failed is skipped
     }
   }
   const bool reached = goal_done && nav_ && nav_->outcome == NavOutcome::kReached;
@@ -130,6 +172,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
     goal_.reset();
     nav_.reset();
     state_.goal_id = 0;
+    state_.active_planner = Planner::kNone;
     if (looked) {
       if (!look_headings_.empty()) return NextLookAround();
       if (state_.phase == Phase::kReturning) {
@@ -154,36 +197,31 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
       }
       return std::nullopt;
     }
-    case Phase::kExploring: {
-      if (consecutive_failures_ >= options_.max_consecutive_failures) {
-        Transition(Phase::kFailed,
-                   std::to_string(consecutive_failures_) + " goals failed in a row (last: " + nav_message + ")");
-        return std::nullopt;
+    case Phase::kExploring: return Discovery(failed, nav_message);
+    case Phase::kRefinement: {
+      bool over = false;
+      auto g = Tour(state_.active_region, &over);
+      if (over) {
+        const std::uint32_t id = state_.active_region;
+        ++state_.completed_regions;
+        completed_ids_.push_back(id);
+        state_.region_tour_goals.push_back(tour_goals_);
+        tour_goals_ = 0;
+        state_.active_region = 0;
+        no_frontier_ = 0;
+        between_regions_ = 0;
+        Transition(Phase::kExploring, "region " + std::to_string(id) + " completed (" + pgs_reason_ + ")");
       }
-      // The planners answer the previous cycle's request.
-      if (!proposal_ || proposal_->cycle + 2 < state_.cycle) {
-        state_.message = "waiting for the frontier planner";
-        return std::nullopt;
+      return g;
+    }
+    case Phase::kStabilizing: {
+      bool over = false;
+      auto g = Tour(0, &over);
+      if (over) {
+        Transition(Phase::kReturning, "global stabilization over (" + pgs_reason_ + ")");
+        return Send(*dock_, options_.dock_tolerance_m, true);
       }
-      if (!proposal_->valid) {
-        ++no_frontier_;
-        state_.message = proposal_->reason;
-        if (no_frontier_ >= options_.no_frontier_cycles) {
-          Transition(Phase::kReturning, proposal_->reason + " for " + std::to_string(no_frontier_) + " cycles");
-          return Send(*dock_, options_.dock_tolerance_m, true);
-        }
-        return std::nullopt;
-      }
-      no_frontier_ = 0;
-      const Pose2& t = proposal_->target;
-      if (goal_ && std::hypot(goal_->target.x - t.x, goal_->target.y - t.y) <= options_.same_target_m) {
-        return std::nullopt;  // keep going
-      }
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "frontier goal (%.2f, %.2f)%s", t.x, t.y,
-                    failed ? (" after a failure: " + nav_message).c_str() : "");
-      state_.message = buf;
-      return Send(t, options_.goal_tolerance_m, false);
+      return g;
     }
     case Phase::kReturning: {
       if (!goal_) return Send(*dock_, options_.dock_tolerance_m, true);  // a failed attempt: again
@@ -193,6 +231,115 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
     case Phase::kFailed: break;
   }
   return std::nullopt;
+}
+
+std::optional<Goal> Explorer::Discovery(bool failed, const std::string& nav_message) {
+  if (consecutive_failures_ >= options_.max_consecutive_failures) {
+    Transition(Phase::kFailed,
+               std::to_string(consecutive_failures_) + " goals failed in a row (last: " + nav_message + ")");
+    return std::nullopt;
+  }
+  if (options_.regions()) {
+    // The region manager's open region, unless this explorer completed it already (a stale array).
+    std::uint32_t region = manager_region_;
+    for (const std::uint32_t done : completed_ids_) region = region == done ? 0 : region;
+    if (region != state_.active_region) {
+      state_.active_region = region;
+      no_frontier_ = 0;
+      between_regions_ = 0;
+      if (region != 0) state_.message = "region " + std::to_string(region) + ": discovery";
+    }
+  }
+  // ALC first: an ALC goal is followed to its end; an active ALC target wins over the frontier.
+  if (goal_ && goal_->source == Planner::kAlc) {
+    state_.message = "driving to the ALC target";
+    return std::nullopt;
+  }
+  const bool in_region = !options_.regions() || state_.active_region != 0;
+  if (options_.alc() && in_region && Fresh(alc_) && alc_->valid && alc_->region_id == state_.active_region) {
+    const Pose2& t = alc_->target;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "ALC goal (%.2f, %.2f), dU %.1f: %s", t.x, t.y, alc_->utility, alc_->reason.c_str());
+    state_.message = buf;
+    return Send(t, options_.alc_tolerance_m, false, false, Planner::kAlc);
+  }
+  // The frontier planner answers the previous cycle's request.
+  if (!proposal_ || proposal_->cycle + 2 < state_.cycle) {
+    state_.message = "waiting for the frontier planner";
+    return std::nullopt;
+  }
+  if (options_.regions() && proposal_->region_id != state_.active_region) {
+    state_.message = "waiting for the frontier planner's answer for region " + std::to_string(state_.active_region);
+    return std::nullopt;
+  }
+  if (!proposal_->valid) {
+    ++no_frontier_;
+    state_.message = proposal_->reason;
+    if (no_frontier_ < options_.no_frontier_cycles) return std::nullopt;
+    const std::string why = proposal_->reason + " for " + std::to_string(no_frontier_) + " cycles";
+    no_frontier_ = 0;
+    pgs_wait_ = 0;
+    if (options_.regions() && state_.active_region != 0) {
+      goal_.reset();  // a frontier goal left over: the tour starts from here
+      state_.goal_id = 0;
+      Transition(Phase::kRefinement, "region " + std::to_string(state_.active_region) + ": " + why);
+      return std::nullopt;
+    }
+    if (options_.alc()) {
+      goal_.reset();
+      state_.goal_id = 0;
+      Transition(Phase::kStabilizing, why);
+      return std::nullopt;
+    }
+    Transition(Phase::kReturning, why);
+    return Send(*dock_, options_.dock_tolerance_m, true);
+  }
+  no_frontier_ = 0;
+  if (options_.regions() && state_.active_region == 0) {
+    // A frontier left outside the completed regions: the region manager opens the next region towards it.
+    if (++between_regions_ > options_.region_timeout_cycles) {
+      Transition(Phase::kFailed, "no region opened within " + std::to_string(options_.region_timeout_cycles) +
+                                     " cycles (is the region manager running?)");
+      return std::nullopt;
+    }
+    state_.message = "waiting for the next region";
+    return std::nullopt;
+  }
+  const Pose2& t = proposal_->target;
+  if (goal_ && std::hypot(goal_->target.x - t.x, goal_->target.y - t.y) <= options_.same_target_m) {
+    return std::nullopt;  // keep going
+  }
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "frontier goal (%.2f, %.2f)%s", t.x, t.y,
+                failed ? (" after a failure: " + nav_message).c_str() : "");
+  state_.message = buf;
+  return Send(t, options_.goal_tolerance_m, false, false, Planner::kFrontier);
+}
+
+std::optional<Goal> Explorer::Tour(std::uint32_t region, bool* over) {
+  *over = false;
+  if (goal_ && goal_->source == Planner::kPgs) return std::nullopt;  // on the way to a hull vertex
+  if (!Fresh(pgs_) || pgs_->region_id != region) {
+    if (++pgs_wait_ > options_.planner_timeout_cycles) {
+      pgs_reason_ = "no PGS proposal for " + std::to_string(pgs_wait_) + " cycles: tour skipped";
+      *over = true;
+    } else {
+      state_.message = "waiting for the PGS planner";
+    }
+    return std::nullopt;
+  }
+  pgs_wait_ = 0;
+  if (pgs_->done) {
+    pgs_reason_ = pgs_->reason;
+    *over = true;
+    return std::nullopt;
+  }
+  if (!pgs_->valid) {
+    state_.message = pgs_->reason;
+    return std::nullopt;
+  }
+  state_.message = "PGS goal: " + pgs_->reason;
+  return Send(pgs_->target, options_.pgs_tolerance_m, false, false, Planner::kPgs);
 }
 
 }  // namespace ralc::explorer

@@ -1,7 +1,28 @@
 #pragma once
 
-// The explorer: the paper's flow chart, one planning cycle per cycle_period_s of sim time. This issue's
-// mode is plain frontier exploration:
+// The explorer: the paper's flow chart (Fig. "Region Based Exploration Flow Chart"), one planning cycle per
+// cycle_period_s of sim time, for four methods:
+//
+//   frontier:    plain frontier exploration (below);
+//   ralc:        region by region: discovery (each cycle the ALC planner first: an active ALC target wins,
+//                else the frontier planner's target inside the region), refinement when no frontier is left
+//                in the region (the PGS planner's hull tour of the region), completed when the tour is
+//                over (the region manager marginalizes; the checkpointer saves), the next region (the
+//                region manager opens it towards the frontier the frontier planner picks outside every
+//                completed region), and, when no frontier is left anywhere, global stabilization (the PGS
+//                tour of the whole graph), the return to the dock, the end;
+//   ralc-nomarg: ralc without marginalization (the region manager's option; the flow is the same);
+//   alcv2:       no regions: ALC before frontier over the whole map, global stabilization when no
+//                frontier is left, the return, the end.
+//
+// An ALC goal is followed until the navigator reports it (reached or failed): the closure is attempted
+// there. ALC and PGS proposals computed before the outcome of the explorer's previous goal was known
+// (an earlier cycle) are ignored, so a waypoint just reached is not sent again. Failed ALC and PGS
+// goals are skipped by their planners and do not count towards max_consecutive_failures. Between
+// regions the explorer waits for the region manager; without one for region_timeout_cycles it fails
+// (the stack is missing the region manager).
+//
+// The plain frontier mode:
 //
 //   waiting  --map and pose-->  exploring  --no reachable frontier for no_frontier_cycles-->  returning
 //   exploring: each cycle the frontier planner's proposal for the previous cycle is taken; a target
@@ -37,7 +58,7 @@ using common::TimeNs;
 using pose_graph::Pose2;
 
 struct ExplorerOptions {
-  std::string method = "frontier";  // frontier (ralc, ralc-nomarg, alcv2: the R-ALC issue)
+  std::string method = "frontier";  // frontier | ralc | ralc-nomarg | alcv2
   double cycle_period_s = 1.0;
   int no_frontier_cycles = 3;      // cycles in a row without a reachable frontier before returning
   double same_target_m = 0.6;      // a proposal this close to the current goal keeps the goal
@@ -46,19 +67,43 @@ struct ExplorerOptions {
   int max_consecutive_failures = 10;
   int dock_attempts = 3;
   double start_timeout_s = 30.0;
-  int look_around_steps = 4;  // turns on the spot at the dock, at the start and at the end (0: none)
+  int look_around_steps = 4;        // turns on the spot at the dock, at the start and at the end (0: none)
+  double alc_tolerance_m = 0.3;     // ALC targets (the candidate keyframe's pose, heading included)
+  double pgs_tolerance_m = 0.35;    // hull vertices
+  int planner_timeout_cycles = 10;  // cycles without a fresh ALC/PGS proposal: that planner is taken as absent
+  int region_timeout_cycles = 15;   // cycles between regions without one opening: failed
+
+  bool regions() const { return method == "ralc" || method == "ralc-nomarg"; }
+  bool alc() const { return method != "frontier"; }
 
   static const common::config::Schema<ExplorerOptions>& Schema();
 };
 
-enum class Phase { kWaiting, kExploring, kReturning, kFinished, kFailed };
+// kExploring is the discovery phase (of a region, or of the whole map); kRefinement the region's PGS
+// tour; kStabilizing the global one.
+enum class Phase { kWaiting, kExploring, kRefinement, kStabilizing, kReturning, kFinished, kFailed };
 const char* ToString(Phase p);
+
+enum class Planner { kNone, kFrontier, kAlc, kPgs };
+const char* ToString(Planner p);
 
 // What the frontier planner proposed for one cycle.
 struct FrontierProposal {
   std::uint32_t cycle = 0;
   bool valid = false;  // a target
   Pose2 target;
+  std::string reason;
+  std::uint32_t region_id = 0;  // the region it planned in (0: none)
+};
+
+// What the ALC or the PGS planner proposed for one cycle.
+struct PlannerProposal {
+  std::uint32_t cycle = 0;
+  std::uint32_t region_id = 0;
+  bool valid = false;  // ALC: active; PGS: a waypoint
+  bool done = false;   // PGS: the tour is over
+  Pose2 target;
+  double utility = 0;  // ALC: Delta U
   std::string reason;
 };
 
@@ -76,6 +121,7 @@ struct Goal {
   double tolerance_m = 0;
   bool to_dock = false;
   bool look_around = false;  // one of the turns on the spot at the dock
+  Planner source = Planner::kNone;
 };
 
 struct State {
@@ -86,7 +132,13 @@ struct State {
   std::uint32_t goals_sent = 0, goals_reached = 0, goals_failed = 0;
   bool finished = false;  // the exploration ran to its end (kFinished)
   bool returned_to_dock = false;
-  std::string message;  // what happened in the last cycle
+  Planner active_planner = Planner::kNone;  // of the current goal
+  std::uint32_t active_region = 0;          // the region in discovery or refinement (0: none)
+  std::uint32_t completed_regions = 0;
+  std::uint32_t alc_goals = 0, pgs_goals = 0;
+  std::vector<std::uint32_t> region_tour_goals;  // PGS goals of each completed region's refinement, in order
+  std::uint32_t global_tour_goals = 0;           // of the global stabilization
+  std::string message;                           // what happened in the last cycle
 };
 
 class Explorer {
@@ -96,6 +148,10 @@ class Explorer {
   void SetPose(const Pose2& T_map_base, TimeNs now);
   void SetMapReceived(TimeNs now);
   void OnProposal(const FrontierProposal& p);
+  void OnAlcProposal(const PlannerProposal& p);
+  void OnPgsProposal(const PlannerProposal& p);
+  // The region manager's active region (0: none open).
+  void SetActiveRegion(std::uint32_t id);
   void OnNavigation(const NavReport& r);
 
   // One planning cycle: returns a goal when a new one must be sent. The state (with the new cycle number,
@@ -106,7 +162,12 @@ class Explorer {
   const std::optional<Pose2>& dock() const { return dock_; }
 
  private:
-  std::optional<Goal> Send(const Pose2& target, double tolerance, bool to_dock, bool look_around = false);
+  std::optional<Goal> Send(const Pose2& target, double tolerance, bool to_dock, bool look_around = false,
+                           Planner source = Planner::kNone);
+  std::optional<Goal> Discovery(bool failed, const std::string& nav_message);
+  // Refinement (region > 0) or global stabilization (0): follow the PGS tour; nullopt and `over` when done.
+  std::optional<Goal> Tour(std::uint32_t region, bool* over);
+  bool Fresh(const std::optional<PlannerProposal>& p) const;
   // Queues the look-around's headings and sends the first (nullopt when look_around_steps is 0).
   std::optional<Goal> StartLookAround();
   std::optional<Goal> NextLookAround();
@@ -118,6 +179,13 @@ class Explorer {
   std::optional<Pose2> pose_, dock_;
   bool have_map_ = false;
   std::optional<FrontierProposal> proposal_;
+  std::optional<PlannerProposal> alc_, pgs_;
+  std::uint32_t manager_region_ = 0;          // the region manager's active region
+  std::vector<std::uint32_t> completed_ids_;  // regions this explorer completed
+  std::uint32_t outcome_cycle_ = 0;           // the cycle the last goal's outcome was taken in
+  int between_regions_ = 0, pgs_wait_ = 0;
+  std::uint32_t tour_goals_ = 0;  // PGS goals of the region in refinement
+  std::string pgs_reason_;        // how the last tour ended
   std::optional<NavReport> nav_;
   std::optional<Goal> goal_;
   std::uint64_t next_goal_id_ = 1;

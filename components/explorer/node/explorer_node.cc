@@ -27,11 +27,35 @@ ralc_msgs::ExplorationPhase ToMsg(Phase p) {
   switch (p) {
     case Phase::kWaiting: return ralc_msgs::EXPLORATION_IDLE;
     case Phase::kExploring: return ralc_msgs::EXPLORATION_REGION_DISCOVERY;
+    case Phase::kRefinement: return ralc_msgs::EXPLORATION_REGION_REFINEMENT;
+    case Phase::kStabilizing: return ralc_msgs::EXPLORATION_GLOBAL_STABILIZATION;
     case Phase::kReturning: return ralc_msgs::EXPLORATION_RETURNING;
     case Phase::kFinished: return ralc_msgs::EXPLORATION_FINISHED;
     case Phase::kFailed: return ralc_msgs::EXPLORATION_FAILED;
   }
   return ralc_msgs::EXPLORATION_IDLE;
+}
+
+ralc_msgs::PlannerKind ToMsg(Planner p) {
+  switch (p) {
+    case Planner::kNone: return ralc_msgs::PLANNER_NONE;
+    case Planner::kFrontier: return ralc_msgs::PLANNER_FRONTIER;
+    case Planner::kAlc: return ralc_msgs::PLANNER_ALC;
+    case Planner::kPgs: return ralc_msgs::PLANNER_PGS;
+  }
+  return ralc_msgs::PLANNER_NONE;
+}
+
+PlannerProposal FromMsg(const ralc_msgs::PlannerProposal& m) {
+  PlannerProposal p;
+  p.cycle = m.cycle();
+  p.region_id = m.region_id();
+  p.valid = m.valid();
+  p.done = m.done();
+  p.target = Pose2{m.target().x(), m.target().y(), m.target().yaw()};
+  p.utility = m.utility();
+  p.reason = m.reason();
+  return p;
 }
 
 }  // namespace
@@ -40,12 +64,22 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
     : ctx_(ctx), options_(options), explorer_(options.explorer) {
   goal_pub_ = ctx_.Advertise<ralc_msgs::ExplorationGoal>(topics::kGoal);
   state_pub_ = ctx_.Advertise<ralc_msgs::ExplorationState>(topics::kExplorationState);
-  proposal_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(topics::kProposals, [this](
-                                                                                     const ralc_msgs::PlannerProposal&
-                                                                                         m) {
-    if (m.planner() != ralc_msgs::PLANNER_FRONTIER) return;
-    explorer_.OnProposal({m.cycle(), m.valid(), Pose2{m.target().x(), m.target().y(), m.target().yaw()}, m.reason()});
-  });
+  proposal_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(
+      topics::kFrontierProposals, [this](const ralc_msgs::PlannerProposal& m) {
+        if (m.planner() != ralc_msgs::PLANNER_FRONTIER) return;
+        explorer_.OnProposal(
+            {m.cycle(), m.valid(), Pose2{m.target().x(), m.target().y(), m.target().yaw()}, m.reason(), m.region_id()});
+      });
+  if (options_.explorer.alc()) {
+    alc_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(
+        topics::kAlcProposals, [this](const ralc_msgs::PlannerProposal& m) { explorer_.OnAlcProposal(FromMsg(m)); });
+    pgs_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(
+        topics::kPgsProposals, [this](const ralc_msgs::PlannerProposal& m) { explorer_.OnPgsProposal(FromMsg(m)); });
+  }
+  if (options_.explorer.regions()) {
+    regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(
+        topics::kRegions, [this](const ralc_msgs::RegionArray& m) { explorer_.SetActiveRegion(m.active_region_id()); });
+  }
   nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(topics::kNavigationStatus,
                                                          [this](const ralc_msgs::NavigationStatus& m) {
                                                            NavOutcome o = NavOutcome::kActive;
@@ -94,7 +128,12 @@ ExplorerNode::~ExplorerNode() {
                                  {"goals_sent", s.goals_sent},
                                  {"goals_reached", s.goals_reached},
                                  {"goals_failed", s.goals_failed},
-                                 {"regions_completed", 0},
+                                 {"method", options_.explorer.method},
+                                 {"regions_completed", s.completed_regions},
+                                 {"alc_goals", s.alc_goals},
+                                 {"pgs_goals", s.pgs_goals},
+                                 {"region_tour_goals", s.region_tour_goals},
+                                 {"global_tour_goals", s.global_tour_goals},
                                  {"explored_area_m2", explored_m2_},
                                  {"odometry_distance_m", distance_m_}};
   std::ofstream out(options_.report_json);
@@ -119,7 +158,7 @@ void ExplorerNode::OnCycle() {
     g.header().frame_id("map");
     g.header().seq(goal_seq_++);
     g.goal_id(goal->id);
-    g.source(goal->to_dock || goal->look_around ? ralc_msgs::PLANNER_NONE : ralc_msgs::PLANNER_FRONTIER);
+    g.source(ToMsg(goal->source));
     g.target().x(goal->target.x);
     g.target().y(goal->target.y);
     g.target().yaw(goal->target.theta);
@@ -127,10 +166,13 @@ void ExplorerNode::OnCycle() {
     goal_pub_->Write(g);
   }
   if (!s.message.empty()) {
-    if (s.phase != last_phase_ || goal) ctx_.log().info("cycle {}: {}", s.cycle, s.message);
+    if (s.phase != last_phase_ || goal || s.active_region != last_region_) {
+      ctx_.log().info("cycle {}: {}", s.cycle, s.message);
+    }
     if (s.phase == Phase::kFinished || s.phase == Phase::kFailed) final_message_ = s.message;
   }
   last_phase_ = s.phase;
+  last_region_ = s.active_region;
   PublishState();
 }
 
@@ -141,9 +183,9 @@ void ExplorerNode::PublishState() {
   m.header().frame_id("map");
   m.header().seq(state_seq_++);
   m.phase(ToMsg(s.phase));
-  m.active_planner(s.phase == Phase::kExploring ? ralc_msgs::PLANNER_FRONTIER : ralc_msgs::PLANNER_NONE);
-  m.active_region_id(0);
-  m.completed_regions(0);
+  m.active_planner(ToMsg(s.active_planner));
+  m.active_region_id(s.active_region);
+  m.completed_regions(s.completed_regions);
   m.current_goal_id(s.goal_id);
   m.cycle(s.cycle);
   m.explored_area_m2(explored_m2_);

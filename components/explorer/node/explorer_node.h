@@ -1,6 +1,7 @@
 #pragma once
 
-// The explorer process: one planning cycle per cycle_period_s of sim time. exploration/proposals,
+// The explorer process: one planning cycle per cycle_period_s of sim time. exploration/proposals/frontier
+// (and /alc, /pgs and exploration/regions for the methods that use them),
 // navigation/status, mapping/global_map (explored area), slam/odometry and slam/pose_graph in;
 // exploration/goal (on decision) and exploration/state (every cycle: the planners' request for
 // proposals and the navigator's heartbeat) out. When the exploration ends it publishes the final state,
@@ -40,12 +41,14 @@ class ExplorerNode : public runtime::Node {
   std::optional<Pose2> last_pose_;
   double distance_m_ = 0, explored_m2_ = 0;
   Phase last_phase_ = Phase::kWaiting;
+  std::uint32_t last_region_ = 0;
   int done_cycles_ = 0;
   std::string final_message_;
   std::uint64_t goal_seq_ = 0, state_seq_ = 0;
   std::unique_ptr<dds::Publisher<ralc_msgs::ExplorationGoal>> goal_pub_;
   std::unique_ptr<dds::Publisher<ralc_msgs::ExplorationState>> state_pub_;
-  std::unique_ptr<dds::Subscriber<ralc_msgs::PlannerProposal>> proposal_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PlannerProposal>> proposal_sub_, alc_sub_, pgs_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::RegionArray>> regions_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::NavigationStatus>> nav_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::OccupancyGrid>> map_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;

@@ -203,7 +203,183 @@ TEST(Explorer, LooksAroundAtTheDockAtTheStartAndAfterTheReturn) {
   EXPECT_EQ(e.state().goals_failed, 1u);
 }
 
+// The R-ALC flow chart: region discovery (ALC before frontier), refinement (PGS), completion, the next
+// region, global stabilization, the return.
+FrontierProposal InRegion(FrontierProposal p, std::uint32_t region) {
+  p.region_id = region;
+  return p;
+}
+PlannerProposal Alc(std::uint32_t cycle, std::uint32_t region, bool active, double x, double y) {
+  PlannerProposal p;
+  p.cycle = cycle;
+  p.region_id = region;
+  p.valid = active;
+  p.target = Pose2{x, y, 0.5};
+  p.utility = active ? 40 : 2;
+  p.reason = active ? "ALC target" : "ALC inactive";
+  return p;
+}
+PlannerProposal Pgs(std::uint32_t cycle, std::uint32_t region, std::optional<Pose2> waypoint) {
+  PlannerProposal p;
+  p.cycle = cycle;
+  p.region_id = region;
+  p.valid = waypoint.has_value();
+  p.done = !waypoint;
+  if (waypoint) p.target = *waypoint;
+  p.reason = waypoint ? "hull vertex" : "tour done";
+  return p;
+}
+
+TEST(Explorer, RalcExploresRegionByRegionThenStabilizesAndReturns) {
+  ExplorerOptions o = NoLookAround();
+  o.method = "ralc";
+  o.no_frontier_cycles = 1;
+  Explorer e(o);
+  TimeNs t = 0;
+  auto cycle = [&] { return e.Cycle(t += kSecond); };
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{0, 0, 0}, 0);
+  cycle();
+  ASSERT_EQ(e.state().phase, Phase::kExploring);
+  // No region yet: a frontier is known, but the explorer waits for the region manager.
+  e.OnProposal(InRegion(Target(e.state().cycle, 3, 0), 0));
+  EXPECT_FALSE(cycle());
+  EXPECT_EQ(e.state().active_region, 0u);
+  EXPECT_NE(e.state().message.find("waiting for the next region"), std::string::npos) << e.state().message;
+  e.SetActiveRegion(1);
+  // The frontier planner's answer for another region is not taken.
+  e.OnProposal(InRegion(Target(e.state().cycle, 3, 0), 0));
+  EXPECT_FALSE(cycle());
+  EXPECT_EQ(e.state().active_region, 1u);
+  e.OnProposal(InRegion(Target(e.state().cycle, 1, 1), 1));
+  e.OnAlcProposal(Alc(e.state().cycle, 1, false, 2, 2));
+  auto g = cycle();
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->source, Planner::kFrontier);
+  // An active ALC target wins over the frontier, and is followed to its end.
+  e.OnProposal(InRegion(Target(e.state().cycle, 1.5, -1), 1));
+  e.OnAlcProposal(Alc(e.state().cycle, 1, true, 2, 2));
+  const auto alc = cycle();
+  ASSERT_TRUE(alc);
+  EXPECT_EQ(alc->source, Planner::kAlc);
+  EXPECT_EQ(alc->target.theta, 0.5);
+  EXPECT_EQ(alc->tolerance_m, o.alc_tolerance_m);
+  EXPECT_EQ(e.state().active_planner, Planner::kAlc);
+  e.OnProposal(InRegion(Target(e.state().cycle, 5, 5), 1));
+  EXPECT_FALSE(cycle()) << "the ALC goal continues";
+  // Reached: the ALC proposal computed before the outcome was known is not taken again.
+  e.OnNavigation({alc->id, NavOutcome::kReached, "reached"});
+  e.OnAlcProposal(Alc(e.state().cycle, 1, true, 2, 2));
+  e.OnProposal(InRegion(Target(e.state().cycle, 5, 5), 1));
+  g = cycle();
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->source, Planner::kFrontier);
+  EXPECT_EQ(e.state().alc_goals, 1u);
+  // No frontier left in region 1: refinement, the PGS tour.
+  e.OnNavigation({g->id, NavOutcome::kReached, "reached"});
+  e.OnProposal(InRegion(None(e.state().cycle), 1));
+  e.OnAlcProposal(Alc(e.state().cycle, 1, false, 2, 2));
+  EXPECT_FALSE(cycle());
+  EXPECT_EQ(e.state().phase, Phase::kRefinement);
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, Pose2{-1, -1, 0}));
+  auto w = cycle();
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->source, Planner::kPgs);
+  EXPECT_EQ(w->target.x, -1);
+  e.OnNavigation({w->id, NavOutcome::kFailed, "unreachable"});
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, Pose2{-1, -1, 0}));  // computed before the failure was known
+  EXPECT_FALSE(cycle());
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, Pose2{1, -1, 0}));
+  w = cycle();
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->target.x, 1);
+  e.OnNavigation({w->id, NavOutcome::kReached, "reached"});
+  cycle();
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, std::nullopt));
+  EXPECT_FALSE(cycle());
+  // Completed: between regions until the region manager opens the next one (its old array is stale).
+  EXPECT_EQ(e.state().phase, Phase::kExploring);
+  EXPECT_EQ(e.state().completed_regions, 1u);
+  EXPECT_EQ(e.state().active_region, 0u);
+  EXPECT_NE(e.state().message.find("region 1 completed"), std::string::npos) << e.state().message;
+  e.OnProposal(InRegion(Target(e.state().cycle, 6, 0), 0));
+  EXPECT_FALSE(cycle());
+  EXPECT_EQ(e.state().active_region, 0u);
+  e.SetActiveRegion(2);
+  e.OnProposal(InRegion(None(e.state().cycle), 2));
+  EXPECT_FALSE(cycle());
+  EXPECT_EQ(e.state().phase, Phase::kRefinement);
+  EXPECT_EQ(e.state().active_region, 2u);
+  e.OnPgsProposal(Pgs(e.state().cycle, 2, std::nullopt));
+  cycle();
+  EXPECT_EQ(e.state().completed_regions, 2u);
+  // No frontier anywhere: global stabilization, then the dock.
+  e.OnProposal(InRegion(None(e.state().cycle), 0));
+  EXPECT_FALSE(cycle());
+  EXPECT_EQ(e.state().phase, Phase::kStabilizing);
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, Pose2{0, 0, 0}));  // a region's tour: not the global one
+  EXPECT_FALSE(cycle());
+  e.OnPgsProposal(Pgs(e.state().cycle, 0, Pose2{4, 4, 0}));
+  w = cycle();
+  ASSERT_TRUE(w);
+  e.OnNavigation({w->id, NavOutcome::kReached, "reached"});
+  cycle();
+  e.OnPgsProposal(Pgs(e.state().cycle, 0, std::nullopt));
+  const auto dock = cycle();
+  ASSERT_TRUE(dock);
+  EXPECT_TRUE(dock->to_dock);
+  EXPECT_EQ(e.state().phase, Phase::kReturning);
+  e.OnNavigation({dock->id, NavOutcome::kReached, "reached"});
+  cycle();
+  EXPECT_EQ(e.state().phase, Phase::kFinished);
+  EXPECT_EQ(e.state().goals_failed, 1u);
+  EXPECT_EQ(e.state().pgs_goals, 3u);
+  EXPECT_EQ(e.state().region_tour_goals, (std::vector<std::uint32_t>{2, 0}));
+  EXPECT_EQ(e.state().global_tour_goals, 1u);
+}
+
+TEST(Explorer, RalcFailsWithoutARegionManagerAndAlcv2HasNoRegions) {
+  ExplorerOptions o = NoLookAround();
+  o.method = "ralc";
+  o.region_timeout_cycles = 3;
+  Explorer e(o);
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{0, 0, 0}, 0);
+  TimeNs t = 0;
+  e.Cycle(t += kSecond);
+  for (int i = 0; i < 5 && e.state().phase == Phase::kExploring; ++i) {
+    e.OnProposal(Target(e.state().cycle, 3, 0));
+    EXPECT_FALSE(e.Cycle(t += kSecond));
+  }
+  EXPECT_EQ(e.state().phase, Phase::kFailed);
+  EXPECT_NE(e.state().message.find("region manager"), std::string::npos) << e.state().message;
+
+  o.method = "alcv2";
+  o.no_frontier_cycles = 1;
+  o.planner_timeout_cycles = 2;
+  Explorer a(o);
+  a.SetMapReceived(0);
+  a.SetPose(Pose2{0, 0, 0}, 0);
+  a.Cycle(t += kSecond);
+  a.OnProposal(Target(a.state().cycle, 3, 0));
+  a.OnAlcProposal(Alc(a.state().cycle, 0, true, -2, 0));
+  const auto g = a.Cycle(t += kSecond);
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->source, Planner::kAlc);
+  a.OnNavigation({g->id, NavOutcome::kFailed, "blocked"});
+  a.OnProposal(None(a.state().cycle));
+  EXPECT_FALSE(a.Cycle(t += kSecond));
+  EXPECT_EQ(a.state().phase, Phase::kStabilizing);
+  // No PGS planner answering: after planner_timeout_cycles the tour counts as skipped.
+  for (int i = 0; i < 4 && a.state().phase == Phase::kStabilizing; ++i) a.Cycle(t += kSecond);
+  EXPECT_EQ(a.state().phase, Phase::kReturning);
+  EXPECT_NE(a.state().message.find("tour skipped"), std::string::npos) << a.state().message;
+}
+
 TEST(Explorer, OptionsRejectAnUnknownMethod) {
+  for (const char* m : {"frontier", "ralc", "ralc-nomarg", "alcv2"}) {
+    EXPECT_EQ(ExplorerOptions::Schema().Load(YAML::Load(std::string("method: ") + m), "explorer.yaml").method, m);
+  }
   EXPECT_THROW(ExplorerOptions::Schema().Load(YAML::Load("method: magic"), "explorer.yaml"), common::InputError);
   EXPECT_THROW(ExplorerOptions::Schema().Load(YAML::Load("cycle_period_s: 0"), "explorer.yaml"), common::InputError);
 }

@@ -232,7 +232,8 @@ const BlacklistEntry* FrontierPlanner::Blacklisted(double x, double y) const {
   return nullptr;
 }
 
-Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robot, const std::optional<Rect>& region) {
+Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robot, const std::optional<Rect>& region,
+                               const std::vector<Rect>& excluded) {
   const auto t0 = std::chrono::steady_clock::now();
   Proposal out;
   if (map.width == 0 || map.height == 0) {
@@ -255,11 +256,13 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
   std::size_t raw = 0, small = 0;
   for (auto& f : DetectFrontiers(m, free_start, SmallUnknownPockets(m, options_.max_pocket_m2))) {
     ++raw;
-    if (region) {
+    if (region || !excluded.empty()) {
       f.erase(std::remove_if(f.begin(), f.end(),
                              [&](int c) {
                                const auto [x, y] = m.Centre(c);
-                               return !region->Contains(x, y);
+                               if (region && !region->Contains(x, y)) return true;
+                               return std::any_of(excluded.begin(), excluded.end(),
+                                                  [&](const Rect& e) { return e.Contains(x, y); });
                              }),
               f.end());
     }

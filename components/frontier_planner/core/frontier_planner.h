@@ -120,8 +120,10 @@ class FrontierPlanner {
   explicit FrontierPlanner(const FrontierOptions& options);
 
   // One planning cycle on `map` (the map frame) from the robot's pose; only frontier cells inside
-  // `region` count when given. Remembers the chosen target as the previous one (switch cost).
-  Proposal Plan(const grid::OccupancyGrid& map, const Pose2& robot, const std::optional<Rect>& region = {});
+  // `region` count when given, and none inside an `excluded` rectangle (completed regions). Remembers the
+  // chosen target as the previous one (switch cost).
+  Proposal Plan(const grid::OccupancyGrid& map, const Pose2& robot, const std::optional<Rect>& region = {},
+                const std::vector<Rect>& excluded = {});
 
   // The navigator could not reach a target near (x, y): no frontier there is proposed again while others
   // are left (max_failures times), or never again when `for_good` (the robot was there and looked).

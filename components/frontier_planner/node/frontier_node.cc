@@ -21,7 +21,7 @@ const common::config::Schema<FrontierNodeOptions>& FrontierNodeOptions::Schema()
 
 FrontierNode::FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions& options)
     : ctx_(ctx), options_(options), planner_(options.planner) {
-  proposal_pub_ = ctx_.Advertise<ralc_msgs::PlannerProposal>(topics::kProposals);
+  proposal_pub_ = ctx_.Advertise<ralc_msgs::PlannerProposal>(topics::kFrontierProposals);
   map_sub_ = ctx_.Subscribe<ralc_msgs::OccupancyGrid>(topics::kGlobalMap, [this](const ralc_msgs::OccupancyGrid& m) {
     if (auto g = grid::FromMsg(m)) {
       map_ = std::move(g);
@@ -56,6 +56,18 @@ FrontierNode::FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions&
           goals_.erase(it);
         }
       });
+  regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(topics::kRegions, [this](const ralc_msgs::RegionArray& m) {
+    regions_.clear();
+    completed_.clear();
+    for (const auto& r : m.regions()) {
+      // Frontiers count inside the region's reach (what it can still grow to cover); completed ones
+      // exclude their rectangle.
+      regions_[r.id()] = Rect{r.reach().min_x(), r.reach().min_y(), r.reach().max_x(), r.reach().max_y()};
+      if (r.phase() == ralc_msgs::REGION_COMPLETED) {
+        completed_.push_back(Rect{r.bounds().min_x(), r.bounds().min_y(), r.bounds().max_x(), r.bounds().max_y()});
+      }
+    }
+  });
   state_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationState>(
       topics::kExplorationState, [this](const ralc_msgs::ExplorationState& m) { OnState(m); });
 }
@@ -81,8 +93,15 @@ void FrontierNode::OnState(const ralc_msgs::ExplorationState& m) {
   if (!map_ || !robot) {
     p.valid(false);
     p.reason(!map_ ? "no map yet" : "no pose yet");
+  } else if (m.active_region_id() != 0 && regions_.count(m.active_region_id()) == 0) {
+    p.valid(false);
+    p.reason("region " + std::to_string(m.active_region_id()) + " not known yet");
   } else {
-    Proposal r = planner_.Plan(*map_, *robot);
+    // R-ALC: only frontiers inside the explorer's region's reach, none in a completed one; between regions,
+    // those outside every completed one.
+    std::optional<Rect> region;
+    if (m.active_region_id() != 0) region = regions_.at(m.active_region_id());
+    Proposal r = planner_.Plan(*map_, *robot, region, completed_);
     // A target reached in an earlier cycle proposed again once the map has settled: blacklist the place
     // for good and plan anew. Before that the robot stays (the same goal again, reached at once).
     const common::TimeNs settle_ns = common::SecondsToNs(options_.reached_settle_s);
@@ -96,7 +115,7 @@ void FrontierNode::OnState(const ralc_msgs::ExplorationState& m) {
       planner_.ReportFailure(f->target_x, f->target_y, "reached, and still a frontier", /*for_good=*/true);
       ctx_.log().info("target ({:.2f}, {:.2f}) reached but still a frontier: blacklisted", f->target_x, f->target_y);
       reached_.erase(visited);
-      r = planner_.Plan(*map_, *robot);
+      r = planner_.Plan(*map_, *robot, region, completed_);
     }
     ++plans_;
     scan_ms_total_ += r.scan_ms;
@@ -107,6 +126,8 @@ void FrontierNode::OnState(const ralc_msgs::ExplorationState& m) {
       p.target().x(f->target_x);
       p.target().y(f->target_y);
       p.target().yaw(std::atan2(f->centroid_y - f->target_y, f->centroid_x - f->target_x));
+      p.place().x(f->centroid_x);
+      p.place().y(f->centroid_y);
       p.cost(f->cost);
     } else {
       p.valid(false);

@@ -3,7 +3,8 @@
 // The frontier_planner process: mapping/global_map, slam/odometry and slam/pose_graph (the robot's pose
 // in the map frame), exploration/state (each new cycle is a request), exploration/goal and
 // navigation/status (targets the navigator failed to reach are blacklisted) in; one
-// exploration/proposals message per explorer cycle out.
+// exploration/proposals/frontier message per explorer cycle out. With exploration/regions (R-ALC), only
+// frontiers inside the explorer's active region count, and none inside a completed region.
 
 #include <map>
 #include <memory>
@@ -47,11 +48,14 @@ class FrontierNode : public runtime::Node {
   std::uint64_t seq_ = 0, plans_ = 0, failures_ = 0;
   double scan_ms_total_ = 0, scan_ms_max_ = 0;
   std::string last_reason_;
+  std::map<std::uint32_t, Rect> regions_;  // by id, from exploration/regions (R-ALC)
+  std::vector<Rect> completed_;
   std::unique_ptr<dds::Publisher<ralc_msgs::PlannerProposal>> proposal_pub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::OccupancyGrid>> map_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationState>> state_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::RegionArray>> regions_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationGoal>> goal_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::NavigationStatus>> nav_sub_;
 };

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <limits>
 
 #include "components/common/core/errors.h"
 
@@ -36,12 +38,40 @@ void GlobalMap::AddSubmap(SubmapIn s) {
   dirty_ = true;
 }
 
-bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses) {
+bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete) {
   bool moved = false;
-  for (const auto& [id, p] : poses) keyframes_[id] = p;
+  std::map<std::uint64_t, Pose2> placed = poses;
+  if (complete && !poses.empty()) {
+    // Newly missing keyframes attach to the nearest present one (by their last poses).
+    for (const auto& [id, last] : keyframes_) {
+      if (poses.count(id) != 0 || attached_.count(id) != 0) continue;
+      std::uint64_t best = 0;
+      double best_d = std::numeric_limits<double>::infinity();
+      for (const auto& [other, q] : poses) {
+        const auto known = keyframes_.find(other);
+        const Pose2& at = known != keyframes_.end() ? known->second : q;
+        const double d = std::hypot(at.x - last.x, at.y - last.y);
+        if (d < best_d) best = other, best_d = d;
+      }
+      const auto known = keyframes_.find(best);
+      attached_[id] = Attachment{best, (known != keyframes_.end() ? known->second : poses.at(best)).Inverse() * last};
+    }
+    // Attached keyframes follow their attachment (which may itself be attached).
+    std::function<std::optional<Pose2>(std::uint64_t, int)> resolve = [&](std::uint64_t id,
+                                                                          int depth) -> std::optional<Pose2> {
+      if (const auto it = placed.find(id); it != placed.end()) return it->second;
+      const auto a = attached_.find(id);
+      if (a == attached_.end() || depth > 64) return std::nullopt;
+      const auto to = resolve(a->second.to, depth + 1);
+      if (!to) return std::nullopt;
+      return placed[id] = *to * a->second.relative;
+    };
+    for (const auto& [id, a] : attached_) resolve(id, 0);
+  }
+  for (const auto& [id, p] : placed) keyframes_[id] = p;
   for (auto& [id, e] : submaps_) {
-    const auto k = poses.find(e.submap.keyframe_id);
-    if (k == poses.end()) continue;  // marginalized or not yet known: keeps its last pose
+    const auto k = placed.find(e.submap.keyframe_id);
+    if (k == placed.end()) continue;  // not yet known (or missing from a partial update): keeps its last pose
     const Pose2& p = k->second;
     if (!e.pose || std::hypot(p.x - e.pose->x, p.y - e.pose->y) > options_.move_epsilon_m ||
         std::abs(pose_graph::WrapAngle(p.theta - e.pose->theta)) > 0.002) {
@@ -49,7 +79,6 @@ bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses) {
       moved = true;
     }
   }
-  // Keyframes the graph no longer has keep their last pose (their submaps stay where they were).
   dirty_ = dirty_ || moved;
   return moved;
 }

@@ -44,8 +44,11 @@ class GlobalMap {
 
   // Adds or replaces a submap (by id).
   void AddSubmap(SubmapIn s);
-  // The keyframes' optimized poses (T_map_keyframe); true when any placed submap moved.
-  bool SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses);
+  // The keyframes' optimized poses (T_map_keyframe); true when any placed submap moved. With
+  // `complete` (the whole pose graph), a keyframe known before and missing now was marginalized: it is
+  // attached, rigidly, to the keyframe of `poses` nearest to it and moves with it from then on (a
+  // completed region moves as a whole; the pose graph places its marginalized keyframes the same way).
+  bool SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete = false);
 
   // Renders the fused grid if anything changed since the last call (nullopt otherwise, unless `force`).
   std::optional<GridData> Render(bool force = false);
@@ -62,6 +65,11 @@ class GlobalMap {
   MapperOptions options_;
   std::map<std::uint64_t, Entry> submaps_;
   std::map<std::uint64_t, Pose2> keyframes_;
+  struct Attachment {
+    std::uint64_t to = 0;
+    Pose2 relative;
+  };
+  std::map<std::uint64_t, Attachment> attached_;  // marginalized keyframes
   bool dirty_ = false;
   GridData last_;
 };

@@ -71,7 +71,7 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
           poses[n.id()] = Pose2{p.x(), p.y(), p.yaw()};
         }
       }
-      map_.SetKeyframePoses(poses);
+      map_.SetKeyframePoses(poses, /*complete=*/true);
       ++graphs_in_;
     });
   }

@@ -40,6 +40,30 @@ std::int8_t At(const GridData& g, double x, double y) {
   return g.at(c, r);
 }
 
+TEST(GlobalMap, AMarginalizedKeyframesSubmapMovesWithTheNearestRemainingKeyframe) {
+  GlobalMap map{MapperOptions{}};
+  map.AddSubmap(Wall(0, 1));
+  map.AddSubmap(Wall(1, 2));
+  map.AddSubmap(Wall(2, 3));
+  // Keyframe 3 is the nearest to 1 (10 m), 2 far away (30 m); all facing +x (walls at x + 0.5).
+  EXPECT_TRUE(map.SetKeyframePoses({{1, Pose2{0, 0, 0}}, {2, Pose2{0.2, 30, 0}}, {3, Pose2{10, 0, 0}}}, true));
+  map.Render();
+  // Keyframe 1 marginalized (missing from the complete graph); 3, the nearest left, moves 1 m in y:
+  // keyframe 1's submap moves with it. A partial update (complete = false) would have left it in place.
+  EXPECT_TRUE(map.SetKeyframePoses({{2, Pose2{0.2, 30, 0}}, {3, Pose2{10, 1, 0}}}, true));
+  auto g = map.Render();
+  ASSERT_TRUE(g.has_value());
+  EXPECT_GT(At(*g, 0.525, 1.0), 65) << "keyframe 1's wall, moved with keyframe 3";
+  EXPECT_LT(At(*g, 0.525, -0.3), 35 + 1) << "not where it was";
+  EXPECT_GT(At(*g, 10.525, 1.0), 65);
+  // Keyframe 3 marginalized too (attached to 2): keyframe 1 follows it when 2 moves 2 m in y.
+  EXPECT_FALSE(map.SetKeyframePoses({{2, Pose2{0.2, 30, 0}}}, true));
+  EXPECT_TRUE(map.SetKeyframePoses({{2, Pose2{0.2, 32, 0}}}, true));
+  g = map.Render();
+  EXPECT_GT(At(*g, 0.525, 3.0), 65) << "keyframe 1 moved with 3, which moved with 2";
+  EXPECT_GT(At(*g, 10.525, 3.0), 65);
+}
+
 TEST(GlobalMap, PlacesSubmapsAtTheirKeyframesAndRerendersWhatMoved) {
   GlobalMap map{MapperOptions{}};
   map.AddSubmap(Wall(0, 7));

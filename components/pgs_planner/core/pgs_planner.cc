@@ -1,6 +1,8 @@
 #include "components/pgs_planner/core/pgs_planner.h"
 
 #include <cmath>
+#include <cstddef>
+#include <limits>
 
 namespace ralc::pgs_planner {
 
@@ -21,6 +23,21 @@ void PgsPlanner::Start(const std::vector<Point>& keyframes, const Point& robot) 
     hull_.push_back(v);
   }
   while (hull_.size() > 1 && Dist(hull_.back(), hull_.front()) < options_.min_vertex_spacing_m) hull_.pop_back();
+  // At most max_vertices: drop the vertex whose triangle with its neighbours is smallest (the one the
+  // hull's shape depends on least; Visvalingam-Whyatt), until few enough are left.
+  while (options_.max_vertices >= 3 && hull_.size() > static_cast<std::size_t>(options_.max_vertices)) {
+    const std::size_t n = hull_.size();
+    std::size_t drop = 0;
+    double smallest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Point& a = hull_[(i + n - 1) % n];
+      const Point& b = hull_[i];
+      const Point& c = hull_[(i + 1) % n];
+      const double area = 0.5 * std::abs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+      if (area < smallest) smallest = area, drop = i;
+    }
+    hull_.erase(hull_.begin() + static_cast<std::ptrdiff_t>(drop));
+  }
   if (hull_.empty()) return;
   std::size_t start = 0;
   for (std::size_t i = 1; i < hull_.size(); ++i) {

@@ -9,7 +9,8 @@
 // Our choices where the paper is silent (docs/exploration.md): hull vertices closer than
 // min_vertex_spacing_m to the previous kept one are merged (a waypoint a few centimetres from the last is
 // no stabilization); each waypoint faces along the tour (towards the next one); a vertex the navigator
-// cannot reach is skipped with its reason and the tour goes on; fewer than three distinct vertices (all
+// cannot reach is skipped with its reason and the tour goes on; at most max_vertices are kept (the
+// smallest-area ones dropped first); fewer than three distinct vertices (all
 // keyframes on a line) make a tour of what there is.
 
 #include <optional>
@@ -22,6 +23,10 @@ namespace ralc::pgs_planner {
 
 struct PgsOptions {
   double min_vertex_spacing_m = 0.5;  // hull vertices closer than this to the previous kept one are merged
+  // At most this many vertices (0: no limit): the least significant ones (smallest triangle with their
+  // neighbours) go first. A tour passes each vertex twice, so its length grows with them; the home's
+  // whole-graph hull has a dozen vertices a metre or two apart, few of which change its shape.
+  int max_vertices = 0;
 };
 
 struct Waypoint {

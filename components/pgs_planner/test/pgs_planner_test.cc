@@ -154,5 +154,23 @@ TEST(PgsPlanner, MergesCloseVerticesAndHandlesLinesAndNothing) {
   EXPECT_EQ(pgs.hull().size(), 3u);
 }
 
+TEST(PgsPlanner, KeepsAtMostMaxVerticesDroppingTheLeastSignificant) {
+  // A 4 x 4 m square with a slight bulge in the middle of each side (8 hull vertices).
+  const std::vector<Point> pts = {{0, 0}, {2, -0.1}, {4, 0}, {4.1, 2}, {4, 4}, {2, 4.1}, {0, 4}, {-0.1, 2}, {2, 2}};
+  PgsOptions o;
+  o.min_vertex_spacing_m = 0.5;
+  PgsPlanner all(o);
+  all.Start(pts, {0, 0});
+  EXPECT_EQ(all.hull().size(), 8u);
+  o.max_vertices = 4;
+  PgsPlanner four(o);
+  four.Start(pts, {0, 0});
+  ASSERT_EQ(four.hull().size(), 4u);
+  for (const Point& v : four.hull()) {
+    EXPECT_TRUE((v.x == 0 || v.x == 4) && (v.y == 0 || v.y == 4)) << "a corner, not a bulge: " << v.x << ", " << v.y;
+  }
+  EXPECT_EQ(four.tour().size(), 9u);  // the start, four clockwise, four counter-clockwise
+}
+
 }  // namespace
 }  // namespace ralc::pgs_planner

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <stdexcept>
 #include <tuple>
 
@@ -76,8 +78,9 @@ std::size_t Backend::features_of(NodeId id) const {
 }
 
 common::TimeNs Backend::stamp_of(NodeId id) const {
-  const auto it = keyframes_.find(id);
-  return it == keyframes_.end() ? -1 : it->second.stamp_ns;
+  if (const auto it = keyframes_.find(id); it != keyframes_.end()) return it->second.stamp_ns;
+  const auto m = marginalized_.find(id);
+  return m == marginalized_.end() ? -1 : m->second.stamp_ns;
 }
 
 OptimizationReport Backend::Optimize() {
@@ -244,11 +247,12 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(NodeId candidate, No
 }
 
 MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,
-                                                 std::vector<NodeId>* kept) {
+                                                 std::vector<NodeId>* kept, const std::set<NodeId>& protect) {
   std::vector<NodeId> region;
   std::map<NodeId, std::size_t> features;
   for (const auto& [id, n] : graph_.nodes()) {
-    if (n.pose.x >= min_x && n.pose.x <= max_x && n.pose.y >= min_y && n.pose.y <= max_y) {
+    if (n.pose.x >= min_x && n.pose.x <= max_x && n.pose.y >= min_y && n.pose.y <= max_y && !n.fixed &&
+        protect.count(id) == 0 && id != last_) {
       region.push_back(id);
       features[id] = features_of(id);
     }
@@ -257,14 +261,42 @@ MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, dou
   if (kept != nullptr) *kept = keep;
   std::set<NodeId> remove(region.begin(), region.end());
   for (const NodeId id : keep) remove.erase(id);
-  remove.erase(last_);  // the newest keyframe carries the odometry chain on
   if (remove.empty()) return MarginalizationReport{};
+  // Attach each removed keyframe to the nearest node that stays (before the graph changes).
+  for (const NodeId id : remove) {
+    const Pose2& p = graph_.node(id).pose;
+    NodeId best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (const auto& [other, n] : graph_.nodes()) {
+      if (remove.count(other) != 0) continue;
+      const double d = std::hypot(n.pose.x - p.x, n.pose.y - p.y);
+      if (d < best_d) best = other, best_d = d;
+    }
+    marginalized_[id] = Attachment{best, graph_.node(best).pose.Inverse() * p, stamp_of(id)};
+  }
   const MarginalizationReport r = Marginalize(graph_, remove);
   for (const NodeId id : remove) keyframes_.erase(id);
   order_.erase(std::remove_if(order_.begin(), order_.end(), [&](NodeId id) { return remove.count(id) != 0; }),
                order_.end());
   stats_.marginalized += r.removed;
   return r;
+}
+
+std::map<NodeId, Backend::KeyframePose> Backend::AllKeyframePoses() const {
+  std::map<NodeId, KeyframePose> out;
+  for (const auto& [id, n] : graph_.nodes()) out[id] = KeyframePose{stamp_of(id), n.pose, true};
+  // Attachments point to nodes kept at the time, which may have been marginalized later: resolve in
+  // order of attachment targets (an attachment's target is in `out` once resolved).
+  std::function<Pose2(NodeId, int)> resolve = [&](NodeId id, int depth) -> Pose2 {
+    if (const auto it = out.find(id); it != out.end()) return it->second.pose;
+    const auto a = marginalized_.find(id);
+    if (a == marginalized_.end() || depth > 64) return Pose2{};
+    const Pose2 p = resolve(a->second.to, depth + 1) * a->second.relative;
+    out[id] = KeyframePose{a->second.stamp_ns, p, false};
+    return p;
+  };
+  for (const auto& [id, a] : marginalized_) resolve(id, 0);
+  return out;
 }
 
 }  // namespace ralc::pose_graph

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -129,9 +130,19 @@ class Backend {
   common::TimeNs stamp_of(NodeId id) const;  // -1 when unknown
 
   // Marginalizes the keyframes inside [min, max] (map frame), keeping `anchors` chosen by spread and
-  // feature count.
+  // feature count, and every node of `protect` (earlier regions' anchors), the fixed (gauge) node and the
+  // newest keyframe. `kept`: the anchors chosen. Each removed keyframe stays attached, rigidly, to the kept
+  // node nearest to it (AllKeyframePoses): a completed region moves as a whole, as the paper has it.
   MarginalizationReport MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,
-                                          std::vector<NodeId>* kept);
+                                          std::vector<NodeId>* kept, const std::set<NodeId>& protect = {});
+
+  struct KeyframePose {
+    common::TimeNs stamp_ns = 0;
+    Pose2 pose;  // T_map_base: optimized, or through its attachment when marginalized
+    bool in_graph = true;
+  };
+  // Every keyframe ever added, in id order: the graph's nodes and the marginalized ones.
+  std::map<NodeId, KeyframePose> AllKeyframePoses() const;
 
  private:
   struct VerifiedClosure {
@@ -143,7 +154,13 @@ class Backend {
   BackendOptions options_;
   PoseGraph graph_;
   std::map<NodeId, KeyframeInput> keyframes_;  // features and odometry poses (kept for matching)
-  std::vector<NodeId> order_;                  // insertion order
+  struct Attachment {
+    NodeId to = 0;   // a node kept when this one was marginalized (itself perhaps marginalized later)
+    Pose2 relative;  // this keyframe in the frame of `to`, at the time
+    common::TimeNs stamp_ns = 0;
+  };
+  std::map<NodeId, Attachment> marginalized_;
+  std::vector<NodeId> order_;  // insertion order
   std::vector<LoopClosureRecord> closures_;
   BackendStats stats_;
   int since_optimization_ = 0;

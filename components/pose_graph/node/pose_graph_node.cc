@@ -21,7 +21,8 @@ const common::config::Schema<PoseGraphNodeOptions>& PoseGraphNodeOptions::Schema
                  "the graph without a new optimization is published at most this often", Range<double>{0.05, 600.0})
           .Field("graph_out", &PoseGraphNodeOptions::graph_out, "write the final graph here (g2o)")
           .Field("keyframes_csv", &PoseGraphNodeOptions::keyframes_csv,
-                 "write the final keyframe poses here (id, stamp_ns, x, y, yaw)")
+                 "write every keyframe's final pose here (id, stamp_ns, x, y, yaw; marginalized ones through their "
+                 "anchor)")
           .Field("report_json", &PoseGraphNodeOptions::report_json,
                  "write the counts and every accepted loop closure here (docs/evaluation.md)");
   return schema;
@@ -69,9 +70,11 @@ PoseGraphNode::~PoseGraphNode() {
   if (!options_.keyframes_csv.empty()) {
     if (std::FILE* f = std::fopen(options_.keyframes_csv.c_str(), "w")) {
       std::fprintf(f, "id,stamp_ns,x,y,yaw\n");
-      for (const auto& [id, n] : backend_.graph().nodes()) {
+      // Every keyframe: the marginalized ones where their attachment puts them (evaluation scores the
+      // whole trajectory; keyframes_final is the report's node count).
+      for (const auto& [id, k] : backend_.AllKeyframePoses()) {
         std::fprintf(f, "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
-                     static_cast<long long>(backend_.stamp_of(id)), n.pose.x, n.pose.y, n.pose.theta);
+                     static_cast<long long>(k.stamp_ns), k.pose.x, k.pose.y, k.pose.theta);
       }
       std::fclose(f);
     } else {
@@ -117,6 +120,7 @@ void PoseGraphNode::WriteReport() const {
                                  {"optimizations", s.optimizations},
                                  {"total_optimization_s", s.total_optimization_s},
                                  {"marginalized", s.marginalized},
+                                 {"marginalizations", marginalizations_},
                                  {"closures", closures}};
   std::ofstream out(options_.report_json);
   out << report.dump(1) << "\n";
@@ -259,18 +263,39 @@ void PoseGraphNode::OnMarginalizeRequest(const ralc_msgs::MarginalizeRequest& m)
   }
   try {
     std::vector<NodeId> kept;
+    const std::size_t before = backend_.graph().num_nodes();
     const MarginalizationReport r = backend_.MarginalizeRegion(b.min_x(), b.min_y(), b.max_x(), b.max_y(),
-                                                               static_cast<int>(m.max_anchors()), &kept);
+                                                               static_cast<int>(m.max_anchors()), &kept, anchors_);
     for (const NodeId id : kept) anchors_.insert(id);
+    const OptimizationReport opt = backend_.Optimize();
+    const std::size_t after = backend_.graph().num_nodes();
     res.success(true);
     res.removed_count(static_cast<std::uint32_t>(r.removed));
+    res.keyframes_before(static_cast<std::uint32_t>(before));
+    res.keyframes_after(static_cast<std::uint32_t>(after));
+    res.kld(r.kld);
+    res.marginalize_ms(1e3 * r.time_s);
+    res.optimize_ms(1e3 * opt.time_s);
     for (const NodeId id : kept) res.anchor_ids().push_back(id);
-    res.message("removed " + std::to_string(r.removed) + ", KLD " + std::to_string(r.kld));
-    backend_.Optimize();
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "region %u: %zu -> %zu keyframes (%zu removed, %zu anchors), KLD %.3g, %.1f ms + optimize %.1f ms",
+                  m.region_id(), before, after, r.removed, kept.size(), r.kld, 1e3 * r.time_s, 1e3 * opt.time_s);
+    res.message(buf);
+    ctx_.log().info("marginalized {}", buf);
+    marginalizations_.push_back({{"region", m.region_id()},
+                                 {"keyframes_before", before},
+                                 {"keyframes_after", after},
+                                 {"removed", r.removed},
+                                 {"anchors", kept.size()},
+                                 {"kld", r.kld},
+                                 {"marginalize_ms", 1e3 * r.time_s},
+                                 {"optimize_ms", 1e3 * opt.time_s}});
     PublishGraph(ctx_.Now());
   } catch (const std::exception& e) {
     res.success(false);
     res.message(e.what());
+    ctx_.log().warn("marginalization of region {} failed: {}", m.region_id(), e.what());
   }
   marg_pub_->Write(res);
 }

@@ -5,6 +5,7 @@
 // slam/covariance_reply and slam/marginalize_request with slam/marginalize_result (ids echoed).
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "components/common/runtime/node_context.h"
@@ -38,7 +39,8 @@ class PoseGraphNode : public runtime::Node {
   PoseGraphNodeOptions options_;
   Backend backend_;
   std::set<NodeId> anchors_;
-  NodeId newest_keyframe_ = 0;  // T_map_odom comes from it
+  nlohmann::json marginalizations_ = nlohmann::json::array();  // one entry per request served
+  NodeId newest_keyframe_ = 0;                                 // T_map_odom comes from it
   Pose2 newest_T_odom_base_;
   std::uint64_t graph_seq_ = 0, cov_seq_ = 0, marg_seq_ = 0, optimizations_published_ = 0;
   common::TimeNs last_publish_ = -1;

@@ -179,3 +179,59 @@ TEST(BackendLoop, LapsOfExploreBenchLoop) {
 
 }  // namespace
 }  // namespace ralc::pose_graph
+
+namespace ralc::pose_graph {
+namespace {
+
+// Region marginalization in the back end: protected anchors (earlier regions') and the newest keyframe stay;
+// every removed keyframe keeps a pose through its attachment, and its stamp.
+TEST(BackendMarginalizeRegion, KeepsGaugeProtectedAndNewestAndPlacesTheRemovedOnes) {
+  Backend backend{BackendOptions{}};
+  for (std::uint64_t id = 1; id <= 20; ++id) {
+    KeyframeInput in;
+    in.id = id;
+    in.stamp_ns = static_cast<common::TimeNs>(id) * 1'000'000'000;
+    in.T_odom_base = Pose2{0.5 * static_cast<double>(id - 1), 0.1 * std::sin(static_cast<double>(id)), 0.05};
+    in.has_edge = id > 1;
+    in.from_id = id - 1;
+    if (in.has_edge) {
+      const Pose2 p{0.5 * static_cast<double>(id - 2), 0.1 * std::sin(static_cast<double>(id - 1)), 0.05};
+      in.delta = Between(p, in.T_odom_base);
+    }
+    in.information = Eigen::Matrix3d::Identity() * 100;
+    backend.AddKeyframe(in);
+  }
+  backend.Optimize();
+  const auto before = backend.AllKeyframePoses();
+  ASSERT_EQ(before.size(), 20u);
+  std::vector<NodeId> kept;
+  // The whole chain: 20 is the newest, 7 protected (an earlier region's anchor). (No node is fixed: the
+  // optimizer holds the lowest id of each connected piece, whichever remains.)
+  const MarginalizationReport r = backend.MarginalizeRegion(-1, -1, 100, 1, 2, &kept, {7});
+  ASSERT_EQ(kept.size(), 2u);
+  for (const NodeId k : kept) EXPECT_TRUE(backend.graph().HasNode(k)) << "anchor " << k;
+  EXPECT_EQ(r.removed, 20u - 2u - 2u);
+  EXPECT_TRUE(backend.graph().HasNode(7));
+  EXPECT_TRUE(backend.graph().HasNode(20));
+  EXPECT_EQ(backend.graph().num_nodes(), 4u);
+  EXPECT_EQ(backend.stats().marginalized, r.removed);
+  backend.Optimize();
+  const auto after = backend.AllKeyframePoses();
+  ASSERT_EQ(after.size(), 20u);
+  std::size_t out_of_graph = 0;
+  for (const auto& [id, k] : after) {
+    out_of_graph += k.in_graph ? 0 : 1;
+    EXPECT_EQ(k.stamp_ns, static_cast<common::TimeNs>(id) * 1'000'000'000) << id;
+    EXPECT_NEAR(k.pose.x, before.at(id).pose.x, 1e-6) << id;
+    EXPECT_NEAR(k.pose.y, before.at(id).pose.y, 1e-6) << id;
+    EXPECT_NEAR(k.pose.theta, before.at(id).pose.theta, 1e-6) << id;
+    EXPECT_EQ(backend.stamp_of(id), k.stamp_ns);
+  }
+  EXPECT_EQ(out_of_graph, r.removed);
+  // Nothing left to take: a second request over the same place removes nothing and keeps what is there.
+  const auto again = backend.MarginalizeRegion(-1, -1, 100, 1, 2, &kept, {7, kept[0], kept[1]});
+  EXPECT_EQ(again.removed, 0u);
+}
+
+}  // namespace
+}  // namespace ralc::pose_graph

@@ -1,0 +1,199 @@
+#include "components/region_manager/node/region_manager_node.h"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "components/common/core/topics.h"
+
+namespace ralc::region_manager {
+
+namespace topics = common::topics;
+
+const common::config::Schema<RegionManagerNodeOptions>& RegionManagerNodeOptions::Schema() {
+  static const auto schema =
+      common::config::Schema<RegionManagerNodeOptions>()
+          .Nested("regions", &RegionManagerNodeOptions::regions, RegionManagerOptions::Schema(),
+                  "region sizes, anchors, marginalization")
+          .Field("report_json", &RegionManagerNodeOptions::report_json, "write the regions here when the process ends");
+  return schema;
+}
+
+namespace {
+
+ralc_msgs::RegionPhase ToMsg(RegionPhase p) {
+  switch (p) {
+    case RegionPhase::kDiscovery: return ralc_msgs::REGION_DISCOVERY;
+    case RegionPhase::kRefinement: return ralc_msgs::REGION_REFINEMENT;
+    case RegionPhase::kCompleted: return ralc_msgs::REGION_COMPLETED;
+  }
+  return ralc_msgs::REGION_DISCOVERY;
+}
+
+ralc_msgs::Rect2D ToMsg(const Rect& r) {
+  ralc_msgs::Rect2D m;
+  m.min_x(r.x_min);
+  m.min_y(r.y_min);
+  m.max_x(r.x_max);
+  m.max_y(r.y_max);
+  return m;
+}
+
+}  // namespace
+
+RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionManagerNodeOptions& options)
+    : ctx_(ctx), options_(options), manager_(options.regions) {
+  regions_pub_ = ctx_.Advertise<ralc_msgs::RegionArray>(topics::kRegions);
+  marg_pub_ = ctx_.Advertise<ralc_msgs::MarginalizeRequest>(topics::kMarginalizeRequest);
+  odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
+    pose_.OnOdometry(m);
+    if (const auto p = pose_.T_map_base(); p && manager_.Update({p->x, p->y})) {
+      const Rect& r = manager_.active()->rect;
+      ctx_.log().debug("region {} grown to [{:.2f}, {:.2f}] x [{:.2f}, {:.2f}]", manager_.active()->id, r.x_min,
+                       r.x_max, r.y_min, r.y_max);
+    }
+  });
+  graph_sub_ =
+      ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) { OnGraph(m); });
+  state_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationState>(
+      topics::kExplorationState, [this](const ralc_msgs::ExplorationState& m) { OnState(m); });
+  proposal_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(
+      topics::kFrontierProposals, [this](const ralc_msgs::PlannerProposal& m) { OnProposal(m); });
+  result_sub_ = ctx_.Subscribe<ralc_msgs::MarginalizeResult>(
+      topics::kMarginalizeResult, [this](const ralc_msgs::MarginalizeResult& m) {
+        if (!m.success()) {
+          ctx_.log().warn("marginalization of region {} failed: {}", m.region_id(), m.message());
+          return;
+        }
+        ++marginalize_ok_;
+        removed_total_ += m.removed_count();
+        if (!m.anchor_ids().empty()) manager_.SetAnchors(m.region_id(), m.anchor_ids());
+        ctx_.log().info("region {} marginalized: {}", m.region_id(), m.message());
+      });
+}
+
+RegionManagerNode::~RegionManagerNode() {
+  ctx_.log().info("{} regions ({} completed), {} marginalize requests ({} served, {} keyframes removed)",
+                  manager_.regions().size(), manager_.completed_count(), marginalize_requests_, marginalize_ok_,
+                  removed_total_);
+  if (options_.report_json.empty()) return;
+  nlohmann::json regions = nlohmann::json::array();
+  for (const auto& r : manager_.regions()) {
+    regions.push_back({{"id", r.id},
+                       {"phase", ToString(r.phase)},
+                       {"rect", {r.rect.x_min, r.rect.y_min, r.rect.x_max, r.rect.y_max}},
+                       {"keyframes", r.keyframes.size()},
+                       {"anchors", r.anchors},
+                       {"opened_s", common::NsToSeconds(r.opened_ns)},
+                       {"completed_s", common::NsToSeconds(r.completed_ns)}});
+  }
+  const nlohmann::json report = {{"regions", regions},
+                                 {"completed", manager_.completed_count()},
+                                 {"marginalize", options_.regions.marginalize},
+                                 {"marginalize_requests", marginalize_requests_},
+                                 {"marginalize_served", marginalize_ok_},
+                                 {"keyframes_removed", removed_total_}};
+  std::ofstream out(options_.report_json);
+  out << report.dump(1) << "\n";
+  if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
+}
+
+void RegionManagerNode::OnGraph(const ralc_msgs::PoseGraph& m) {
+  pose_.OnPoseGraph(m);
+  for (const auto& n : m.nodes()) {
+    if (!seen_keyframes_.insert(n.id()).second) continue;
+    manager_.AddKeyframe(n.id(), {n.T_map_base().x(), n.T_map_base().y()});
+  }
+}
+
+void RegionManagerNode::MarginalizeCompleted(const char* why) {
+  if (!options_.regions.marginalize) return;
+  for (const auto& r : manager_.regions()) {
+    if (r.phase != RegionPhase::kCompleted) continue;
+    ralc_msgs::MarginalizeRequest q;
+    q.header().stamp_ns(ctx_.Now());
+    q.header().frame_id("map");
+    q.header().seq(marg_seq_++);
+    q.region_id(r.id);
+    q.bounds(ToMsg(r.rect));
+    q.max_anchors(static_cast<std::uint32_t>(options_.regions.max_anchors));
+    marg_pub_->Write(q);
+    ++marginalize_requests_;
+    ctx_.log().debug("marginalize request for region {} ({})", r.id, why);
+  }
+}
+
+void RegionManagerNode::OnState(const ralc_msgs::ExplorationState& m) {
+  if (m.cycle() <= last_cycle_) return;
+  last_cycle_ = m.cycle();
+  const auto robot = pose_.T_map_base();
+  const Region* active = manager_.active();
+  switch (m.phase()) {
+    case ralc_msgs::EXPLORATION_REGION_DISCOVERY:
+      if (manager_.regions().empty() && robot) {
+        const Region& r = manager_.OpenFirst({robot->x, robot->y}, ctx_.Now());
+        ctx_.log().info("cycle {}: region 1 opened at the dock: [{:.2f}, {:.2f}] x [{:.2f}, {:.2f}]", m.cycle(),
+                        r.rect.x_min, r.rect.x_max, r.rect.y_min, r.rect.y_max);
+      }
+      break;
+    case ralc_msgs::EXPLORATION_REGION_REFINEMENT:
+      if (active != nullptr && manager_.BeginRefinement(m.active_region_id())) {
+        ctx_.log().info("cycle {}: region {} in refinement ({} keyframes)", m.cycle(), active->id,
+                        active->keyframes.size());
+      }
+      break;
+    case ralc_msgs::EXPLORATION_RETURNING:
+      // The global stabilization is over: what its tour added inside completed regions goes too.
+      if (!final_marginalized_ && manager_.completed_count() > 0) {
+        final_marginalized_ = true;
+        MarginalizeCompleted("after the global stabilization");
+      }
+      break;
+    default: break;
+  }
+  active = manager_.active();
+  if (active != nullptr && m.completed_regions() > manager_.completed_count()) {
+    const std::uint32_t id = active->id;
+    const std::size_t kfs = active->keyframes.size();
+    manager_.Complete(id, ctx_.Now());
+    completion_cycle_ = m.cycle();
+    ctx_.log().info("cycle {}: region {} completed ({} keyframes){}", m.cycle(), id, kfs,
+                    options_.regions.marginalize ? "; marginalizing" : "");
+    MarginalizeCompleted("completion");
+  }
+  Publish();
+}
+
+void RegionManagerNode::OnProposal(const ralc_msgs::PlannerProposal& m) {
+  if (manager_.regions().empty() || manager_.active() != nullptr) return;
+  if (m.region_id() != 0 || !m.valid() || m.cycle() <= completion_cycle_) return;
+  const Point focus{m.place().x(), m.place().y()};
+  const Region& r = manager_.OpenNext(focus, ctx_.Now());
+  ctx_.log().info(
+      "cycle {}: region {} opened towards the frontier at ({:.2f}, {:.2f}): [{:.2f}, {:.2f}] x [{:.2f}, {:.2f}]",
+      m.cycle(), r.id, focus.x, focus.y, r.rect.x_min, r.rect.x_max, r.rect.y_min, r.rect.y_max);
+  Publish();
+}
+
+void RegionManagerNode::Publish() {
+  ralc_msgs::RegionArray a;
+  a.header().stamp_ns(ctx_.Now());
+  a.header().frame_id("map");
+  a.header().seq(seq_++);
+  const Region* active = manager_.active();
+  a.active_region_id(active != nullptr ? active->id : 0);
+  for (const auto& r : manager_.regions()) {
+    ralc_msgs::Region m;
+    m.id(r.id);
+    m.bounds(ToMsg(r.rect));
+    m.reach(ToMsg(Reach(r, options_.regions.size)));
+    m.phase(ToMsg(r.phase));
+    m.keyframe_ids(r.keyframes);
+    m.anchor_ids(r.anchors);
+    m.opened_ns(r.opened_ns);
+    m.completed_ns(r.completed_ns);
+    a.regions().push_back(m);
+  }
+  regions_pub_->Write(a);
+}
+
+}  // namespace ralc::region_manager

@@ -1,0 +1,67 @@
+#pragma once
+
+// The region_manager process (R-ALC methods): follows the explorer's flow chart and keeps the regions
+// (core/region_manager.h). exploration/state, exploration/proposals/frontier (the frontier the next region
+// opens towards), slam/odometry + slam/pose_graph (robot pose, keyframe positions) and
+// slam/marginalize_result in; exploration/regions (on change, and once per explorer cycle) and
+// slam/marginalize_request (on completion) out.
+//
+//   the explorer's first cycle in discovery     -> region 1 opens around the robot
+//   the explorer in refinement of region k      -> region k's phase is refinement
+//   the explorer's completed_regions reaches k  -> region k completed; one marginalize request for it and
+//                                                  one for each earlier completed region (transitional
+//                                                  keyframes made in them since); the checkpointer
+//                                                  (issue #8) saves on the completed phase
+//   a frontier proposal outside every region, for a cycle after the completion -> region k+1 opens
+//   the explorer in global stabilization ends (returning)  -> every completed region is marginalized
+//                                                  once more (what the global tour added)
+
+#include <memory>
+#include <set>
+
+#include "components/common/runtime/node_context.h"
+#include "components/grid/node/map_inputs.h"
+#include "components/region_manager/core/region_manager.h"
+
+namespace ralc::region_manager {
+
+struct RegionManagerNodeOptions {
+  RegionManagerOptions regions;
+  std::string report_json;  // the regions when the process ends ("": not written)
+
+  static const common::config::Schema<RegionManagerNodeOptions>& Schema();
+};
+
+class RegionManagerNode : public runtime::Node {
+ public:
+  RegionManagerNode(runtime::NodeContext& ctx, const RegionManagerNodeOptions& options);
+  ~RegionManagerNode() override;
+
+ private:
+  void OnState(const ralc_msgs::ExplorationState& m);
+  void OnProposal(const ralc_msgs::PlannerProposal& m);
+  void OnGraph(const ralc_msgs::PoseGraph& m);
+  void MarginalizeCompleted(const char* why);
+  void Publish();
+
+  runtime::NodeContext& ctx_;
+  RegionManagerNodeOptions options_;
+  RegionManager manager_;
+  grid::MapPose pose_;
+  std::set<std::uint64_t> seen_keyframes_;
+  std::uint32_t completion_cycle_ = 0;  // the explorer cycle the last region completed in
+  std::uint32_t last_cycle_ = 0;
+  bool final_marginalized_ = false;
+  std::uint64_t seq_ = 0, marg_seq_ = 0;
+  std::uint32_t marginalize_requests_ = 0, marginalize_ok_ = 0;
+  std::uint64_t removed_total_ = 0;
+  std::unique_ptr<dds::Publisher<ralc_msgs::RegionArray>> regions_pub_;
+  std::unique_ptr<dds::Publisher<ralc_msgs::MarginalizeRequest>> marg_pub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationState>> state_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PlannerProposal>> proposal_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::MarginalizeResult>> result_sub_;
+};
+
+}  // namespace ralc::region_manager

@@ -1,0 +1,11 @@
+# ralc_region_manager: the regions of an R-ALC exploration (components/region_manager, docs/exploration.md).
+regions:
+  size:
+    w_min: 3.0                  # W_min x H_min: a new region (m); the paper gives no values
+    h_min: 3.0
+    w_max: 8.0                  # W_max x H_max: the largest region (m)
+    h_max: 8.0
+    radius: 1.5                 # r: a region grows to cover the disc of this radius around the robot
+  max_anchors: 3                # keyframes a completed region keeps in the pose graph
+  marginalize: true             # false: the ralc-nomarg method
+report_json: ""

@@ -1,0 +1,73 @@
+// R-ALC end to end (issue #7): on a multi-room plan, the ralc method completes at least three regions,
+// runs a PGS tour in each, ends with at most 30% of the keyframes it created left in the pose graph, and
+// maps as well as ALCv2 mode on the same seed (mIoU within 0.02). Every component its own process, in
+// lockstep. The plan is the built-in two_rooms (8.4 x 4.4 m) with regions of 2 x 2 m up to 3.5 x 3.5 m,
+// so that the small plan holds several regions and the test stays short.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/harness.h"
+
+namespace ralc {
+namespace {
+
+using ralc::testing::Bin;
+using ralc::testing::TempDir;
+using ralc::testing::TestDomain;
+
+nlohmann::json Explore(const std::string& method, const std::string& out, int domain) {
+  std::vector<std::string> args = {"explore", "--plan",    "two_rooms", "--method", method, "--seed",
+                                   "1",       "--timeout", "900",       "--out",    out,    "--domain",
+                                   std::to_string(domain)};
+  if (method == "ralc" || method == "ralc-nomarg") {
+    for (const char* s : {"region_manager.regions.size.w_min=2", "region_manager.regions.size.h_min=2",
+                          "region_manager.regions.size.w_max=3.5", "region_manager.regions.size.h_max=3.5"}) {
+      args.insert(args.end(), {"--set", s});
+    }
+  }
+  const auto r = ralc::testing::Run(Bin("ralc"), args, 400);
+  std::printf("%s", r.output.substr(r.output.size() > 1500 ? r.output.size() - 1500 : 0).c_str());
+  EXPECT_EQ(r.status.code, 0) << method << ":\n" << r.output;
+  if (!std::filesystem::exists(out + "/metrics.json")) return nlohmann::json::object();
+  return nlohmann::json::parse(ralc::testing::ReadFile(out + "/metrics.json"));
+}
+
+TEST(RalcScenario, RegionsMarginalizationAndTheMapOfAlcv2) {
+  TempDir dir;
+  const auto shm_before = ralc::testing::ShmFiles();
+  const auto ralc = Explore("ralc", dir.path() + "/ralc", TestDomain(0));
+  const auto alcv2 = Explore("alcv2", dir.path() + "/alcv2", TestDomain(1));
+  ASSERT_TRUE(ralc.contains("miou") && alcv2.contains("miou")) << ralc.dump(1) << alcv2.dump(1);
+  for (const auto* m : {&ralc, &alcv2}) {
+    EXPECT_TRUE((*m)["finished"].get<bool>()) << (*m)["reason"];
+    EXPECT_GE((*m)["coverage"].get<double>(), 0.95) << (*m)["method"];
+    EXPECT_EQ((*m)["false_closures"].get<double>(), 0) << (*m)["method"];
+  }
+  // At least three regions, each refined by a PGS tour.
+  EXPECT_GE(ralc["regions_completed"].get<int>(), 3);
+  const auto tours = ralc["region_tour_goals"];
+  ASSERT_EQ(tours.size(), ralc["regions_completed"].get<std::size_t>()) << tours.dump();
+  for (const auto& t : tours) EXPECT_GE(t.get<int>(), 1) << "a region without a PGS tour: " << tours.dump();
+  // Marginalization: at most 30% of the keyframes left; ALCv2 keeps them all.
+  const double created = ralc["keyframes_created"].get<double>(), final_kf = ralc["keyframes_final"].get<double>();
+  EXPECT_LE(final_kf, 0.3 * created) << final_kf << " of " << created;
+  EXPECT_EQ(alcv2["keyframes_final"].get<double>(), alcv2["keyframes_created"].get<double>());
+  EXPECT_EQ(alcv2["regions_completed"].get<int>(), 0);
+  // The map as good as ALCv2's on the same seed.
+  EXPECT_NEAR(ralc["miou"].get<double>(), alcv2["miou"].get<double>(), 0.02);
+  std::printf(
+      "ralc: %.0f s, %d regions, keyframes %.0f of %.0f, submaps %.0f, PGO %.2f ms, mIoU %.3f\n"
+      "alcv2: %.0f s, keyframes %.0f, submaps %.0f, PGO %.2f ms, mIoU %.3f\n",
+      ralc["duration_s"].get<double>(), ralc["regions_completed"].get<int>(), final_kf, created,
+      ralc["submaps"].get<double>(), ralc["pgo_time_mean_ms"].get<double>(), ralc["miou"].get<double>(),
+      alcv2["duration_s"].get<double>(), alcv2["keyframes_final"].get<double>(), alcv2["submaps"].get<double>(),
+      alcv2["pgo_time_mean_ms"].get<double>(), alcv2["miou"].get<double>());
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(0)), std::vector<std::string>{});
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(1)), std::vector<std::string>{});
+}
+
+}  // namespace
+}  // namespace ralc
