@@ -1,7 +1,7 @@
 // R-ALC end to end (issue #7): on a multi-room plan, the ralc method completes at least three regions,
 // runs a PGS tour in each, ends with at most 30% of the keyframes it created left in the pose graph, and
 // maps as well as ALCv2 mode on the same seed (mIoU within 0.02). Every component its own process, in
-// lockstep. The plan is the built-in two_rooms (8.4 x 4.4 m) with regions of 2 x 2 m up to 3.5 x 3.5 m,
+// lockstep. The plan is the built-in two_rooms (8.4 x 4.4 m) with regions of 1.5 x 1.5 m up to 2.5 x 2.5 m,
 // so that the small plan holds several regions and the test stays short.
 #include <gtest/gtest.h>
 
@@ -19,12 +19,12 @@ using ralc::testing::TempDir;
 using ralc::testing::TestDomain;
 
 nlohmann::json Explore(const std::string& method, const std::string& out, int domain) {
-  std::vector<std::string> args = {"explore", "--plan",    "two_rooms", "--method", method, "--seed",
-                                   "1",       "--timeout", "900",       "--out",    out,    "--domain",
-                                   std::to_string(domain)};
+  std::vector<std::string> args = {"explore", "--plan",   "two_rooms",           "--method", method,
+                                   "--seed",  "1",        "--timeout",           "900",      "--out",
+                                   out,       "--domain", std::to_string(domain)};
   if (method == "ralc" || method == "ralc-nomarg") {
-    for (const char* s : {"region_manager.regions.size.w_min=2", "region_manager.regions.size.h_min=2",
-                          "region_manager.regions.size.w_max=3.5", "region_manager.regions.size.h_max=3.5"}) {
+    for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
+                          "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
       args.insert(args.end(), {"--set", s});
     }
   }

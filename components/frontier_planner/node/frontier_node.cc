@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "components/common/core/topics.h"
 
@@ -126,8 +127,16 @@ void FrontierNode::OnState(const ralc_msgs::ExplorationState& m) {
       p.target().x(f->target_x);
       p.target().y(f->target_y);
       p.target().yaw(std::atan2(f->centroid_y - f->target_y, f->centroid_x - f->target_x));
-      p.place().x(f->centroid_x);
-      p.place().y(f->centroid_y);
+      // The frontier cell nearest to the centroid: a point of the frontier itself (the centroid of a bent
+      // one can lie inside a completed region, where the next region would open for nothing).
+      double px = f->centroid_x, py = f->centroid_y, best = std::numeric_limits<double>::infinity();
+      for (const int c : f->cells) {
+        const double x = map_->CellX(c % map_->width), y = map_->CellY(c / map_->width);
+        const double d = std::hypot(x - f->centroid_x, y - f->centroid_y);
+        if (d < best) best = d, px = x, py = y;
+      }
+      p.place().x(px);
+      p.place().y(py);
       p.cost(f->cost);
     } else {
       p.valid(false);

@@ -141,11 +141,12 @@ void RegionManagerNode::OnState(const ralc_msgs::ExplorationState& m) {
                         active->keyframes.size());
       }
       break;
-    case ralc_msgs::EXPLORATION_RETURNING:
-      // The global stabilization is over: what its tour added inside completed regions goes too.
+    case ralc_msgs::EXPLORATION_FINISHED:
+      // The exploration is over: what the global tour and the return added inside completed regions goes
+      // too (the explorer publishes its final state for two cycles before the stack stops).
       if (!final_marginalized_ && manager_.completed_count() > 0) {
         final_marginalized_ = true;
-        MarginalizeCompleted("after the global stabilization");
+        MarginalizeCompleted("at the end");
       }
       break;
     default: break;

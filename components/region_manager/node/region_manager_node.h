@@ -13,8 +13,8 @@
 //                                                  keyframes made in them since); the checkpointer
 //                                                  (issue #8) saves on the completed phase
 //   a frontier proposal outside every region, for a cycle after the completion -> region k+1 opens
-//   the explorer in global stabilization ends (returning)  -> every completed region is marginalized
-//                                                  once more (what the global tour added)
+//   the explorer finished                       -> every completed region is marginalized once more
+//                                                  (what the global tour and the return added)
 
 #include <memory>
 #include <set>
