@@ -1,6 +1,6 @@
 // R-ALC end to end (issue #7): on a multi-room plan, the ralc method completes at least three regions,
 // runs a PGS tour in each, ends with at most 30% of the keyframes it created left in the pose graph, and
-// maps as well as ALCv2 mode on the same seed (mIoU within 0.02). Every component its own process, in
+// maps as well as ALCv2 mode on the same seed (mIoU at most 0.02 below). Every component its own process, in
 // lockstep. The plan is the built-in two_rooms (8.4 x 4.4 m) with regions of 1.5 x 1.5 m up to 2.5 x 2.5 m,
 // so that the small plan holds several regions and the test stays short.
 #include <gtest/gtest.h>
@@ -56,8 +56,8 @@ TEST(RalcScenario, RegionsMarginalizationAndTheMapOfAlcv2) {
   EXPECT_LE(final_kf, 0.3 * created) << final_kf << " of " << created;
   EXPECT_EQ(alcv2["keyframes_final"].get<double>(), alcv2["keyframes_created"].get<double>());
   EXPECT_EQ(alcv2["regions_completed"].get<int>(), 0);
-  // The map as good as ALCv2's on the same seed.
-  EXPECT_NEAR(ralc["miou"].get<double>(), alcv2["miou"].get<double>(), 0.02);
+  // The map as good as ALCv2's on the same seed (at most 0.02 worse; a better one is no defect).
+  EXPECT_GE(ralc["miou"].get<double>(), alcv2["miou"].get<double>() - 0.02);
   std::printf(
       "ralc: %.0f s, %d regions, keyframes %.0f of %.0f, submaps %.0f, PGO %.2f ms, mIoU %.3f\n"
       "alcv2: %.0f s, keyframes %.0f, submaps %.0f, PGO %.2f ms, mIoU %.3f\n",

@@ -361,7 +361,14 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
                            (!region || (region->min_x == last_region_->min_x && region->min_y == last_region_->min_y &&
                                         region->max_x == last_region_->max_x && region->max_y == last_region_->max_y));
   last_region_ = region;
-  if (previous_ && same_region) {
+  // Nor when the excluded rectangles changed (a region just completed: its frontiers are gone for good).
+  const bool same_excluded =
+      excluded.size() == last_excluded_.size() &&
+      std::equal(excluded.begin(), excluded.end(), last_excluded_.begin(), [](const Rect& a, const Rect& b) {
+        return a.min_x == b.min_x && a.min_y == b.min_y && a.max_x == b.max_x && a.max_y == b.max_y;
+      });
+  last_excluded_ = excluded;
+  if (previous_ && same_region && same_excluded) {
     const bool present = std::any_of(out.frontiers.begin(), out.frontiers.end(),
                                      [](const Frontier& f) { return f.reachable && f.switch_cost == 0.0; });
     const int cell = m.CellAt(previous_->first, previous_->second);

@@ -141,6 +141,7 @@ class FrontierPlanner {
   std::pair<double, double> previous_centroid_{0, 0};  // of the previous target's frontier
   int previous_missing_ = 0;                           // cycles in a row without a frontier at previous_
   std::optional<Rect> last_region_;                    // a target is kept only within the same region
+  std::vector<Rect> last_excluded_;                    // and the same excluded rectangles
   // Clusters unreachable in consecutive cycles, by centroid.
   std::vector<std::pair<std::pair<double, double>, int>> unreachable_streak_;
 };

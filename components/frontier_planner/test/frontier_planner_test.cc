@@ -313,6 +313,25 @@ TEST(FrontierPlanner, KeepsTheTargetWhileItsFrontierFlickersOutOfAFewMaps) {
   }
 }
 
+TEST(FrontierPlanner, ExcludedRectanglesDropTheirFrontiersAndTheKeptTargetAtOnce) {
+  // The east door was the target; then the east side becomes a completed region (excluded): its frontier
+  // is gone for good, so the west door is proposed at once, not the old target kept for a few cycles.
+  const OccupancyGrid g = TwoDoors();
+  FrontierPlanner planner(Options());
+  const Pose2 robot{g.CellX(100), g.CellY(30), 0};
+  const Proposal p = planner.Plan(g, robot);
+  ASSERT_EQ(p.outcome, Outcome::kTarget);
+  ASSERT_GT(p.target()->target_x, g.CellX(120)) << p.reason;
+  const Rect completed{g.CellX(110), -100, 100, 100};
+  const Proposal q = planner.Plan(g, robot, std::nullopt, {completed});
+  ASSERT_EQ(q.outcome, Outcome::kTarget) << q.reason;
+  EXPECT_LT(q.target()->target_x, g.CellX(40)) << q.reason;
+  EXPECT_EQ(q.reason.find("kept"), std::string::npos) << q.reason;
+  for (const Frontier& f : q.frontiers) {
+    for (const int c : f.cells) EXPECT_FALSE(completed.Contains(g.CellX(c % g.width), g.CellY(c / g.width)));
+  }
+}
+
 TEST(FrontierPlanner, ARegionKeepsOnlyItsFrontiersAndSaysWhenItHasNone) {
   const OccupancyGrid g = TwoDoors();
   FrontierPlanner planner(Options());
