@@ -214,10 +214,12 @@ nlohmann::json ReadJsonOr(const fs::path& p) {
 }
 
 // The default sim-time bound: 1800 s, or 15 s per m² of the plan's free space when that is more (the
-// explorations measured took 2-7 s per m²; docs/exploration.md), so a 450 m² building is not cut short.
-double AutoTimeout(const sim::FloorPlan& plan) {
-  constexpr double kMinimum = 1800, kPerM2 = 15;
-  return std::max(kMinimum, kPerM2 * plan.FreeArea_m2());
+// frontier explorations measured took 2-7 s per m²; docs/exploration.md), so a 450 m² building is not
+// cut short; three times that for the methods with PGS tours (the home: frontier 776 s, alcv2 1512 s,
+// ralc 2753 s).
+double AutoTimeout(const sim::FloorPlan& plan, const std::string& method) {
+  constexpr double kMinimum = 1800, kPerM2 = 15, kToursFactor = 3;
+  return std::max(kMinimum, kPerM2 * plan.FreeArea_m2()) * (method == "frontier" ? 1 : kToursFactor);
 }
 
 int RunExplore(ExploreFlags flags) {
@@ -250,7 +252,7 @@ int RunExplore(ExploreFlags flags) {
       }
     }
     plan = sim::LoadPlan(flags.plan, sim::DefaultPlansDir());
-    if (flags.timeout_s == 0) flags.timeout_s = AutoTimeout(plan);
+    if (flags.timeout_s == 0) flags.timeout_s = AutoTimeout(plan, flags.method);
     // A file plan by absolute path (the processes run elsewhere); a built-in one by name.
     plan_arg = fs::exists(flags.plan) ? fs::absolute(flags.plan).string() : flags.plan;
     fs::create_directories(flags.out + "/reference");
@@ -446,7 +448,7 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--out", flags->out, "Output directory")->capture_default_str();
   cmd->add_option("--timeout", flags->timeout_s,
                   "Give up after this much sim time (seconds; 0: 1800 s or 15 s per m^2 of the plan's free space, "
-                  "whichever is more)")
+                  "whichever is more; three times that for the methods with PGS tours)")
       ->capture_default_str();
   cmd->add_option("--domain", flags->domain, "DDS domain id (default: $RALC_DOMAIN_ID, else 0)");
   cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: localhost-only)");
