@@ -38,7 +38,8 @@ void GlobalMap::AddSubmap(SubmapIn s) {
   dirty_ = true;
 }
 
-bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete) {
+bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete,
+                                 const std::set<std::uint64_t>& anchors) {
   bool moved = false;
   std::map<std::uint64_t, Pose2> placed = poses;
   if (complete && !poses.empty()) {
@@ -48,6 +49,7 @@ bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bo
       std::uint64_t best = 0;
       double best_d = std::numeric_limits<double>::infinity();
       for (const auto& [other, q] : poses) {
+        if (!anchors.empty() && anchors.count(other) == 0) continue;
         const auto known = keyframes_.find(other);
         const Pose2& at = known != keyframes_.end() ? known->second : q;
         const double d = std::hypot(at.x - last.x, at.y - last.y);

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -46,9 +47,11 @@ class GlobalMap {
   void AddSubmap(SubmapIn s);
   // The keyframes' optimized poses (T_map_keyframe); true when any placed submap moved. With
   // `complete` (the whole pose graph), a keyframe known before and missing now was marginalized: it is
-  // attached, rigidly, to the keyframe of `poses` nearest to it and moves with it from then on (a
-  // completed region moves as a whole; the pose graph places its marginalized keyframes the same way).
-  bool SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete = false);
+  // attached, rigidly, to the nearest of `anchors` (the graph's region anchors; all of `poses` when
+  // none) and moves with it from then on (a completed region moves as a whole; the pose graph places its
+  // marginalized keyframes the same way).
+  bool SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete = false,
+                        const std::set<std::uint64_t>& anchors = {});
 
   // Renders the fused grid if anything changed since the last call (nullopt otherwise, unless `force`).
   std::optional<GridData> Render(bool force = false);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
@@ -65,13 +66,15 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
   } else {
     graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
       std::map<std::uint64_t, Pose2> poses;
+      std::set<std::uint64_t> anchors;
       for (const auto& n : m.nodes()) {
         const auto& p = n.T_map_base();
         if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.yaw())) {
           poses[n.id()] = Pose2{p.x(), p.y(), p.yaw()};
+          if (n.is_anchor()) anchors.insert(n.id());
         }
       }
-      map_.SetKeyframePoses(poses, /*complete=*/true);
+      map_.SetKeyframePoses(poses, /*complete=*/true, anchors);
       ++graphs_in_;
     });
   }

@@ -64,6 +64,18 @@ TEST(GlobalMap, AMarginalizedKeyframesSubmapMovesWithTheNearestRemainingKeyframe
   EXPECT_GT(At(*g, 10.525, 3.0), 65);
 }
 
+TEST(GlobalMap, AMarginalizedKeyframeAttachesToTheNearestAnchorWhenTheGraphHasAnchors) {
+  GlobalMap map{MapperOptions{}};
+  map.AddSubmap(Wall(0, 1));
+  // Keyframe 3 is nearer to 1, but 2 is the region's anchor: 1 moves with 2.
+  map.SetKeyframePoses({{1, Pose2{0, 0, 0}}, {2, Pose2{0, 5, 0}}, {3, Pose2{1, 0, 0}}}, true, {2});
+  map.Render();
+  EXPECT_TRUE(map.SetKeyframePoses({{2, Pose2{0, 7, 0}}, {3, Pose2{1, 0, 0}}}, true, {2}));
+  const auto g = map.Render();
+  ASSERT_TRUE(g.has_value());
+  EXPECT_GT(At(*g, 0.525, 2.0), 65) << "moved with the anchor 2 m up";
+}
+
 TEST(GlobalMap, PlacesSubmapsAtTheirKeyframesAndRerendersWhatMoved) {
   GlobalMap map{MapperOptions{}};
   map.AddSubmap(Wall(0, 7));

@@ -262,14 +262,25 @@ MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, dou
   std::set<NodeId> remove(region.begin(), region.end());
   for (const NodeId id : keep) remove.erase(id);
   if (remove.empty()) return MarginalizationReport{};
-  // Attach each removed keyframe to the nearest node that stays (before the graph changes).
+  // Attach each removed keyframe to the nearest anchor (this region's or an earlier one's) or, without
+  // any, the nearest node that stays (before the graph changes): the region then moves as a whole with
+  // its anchors, not with whatever later keyframe passed nearby.
+  std::vector<NodeId> attach_to(keep.begin(), keep.end());
+  for (const NodeId id : protect) {
+    if (graph_.HasNode(id) && remove.count(id) == 0) attach_to.push_back(id);
+  }
+  if (attach_to.empty()) {
+    for (const auto& [other, n] : graph_.nodes()) {
+      if (remove.count(other) == 0) attach_to.push_back(other);
+    }
+  }
   for (const NodeId id : remove) {
     const Pose2& p = graph_.node(id).pose;
-    NodeId best = 0;
+    NodeId best = attach_to.front();
     double best_d = std::numeric_limits<double>::infinity();
-    for (const auto& [other, n] : graph_.nodes()) {
-      if (remove.count(other) != 0) continue;
-      const double d = std::hypot(n.pose.x - p.x, n.pose.y - p.y);
+    for (const NodeId other : attach_to) {
+      const Pose2& q = graph_.node(other).pose;
+      const double d = std::hypot(q.x - p.x, q.y - p.y);
       if (d < best_d) best = other, best_d = d;
     }
     marginalized_[id] = Attachment{best, graph_.node(best).pose.Inverse() * p, stamp_of(id)};

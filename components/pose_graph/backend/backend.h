@@ -131,8 +131,9 @@ class Backend {
 
   // Marginalizes the keyframes inside [min, max] (map frame), keeping `anchors` chosen by spread and
   // feature count, and every node of `protect` (earlier regions' anchors), the fixed (gauge) node and the
-  // newest keyframe. `kept`: the anchors chosen. Each removed keyframe stays attached, rigidly, to the kept
-  // node nearest to it (AllKeyframePoses): a completed region moves as a whole, as the paper has it.
+  // newest keyframe. `kept`: the anchors chosen. Each removed keyframe stays attached, rigidly, to the
+  // anchor nearest to it (of `kept` and `protect`; without any, the nearest node left) (AllKeyframePoses):
+  // a completed region moves as a whole with its anchors, as the paper has it.
   MarginalizationReport MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,
                                           std::vector<NodeId>* kept, const std::set<NodeId>& protect = {});
 

@@ -25,10 +25,11 @@ struct Rect {
   bool Contains(const Point& p) const { return p.x >= x_min && p.x <= x_max && p.y >= y_min && p.y <= y_max; }
 };
 
-// Sizes in metres. Defaults are ours (the paper gives none): a 150 m^2 home in three to five regions.
+// Sizes in metres. Defaults are ours (the paper gives none): the 118 m^2 home in six regions (6 m measured
+// better than 8 and 10 m there; docs/exploration.md).
 struct RegionSize {
   double w_min = 3.0, h_min = 3.0;
-  double w_max = 8.0, h_max = 8.0;
+  double w_max = 6.0, h_max = 6.0;
   double radius = 1.5;  // r: the disc around the robot a region grows to cover
 };
 

@@ -14,7 +14,7 @@ bool Inside(const Rect& inner, const Rect& outer, double eps = 1e-9) {
 }
 
 TEST(Region, StartsSmallAroundTheRobotAndGrowsToCoverTheDiscUpToTheMaximum) {
-  const RegionSize s;  // 3 x 3 m, up to 8 x 8 m, r = 1.5 m
+  const RegionSize s{3, 3, 8, 8, 1.5};  // 3 x 3 m, up to 8 x 8 m, r = 1.5 m
   Rect r = InitialRect(Point{10, 5}, s);
   EXPECT_DOUBLE_EQ(r.width(), 3.0);
   EXPECT_DOUBLE_EQ(r.height(), 3.0);
