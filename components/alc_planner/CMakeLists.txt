@@ -12,5 +12,5 @@ endif()
 
 ralc_add_library(ralc_alc_planner_node
   SOURCES node/alc_node.cc
-  DEPS ralc_alc_planner_core ralc_grid_core ralc_map_inputs ralc_runtime)
+  DEPS ralc_alc_planner_core ralc_grid_core ralc_map_inputs ralc_region_inputs ralc_runtime)
 ralc_add_executable(ralc_alc_planner SOURCES alc_planner_main.cc DEPS ralc_alc_planner_node)

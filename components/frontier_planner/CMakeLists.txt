@@ -11,5 +11,5 @@ endif()
 
 ralc_add_library(ralc_frontier_planner_node
   SOURCES node/frontier_node.cc
-  DEPS ralc_frontier_planner_core ralc_map_inputs ralc_runtime)
+  DEPS ralc_frontier_planner_core ralc_map_inputs ralc_region_inputs ralc_runtime)
 ralc_add_executable(ralc_frontier_planner SOURCES frontier_planner_main.cc DEPS ralc_frontier_planner_node)

@@ -12,5 +12,5 @@ endif()
 
 ralc_add_library(ralc_pgs_planner_node
   SOURCES node/pgs_node.cc
-  DEPS ralc_pgs_planner_core ralc_map_inputs ralc_runtime)
+  DEPS ralc_pgs_planner_core ralc_map_inputs ralc_region_inputs ralc_runtime)
 ralc_add_executable(ralc_pgs_planner SOURCES pgs_planner_main.cc DEPS ralc_pgs_planner_node)

@@ -9,7 +9,12 @@ if(RALC_BUILD_TESTS)
     DEPS ralc_region_manager_core)
 endif()
 
+# exploration/regions <-> the core's rectangles and phases, for the region manager and the planners.
+ralc_add_library(ralc_region_inputs
+  SOURCES node/region_inputs.cc
+  DEPS ralc_region_manager_core ralc_idl)
+
 ralc_add_library(ralc_region_manager_node
   SOURCES node/region_manager_node.cc
-  DEPS ralc_region_manager_core ralc_map_inputs ralc_runtime)
+  DEPS ralc_region_manager_core ralc_region_inputs ralc_map_inputs ralc_runtime)
 ralc_add_executable(ralc_region_manager SOURCES region_manager_main.cc DEPS ralc_region_manager_node)

@@ -70,12 +70,8 @@ AlcNode::AlcNode(runtime::NodeContext& ctx, const AlcNodeOptions& options) : ctx
     }
     newest_ = m.T_map_odom_keyframe_id();
   });
-  regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(topics::kRegions, [this](const ralc_msgs::RegionArray& m) {
-    regions_.clear();
-    for (const auto& r : m.regions()) {
-      regions_[r.id()] = Box{r.bounds().min_x(), r.bounds().min_y(), r.bounds().max_x(), r.bounds().max_y()};
-    }
-  });
+  regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(
+      topics::kRegions, [this](const ralc_msgs::RegionArray& m) { regions_ = region_manager::RegionsFromMsg(m); });
   goal_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationGoal>(topics::kGoal, [this](const ralc_msgs::ExplorationGoal& m) {
     if (m.source() == ralc_msgs::PLANNER_ALC) goals_[m.goal_id()] = Pose2{m.target().x(), m.target().y(), 0};
   });
@@ -147,31 +143,28 @@ void AlcNode::OnState(const ralc_msgs::ExplorationState& m) {
     Publish(m.cycle(), region, std::nullopt, false, "no pose graph yet");
     return;
   }
-  std::optional<Box> box;
+  std::optional<region_manager::Rect> box;
   if (options_.restrict_to_region) {
     const auto it = regions_.find(region);
     if (region == 0 || it == regions_.end()) {
       Publish(m.cycle(), region, std::nullopt, false, "no region: candidates count only inside one");
       return;
     }
-    box = it->second;
+    box = it->second.bounds;
   }
   Pending p;
   p.cycle = m.cycle();
   p.region = region;
   p.robot = *robot;
+  std::size_t tried_count = 0;
   for (Candidate& c : BuildCandidates(keyframes_, options_.candidates)) {
-    const std::string id = std::to_string(c.keyframe_id) + ": ";
-    if (box &&
-        !(c.pose.x >= box->min_x && c.pose.x <= box->max_x && c.pose.y >= box->min_y && c.pose.y <= box->max_y)) {
-      continue;  // outside the region (not listed: most are)
-    }
+    if (box && !box->Contains({c.pose.x, c.pose.y})) continue;  // outside the region (not listed: most are)
     if (c.keyframe_id == newest_) continue;
     const bool tried = std::any_of(tried_.begin(), tried_.end(), [&](const Pose2& t) {
       return std::hypot(t.x - c.pose.x, t.y - c.pose.y) <= options_.tried_radius_m;
     });
     if (tried) {
-      p.skipped.push_back(id + "tried already");
+      ++tried_count;
       continue;
     }
     p.candidates.push_back(std::move(c));
@@ -179,7 +172,7 @@ void AlcNode::OnState(const ralc_msgs::ExplorationState& m) {
   if (p.candidates.empty()) {
     Publish(m.cycle(), region, std::nullopt, false,
             "no ALC candidate" + std::string(box ? " in the region" : "") +
-                (p.skipped.empty() ? "" : " (" + std::to_string(p.skipped.size()) + " tried already)"));
+                (tried_count == 0 ? "" : " (" + std::to_string(tried_count) + " tried already)"));
     return;
   }
   ralc_msgs::CovarianceRequest q;

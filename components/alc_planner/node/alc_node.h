@@ -19,6 +19,7 @@
 #include "components/common/runtime/node_context.h"
 #include "components/grid/core/costmap.h"
 #include "components/grid/node/map_inputs.h"
+#include "components/region_manager/node/region_inputs.h"
 
 namespace ralc::alc_planner {
 
@@ -51,15 +52,11 @@ class AlcNode : public runtime::Node {
   grid::MapPose pose_;
   std::vector<KeyframeInfo> keyframes_;
   std::uint64_t newest_ = 0;
-  struct Box {
-    double min_x = 0, min_y = 0, max_x = 0, max_y = 0;
-  };
-  std::map<std::uint32_t, Box> regions_;
+  std::map<std::uint32_t, region_manager::RegionView> regions_;
   struct Pending {
     std::uint32_t cycle = 0, region = 0;
     Pose2 robot;
     std::vector<Candidate> candidates;
-    std::vector<std::string> skipped;
   };
   std::optional<Pending> pending_;
   std::uint32_t last_cycle_ = 0;

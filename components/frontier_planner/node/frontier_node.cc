@@ -58,16 +58,14 @@ FrontierNode::FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions&
         }
       });
   regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(topics::kRegions, [this](const ralc_msgs::RegionArray& m) {
+    // Frontiers count inside the region's reach (what it can still grow to cover); completed ones
+    // exclude their rectangle.
+    const auto rect = [](const region_manager::Rect& r) { return Rect{r.x_min, r.y_min, r.x_max, r.y_max}; };
     regions_.clear();
     completed_.clear();
-    for (const auto& r : m.regions()) {
-      // Frontiers count inside the region's reach (what it can still grow to cover); completed ones
-      // exclude their rectangle.
-      regions_[r.id()] = Rect{r.reach().min_x(), r.reach().min_y(), r.reach().max_x(), r.reach().max_y()};
-      if (r.phase() == ralc_msgs::REGION_COMPLETED) {
-        completed_.push_back(Rect{r.bounds().min_x(), r.bounds().min_y(), r.bounds().max_x(), r.bounds().max_y()});
-      }
-    }
+    const auto regions = region_manager::RegionsFromMsg(m);
+    for (const auto& [id, r] : regions) regions_[id] = rect(r.reach);
+    for (const auto& b : region_manager::CompletedBounds(regions)) completed_.push_back(rect(b));
   });
   state_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationState>(
       topics::kExplorationState, [this](const ralc_msgs::ExplorationState& m) { OnState(m); });

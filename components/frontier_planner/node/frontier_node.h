@@ -13,6 +13,7 @@
 #include "components/common/runtime/node_context.h"
 #include "components/frontier_planner/core/frontier_planner.h"
 #include "components/grid/node/map_inputs.h"
+#include "components/region_manager/node/region_inputs.h"
 
 namespace ralc::frontier {
 

@@ -9,9 +9,10 @@ namespace ralc::pgs_planner {
 namespace topics = common::topics;
 
 const common::config::Schema<PgsNodeOptions>& PgsNodeOptions::Schema() {
-  static const auto tour = common::config::Schema<PgsOptions>().Field(
-      "min_vertex_spacing_m", &PgsOptions::min_vertex_spacing_m,
-      "hull vertices closer than this to the previous kept one are merged", common::config::Range<double>{0, 10})
+  static const auto tour = common::config::Schema<PgsOptions>()
+                               .Field("min_vertex_spacing_m", &PgsOptions::min_vertex_spacing_m,
+                                      "hull vertices closer than this to the previous kept one are merged",
+                                      common::config::Range<double>{0, 10})
                                .Field("max_vertices", &PgsOptions::max_vertices,
                                       "at most this many hull vertices, the least significant dropped first (0: all)",
                                       common::config::Range<int>{0, 1000});
@@ -30,12 +31,8 @@ PgsNode::PgsNode(runtime::NodeContext& ctx, const PgsNodeOptions& options)
     keyframes_.clear();
     for (const auto& n : m.nodes()) keyframes_.push_back({n.T_map_base().x(), n.T_map_base().y()});
   });
-  regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(topics::kRegions, [this](const ralc_msgs::RegionArray& m) {
-    regions_.clear();
-    for (const auto& r : m.regions()) {
-      regions_[r.id()] = Box{r.bounds().min_x(), r.bounds().min_y(), r.bounds().max_x(), r.bounds().max_y()};
-    }
-  });
+  regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(
+      topics::kRegions, [this](const ralc_msgs::RegionArray& m) { regions_ = region_manager::RegionsFromMsg(m); });
   goal_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationGoal>(topics::kGoal, [this](const ralc_msgs::ExplorationGoal& m) {
     if (m.source() != ralc_msgs::PLANNER_PGS) return;
     const auto w = planner_.Current();
@@ -85,9 +82,9 @@ void PgsNode::OnState(const ralc_msgs::ExplorationState& m) {
     if (global) {
       points = keyframes_;
     } else if (const auto it = regions_.find(key.second); it != regions_.end()) {
-      const Box& b = it->second;
+      const region_manager::Rect& b = it->second.bounds;
       for (const Point& k : keyframes_) {
-        if (k.x >= b.min_x && k.x <= b.max_x && k.y >= b.min_y && k.y <= b.max_y) points.push_back(k);
+        if (b.Contains({k.x, k.y})) points.push_back(k);
       }
     }
     if (!robot || (!global && regions_.count(key.second) == 0)) {

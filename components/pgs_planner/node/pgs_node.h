@@ -17,6 +17,7 @@
 #include "components/common/runtime/node_context.h"
 #include "components/grid/node/map_inputs.h"
 #include "components/pgs_planner/core/pgs_planner.h"
+#include "components/region_manager/node/region_inputs.h"
 
 namespace ralc::pgs_planner {
 
@@ -39,10 +40,7 @@ class PgsNode : public runtime::Node {
   PgsPlanner planner_;
   grid::MapPose pose_;
   std::vector<Point> keyframes_;  // all of the graph's, map frame
-  struct Box {
-    double min_x = 0, min_y = 0, max_x = 0, max_y = 0;
-  };
-  std::map<std::uint32_t, Box> regions_;
+  std::map<std::uint32_t, region_manager::RegionView> regions_;
   std::optional<std::pair<int, std::uint32_t>> tour_;  // (phase, region) of the tour in progress
   std::uint64_t goal_id_ = 0;                          // the explorer's goal at the current waypoint
   std::uint32_t last_cycle_ = 0;

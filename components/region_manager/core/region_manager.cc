@@ -181,6 +181,9 @@ std::vector<Rect> RegionManager::CompletedRects() const {
   return out;
 }
 
-std::size_t RegionManager::completed_count() const { return CompletedRects().size(); }
+std::size_t RegionManager::completed_count() const {
+  return static_cast<std::size_t>(std::count_if(regions_.begin(), regions_.end(),
+                                                [](const Region& r) { return r.phase == RegionPhase::kCompleted; }));
+}
 
 }  // namespace ralc::region_manager

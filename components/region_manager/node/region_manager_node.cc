@@ -18,28 +18,6 @@ const common::config::Schema<RegionManagerNodeOptions>& RegionManagerNodeOptions
   return schema;
 }
 
-namespace {
-
-ralc_msgs::RegionPhase ToMsg(RegionPhase p) {
-  switch (p) {
-    case RegionPhase::kDiscovery: return ralc_msgs::REGION_DISCOVERY;
-    case RegionPhase::kRefinement: return ralc_msgs::REGION_REFINEMENT;
-    case RegionPhase::kCompleted: return ralc_msgs::REGION_COMPLETED;
-  }
-  return ralc_msgs::REGION_DISCOVERY;
-}
-
-ralc_msgs::Rect2D ToMsg(const Rect& r) {
-  ralc_msgs::Rect2D m;
-  m.min_x(r.x_min);
-  m.min_y(r.y_min);
-  m.max_x(r.x_max);
-  m.max_y(r.y_max);
-  return m;
-}
-
-}  // namespace
-
 RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionManagerNodeOptions& options)
     : ctx_(ctx), options_(options), manager_(options.regions) {
   regions_pub_ = ctx_.Advertise<ralc_msgs::RegionArray>(topics::kRegions);

@@ -22,6 +22,7 @@
 #include "components/common/runtime/node_context.h"
 #include "components/grid/node/map_inputs.h"
 #include "components/region_manager/core/region_manager.h"
+#include "components/region_manager/node/region_inputs.h"
 
 namespace ralc::region_manager {
 
