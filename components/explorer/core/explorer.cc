@@ -67,15 +67,18 @@ Explorer::Explorer(const ExplorerOptions& options) : options_(options) {}
 
 void Explorer::SetPose(const Pose2& T_map_base, TimeNs) { pose_ = T_map_base; }
 void Explorer::SetMapReceived(TimeNs) { have_map_ = true; }
-void Explorer::OnProposal(const FrontierProposal& p) {
-  if (!proposal_ || p.cycle >= proposal_->cycle) proposal_ = p;
+namespace {
+
+// A planner's newest proposal (one for an older cycle, delivered late, does not replace it).
+void KeepNewest(std::optional<PlannerProposal>& kept, const PlannerProposal& p) {
+  if (!kept || p.cycle >= kept->cycle) kept = p;
 }
-void Explorer::OnAlcProposal(const PlannerProposal& p) {
-  if (!alc_ || p.cycle >= alc_->cycle) alc_ = p;
-}
-void Explorer::OnPgsProposal(const PlannerProposal& p) {
-  if (!pgs_ || p.cycle >= pgs_->cycle) pgs_ = p;
-}
+
+}  // namespace
+
+void Explorer::OnProposal(const PlannerProposal& p) { KeepNewest(proposal_, p); }
+void Explorer::OnAlcProposal(const PlannerProposal& p) { KeepNewest(alc_, p); }
+void Explorer::OnPgsProposal(const PlannerProposal& p) { KeepNewest(pgs_, p); }
 void Explorer::SetActiveRegion(std::uint32_t id) { manager_region_ = id; }
 void Explorer::OnNavigation(const NavReport& r) {
   if (goal_ && r.goal_id == goal_->id) nav_ = r;

@@ -87,24 +87,15 @@ const char* ToString(Phase p);
 enum class Planner { kNone, kFrontier, kAlc, kPgs };
 const char* ToString(Planner p);
 
-// What the frontier planner proposed for one cycle.
-struct FrontierProposal {
+// What a planner (frontier, ALC or PGS) proposed for one cycle.
+struct PlannerProposal {
   std::uint32_t cycle = 0;
-  bool valid = false;  // a target
+  bool valid = false;  // frontier: a target; ALC: active; PGS: a waypoint
   Pose2 target;
   std::string reason;
   std::uint32_t region_id = 0;  // the region it planned in (0: none)
-};
-
-// What the ALC or the PGS planner proposed for one cycle.
-struct PlannerProposal {
-  std::uint32_t cycle = 0;
-  std::uint32_t region_id = 0;
-  bool valid = false;  // ALC: active; PGS: a waypoint
-  bool done = false;   // PGS: the tour is over
-  Pose2 target;
-  double utility = 0;  // ALC: Delta U
-  std::string reason;
+  bool done = false;            // PGS: the tour is over
+  double utility = 0;           // ALC: Delta U
 };
 
 enum class NavOutcome { kActive, kReached, kFailed, kCanceled };
@@ -147,7 +138,7 @@ class Explorer {
 
   void SetPose(const Pose2& T_map_base, TimeNs now);
   void SetMapReceived(TimeNs now);
-  void OnProposal(const FrontierProposal& p);
+  void OnProposal(const PlannerProposal& p);  // the frontier planner's
   void OnAlcProposal(const PlannerProposal& p);
   void OnPgsProposal(const PlannerProposal& p);
   // The region manager's active region (0: none open).
@@ -178,7 +169,7 @@ class Explorer {
   std::optional<TimeNs> start_;
   std::optional<Pose2> pose_, dock_;
   bool have_map_ = false;
-  std::optional<FrontierProposal> proposal_;
+  std::optional<PlannerProposal> proposal_;  // the frontier planner's
   std::optional<PlannerProposal> alc_, pgs_;
   std::uint32_t manager_region_ = 0;          // the region manager's active region
   std::vector<std::uint32_t> completed_ids_;  // regions this explorer completed

@@ -64,12 +64,11 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
     : ctx_(ctx), options_(options), explorer_(options.explorer) {
   goal_pub_ = ctx_.Advertise<ralc_msgs::ExplorationGoal>(topics::kGoal);
   state_pub_ = ctx_.Advertise<ralc_msgs::ExplorationState>(topics::kExplorationState);
-  proposal_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(
-      topics::kFrontierProposals, [this](const ralc_msgs::PlannerProposal& m) {
-        if (m.planner() != ralc_msgs::PLANNER_FRONTIER) return;
-        explorer_.OnProposal(
-            {m.cycle(), m.valid(), Pose2{m.target().x(), m.target().y(), m.target().yaw()}, m.reason(), m.region_id()});
-      });
+  proposal_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(topics::kFrontierProposals,
+                                                             [this](const ralc_msgs::PlannerProposal& m) {
+                                                               if (m.planner() == ralc_msgs::PLANNER_FRONTIER)
+                                                                 explorer_.OnProposal(FromMsg(m));
+                                                             });
   if (options_.explorer.alc()) {
     alc_sub_ = ctx_.Subscribe<ralc_msgs::PlannerProposal>(
         topics::kAlcProposals, [this](const ralc_msgs::PlannerProposal& m) { explorer_.OnAlcProposal(FromMsg(m)); });

@@ -11,8 +11,8 @@ namespace {
 
 constexpr TimeNs kSecond = 1'000'000'000;
 
-FrontierProposal Target(std::uint32_t cycle, double x, double y) { return {cycle, true, Pose2{x, y, 0}, "target"}; }
-FrontierProposal None(std::uint32_t cycle) { return {cycle, false, {}, "no frontier"}; }
+PlannerProposal Target(std::uint32_t cycle, double x, double y) { return {cycle, true, Pose2{x, y, 0}, "target"}; }
+PlannerProposal None(std::uint32_t cycle) { return {cycle, false, {}, "no frontier"}; }
 // The flow chart without the turns on the spot at the dock (their own test below).
 ExplorerOptions NoLookAround() {
   ExplorerOptions o;
@@ -205,7 +205,7 @@ TEST(Explorer, LooksAroundAtTheDockAtTheStartAndAfterTheReturn) {
 
 // The R-ALC flow chart: region discovery (ALC before frontier), refinement (PGS), completion, the next
 // region, global stabilization, the return.
-FrontierProposal InRegion(FrontierProposal p, std::uint32_t region) {
+PlannerProposal InRegion(PlannerProposal p, std::uint32_t region) {
   p.region_id = region;
   return p;
 }
