@@ -67,15 +67,20 @@ std::string Quote(const std::string& s) {
   return out + "\"";
 }
 
-// The stack file of the run (kept in DIR, so `ralc launch DIR/stack.yaml` repeats it).
-std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const std::string& dir) {
+// The stack file of the run (kept in DIR, so `ralc launch DIR/stack.yaml` repeats it). `unmatched`: the
+// --set overrides whose process is not in the stack.
+std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const std::string& dir,
+                      std::vector<std::string>* unmatched = nullptr) {
+  std::vector<bool> matched(f.sets.size(), false);
   const std::string cfg = ConfigDir();
   const bool lockstep = f.rtf <= 0;
   std::ostringstream y;
   auto process = [&](const std::string& name, const std::string& component, const std::string& config,
                      std::vector<std::string> sets, bool shutdown_on_exit = false) {
-    for (const auto& s : f.sets) {
-      if (s.rfind(name + ".", 0) == 0) sets.push_back(s.substr(name.size() + 1));
+    for (std::size_t i = 0; i < f.sets.size(); ++i) {
+      if (f.sets[i].rfind(name + ".", 0) != 0) continue;
+      sets.push_back(f.sets[i].substr(name.size() + 1));
+      matched[i] = true;
     }
     y << "  - name: " << name << "\n    component: " << component << "\n    config: " << Quote(cfg + "/" + config)
       << "\n    args: [";
@@ -134,6 +139,11 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
     sim.push_back("real_time_factor=" + std::to_string(f.rtf));
   }
   process("sim_bridge", "sim_bridge", lockstep ? "sim_bridge.lockstep.yaml" : "sim_bridge.yaml", sim, true);
+  if (unmatched != nullptr) {
+    for (std::size_t i = 0; i < f.sets.size(); ++i) {
+      if (!matched[i]) unmatched->push_back(f.sets[i]);
+    }
+  }
   return y.str();
 }
 
@@ -241,15 +251,14 @@ int RunExplore(ExploreFlags flags) {
         throw common::InputError(
             "", "--set", "'" + s + "': expected PROCESS.KEY=VALUE (e.g. explorer.explorer.no_frontier_cycles=5)");
       }
-      const std::string name = s.substr(0, dot);
-      std::vector<std::string> names = {"vio",       "sensing",          "pose_graph",
-                                        "mapper",    "reference_mapper", "frontier_planner",
-                                        "navigator", "explorer",         "sim_bridge"};
-      if (flags.method == "ralc" || flags.method == "ralc-nomarg") names.push_back("region_manager");
-      if (flags.method != "frontier") names.insert(names.end(), {"alc_planner", "pgs_planner"});
-      if (std::find(names.begin(), names.end(), name) == names.end()) {
-        throw common::InputError("", "--set", "'" + s + "': no process '" + name + "' in a " + flags.method + " run");
-      }
+    }
+    // Each override must name a process of this method's stack (the stack itself tells).
+    std::vector<std::string> unmatched;
+    StackYaml(flags, flags.plan, "", &unmatched);
+    if (!unmatched.empty()) {
+      const std::string& s = unmatched.front();
+      throw common::InputError(
+          "", "--set", "'" + s + "': no process '" + s.substr(0, s.find('.')) + "' in a " + flags.method + " run");
     }
     plan = sim::LoadPlan(flags.plan, sim::DefaultPlansDir());
     if (flags.timeout_s == 0) flags.timeout_s = AutoTimeout(plan, flags.method);
