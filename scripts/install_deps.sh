@@ -10,7 +10,7 @@ PACKAGES=(
   # Middleware: Fast DDS 2.9, Fast CDR, the IDL generator (brings a headless JRE) and the CLI tools.
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # Algorithms.
-  libeigen3-dev libceres-dev libsuitesparse-dev liboctomap-dev libprotobuf-dev protobuf-compiler libbox2d-dev
+  libeigen3-dev libceres-dev libsuitesparse-dev liboctomap-dev libprotobuf-dev protobuf-compiler zlib1g-dev libbox2d-dev
   # Utilities used instead of hand-written code.
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libpng-dev
   # Tests and the tools multi-process tests use (ip, ps, pkill).

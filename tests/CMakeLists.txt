@@ -82,3 +82,9 @@ ralc_add_test(bench_sim_smoke_test
   SOURCES bench_sim_smoke_test.cc
   DEPS ralc_test_support nlohmann_json::nlohmann_json
   TIMEOUT 120)
+
+# `ralc checkpoint list|inspect|verify` on whole and damaged checkpoint directories (issue #8).
+ralc_add_test(checkpoint_cli_test
+  SOURCES checkpoint_cli_test.cc
+  DEPS ralc_test_support ralc_checkpointer_core
+  TIMEOUT 60)

@@ -15,6 +15,7 @@ void AddSimCommand(CLI::App& parent, int& exit_code);
 void AddPgoCommand(CLI::App& parent, int& exit_code);
 void AddEvalCommand(CLI::App& parent, int& exit_code);
 void AddExploreCommand(CLI::App& parent, int& exit_code);
+void AddCheckpointCommand(CLI::App& parent, int& exit_code);
 
 // `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);

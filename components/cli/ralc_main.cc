@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   ralc::cli::AddPgoCommand(app, exit_code);
   ralc::cli::AddEvalCommand(app, exit_code);
   ralc::cli::AddExploreCommand(app, exit_code);
+  ralc::cli::AddCheckpointCommand(app, exit_code);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures (dds; later pgo, sim, explore)");
   bench->require_subcommand(1);
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);
