@@ -47,6 +47,12 @@ void PgsPlanner::Start(const std::vector<Point>& keyframes, const Point& robot) 
   // The hull is counter-clockwise: clockwise is backwards through it.
   tour_.push_back(hull_[start]);
   if (n == 1) return;
+  if (!options_.closed_loops) {
+    // Clockwise to the last vertex before the start, counter-clockwise back along the same edges.
+    for (std::size_t k = 1; k < n; ++k) tour_.push_back(hull_[(start + n - k) % n]);
+    for (std::size_t k = 2; k <= n; ++k) tour_.push_back(hull_[(start + k) % n]);
+    return;
+  }
   for (std::size_t k = 1; k <= n; ++k) tour_.push_back(hull_[(start + n - k % n) % n]);  // clockwise, back to start
   if (n == 2) return;  // a segment: there and back is both directions
   for (std::size_t k = 1; k <= n; ++k) tour_.push_back(hull_[(start + k) % n]);  // counter-clockwise, back to start

@@ -27,6 +27,11 @@ struct PgsOptions {
   // neighbours) go first. A tour passes each vertex twice, so its length grows with them; the home's
   // whole-graph hull has a dozen vertices a metre or two apart, few of which change its shape.
   int max_vertices = 0;
+  // true: clockwise round to the start, then counter-clockwise round to it again (2n+1 waypoints, every
+  // hull edge driven both ways). false: clockwise through every vertex, then counter-clockwise back the
+  // same way (2n-1 waypoints): every vertex still passed facing both ways, the edge closing the loop not
+  // driven (a quarter less travel on a square). Measured in docs/exploration.md.
+  bool closed_loops = true;
 };
 
 struct Waypoint {

@@ -15,7 +15,10 @@ const common::config::Schema<PgsNodeOptions>& PgsNodeOptions::Schema() {
                                       common::config::Range<double>{0, 10})
                                .Field("max_vertices", &PgsOptions::max_vertices,
                                       "at most this many hull vertices, the least significant dropped first (0: all)",
-                                      common::config::Range<int>{0, 1000});
+                                      common::config::Range<int>{0, 1000})
+                               .Field("closed_loops", &PgsOptions::closed_loops,
+                                      "true: clockwise round, then counter-clockwise round (2n+1 waypoints); "
+                                      "false: clockwise through every vertex and back the same way (2n-1)");
   static const auto schema = common::config::Schema<PgsNodeOptions>().Nested("tour", &PgsNodeOptions::tour, tour,
                                                                              "the hull tour (core/pgs_planner.h)");
   return schema;

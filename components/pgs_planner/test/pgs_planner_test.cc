@@ -139,6 +139,32 @@ TEST(PgsPlanner, ToursTheHullClockwiseThenCounterClockwiseFromTheNearestVertex) 
   EXPECT_FALSE(pgs.Current());
 }
 
+TEST(PgsPlanner, WithoutClosedLoopsGoesRoundClockwiseAndBackTheSameWay) {
+  std::vector<Point> kf = {{0, 0}, {4, 0}, {4, 3}, {0, 3}, {2, 1.5}};
+  PgsOptions o;
+  o.closed_loops = false;
+  PgsPlanner pgs(o);
+  pgs.Start(kf, Point{3.5, -0.3});
+  // (4,0) clockwise: (0,0), (0,3), (4,3); then back: (0,3), (0,0), (4,0).
+  const std::vector<Point> want = {{4, 0}, {0, 0}, {0, 3}, {4, 3}, {0, 3}, {0, 0}, {4, 0}};
+  ASSERT_EQ(pgs.tour().size(), want.size()) << "2n-1 waypoints";
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(pgs.tour()[i].x, want[i].x) << i;
+    EXPECT_EQ(pgs.tour()[i].y, want[i].y) << i;
+  }
+  double closed = 0, open = 0;  // travel from the start, against the closed loops'
+  PgsPlanner loops;
+  loops.Start(kf, Point{3.5, -0.3});
+  for (std::size_t i = 1; i < loops.tour().size(); ++i) {
+    closed += std::hypot(loops.tour()[i].x - loops.tour()[i - 1].x, loops.tour()[i].y - loops.tour()[i - 1].y);
+  }
+  for (std::size_t i = 1; i < pgs.tour().size(); ++i) {
+    open += std::hypot(pgs.tour()[i].x - pgs.tour()[i - 1].x, pgs.tour()[i].y - pgs.tour()[i - 1].y);
+  }
+  EXPECT_DOUBLE_EQ(closed, 28.0);
+  EXPECT_DOUBLE_EQ(open, 22.0);  // the edge (4,3)-(4,0) not driven, either way
+}
+
 TEST(PgsPlanner, MergesCloseVerticesAndHandlesLinesAndNothing) {
   PgsPlanner pgs;
   pgs.Start({}, Point{});
