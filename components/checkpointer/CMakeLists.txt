@@ -11,8 +11,8 @@ target_include_directories(ralc_checkpoint_proto PUBLIC ${CMAKE_BINARY_DIR} ${CM
 target_link_libraries(ralc_checkpoint_proto PUBLIC protobuf::libprotobuf)
 
 ralc_add_core_library(ralc_checkpointer_core
-  SOURCES core/checkpoint_file.cc
-  DEPS ralc_checkpoint_proto ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  SOURCES core/checkpoint_file.cc core/grid_codec.cc
+  DEPS ralc_checkpoint_proto ralc_grid_core ZLIB::ZLIB nlohmann_json::nlohmann_json)
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(checkpointer_core_test

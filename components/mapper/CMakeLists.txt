@@ -1,7 +1,7 @@
 # components/mapper: the global occupancy map from submaps at optimized keyframe poses.
 ralc_add_core_library(ralc_mapper_core
-  SOURCES core/global_map.cc
-  DEPS ralc_common_core ralc_grid_core ralc_pose_graph_core)
+  SOURCES core/global_map.cc core/global_map_checkpoint.cc
+  DEPS ralc_common_core ralc_grid_core ralc_pose_graph_core ralc_checkpointer_core)
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(mapper_core_test

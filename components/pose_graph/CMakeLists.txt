@@ -13,8 +13,8 @@ target_include_directories(ralc_pose_graph_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE
 
 # The SLAM back end on top of the core: keyframes, loop closures (with vio's rigid alignment), schedule.
 ralc_add_core_library(ralc_pose_graph_backend
-  SOURCES backend/backend.cc
-  DEPS ralc_pose_graph_core ralc_vio_core)
+  SOURCES backend/backend.cc backend/backend_checkpoint.cc
+  DEPS ralc_pose_graph_core ralc_vio_core ralc_checkpoint_proto)
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(pose_graph_backend_test

@@ -18,6 +18,10 @@
 #include "components/grid/core/occupancy_grid.h"
 #include "components/pose_graph/core/se2.h"
 
+namespace ralc::checkpoint {
+class MapState;
+}
+
 namespace ralc::mapper {
 
 using pose_graph::Pose2;
@@ -59,6 +63,13 @@ class GlobalMap {
 
   std::size_t submap_count() const { return submaps_.size(); }
   std::size_t placed_count() const;
+
+  // The whole state for a checkpoint (checkpoint.proto's MapState; global_map_checkpoint.cc): submaps
+  // with where they were placed, the keyframe poses, the attachments, and the last render. A map with the
+  // same options restored from it renders and goes on as this one.
+  void Snapshot(checkpoint::MapState* out) const;
+  // Replaces the state. std::invalid_argument, nothing changed, when `s` is malformed.
+  void Restore(const checkpoint::MapState& s);
 
  private:
   struct Entry {

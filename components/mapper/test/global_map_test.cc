@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/sensing/core/submap_builder.h"
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/simulator.h"
@@ -74,6 +75,45 @@ TEST(GlobalMap, AMarginalizedKeyframeAttachesToTheNearestAnchorWhenTheGraphHasAn
   const auto g = map.Render();
   ASSERT_TRUE(g.has_value());
   EXPECT_GT(At(*g, 0.525, 2.0), 65) << "moved with the anchor 2 m up";
+}
+
+// A checkpoint taken after a marginalization, restored into a new map: the same render at once and
+// after the same later updates (the attachment travels with the checkpoint).
+TEST(GlobalMapCheckpoint, ARestoredMapRendersAndMovesAsTheOriginal) {
+  GlobalMap original{MapperOptions{}};
+  original.AddSubmap(Wall(0, 1));
+  original.AddSubmap(Wall(1, 2));
+  original.AddSubmap(Wall(2, 3));
+  original.SetKeyframePoses({{1, Pose2{0, 0, 0}}, {2, Pose2{0.2, 30, 0.3}}, {3, Pose2{10, 0, 0}}}, true);
+  original.Render();
+  original.SetKeyframePoses({{2, Pose2{0.2, 30, 0.3}}, {3, Pose2{10, 1, 0}}}, true);  // 1 attached to 3
+  checkpoint::MapState state;
+  original.Snapshot(&state);
+  std::string bytes;
+  ASSERT_TRUE(state.SerializeToString(&bytes));
+  checkpoint::MapState parsed;
+  ASSERT_TRUE(parsed.ParseFromString(bytes));
+  GlobalMap restored{MapperOptions{}};
+  restored.Restore(parsed);
+  EXPECT_EQ(restored.submap_count(), 3u);
+  EXPECT_EQ(restored.placed_count(), original.placed_count());
+  EXPECT_EQ(restored.last().data, original.last().data) << "the last render";
+  auto a = original.Render(), b = restored.Render();
+  ASSERT_TRUE(a && b) << "a render was due in both";
+  EXPECT_EQ(a->data, b->data);
+  EXPECT_EQ(a->origin_x, b->origin_x);
+  // Keyframe 3 moves: keyframe 1's submap follows it in both.
+  EXPECT_TRUE(original.SetKeyframePoses({{2, Pose2{0.2, 30, 0.3}}, {3, Pose2{10, 2.5, 0}}}, true));
+  EXPECT_TRUE(restored.SetKeyframePoses({{2, Pose2{0.2, 30, 0.3}}, {3, Pose2{10, 2.5, 0}}}, true));
+  a = original.Render(), b = restored.Render();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->data, b->data);
+  EXPECT_GT(At(*b, 0.525, 2.5), 65) << "keyframe 1's wall moved with keyframe 3";
+  // A damaged state is refused and changes nothing.
+  checkpoint::MapState bad = state;
+  bad.mutable_submaps(1)->mutable_grid()->set_cells_zlib("not zlib");
+  EXPECT_THROW(restored.Restore(bad), std::invalid_argument);
+  EXPECT_EQ(restored.Render(true)->data, b->data);
 }
 
 TEST(GlobalMap, PlacesSubmapsAtTheirKeyframesAndRerendersWhatMoved) {

@@ -31,6 +31,10 @@
 #include "components/pose_graph/core/optimizer.h"
 #include "components/vio/core/estimator.h"
 
+namespace ralc::checkpoint {
+class PoseGraphState;
+}
+
 namespace ralc::pose_graph {
 
 struct LoopClosureOptions {
@@ -144,6 +148,13 @@ class Backend {
   };
   // Every keyframe ever added, in id order: the graph's nodes and the marginalized ones.
   std::map<NodeId, KeyframePose> AllKeyframePoses() const;
+
+  // The whole state, for a checkpoint (components/checkpointer/proto/checkpoint.proto): a Backend with
+  // the same options restored from it goes on exactly as this one (backend_checkpoint.cc).
+  void Snapshot(checkpoint::PoseGraphState* out) const;
+  // Replaces the state with `s`. std::invalid_argument, the state unchanged, when `s` is inconsistent
+  // (a factor or attachment naming a node that is not there, a malformed matrix, a repeated id).
+  void Restore(const checkpoint::PoseGraphState& s);
 
  private:
   struct VerifiedClosure {

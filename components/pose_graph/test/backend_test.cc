@@ -2,15 +2,18 @@
 // of the home, none false, and the optimized trajectory well below the odometry's error.
 #include "components/pose_graph/backend/backend.h"
 
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/evaluation/core/metrics.h"
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/simulator.h"
@@ -35,9 +38,15 @@ double Ate(const std::map<std::uint64_t, Pose2>& est, const std::map<std::uint64
   return evaluation::CompareTrajectories(e, t).ate_m;
 }
 
-// A tour of `plan` (built-in name or file): random targets from the seed, or `route` when given.
-TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {}, const BackendOptions& bo = {},
-                   const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {}) {
+// The keyframes of a tour of `plan` (built-in name or file), as vio makes them: random targets from the
+// seed, or `route` when given; with each keyframe's ground truth and odometry pose.
+struct TourData {
+  std::vector<KeyframeInput> keyframes;
+  std::map<std::uint64_t, Pose2> truth, odometry;
+};
+
+TourData SimulateTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {},
+                      const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {}) {
   const sim::FloorPlan plan = sim::LoadPlan(plan_name, sim::DefaultPlansDir());
   sim::SimOptions so = base;
   so.seed = seed;
@@ -52,11 +61,10 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
   vo.wheel_radius_m = so.robot.wheel_radius_m;
   vo.wheel_base_m = so.robot.wheel_base_m;
   vio::VioEstimator vio(vo);
-  Backend backend{bo};
   sim::Tour tour = route.empty() ? sim::Tour(plan, simulator.dock(), static_cast<std::uint64_t>(seed))
                                  : sim::Tour(plan, simulator.dock(), route);
   std::map<common::TimeNs, Pose2> gt_at;
-  std::map<std::uint64_t, Pose2> truth, odometry;
+  TourData data;
   const int ticks = static_cast<int>(seconds / so.tick_s);
   for (int k = 0; k < ticks; ++k) {
     const auto [v, w] = tour.Command(simulator.world().RobotPose());
@@ -81,14 +89,24 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
       in.delta = kf.delta;
       in.information = ErrorFrameCovariance(kf.covariance, kf.delta.theta).inverse();
       in.features = kf.features;
-      backend.AddKeyframe(in);
+      data.keyframes.push_back(std::move(in));
       // Keyframes are at camera frames, whose stamps are ground-truth stamps too (10 Hz of 50 Hz).
       auto it = gt_at.lower_bound(kf.stamp_ns);
       if (it == gt_at.end()) it = std::prev(it);
-      truth[kf.id] = it->second;
-      odometry[kf.id] = kf.T_odom_base;
+      data.truth[kf.id] = it->second;
+      data.odometry[kf.id] = kf.T_odom_base;
     }
   }
+  return data;
+}
+
+// The tour's keyframes through a back end with options `bo`.
+TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {}, const BackendOptions& bo = {},
+                   const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {}) {
+  const TourData data = SimulateTour(seconds, seed, base, plan_name, route);
+  const auto& truth = data.truth;
+  Backend backend{bo};
+  for (const KeyframeInput& in : data.keyframes) backend.AddKeyframe(in);
   backend.Optimize();
   TourResult r;
   r.stats = backend.stats();
@@ -105,7 +123,7 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
   std::map<std::uint64_t, Pose2> optimized;
   for (const auto& [id, n] : backend.graph().nodes()) optimized[id] = n.pose;
   r.ate_optimized_m = Ate(optimized, truth);
-  r.ate_odometry_m = Ate(odometry, truth);
+  r.ate_odometry_m = Ate(data.odometry, truth);
   return r;
 }
 
@@ -231,6 +249,114 @@ TEST(BackendMarginalizeRegion, KeepsGaugeProtectedAndNewestAndPlacesTheRemovedOn
   // Nothing left to take: a second request over the same place removes nothing and keeps what is there.
   const auto again = backend.MarginalizeRegion(-1, -1, 100, 1, 2, &kept, {7, kept[0], kept[1]});
   EXPECT_EQ(again.removed, 0u);
+}
+
+// A checkpoint in the middle of a tour (after a region was marginalized, so marginal factors and
+// attachments are in it), through bytes and back into a new back end: the rest of the tour gives that
+// back end exactly the state the uninterrupted one reaches.
+TEST(BackendCheckpoint, ARestoredBackEndGoesOnExactlyAsTheOriginal) {
+  const TourData data = SimulateTour(160, 3);
+  ASSERT_GT(data.keyframes.size(), 100u);
+  const std::size_t half = data.keyframes.size() / 2;
+  Backend original{BackendOptions{}};
+  for (std::size_t i = 0; i < half; ++i) original.AddKeyframe(data.keyframes[i]);
+  original.Optimize();
+  const Pose2 at = original.graph().node(data.keyframes[half / 2].id).pose;
+  std::vector<NodeId> kept;
+  const auto report = original.MarginalizeRegion(at.x - 1.5, at.y - 1.5, at.x + 1.5, at.y + 1.5, 2, &kept);
+  ASSERT_GT(report.removed, 5u);
+  ASSERT_FALSE(original.graph().denses().empty() && original.stats().marginalized == 0);
+  // A few keyframes after the last optimization, so that the schedule's count is part of the state.
+  std::size_t next = half;
+  for (; next < half + 3; ++next) original.AddKeyframe(data.keyframes[next]);
+
+  checkpoint::PoseGraphState state;
+  original.Snapshot(&state);
+  std::string bytes;
+  ASSERT_TRUE(state.SerializeToString(&bytes));
+  checkpoint::PoseGraphState parsed;
+  ASSERT_TRUE(parsed.ParseFromString(bytes));
+  Backend restored{BackendOptions{}};
+  restored.Restore(parsed);
+
+  // The same state at once (timings aside, which are wall clock)...
+  auto comparable = [](const Backend& b) {
+    checkpoint::PoseGraphState s;
+    b.Snapshot(&s);
+    s.mutable_stats()->erase("last_optimization_s");
+    s.mutable_stats()->erase("total_optimization_s");
+    return s;
+  };
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(comparable(original), comparable(restored)));
+  EXPECT_EQ(restored.graph().num_nodes(), original.graph().num_nodes());
+  EXPECT_EQ(restored.graph().num_factors(), original.graph().num_factors());
+  // ... and after the rest of the tour.
+  EXPECT_GT(state.since_optimization(), 0);
+  for (std::size_t i = next; i < data.keyframes.size(); ++i) {
+    const auto a = original.AddKeyframe(data.keyframes[i]);
+    const auto b = restored.AddKeyframe(data.keyframes[i]);
+    ASSERT_EQ(a.size(), b.size()) << "keyframe " << data.keyframes[i].id;
+  }
+  original.Optimize();
+  restored.Optimize();
+  EXPECT_GT(original.closures().size(), 0u);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(comparable(original), comparable(restored)));
+  const auto pa = original.AllKeyframePoses(), pb = restored.AllKeyframePoses();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& [id, k] : pa) {
+    EXPECT_EQ(k.pose.x, pb.at(id).pose.x) << id;
+    EXPECT_EQ(k.pose.y, pb.at(id).pose.y) << id;
+    EXPECT_EQ(k.pose.theta, pb.at(id).pose.theta) << id;
+    EXPECT_EQ(k.in_graph, pb.at(id).in_graph) << id;
+  }
+  EXPECT_EQ(original.MapFromOdom().x, restored.MapFromOdom().x);
+}
+
+TEST(BackendCheckpoint, AnInconsistentStateIsRefusedAndChangesNothing) {
+  Backend b{BackendOptions{}};
+  KeyframeInput k;
+  k.id = 1;
+  b.AddKeyframe(k);
+  checkpoint::PoseGraphState good;
+  b.Snapshot(&good);
+  struct Case {
+    const char* what;
+    std::function<void(checkpoint::PoseGraphState&)> damage;
+  };
+  const std::vector<Case> cases = {
+      {"a factor to a missing node",
+       [](auto& s) {
+         auto* f = s.add_relatives();
+         f->set_from(1);
+         f->set_to(9);
+         for (int i = 0; i < 9; ++i) f->add_information(i % 4 == 0 ? 1.0 : 0.0);
+       }},
+      {"a short matrix", [](auto& s) { s.add_priors()->set_node(1); }},
+      {"a node twice", [](auto& s) { s.add_nodes()->set_id(1); }},
+      {"an attachment to nowhere",
+       [](auto& s) {
+         auto* a = s.add_marginalized();
+         a->set_id(5);
+         a->set_to(6);
+       }},
+      {"an order naming an unknown keyframe", [](auto& s) { s.add_order(42); }},
+  };
+  Backend target{BackendOptions{}};
+  for (std::uint64_t id : {10, 11}) {
+    KeyframeInput in;
+    in.id = id;
+    in.has_edge = id == 11;
+    in.from_id = 10;
+    target.AddKeyframe(in);
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    checkpoint::PoseGraphState s = good;
+    c.damage(s);
+    EXPECT_THROW(target.Restore(s), std::invalid_argument);
+    EXPECT_EQ(target.graph().num_nodes(), 2u);
+    EXPECT_TRUE(target.graph().HasNode(11));
+  }
 }
 
 }  // namespace

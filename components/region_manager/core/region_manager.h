@@ -38,6 +38,10 @@
 #include "components/common/core/config.h"
 #include "components/region_manager/core/region.h"
 
+namespace ralc::checkpoint {
+class RegionState;
+}
+
 namespace ralc::region_manager {
 
 struct RegionManagerOptions {
@@ -92,6 +96,12 @@ class RegionManager {
   std::vector<Rect> CompletedRects() const;
   std::size_t completed_count() const;
   const RegionManagerOptions& options() const { return options_; }
+
+  // The regions for a checkpoint (checkpoint.proto's RegionState; region_manager_checkpoint.cc), and
+  // back. Restore: std::invalid_argument, nothing changed, unless ids run 1, 2, ... with at most the
+  // last one open (discovery or refinement) and every rectangle has a positive size.
+  void Snapshot(checkpoint::RegionState* out) const;
+  void Restore(const checkpoint::RegionState& s);
 
  private:
   Region* active_mut();

@@ -4,6 +4,8 @@
 
 #include <stdexcept>
 
+#include "components/checkpointer/proto/checkpoint.pb.h"
+
 namespace ralc::region_manager {
 namespace {
 
@@ -109,6 +111,59 @@ TEST(RegionManager, TheReachIsWhatTheRegionCanStillGrowToAndGrowthStopsAtComplet
   EXPECT_GE(m.active()->rect.x_min, 6.5 - 1e-9);
   m.Update({9.0, 3.0});
   EXPECT_GT(m.active()->rect.y_max, 3.0);  // grows away from region 1 freely
+}
+
+TEST(RegionManagerCheckpoint, RestoredRegionsAreTheSavedOnesAndGoOnTheSameWay) {
+  RegionManager m(Options());
+  m.OpenFirst({0, 0}, 0);
+  for (double x = 0; x < 4; x += 0.5) m.Update({x, 0});
+  m.AddKeyframe(1, {0.5, 0});
+  m.AddKeyframe(2, {1.5, 0.5});
+  ASSERT_TRUE(m.BeginRefinement(1));
+  ASSERT_TRUE(m.Complete(1, 50));
+  m.SetAnchors(1, {2});
+  m.OpenNext({6, 0}, 60);
+  m.AddKeyframe(3, {6, 0.2});
+  checkpoint::RegionState state;
+  m.Snapshot(&state);
+  ASSERT_EQ(state.regions_size(), 2);
+
+  RegionManager r(Options());
+  r.Restore(state);
+  ASSERT_EQ(r.regions().size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(r.regions()[i].id, m.regions()[i].id);
+    EXPECT_EQ(r.regions()[i].phase, m.regions()[i].phase);
+    EXPECT_EQ(r.regions()[i].keyframes, m.regions()[i].keyframes);
+    EXPECT_EQ(r.regions()[i].anchors, m.regions()[i].anchors);
+    EXPECT_DOUBLE_EQ(r.regions()[i].rect.x_max, m.regions()[i].rect.x_max);
+    EXPECT_EQ(r.regions()[i].completed_ns, m.regions()[i].completed_ns);
+  }
+  ASSERT_NE(r.active(), nullptr);
+  EXPECT_EQ(r.active()->id, 2u);
+  // Both grow alike and refuse alike.
+  EXPECT_EQ(m.Update({7.5, 0}), r.Update({7.5, 0}));
+  EXPECT_DOUBLE_EQ(m.active()->rect.x_max, r.active()->rect.x_max);
+  EXPECT_EQ(m.AddKeyframe(4, {1, 0}), r.AddKeyframe(4, {1, 0}));  // inside completed region 1: none
+
+  // Malformed states change nothing.
+  checkpoint::RegionState bad = state;
+  bad.mutable_regions(0)->set_id(3);
+  EXPECT_THROW(r.Restore(bad), std::invalid_argument);
+  bad = state;
+  bad.mutable_regions(0)->set_phase(checkpoint::REGION_DISCOVERY);  // open, but not the last
+  EXPECT_THROW(r.Restore(bad), std::invalid_argument);
+  bad = state;
+  bad.mutable_regions(1)->set_max_x(bad.regions(1).min_x());
+  EXPECT_THROW(r.Restore(bad), std::invalid_argument);
+  EXPECT_EQ(r.regions().size(), 2u);
+  // The state a recovery restores: only the completed regions, none open.
+  checkpoint::RegionState completed;
+  *completed.add_regions() = state.regions(0);
+  r.Restore(completed);
+  EXPECT_EQ(r.active(), nullptr);
+  EXPECT_EQ(r.completed_count(), 1u);
+  EXPECT_EQ(r.OpenNext({6, 0}, 70).id, 2u);
 }
 
 TEST(RegionManager, RejectsBadSizes) {

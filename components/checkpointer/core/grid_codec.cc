@@ -1,0 +1,44 @@
+#include "components/checkpointer/core/grid_codec.h"
+
+#include <stdexcept>
+#include <string>
+
+#include "components/checkpointer/core/checkpoint_file.h"
+
+namespace ralc::checkpointer {
+
+void PutGrid(const grid::OccupancyGrid& g, checkpoint::Grid* out) {
+  out->set_width(static_cast<std::uint32_t>(g.width));
+  out->set_height(static_cast<std::uint32_t>(g.height));
+  out->set_resolution(g.resolution_m);
+  out->mutable_origin()->set_x(g.origin_x);
+  out->mutable_origin()->set_y(g.origin_y);
+  out->set_cells_zlib(Deflate(std::string(reinterpret_cast<const char*>(g.data.data()), g.data.size())));
+}
+
+grid::OccupancyGrid GetGrid(const checkpoint::Grid& in) {
+  grid::OccupancyGrid g;
+  if (in.width() > (1u << 16) || in.height() > (1u << 16)) {
+    throw std::invalid_argument("grid of " + std::to_string(in.width()) + " x " + std::to_string(in.height()) +
+                                " cells: too large");
+  }
+  if (!(in.resolution() > 0) && in.width() * in.height() != 0) {
+    throw std::invalid_argument("grid resolution " + std::to_string(in.resolution()));
+  }
+  g.width = static_cast<int>(in.width());
+  g.height = static_cast<int>(in.height());
+  g.resolution_m = in.resolution();
+  g.origin_x = in.origin().x();
+  g.origin_y = in.origin().y();
+  const std::size_t n = static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height);
+  std::string cells;
+  try {
+    cells = n == 0 && in.cells_zlib().empty() ? std::string() : Inflate(in.cells_zlib(), n);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  g.data.assign(cells.begin(), cells.end());
+  return g;
+}
+
+}  // namespace ralc::checkpointer

@@ -1,0 +1,77 @@
+// GlobalMap::Snapshot / Restore: the mapper's state as checkpoint.proto's MapState (issue #8).
+#include <stdexcept>
+#include <string>
+
+#include "components/checkpointer/core/grid_codec.h"
+#include "components/checkpointer/proto/checkpoint.pb.h"
+#include "components/mapper/core/global_map.h"
+
+namespace ralc::mapper {
+
+namespace {
+
+void Put(const Pose2& p, checkpoint::Pose2* out) {
+  out->set_x(p.x);
+  out->set_y(p.y);
+  out->set_theta(p.theta);
+}
+
+Pose2 Get(const checkpoint::Pose2& p) { return Pose2{p.x(), p.y(), p.theta()}; }
+
+}  // namespace
+
+void GlobalMap::Snapshot(checkpoint::MapState* out) const {
+  out->Clear();
+  for (const auto& [id, e] : submaps_) {
+    auto* m = out->add_submaps();
+    m->set_submap_id(e.submap.submap_id);
+    m->set_keyframe_id(e.submap.keyframe_id);
+    checkpointer::PutGrid(e.submap.grid, m->mutable_grid());
+    m->set_placed(e.pose.has_value());
+    if (e.pose) Put(*e.pose, m->mutable_pose());
+  }
+  checkpointer::PutGrid(last_, out->mutable_global());
+  for (const auto& [id, p] : keyframes_) {
+    auto* k = out->add_keyframes();
+    k->set_id(id);
+    Put(p, k->mutable_pose());
+  }
+  for (const auto& [id, a] : attached_) {
+    auto* m = out->add_attached();
+    m->set_id(id);
+    m->set_to(a.to);
+    Put(a.relative, m->mutable_relative());
+  }
+  out->set_dirty(dirty_);
+}
+
+void GlobalMap::Restore(const checkpoint::MapState& s) {
+  std::map<std::uint64_t, Entry> submaps;
+  for (const auto& m : s.submaps()) {
+    Entry e;
+    e.submap.submap_id = m.submap_id();
+    e.submap.keyframe_id = m.keyframe_id();
+    try {
+      e.submap.grid = checkpointer::GetGrid(m.grid());
+    } catch (const std::invalid_argument& ex) {
+      throw std::invalid_argument("submap " + std::to_string(m.submap_id()) + ": " + ex.what());
+    }
+    if (m.placed()) e.pose = Get(m.pose());
+    if (!submaps.emplace(m.submap_id(), std::move(e)).second) {
+      throw std::invalid_argument("submap " + std::to_string(m.submap_id()) + " twice");
+    }
+  }
+  std::map<std::uint64_t, Pose2> keyframes;
+  for (const auto& k : s.keyframes()) keyframes[k.id()] = Get(k.pose());
+  std::map<std::uint64_t, Attachment> attached;
+  for (const auto& a : s.attached()) attached[a.id()] = Attachment{a.to(), Get(a.relative())};
+  GridData last = checkpointer::GetGrid(s.global());
+
+  submaps_ = std::move(submaps);
+  keyframes_ = std::move(keyframes);
+  attached_ = std::move(attached);
+  last_ = std::move(last);
+  dirty_ = s.dirty();
+}
+
+}  // namespace ralc::mapper
