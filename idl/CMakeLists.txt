@@ -6,7 +6,7 @@
 # or the raw serialized payload instead of dynamic types.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(RALC_IDL_FILES msgs_common msgs_sensors msgs_slam msgs_map msgs_exploration msgs_system)
+set(RALC_IDL_FILES msgs_common msgs_sensors msgs_slam msgs_map msgs_exploration msgs_system msgs_checkpoint)
 set(gen_dir ${CMAKE_BINARY_DIR}/generated/ralc_msgs)
 set(idl_paths "")
 set(gen_sources "")

@@ -2,6 +2,8 @@
 // include this).
 #pragma once
 
+#include "msgs_checkpoint.h"
+#include "msgs_checkpointPubSubTypes.h"
 #include "msgs_common.h"
 #include "msgs_commonPubSubTypes.h"
 #include "msgs_exploration.h"

@@ -72,7 +72,7 @@ ralc_add_test(explore_multiprocess_test
 # R-ALC end to end: ralc against alcv2 on two_rooms (issue #7).
 ralc_add_test(ralc_scenario_test
   SOURCES ralc_scenario_test.cc
-  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  DEPS ralc_test_support ralc_checkpointer_core nlohmann_json::nlohmann_json
   LABELS multiprocess
   TIMEOUT 600
   DOMAIN 15)

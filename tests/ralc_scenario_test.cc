@@ -2,13 +2,15 @@
 // runs a PGS tour in each, ends with at most 30% of the keyframes it created left in the pose graph, and
 // maps as well as ALCv2 mode on the same seed (mIoU at most 0.02 below). Every component its own process, in
 // lockstep. The plan is the built-in two_rooms (8.4 x 4.4 m) with regions of 1.5 x 1.5 m up to 2.5 x 2.5 m,
-// so that the small plan holds several regions and the test stays short.
+// so that the small plan holds several regions and the test stays short. And (issue #8) a checkpoint per
+// completed region in DIR/checkpoints, each verifying and holding the regions completed by then.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "components/checkpointer/core/checkpoint_file.h"
 #include "tests/support/harness.h"
 
 namespace ralc {
@@ -58,6 +60,28 @@ TEST(RalcScenario, RegionsMarginalizationAndTheMapOfAlcv2) {
   EXPECT_EQ(alcv2["regions_completed"].get<int>(), 0);
   // The map as good as ALCv2's on the same seed (at most 0.02 worse; a better one is no defect).
   EXPECT_GE(ralc["miou"].get<double>(), alcv2["miou"].get<double>() - 0.02);
+  // A checkpoint per completed region (issue #8), each verifying, each after its region with the regions
+  // completed so far; ALCv2 has no regions and writes none.
+  const std::string ckpt = dir.path() + "/ralc/checkpoints";
+  const int regions = ralc["regions_completed"].get<int>();
+  const checkpointer::CheckpointDir store(ckpt);
+  const auto verified = store.Verify();
+  EXPECT_TRUE(verified.bad.empty()) << (verified.bad.empty() ? "" : verified.bad[0].what());
+  ASSERT_EQ(verified.good.size(), static_cast<std::size_t>(regions));
+  for (const auto& c : verified.good) {
+    const std::uint32_t r = c.header.region_id();
+    EXPECT_EQ(c.header.sequence(), r) << c.path;
+    EXPECT_EQ(c.body.explorer().regions_completed(), r) << c.path;
+    EXPECT_EQ(c.body.explorer().method(), "ralc");
+    ASSERT_EQ(c.body.regions().regions_size(), static_cast<int>(r)) << c.path;
+    for (const auto& reg : c.body.regions().regions()) EXPECT_EQ(reg.phase(), checkpoint::REGION_COMPLETED) << c.path;
+    EXPECT_GT(c.body.pose_graph().nodes_size(), 0) << c.path;
+    EXPECT_GT(c.body.pose_graph().marginalized_size(), 0) << c.path << ": saved before its marginalization";
+    EXPECT_GT(c.body.map().submaps_size(), 0) << c.path;
+  }
+  const auto cli = ralc::testing::Run(Bin("ralc"), {"checkpoint", "verify", dir.path() + "/ralc"}, 30);
+  EXPECT_EQ(cli.status.code, 0) << cli.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/alcv2/checkpoints"));
   std::printf(
       "ralc: %.0f s, %d regions, keyframes %.0f of %.0f, submaps %.0f, PGO %.2f ms, mIoU %.3f\n"
       "alcv2: %.0f s, keyframes %.0f, submaps %.0f, PGO %.2f ms, mIoU %.3f\n",

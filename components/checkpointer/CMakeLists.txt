@@ -19,3 +19,16 @@ if(RALC_BUILD_TESTS)
     SOURCES test/checkpoint_file_test.cc
     DEPS ralc_checkpointer_core)
 endif()
+
+# A component's side: answers snapshot requests with its section (pose_graph, mapper, region_manager,
+# explorer link it).
+ralc_add_library(ralc_snapshot_responder
+  SOURCES node/snapshot_responder.cc
+  DEPS ralc_runtime ralc_idl ralc_checkpoint_proto)
+
+ralc_add_library(ralc_checkpointer_node
+  SOURCES node/checkpointer_node.cc
+  DEPS ralc_checkpointer_core ralc_snapshot_responder ralc_runtime ralc_idl)
+target_compile_definitions(ralc_checkpointer_node PRIVATE RALC_VERSION="${PROJECT_VERSION}"
+  RALC_GIT_COMMIT="${RALC_GIT_COMMIT}")
+ralc_add_executable(ralc_checkpointer SOURCES checkpointer_main.cc DEPS ralc_checkpointer_node)

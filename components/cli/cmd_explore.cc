@@ -75,8 +75,10 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
   const std::string cfg = ConfigDir();
   const bool lockstep = f.rtf <= 0;
   std::ostringstream y;
+  // `in_lockstep`: false for a process that only reacts (the checkpointer): it follows sim time
+  // (--sim-time) without holding the simulator back.
   auto process = [&](const std::string& name, const std::string& component, const std::string& config,
-                     std::vector<std::string> sets, bool shutdown_on_exit = false) {
+                     std::vector<std::string> sets, bool shutdown_on_exit = false, bool in_lockstep = true) {
     for (std::size_t i = 0; i < f.sets.size(); ++i) {
       if (f.sets[i].rfind(name + ".", 0) != 0) continue;
       sets.push_back(f.sets[i].substr(name.size() + 1));
@@ -86,7 +88,7 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
       << "\n    args: [";
     bool first = true;
     if (lockstep && component != "sim_bridge") {
-      y << "\"--lockstep\"";
+      y << (in_lockstep ? "\"--lockstep\"" : "\"--sim-time\"");
       first = false;
     }
     for (const auto& s : sets) {
@@ -118,6 +120,9 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
             {"regions.marginalize=" + std::string(f.method == "ralc" ? "true" : "false"),
              "report_json=" + dir + "/regions.json"});
     planners += ", region_manager";
+    // A checkpoint after each completed region (docs/checkpoints.md), in DIR/checkpoints.
+    process("checkpointer", "checkpointer", "checkpointer.yaml", {"dir=" + dir + "/checkpoints", "plan=" + plan_arg},
+            false, false);
   }
   if (alc) {
     process("alc_planner", "alc_planner", "alc_planner.yaml",

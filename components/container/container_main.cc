@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "components/alc_planner/node/alc_node.h"
+#include "components/checkpointer/node/checkpointer_node.h"
 #include "components/common/core/errors.h"
 #include "components/common/runtime/component.h"
 #include "components/explorer/node/explorer_node.h"
@@ -72,6 +73,7 @@ const std::map<std::string, Loader>& Registry() {
       {"region_manager", Plain<region_manager::RegionManagerNode, region_manager::RegionManagerNodeOptions>()},
       {"alc_planner", Plain<alc_planner::AlcNode, alc_planner::AlcNodeOptions>()},
       {"pgs_planner", Plain<pgs_planner::PgsNode, pgs_planner::PgsNodeOptions>()},
+      {"checkpointer", Plain<checkpointer::CheckpointerNode, checkpointer::CheckpointerNodeOptions>()},
   };
   return registry;
 }

@@ -11,5 +11,5 @@ endif()
 
 ralc_add_library(ralc_explorer_node
   SOURCES node/explorer_node.cc
-  DEPS ralc_explorer_core ralc_map_inputs ralc_runtime nlohmann_json::nlohmann_json)
+  DEPS ralc_explorer_core ralc_map_inputs ralc_snapshot_responder ralc_runtime nlohmann_json::nlohmann_json)
 ralc_add_executable(ralc_explorer SOURCES explorer_main.cc DEPS ralc_explorer_node)

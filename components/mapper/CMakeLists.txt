@@ -12,5 +12,5 @@ endif()
 
 ralc_add_library(ralc_mapper_node
   SOURCES node/mapper_node.cc
-  DEPS ralc_mapper_core ralc_runtime)
+  DEPS ralc_mapper_core ralc_snapshot_responder ralc_runtime)
 ralc_add_executable(ralc_mapper SOURCES mapper_main.cc DEPS ralc_mapper_node)

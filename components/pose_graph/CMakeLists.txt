@@ -29,5 +29,5 @@ endif()
 
 ralc_add_library(ralc_pose_graph_node
   SOURCES node/pose_graph_node.cc
-  DEPS ralc_pose_graph_backend ralc_runtime nlohmann_json::nlohmann_json)
+  DEPS ralc_pose_graph_backend ralc_snapshot_responder ralc_runtime nlohmann_json::nlohmann_json)
 ralc_add_executable(ralc_pose_graph SOURCES pose_graph_main.cc DEPS ralc_pose_graph_node)

@@ -16,5 +16,5 @@ ralc_add_library(ralc_region_inputs
 
 ralc_add_library(ralc_region_manager_node
   SOURCES node/region_manager_node.cc
-  DEPS ralc_region_manager_core ralc_region_inputs ralc_map_inputs ralc_runtime)
+  DEPS ralc_region_manager_core ralc_region_inputs ralc_map_inputs ralc_snapshot_responder ralc_runtime)
 ralc_add_executable(ralc_region_manager SOURCES region_manager_main.cc DEPS ralc_region_manager_node)

@@ -68,6 +68,25 @@ inline constexpr TopicInfo kPgsProposals{"exploration/proposals/pgs", "ralc_msgs
 inline constexpr TopicInfo kGoal{"exploration/goal", "ralc_msgs::ExplorationGoal", kQosLatched, "on decision"};
 inline constexpr TopicInfo kExplorationState{"exploration/state", "ralc_msgs::ExplorationState", kQosLatched, "1 Hz"};
 
+// Checkpoints (docs/checkpoints.md).
+inline constexpr TopicInfo kCheckpointSave{"checkpoint/save", "ralc_msgs::CheckpointSave", kQosEvent,
+                                           "on region completion (after its marginalization)"};
+inline constexpr TopicInfo kCheckpointRecover{"checkpoint/recover", "ralc_msgs::CheckpointRecover", kQosEvent,
+                                              "on recovery"};
+inline constexpr TopicInfo kSnapshotRequest{"checkpoint/snapshot_request", "ralc_msgs::SnapshotRequest", kQosEvent,
+                                            "1 per save or restore"};
+// One reply topic per component (lockstep watermarks count one publisher's messages per topic).
+inline constexpr TopicInfo kSnapshotReplyPoseGraph{"checkpoint/snapshot_reply/pose_graph", "ralc_msgs::SnapshotReply",
+                                                   kQosEvent, "1 per request"};
+inline constexpr TopicInfo kSnapshotReplyMapper{"checkpoint/snapshot_reply/mapper", "ralc_msgs::SnapshotReply",
+                                                kQosEvent, "1 per request"};
+inline constexpr TopicInfo kSnapshotReplyRegionManager{"checkpoint/snapshot_reply/region_manager",
+                                                       "ralc_msgs::SnapshotReply", kQosEvent, "1 per request"};
+inline constexpr TopicInfo kSnapshotReplyExplorer{"checkpoint/snapshot_reply/explorer", "ralc_msgs::SnapshotReply",
+                                                  kQosEvent, "1 per request"};
+inline constexpr TopicInfo kCheckpointEvents{"checkpoint/events", "ralc_msgs::CheckpointEvent", kQosEvent,
+                                             "1 per save or restore"};
+
 // Navigation and control.
 inline constexpr TopicInfo kNavigationStatus{"navigation/status", "ralc_msgs::NavigationStatus", kQosLatched,
                                              "on change + 1 Hz"};
@@ -105,6 +124,14 @@ inline constexpr TopicInfo kAllTopics[] = {kDepth,
                                            kPgsProposals,
                                            kGoal,
                                            kExplorationState,
+                                           kCheckpointSave,
+                                           kCheckpointRecover,
+                                           kSnapshotRequest,
+                                           kSnapshotReplyPoseGraph,
+                                           kSnapshotReplyMapper,
+                                           kSnapshotReplyRegionManager,
+                                           kSnapshotReplyExplorer,
+                                           kCheckpointEvents,
                                            kNavigationStatus,
                                            kCmdVel,
                                            kStatus,

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace ralc::explorer {
 
@@ -80,6 +81,29 @@ void Explorer::OnProposal(const PlannerProposal& p) { KeepNewest(proposal_, p); 
 void Explorer::OnAlcProposal(const PlannerProposal& p) { KeepNewest(alc_, p); }
 void Explorer::OnPgsProposal(const PlannerProposal& p) { KeepNewest(pgs_, p); }
 void Explorer::SetActiveRegion(std::uint32_t id) { manager_region_ = id; }
+
+Progress Explorer::progress() const { return Progress{completed_ids_, state_.region_tour_goals, dock_}; }
+
+void Explorer::RestoreProgress(const Progress& p, const std::string& why) {
+  if (!options_.regions()) throw std::logic_error("explorer: no regions to restore with method " + options_.method);
+  if (state_.phase == Phase::kWaiting) throw std::logic_error("explorer: the exploration has not started");
+  completed_ids_ = p.completed_ids;
+  state_.completed_regions = static_cast<std::uint32_t>(p.completed_ids.size());
+  state_.region_tour_goals = p.region_tour_goals;
+  if (p.dock) dock_ = p.dock;
+  goal_.reset();
+  state_.goal_id = 0;
+  state_.active_region = 0;
+  manager_region_ = 0;
+  tour_goals_ = 0;
+  no_frontier_ = 0;
+  between_regions_ = 0;
+  consecutive_failures_ = 0;
+  proposal_.reset();
+  alc_.reset();
+  pgs_.reset();
+  Transition(Phase::kExploring, why);
+}
 void Explorer::OnNavigation(const NavReport& r) {
   if (goal_ && r.goal_id == goal_->id) nav_ = r;
 }

@@ -132,6 +132,14 @@ struct State {
   std::string message;                           // what happened in the last cycle
 };
 
+// What a checkpoint keeps of the explorer (issue #8): the completed regions and the dock. Counters and
+// the cycle go on across a restore (the time spent is real; cycles only grow).
+struct Progress {
+  std::vector<std::uint32_t> completed_ids;      // in completion order
+  std::vector<std::uint32_t> region_tour_goals;  // of each
+  std::optional<Pose2> dock;
+};
+
 class Explorer {
  public:
   explicit Explorer(const ExplorerOptions& options);
@@ -151,6 +159,13 @@ class Explorer {
   const State& state() const { return state_; }
   const std::optional<Goal>& goal() const { return goal_; }
   const std::optional<Pose2>& dock() const { return dock_; }
+
+  Progress progress() const;
+  // Back to the checkpoint's progress: the regions it completed are completed again, those after it are
+  // forgotten, and the explorer is between regions in discovery (the region manager, restored from the
+  // same checkpoint, opens the next one). Any goal is dropped. std::logic_error for a method without
+  // regions or before the exploration started.
+  void RestoreProgress(const Progress& p, const std::string& why);
 
  private:
   std::optional<Goal> Send(const Pose2& target, double tolerance, bool to_dock, bool look_around = false,

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
 
@@ -78,6 +79,46 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
   if (options_.explorer.regions()) {
     regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(
         topics::kRegions, [this](const ralc_msgs::RegionArray& m) { explorer_.SetActiveRegion(m.active_region_id()); });
+    // The explorer's section of a checkpoint: its progress (completed regions, dock) and counters.
+    snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
+        ctx_, "explorer",
+        [this] {
+          const State& st = explorer_.state();
+          const Progress p = explorer_.progress();
+          checkpoint::ExplorerState s;
+          s.set_method(options_.explorer.method);
+          s.set_cycle(st.cycle);
+          s.set_regions_completed(st.completed_regions);
+          for (const auto id : p.completed_ids) s.add_completed_region_ids(id);
+          for (const auto g : p.region_tour_goals) s.add_region_tour_goals(g);
+          if (p.dock) {
+            s.mutable_dock()->set_x(p.dock->x);
+            s.mutable_dock()->set_y(p.dock->y);
+            s.mutable_dock()->set_theta(p.dock->theta);
+          }
+          auto& c = *s.mutable_counters();
+          c["elapsed_s"] = st.elapsed_s;
+          c["goals_sent"] = st.goals_sent;
+          c["goals_reached"] = st.goals_reached;
+          c["goals_failed"] = st.goals_failed;
+          c["alc_goals"] = st.alc_goals;
+          c["pgs_goals"] = st.pgs_goals;
+          return s.SerializeAsString();
+        },
+        [this](const std::string& bytes) {
+          checkpoint::ExplorerState s;
+          if (!s.ParseFromString(bytes)) throw std::invalid_argument("the explorer's state does not parse");
+          if (s.method() != options_.explorer.method) {
+            throw std::invalid_argument("a checkpoint of method " + s.method() + ", this explorer runs " +
+                                        options_.explorer.method);
+          }
+          Progress p;
+          p.completed_ids.assign(s.completed_region_ids().begin(), s.completed_region_ids().end());
+          p.region_tour_goals.assign(s.region_tour_goals().begin(), s.region_tour_goals().end());
+          if (s.has_dock()) p.dock = Pose2{s.dock().x(), s.dock().y(), s.dock().theta()};
+          explorer_.RestoreProgress(p, "restored from the checkpoint after region " +
+                                           std::to_string(p.completed_ids.empty() ? 0 : p.completed_ids.back()));
+        });
   }
   nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(topics::kNavigationStatus,
                                                          [this](const ralc_msgs::NavigationStatus& m) {

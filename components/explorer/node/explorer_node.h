@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "components/checkpointer/node/snapshot_responder.h"
 #include "components/common/runtime/node_context.h"
 #include "components/explorer/core/explorer.h"
 #include "components/grid/node/map_inputs.h"
@@ -53,6 +54,7 @@ class ExplorerNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::OccupancyGrid>> map_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
+  std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;  // methods with regions
 };
 
 }  // namespace ralc::explorer

@@ -376,6 +376,61 @@ TEST(Explorer, RalcFailsWithoutARegionManagerAndAlcv2HasNoRegions) {
   EXPECT_NE(a.state().message.find("tour skipped"), std::string::npos) << a.state().message;
 }
 
+// A checkpoint's progress restored (issue #8): the regions after the checkpoint are forgotten, the goal is
+// dropped, and the explorer waits between regions for the region manager to open the next one.
+TEST(Explorer, RestoringProgressGoesBackToBetweenRegions) {
+  ExplorerOptions o = NoLookAround();
+  o.method = "ralc";
+  o.no_frontier_cycles = 1;
+  Explorer e(o);
+  EXPECT_THROW(e.RestoreProgress({}, "too early"), std::logic_error);
+  TimeNs t = 0;
+  auto cycle = [&] { return e.Cycle(t += kSecond); };
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{0, 0, 0}, 0);
+  cycle();
+  e.SetActiveRegion(1);
+  e.OnProposal(InRegion(Target(e.state().cycle, 1, 1), 1));
+  const auto g = cycle();
+  ASSERT_TRUE(g);
+  ASSERT_EQ(e.state().active_region, 1u);
+  const Progress at_start = e.progress();
+  EXPECT_TRUE(at_start.completed_ids.empty());
+  ASSERT_TRUE(at_start.dock);
+
+  Progress p;
+  p.completed_ids = {1, 2};
+  p.region_tour_goals = {7, 5};
+  p.dock = Pose2{0.5, 0, 0};
+  const std::uint32_t cycle_before = e.state().cycle;
+  e.RestoreProgress(p, "restored from the checkpoint after region 2");
+  EXPECT_EQ(e.state().phase, Phase::kExploring);
+  EXPECT_EQ(e.state().completed_regions, 2u);
+  EXPECT_EQ(e.state().region_tour_goals, (std::vector<std::uint32_t>{7, 5}));
+  EXPECT_EQ(e.state().active_region, 0u);
+  EXPECT_EQ(e.state().goal_id, 0u);
+  EXPECT_FALSE(e.goal());
+  EXPECT_EQ(e.dock()->x, 0.5);
+  EXPECT_NE(e.state().message.find("restored"), std::string::npos) << e.state().message;
+  // Cycles go on; a stale array naming a completed region is not taken; region 3 is.
+  e.SetActiveRegion(2);
+  e.OnProposal(InRegion(Target(e.state().cycle, 1, 1), 0));
+  EXPECT_FALSE(cycle());
+  EXPECT_GT(e.state().cycle, cycle_before);
+  EXPECT_EQ(e.state().active_region, 0u);
+  e.SetActiveRegion(3);
+  e.OnProposal(InRegion(Target(e.state().cycle, 2, 2), 3));
+  const auto g3 = cycle();
+  ASSERT_TRUE(g3);
+  EXPECT_EQ(e.state().active_region, 3u);
+  EXPECT_EQ(g3->target.x, 2);
+
+  ExplorerOptions a = NoLookAround();
+  a.method = "alcv2";
+  Explorer alcv2(a);
+  EXPECT_THROW(alcv2.RestoreProgress(p, "no regions"), std::logic_error);
+}
+
 TEST(Explorer, OptionsRejectAnUnknownMethod) {
   for (const char* m : {"frontier", "ralc", "ralc-nomarg", "alcv2"}) {
     EXPECT_EQ(ExplorerOptions::Schema().Load(YAML::Load(std::string("method: ") + m), "explorer.yaml").method, m);

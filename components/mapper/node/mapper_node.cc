@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <set>
 
+#include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
 
@@ -77,6 +78,21 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
       map_.SetKeyframePoses(poses, /*complete=*/true, anchors);
       ++graphs_in_;
     });
+    // The map of the run is checkpointed; the reference mapper's (ground truth) is not.
+    snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
+        ctx_, "mapper",
+        [this] {
+          checkpoint::MapState s;
+          map_.Snapshot(&s);
+          return s.SerializeAsString();
+        },
+        [this](const std::string& bytes) {
+          checkpoint::MapState s;
+          if (!s.ParseFromString(bytes)) throw std::invalid_argument("the map's state does not parse");
+          map_.Restore(s);  // throws, changing nothing, on a malformed state
+          ctx_.log().info("restored: {} submaps, {} placed", map_.submap_count(), map_.placed_count());
+          republish_ = true;  // the restored map goes out at the next publish period
+        });
   }
   ctx_.AddTimer(options_.publish_period_s, [this] { OnTimer(); });
 }
@@ -143,7 +159,8 @@ void MapperNode::OnTimer() {
                           (!last_export_ns_ || now - *last_export_ns_ >= common::SecondsToNs(options_.export_period_s));
   const bool reference = options_.pose_source == "ground_truth";
   if (reference && !export_due) return;  // the reference renders only to be exported
-  const auto g = map_.Render();
+  const auto g = map_.Render(republish_);
+  republish_ = false;
   if (!g) return;
   ++renders_;
   if (export_due) {

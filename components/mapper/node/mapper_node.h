@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "components/checkpointer/node/snapshot_responder.h"
 #include "components/common/runtime/node_context.h"
 #include "components/mapper/core/global_map.h"
 
@@ -54,7 +55,9 @@ class MapperNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::Keyframe>> keyframe_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseStamped2D>> truth_sub_;
   void ResolvePending();
-  std::optional<common::TimeNs> last_export_ns_;  // the last periodic export
+  std::optional<common::TimeNs> last_export_ns_;                // the last periodic export
+  std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;  // pose_source pose_graph only
+  bool republish_ = false;                                      // a restored map to publish
 };
 
 }  // namespace ralc::mapper

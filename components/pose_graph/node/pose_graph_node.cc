@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
 #include "components/pose_graph/core/io.h"
@@ -57,6 +58,31 @@ PoseGraphNode::PoseGraphNode(runtime::NodeContext& ctx, const PoseGraphNodeOptio
       topics::kCovarianceRequest, [this](const ralc_msgs::CovarianceRequest& m) { OnCovarianceRequest(m); });
   marg_sub_ = ctx_.Subscribe<ralc_msgs::MarginalizeRequest>(
       topics::kMarginalizeRequest, [this](const ralc_msgs::MarginalizeRequest& m) { OnMarginalizeRequest(m); });
+  snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
+      ctx_, "pose_graph", [this] { return TakeSnapshot(); }, [this](const std::string& b) { RestoreSnapshot(b); });
+}
+
+std::string PoseGraphNode::TakeSnapshot() const {
+  checkpoint::PoseGraphState s;
+  backend_.Snapshot(&s);
+  for (const NodeId id : anchors_) s.add_anchors(id);
+  s.set_newest_keyframe(newest_keyframe_);
+  s.mutable_newest_t_odom_base()->set_x(newest_T_odom_base_.x);
+  s.mutable_newest_t_odom_base()->set_y(newest_T_odom_base_.y);
+  s.mutable_newest_t_odom_base()->set_theta(newest_T_odom_base_.theta);
+  return s.SerializeAsString();
+}
+
+void PoseGraphNode::RestoreSnapshot(const std::string& bytes) {
+  checkpoint::PoseGraphState s;
+  if (!s.ParseFromString(bytes)) throw std::invalid_argument("the pose graph's state does not parse");
+  backend_.Restore(s);  // throws, changing nothing, on an inconsistent state
+  anchors_ = std::set<NodeId>(s.anchors().begin(), s.anchors().end());
+  newest_keyframe_ = s.newest_keyframe();
+  newest_T_odom_base_ = Pose2{s.newest_t_odom_base().x(), s.newest_t_odom_base().y(), s.newest_t_odom_base().theta()};
+  ctx_.log().info("restored: {} nodes, {} keyframes kept, {} marginalized, newest keyframe {}",
+                  backend_.graph().num_nodes(), s.keyframes_size(), s.marginalized_size(), newest_keyframe_);
+  PublishGraph(ctx_.Now());
 }
 
 PoseGraphNode::~PoseGraphNode() {

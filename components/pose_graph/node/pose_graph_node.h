@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "components/checkpointer/node/snapshot_responder.h"
 #include "components/common/runtime/node_context.h"
 #include "components/pose_graph/backend/backend.h"
 
@@ -34,6 +35,8 @@ class PoseGraphNode : public runtime::Node {
   void OnMarginalizeRequest(const ralc_msgs::MarginalizeRequest& m);
   void PublishGraph(common::TimeNs stamp);
   void WriteReport() const;
+  std::string TakeSnapshot() const;
+  void RestoreSnapshot(const std::string& bytes);
 
   runtime::NodeContext& ctx_;
   PoseGraphNodeOptions options_;
@@ -50,6 +53,7 @@ class PoseGraphNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::Keyframe>> keyframe_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::CovarianceRequest>> cov_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::MarginalizeRequest>> marg_sub_;
+  std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;
 };
 
 }  // namespace ralc::pose_graph

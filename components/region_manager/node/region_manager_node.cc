@@ -3,6 +3,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/common/core/topics.h"
 
 namespace ralc::region_manager {
@@ -40,13 +41,43 @@ RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionMana
       topics::kMarginalizeResult, [this](const ralc_msgs::MarginalizeResult& m) {
         if (!m.success()) {
           ctx_.log().warn("marginalization of region {} failed: {}", m.region_id(), m.message());
-          return;
+        } else {
+          ++marginalize_ok_;
+          removed_total_ += m.removed_count();
+          if (!m.anchor_ids().empty()) manager_.SetAnchors(m.region_id(), m.anchor_ids());
+          ctx_.log().info("region {} marginalized: {}", m.region_id(), m.message());
         }
-        ++marginalize_ok_;
-        removed_total_ += m.removed_count();
-        if (!m.anchor_ids().empty()) manager_.SetAnchors(m.region_id(), m.anchor_ids());
-        ctx_.log().info("region {} marginalized: {}", m.region_id(), m.message());
+        if (m.region_id() == checkpoint_pending_) {
+          RequestCheckpoint(m.region_id(), m.success() ? "marginalized" : "marginalization failed");
+        }
       });
+  save_pub_ = ctx_.Advertise<ralc_msgs::CheckpointSave>(topics::kCheckpointSave);
+  snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
+      ctx_, "region_manager",
+      [this] {
+        checkpoint::RegionState s;
+        manager_.Snapshot(&s);
+        return s.SerializeAsString();
+      },
+      [this](const std::string& bytes) {
+        checkpoint::RegionState s;
+        if (!s.ParseFromString(bytes)) throw std::invalid_argument("the regions' state does not parse");
+        manager_.Restore(s);  // throws, changing nothing, on a malformed state
+        checkpoint_pending_ = 0;
+        ctx_.log().info("restored: {} regions, {} completed", manager_.regions().size(), manager_.completed_count());
+        Publish();
+      });
+}
+
+void RegionManagerNode::RequestCheckpoint(std::uint32_t region_id, const char* why) {
+  checkpoint_pending_ = 0;
+  ralc_msgs::CheckpointSave q;
+  q.header().stamp_ns(ctx_.Now());
+  q.header().frame_id("map");
+  q.header().seq(save_seq_++);
+  q.region_id(region_id);
+  save_pub_->Write(q);
+  ctx_.log().info("region {}: checkpoint requested ({})", region_id, why);
 }
 
 RegionManagerNode::~RegionManagerNode() {
@@ -138,6 +169,11 @@ void RegionManagerNode::OnState(const ralc_msgs::ExplorationState& m) {
     ctx_.log().info("cycle {}: region {} completed ({} keyframes){}", m.cycle(), id, kfs,
                     options_.regions.marginalize ? "; marginalizing" : "");
     MarginalizeCompleted("completion");
+    if (options_.regions.marginalize) {
+      checkpoint_pending_ = id;  // saved once its marginalization is done
+    } else {
+      RequestCheckpoint(id, "completed");
+    }
   }
   Publish();
 }

@@ -19,6 +19,7 @@
 #include <memory>
 #include <set>
 
+#include "components/checkpointer/node/snapshot_responder.h"
 #include "components/common/runtime/node_context.h"
 #include "components/grid/node/map_inputs.h"
 #include "components/region_manager/core/region_manager.h"
@@ -43,6 +44,7 @@ class RegionManagerNode : public runtime::Node {
   void OnProposal(const ralc_msgs::PlannerProposal& m);
   void OnGraph(const ralc_msgs::PoseGraph& m);
   void MarginalizeCompleted(const char* why);
+  void RequestCheckpoint(std::uint32_t region_id, const char* why);
   void Publish();
 
   runtime::NodeContext& ctx_;
@@ -63,6 +65,12 @@ class RegionManagerNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::MarginalizeResult>> result_sub_;
+  // Checkpoints: the region completed last waits for its marginalization's result, then the checkpointer
+  // is asked to save (at once without marginalization).
+  std::uint32_t checkpoint_pending_ = 0;
+  std::uint64_t save_seq_ = 0;
+  std::unique_ptr<dds::Publisher<ralc_msgs::CheckpointSave>> save_pub_;
+  std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;
 };
 
 }  // namespace ralc::region_manager
