@@ -44,7 +44,7 @@ SimBridgeNode::SimBridgeNode(runtime::NodeContext& ctx, const BridgeOptions& opt
   teleport_sub_ =
       ctx_.Subscribe<ralc_msgs::SimTeleport>(topics::kTeleport, [this, note](const ralc_msgs::SimTeleport& m) {
         std::lock_guard<std::mutex> lock(mutex_);
-        teleports_.push_back(FromMsg(m.pose()));
+        teleports_.push_back(m.to_dock() ? sim_.dock() : FromMsg(m.pose()));
         note(topics::kTeleport.name.data(), m.header().seq());
         cv_.notify_all();
       });

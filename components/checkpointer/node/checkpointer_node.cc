@@ -1,10 +1,10 @@
 #include "components/checkpointer/node/checkpointer_node.h"
 
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
-
-#include <fmt/ranges.h>
 
 #include "components/checkpointer/node/snapshot_responder.h"
 #include "components/common/core/topics.h"
@@ -66,10 +66,11 @@ CheckpointerNode::CheckpointerNode(runtime::NodeContext& ctx, const Checkpointer
                                                         [this](const ralc_msgs::CheckpointSave& m) { OnSave(m); });
   recover_sub_ = ctx_.Subscribe<ralc_msgs::CheckpointRecover>(
       topics::kCheckpointRecover, [this](const ralc_msgs::CheckpointRecover& m) { OnRecover(m); });
-  ctx_.AddTimer(0.2, [this] { OnTimer(); }, common::TimerClock::kWall);
+  ctx_.AddTimer(
+      0.2, [this] { OnTimer(); }, common::TimerClock::kWall);
   const auto existing = store_.List();
-  ctx_.log().info("checkpoints in {} ({} there already), retention {}, sections of {}", options_.dir,
-                  existing.size(), options_.retention, fmt::join(options_.components, ", "));
+  ctx_.log().info("checkpoints in {} ({} there already), retention {}, sections of {}", options_.dir, existing.size(),
+                  options_.retention, fmt::join(options_.components, ", "));
 }
 
 CheckpointerNode::~CheckpointerNode() {
@@ -140,6 +141,7 @@ void CheckpointerNode::OnRecover(const ralc_msgs::CheckpointRecover& m) {
     q.action(ralc_msgs::SNAPSHOT_RESTORE);
     q.region_id(pending_->region_id);
     q.component_name(c);
+    q.robot(m.robot());
     const std::string bytes = Section(pending_->loaded.body, c)->SerializeAsString();
     q.state().assign(bytes.begin(), bytes.end());
     request_pub_->Write(q);
@@ -164,10 +166,10 @@ void CheckpointerNode::OnReply(const ralc_msgs::SnapshotReply& m) {
 std::vector<std::string> CheckpointerNode::Missing() const {
   std::vector<std::string> missing;
   for (const std::string& c : options_.components) {
-    const bool have = pending_->action == ralc_msgs::SNAPSHOT_TAKE
-                          ? pending_->sections.count(c) != 0
-                          : std::find(pending_->confirmed.begin(), pending_->confirmed.end(), c) !=
-                                pending_->confirmed.end();
+    const bool have =
+        pending_->action == ralc_msgs::SNAPSHOT_TAKE
+            ? pending_->sections.count(c) != 0
+            : std::find(pending_->confirmed.begin(), pending_->confirmed.end(), c) != pending_->confirmed.end();
     if (!have) missing.push_back(c);
   }
   return missing;
@@ -197,9 +199,9 @@ void CheckpointerNode::FinishSave() {
       const std::string path = store_.Write(h, body);
       const auto header = ReadCheckpointHeader(path);
       ++saved_;
-      ctx_.log().info("region {}: checkpoint {} written: {} ({} bytes; {} nodes, {} submaps, {} regions)",
-                      p.region_id, p.request_id, path, header.body_size(), body.pose_graph().nodes_size(),
-                      body.map().submaps_size(), body.regions().regions_size());
+      ctx_.log().info("region {}: checkpoint {} written: {} ({} bytes; {} nodes, {} submaps, {} regions)", p.region_id,
+                      p.request_id, path, header.body_size(), body.pose_graph().nodes_size(), body.map().submaps_size(),
+                      body.regions().regions_size());
       Event(ralc_msgs::CHECKPOINT_SAVED, 0, p.region_id, header.sequence(), path, "");
     } catch (const std::exception& e) {
       ++save_failures_;

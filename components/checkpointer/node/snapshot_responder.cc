@@ -39,10 +39,10 @@ void SnapshotResponder::OnRequest(const ralc_msgs::SnapshotRequest& m) {
       ++taken_;
       ctx_.log().info("checkpoint {} (region {}): state taken, {} bytes", m.request_id(), m.region_id(), bytes.size());
     } else {
-      restore_(std::string(m.state().begin(), m.state().end()));
+      restore_(std::string(m.state().begin(), m.state().end()), m);
       ++restored_;
-      ctx_.log().info("checkpoint restore {} (region {}): state restored from {} bytes", m.request_id(),
-                      m.region_id(), m.state().size());
+      ctx_.log().info("checkpoint restore {} (region {}): state restored from {} bytes", m.request_id(), m.region_id(),
+                      m.state().size());
     }
     r.success(true);
   } catch (const std::exception& e) {

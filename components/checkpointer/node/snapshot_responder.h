@@ -18,7 +18,8 @@ namespace ralc::checkpointer {
 class SnapshotResponder {
  public:
   using Take = std::function<std::string()>;
-  using Restore = std::function<void(const std::string&)>;
+  // The state's bytes, and the request (where the robot is now: `robot`).
+  using Restore = std::function<void(const std::string&, const ralc_msgs::SnapshotRequest&)>;
 
   // `component`: "pose_graph", "mapper", "region_manager" or "explorer" (its reply topic).
   SnapshotResponder(runtime::NodeContext& ctx, std::string component, Take take, Restore restore);

@@ -37,7 +37,18 @@ const common::config::Schema<ExplorerOptions>& ExplorerOptions::Schema() {
                  Range<int>{1, 1000})
           .Field("region_timeout_cycles", &ExplorerOptions::region_timeout_cycles,
                  "cycles between regions without the region manager opening one before the exploration fails",
-                 Range<int>{1, 1000});
+                 Range<int>{1, 1000})
+          .Field("recovery_after_failures", &ExplorerOptions::recovery_after_failures,
+                 "goals failed in a row in discovery that start a recovery from the latest checkpoint (methods "
+                 "with regions; 0: off)",
+                 Range<int>{0, 1000})
+          .Field("max_recoveries", &ExplorerOptions::max_recoveries, "recoveries before the exploration fails",
+                 Range<int>{0, 100})
+          .Field("recovery_timeout_cycles", &ExplorerOptions::recovery_timeout_cycles,
+                 "cycles to wait for the restore before the exploration fails", Range<int>{1, 10000})
+          .Field("return_wait_cycles", &ExplorerOptions::return_wait_cycles,
+                 "cycles given to a return by hand (the simulator's teleport) before the restore",
+                 Range<int>{1, 100000});
   return schema;
 }
 
@@ -47,6 +58,7 @@ const char* ToString(Phase p) {
     case Phase::kExploring: return "exploring";
     case Phase::kRefinement: return "refining";
     case Phase::kStabilizing: return "stabilizing";
+    case Phase::kRecovering: return "recovering";
     case Phase::kReturning: return "returning";
     case Phase::kFinished: return "finished";
     case Phase::kFailed: return "failed";
@@ -99,9 +111,11 @@ void Explorer::RestoreProgress(const Progress& p, const std::string& why) {
   no_frontier_ = 0;
   between_regions_ = 0;
   consecutive_failures_ = 0;
+  known_place_failures_ = 0;
   proposal_.reset();
   alc_.reset();
   pgs_.reset();
+  look_after_restore_ = state_.phase == Phase::kRecovering;
   Transition(Phase::kExploring, why);
 }
 void Explorer::OnNavigation(const NavReport& r) {
@@ -171,9 +185,12 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
     if (nav_->outcome == NavOutcome::kReached) {
       ++state_.goals_reached;
       if (counts) consecutive_failures_ = 0;
+      if (!goal_->look_around) known_place_failures_ = 0;
     } else {
       ++state_.goals_failed;
       if (counts) ++consecutive_failures_;  // a turn, an ALC target or a hull vertex that failed is skipped
+      // ... but a hull vertex is a keyframe's place: one the robot has been to (the recovery's signal).
+      if (goal_->source == Planner::kPgs || goal_->source == Planner::kAlc) ++known_place_failures_;
     }
   }
   const bool reached = goal_done && nav_ && nav_->outcome == NavOutcome::kReached;
@@ -226,6 +243,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
     }
     case Phase::kExploring: return Discovery(failed, nav_message);
     case Phase::kRefinement: {
+      if (auto r = MaybeRecover(nav_message)) return *r;
       bool over = false;
       auto g = Tour(state_.active_region, &over);
       if (over) {
@@ -250,6 +268,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
       }
       return g;
     }
+    case Phase::kRecovering: return Recovery(reached, failed, nav_message);
     case Phase::kReturning: {
       if (!goal_) return Send(*dock_, options_.dock_tolerance_m, true);  // a failed attempt: again
       return std::nullopt;
@@ -260,7 +279,93 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
   return std::nullopt;
 }
 
+std::optional<std::optional<Goal>> Explorer::MaybeRecover(const std::string& nav_message) {
+  if (!options_.regions() || options_.recovery_after_failures <= 0 || state_.completed_regions == 0) {
+    return std::nullopt;  // nothing to recover from (no checkpoint yet), or off
+  }
+  // The paper's signal: places the robot has been to that it cannot reach any more. Frontier goals lie at
+  // the edge of the unknown, where failures are part of exploring: they do not count.
+  if (known_place_failures_ < options_.recovery_after_failures) return std::nullopt;
+  const std::string why = std::to_string(known_place_failures_) +
+                          " places the robot had been to unreachable in a row (last: " + nav_message + ")";
+  if (static_cast<int>(state_.recoveries) >= options_.max_recoveries) {
+    Transition(Phase::kFailed, why + " after " + std::to_string(state_.recoveries) + " recoveries");
+    return std::optional<Goal>{};
+  }
+  ++state_.recoveries;
+  state_.returned_by_hand = false;
+  recovery_step_ = RecoveryStep::kToDock;
+  recovery_wait_ = 0;
+  dock_failures_ = 0;
+  consecutive_failures_ = 0;
+  known_place_failures_ = 0;
+  goal_.reset();
+  state_.goal_id = 0;
+  Transition(Phase::kRecovering, why + ": back to the dock to resume from the checkpoint of region " +
+                                     std::to_string(completed_ids_.empty() ? 0 : completed_ids_.back()));
+  return Send(*dock_, options_.dock_tolerance_m, true);
+}
+
+std::optional<Goal> Explorer::Recovery(bool reached, bool failed, const std::string& nav_message) {
+  switch (recovery_step_) {
+    case RecoveryStep::kToDock:
+      if (reached) {
+        recovery_step_ = RecoveryStep::kRestoring;
+        recovery_wait_ = 0;
+        ++state_.restore_requests;
+        state_.message = "at the dock: restoring the latest checkpoint";
+        return std::nullopt;
+      }
+      if (failed) {
+        if (++dock_failures_ < options_.dock_attempts) {
+          state_.message = "the dock not reached (" + nav_message + "): again";
+          return Send(*dock_, options_.dock_tolerance_m, true);
+        }
+        recovery_step_ = RecoveryStep::kAwaitReturn;
+        recovery_wait_ = 0;
+        ++state_.return_requests;
+        state_.returned_by_hand = true;
+        state_.message = "the dock cannot be reached (" + nav_message + "): to be returned by hand";
+        return std::nullopt;
+      }
+      if (!goal_) return Send(*dock_, options_.dock_tolerance_m, true);
+      state_.message = "driving back to the dock";
+      return std::nullopt;
+    case RecoveryStep::kAwaitReturn:
+      if (++recovery_wait_ >= options_.return_wait_cycles) {
+        recovery_step_ = RecoveryStep::kRestoring;
+        recovery_wait_ = 0;
+        ++state_.restore_requests;
+        state_.message = "returned to the dock: restoring the latest checkpoint";
+      } else {
+        state_.message = "waiting to be returned to the dock";
+      }
+      return std::nullopt;
+    case RecoveryStep::kRestoring:
+      if (++recovery_wait_ > options_.recovery_timeout_cycles) {
+        Transition(Phase::kFailed, "no checkpoint restored within " + std::to_string(options_.recovery_timeout_cycles) +
+                                       " cycles (is the checkpointer running?)");
+        return std::nullopt;
+      }
+      state_.message = "waiting for the checkpoint's restore";
+      return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+void Explorer::OnRestoreFailed(std::uint32_t id, const std::string& why) {
+  if (state_.phase != Phase::kRecovering || id != state_.restore_requests) return;
+  Transition(Phase::kFailed, "the checkpoint could not be restored: " + why);
+}
+
 std::optional<Goal> Explorer::Discovery(bool failed, const std::string& nav_message) {
+  if (look_after_restore_) {
+    // Back at the dock on a restored map: turn around once, so that the new keyframes close loops with
+    // the dock's before anything else.
+    look_after_restore_ = false;
+    if (auto look = StartLookAround()) return look;
+  }
+  if (auto r = MaybeRecover(nav_message)) return *r;
   if (consecutive_failures_ >= options_.max_consecutive_failures) {
     Transition(Phase::kFailed,
                std::to_string(consecutive_failures_) + " goals failed in a row (last: " + nav_message + ")");

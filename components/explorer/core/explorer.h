@@ -72,6 +72,18 @@ struct ExplorerOptions {
   double pgs_tolerance_m = 0.35;    // hull vertices
   int planner_timeout_cycles = 10;  // cycles without a fresh ALC/PGS proposal: that planner is taken as absent
   int region_timeout_cycles = 15;   // cycles between regions without one opening: failed
+  // Exploration recovery (issue #8; methods with regions, once a region is completed and checkpointed):
+  // this many places the robot has been to (PGS hull vertices and ALC targets: keyframes' poses)
+  // unreachable in a row, in discovery or refinement, are a failure (navigation cannot reach what the map
+  // has; failed frontier goals do not count); the robot drives back to the dock (dock_attempts tries), or, when it
+  // cannot, asks to be returned by hand (the simulator's teleport); then the latest checkpoint is restored and
+  // exploration resumes from the region after it. 0: off (the failures count towards max_consecutive_failures).
+  int recovery_after_failures = 3;
+  int max_recoveries = 2;            // more failures than this end the exploration (failed)
+  int recovery_timeout_cycles = 60;  // waiting for the restore: failed after this
+  // Cycles given to a return by hand before the restore: the simulator's teleport takes one; on a robot,
+  // the operator's time to carry it back.
+  int return_wait_cycles = 3;
 
   bool regions() const { return method == "ralc" || method == "ralc-nomarg"; }
   bool alc() const { return method != "frontier"; }
@@ -81,7 +93,7 @@ struct ExplorerOptions {
 
 // kExploring is the discovery phase (of a region, or of the whole map); kRefinement the region's PGS
 // tour; kStabilizing the global one.
-enum class Phase { kWaiting, kExploring, kRefinement, kStabilizing, kReturning, kFinished, kFailed };
+enum class Phase { kWaiting, kExploring, kRefinement, kStabilizing, kRecovering, kReturning, kFinished, kFailed };
 const char* ToString(Phase p);
 
 enum class Planner { kNone, kFrontier, kAlc, kPgs };
@@ -129,7 +141,12 @@ struct State {
   std::uint32_t alc_goals = 0, pgs_goals = 0;
   std::vector<std::uint32_t> region_tour_goals;  // PGS goals of each completed region's refinement, in order
   std::uint32_t global_tour_goals = 0;           // of the global stabilization
-  std::string message;                           // what happened in the last cycle
+  // Recovery: how many were started; the requests the node carries out when they grow (return the robot
+  // to the dock by hand — the simulator's teleport —; restore the latest checkpoint with the robot at the
+  // dock), the restore's id being restore_requests.
+  std::uint32_t recoveries = 0, return_requests = 0, restore_requests = 0;
+  bool returned_by_hand = false;  // in the current recovery
+  std::string message;            // what happened in the last cycle
 };
 
 // What a checkpoint keeps of the explorer (issue #8): the completed regions and the dock. Counters and
@@ -166,6 +183,8 @@ class Explorer {
   // same checkpoint, opens the next one). Any goal is dropped. std::logic_error for a method without
   // regions or before the exploration started.
   void RestoreProgress(const Progress& p, const std::string& why);
+  // The checkpointer's answer to restore request `id`: a failure ends the exploration (failed).
+  void OnRestoreFailed(std::uint32_t id, const std::string& why);
 
  private:
   std::optional<Goal> Send(const Pose2& target, double tolerance, bool to_dock, bool look_around = false,
@@ -175,6 +194,9 @@ class Explorer {
   std::optional<Goal> Tour(std::uint32_t region, bool* over);
   bool Fresh(const std::optional<PlannerProposal>& p) const;
   // Queues the look-around's headings and sends the first (nullopt when look_around_steps is 0).
+  // A recovery begins when enough goals failed (nullopt: none; else the goal to send, perhaps none).
+  std::optional<std::optional<Goal>> MaybeRecover(const std::string& nav_message);
+  std::optional<Goal> Recovery(bool reached, bool failed, const std::string& nav_message);
   std::optional<Goal> StartLookAround();
   std::optional<Goal> NextLookAround();
   void Transition(Phase to, const std::string& why);
@@ -196,6 +218,11 @@ class Explorer {
   std::optional<Goal> goal_;
   std::uint64_t next_goal_id_ = 1;
   int no_frontier_ = 0, consecutive_failures_ = 0, dock_failures_ = 0;
+  enum class RecoveryStep { kToDock, kAwaitReturn, kRestoring };
+  RecoveryStep recovery_step_ = RecoveryStep::kToDock;
+  int recovery_wait_ = 0;
+  int known_place_failures_ = 0;  // hull vertices and ALC targets (keyframes' places) unreachable in a row
+  bool look_after_restore_ = false;
   std::vector<double> look_headings_;  // the look-around's headings still to face, next last
 };
 

@@ -18,7 +18,10 @@ const common::config::Schema<ExplorerNodeOptions>& ExplorerNodeOptions::Schema()
           .Nested("explorer", &ExplorerNodeOptions::explorer, ExplorerOptions::Schema(), "the flow chart")
           .Field("exit_when_done", &ExplorerNodeOptions::exit_when_done,
                  "end the process when the exploration finished (exit 0) or failed (exit 1)")
-          .Field("report_json", &ExplorerNodeOptions::report_json, "write the outcome here when the process ends");
+          .Field("report_json", &ExplorerNodeOptions::report_json, "write the outcome here when the process ends")
+          .Choice("return_by", &ExplorerNodeOptions::return_by,
+                  "how a recovery's return by hand is done: the simulator's teleport, or an operator",
+                  {"teleport", "operator"});
   return schema;
 }
 
@@ -30,6 +33,7 @@ ralc_msgs::ExplorationPhase ToMsg(Phase p) {
     case Phase::kExploring: return ralc_msgs::EXPLORATION_REGION_DISCOVERY;
     case Phase::kRefinement: return ralc_msgs::EXPLORATION_REGION_REFINEMENT;
     case Phase::kStabilizing: return ralc_msgs::EXPLORATION_GLOBAL_STABILIZATION;
+    case Phase::kRecovering: return ralc_msgs::EXPLORATION_RECOVERY;
     case Phase::kReturning: return ralc_msgs::EXPLORATION_RETURNING;
     case Phase::kFinished: return ralc_msgs::EXPLORATION_FINISHED;
     case Phase::kFailed: return ralc_msgs::EXPLORATION_FAILED;
@@ -105,7 +109,7 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
           c["pgs_goals"] = st.pgs_goals;
           return s.SerializeAsString();
         },
-        [this](const std::string& bytes) {
+        [this](const std::string& bytes, const ralc_msgs::SnapshotRequest&) {
           checkpoint::ExplorerState s;
           if (!s.ParseFromString(bytes)) throw std::invalid_argument("the explorer's state does not parse");
           if (s.method() != options_.explorer.method) {
@@ -118,6 +122,16 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
           if (s.has_dock()) p.dock = Pose2{s.dock().x(), s.dock().y(), s.dock().theta()};
           explorer_.RestoreProgress(p, "restored from the checkpoint after region " +
                                            std::to_string(p.completed_ids.empty() ? 0 : p.completed_ids.back()));
+        });
+    if (options_.return_by == "teleport") teleport_pub_ = ctx_.Advertise<ralc_msgs::SimTeleport>(topics::kTeleport);
+    recover_pub_ = ctx_.Advertise<ralc_msgs::CheckpointRecover>(topics::kCheckpointRecover);
+    checkpoint_sub_ = ctx_.Subscribe<ralc_msgs::CheckpointEvent>(
+        topics::kCheckpointEvents, [this](const ralc_msgs::CheckpointEvent& m) {
+          if (m.kind() == ralc_msgs::CHECKPOINT_RESTORE_FAILED) {
+            explorer_.OnRestoreFailed(static_cast<std::uint32_t>(m.request_id()), m.message());
+          } else if (m.kind() == ralc_msgs::CHECKPOINT_RESTORED) {
+            ctx_.log().info("checkpoint of region {} restored ({})", m.region_id(), m.path());
+          }
         });
   }
   nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(topics::kNavigationStatus,
@@ -174,6 +188,7 @@ ExplorerNode::~ExplorerNode() {
                                  {"pgs_goals", s.pgs_goals},
                                  {"region_tour_goals", s.region_tour_goals},
                                  {"global_tour_goals", s.global_tour_goals},
+                                 {"recoveries", s.recoveries},
                                  {"explored_area_m2", explored_m2_},
                                  {"odometry_distance_m", distance_m_}};
   std::ofstream out(options_.report_json);
@@ -192,6 +207,7 @@ void ExplorerNode::OnCycle() {
     return;
   }
   const auto goal = explorer_.Cycle(ctx_.Now());
+  CarryOutRecovery();
   if (goal) {
     ralc_msgs::ExplorationGoal g;
     g.header().stamp_ns(ctx_.Now());
@@ -214,6 +230,52 @@ void ExplorerNode::OnCycle() {
   last_phase_ = s.phase;
   last_region_ = s.active_region;
   PublishState();
+}
+
+// The recovery's requests (Explorer::State): the return by hand and the restore, each once.
+void ExplorerNode::CarryOutRecovery() {
+  const State& s = explorer_.state();
+  if (s.return_requests > returns_done_) {
+    returns_done_ = s.return_requests;
+    if (teleport_pub_) {
+      ralc_msgs::SimTeleport t;
+      t.header().stamp_ns(ctx_.Now());
+      t.header().seq(teleport_seq_++);
+      t.to_dock(true);
+      teleport_pub_->Write(t);
+      ctx_.log().warn("recovery: the robot is returned to the dock by the simulator's teleport");
+    } else {
+      ctx_.log().warn("recovery: please carry the robot back to the dock (restoring in {} cycles)",
+                      options_.explorer.return_wait_cycles);
+    }
+  }
+  if (s.restore_requests > restores_asked_ && recover_pub_) {
+    restores_asked_ = s.restore_requests;
+    ralc_msgs::CheckpointRecover r;
+    r.header().stamp_ns(ctx_.Now());
+    r.header().frame_id("map");
+    r.header().seq(recover_seq_++);
+    r.request_id(s.restore_requests);
+    // Where the robot is: carried back, exactly at the dock (the simulator's teleport puts it where it
+    // started); driven back, where the map had it when it arrived (within the dock tolerance).
+    const auto here = pose_.T_map_base();
+    const auto odom = pose_.T_odom_base();
+    const auto& dock = explorer_.dock();
+    if (odom && (s.returned_by_hand ? dock.has_value() : here.has_value())) {
+      const Pose2 at = s.returned_by_hand ? *dock : *here;
+      r.robot().known(true);
+      r.robot().T_map_base().x(at.x);
+      r.robot().T_map_base().y(at.y);
+      r.robot().T_map_base().yaw(at.theta);
+      r.robot().T_odom_base().x(odom->x);
+      r.robot().T_odom_base().y(odom->y);
+      r.robot().T_odom_base().yaw(odom->theta);
+      r.robot().sigma_m(s.returned_by_hand ? 0.05 : 0.15);
+      r.robot().sigma_rad(s.returned_by_hand ? 0.05 : 0.15);
+    }
+    recover_pub_->Write(r);
+    ctx_.log().warn("recovery {}: asked the checkpointer for the latest checkpoint", s.restore_requests);
+  }
 }
 
 void ExplorerNode::PublishState() {

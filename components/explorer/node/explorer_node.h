@@ -22,6 +22,9 @@ struct ExplorerNodeOptions {
   ExplorerOptions explorer;
   bool exit_when_done = true;
   std::string report_json;  // the outcome when the process ends ("": not written)
+  // Recovery: how a return by hand is carried out — "teleport" (the simulator's sim/teleport to its dock)
+  // or "operator" (a warning asks for it; return_wait_cycles gives the time).
+  std::string return_by = "teleport";
 
   static const common::config::Schema<ExplorerNodeOptions>& Schema();
 };
@@ -55,6 +58,12 @@ class ExplorerNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
   std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;  // methods with regions
+  std::unique_ptr<dds::Publisher<ralc_msgs::SimTeleport>> teleport_pub_;
+  std::unique_ptr<dds::Publisher<ralc_msgs::CheckpointRecover>> recover_pub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::CheckpointEvent>> checkpoint_sub_;
+  std::uint32_t returns_done_ = 0, restores_asked_ = 0;
+  std::uint64_t teleport_seq_ = 0, recover_seq_ = 0;
+  void CarryOutRecovery();
 };
 
 }  // namespace ralc::explorer

@@ -431,6 +431,132 @@ TEST(Explorer, RestoringProgressGoesBackToBetweenRegions) {
   EXPECT_THROW(alcv2.RestoreProgress(p, "no regions"), std::logic_error);
 }
 
+// Exploration recovery (issue #8): after a checkpointed region, goals that keep failing send the robot
+// back to the dock; when it cannot get there it asks to be returned by hand; then it asks for the restore,
+// and the restored progress resumes with a turn at the dock. A failed restore ends the exploration.
+TEST(Explorer, RecoversFromTheLatestCheckpointWhenGoalsKeepFailing) {
+  ExplorerOptions o;
+  o.method = "ralc";
+  o.no_frontier_cycles = 1;
+  o.look_around_steps = 2;
+  o.recovery_after_failures = 3;
+  o.return_wait_cycles = 2;
+  Explorer e(o);
+  TimeNs t = 0;
+  auto cycle = [&] { return e.Cycle(t += kSecond); };
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{0, 0, 0}, 0);
+  // The start's turns.
+  for (int k = 0; k < 2; ++k) {
+    const auto turn = cycle();
+    ASSERT_TRUE(turn && turn->look_around);
+    e.OnNavigation({turn->id, NavOutcome::kReached, "turned"});
+  }
+  // Region 1: no frontier, a tour of one vertex, completed.
+  e.SetActiveRegion(1);
+  cycle();
+  e.OnProposal(InRegion(None(e.state().cycle), 1));
+  cycle();
+  ASSERT_EQ(e.state().phase, Phase::kRefinement);
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, std::nullopt));
+  cycle();
+  ASSERT_EQ(e.state().completed_regions, 1u);
+  // Region 2: frontier goals that fail are part of exploring (no recovery) ...
+  e.SetActiveRegion(2);
+  for (int k = 0; k < 4; ++k) {
+    e.OnProposal(InRegion(Target(e.state().cycle, 3.0 + k, 0), 2));
+    const auto g = cycle();
+    ASSERT_TRUE(g) << k << ": " << e.state().message;
+    EXPECT_EQ(e.state().phase, Phase::kExploring);
+    e.OnNavigation({g->id, NavOutcome::kFailed, "unreachable: no path"});
+  }
+  // ... hull vertices the robot cannot get back to are the failure.
+  e.OnProposal(InRegion(None(e.state().cycle), 2));
+  cycle();
+  ASSERT_EQ(e.state().phase, Phase::kRefinement);
+  for (int k = 0; k < 3; ++k) {
+    if (k > 0) cycle();
+    e.OnPgsProposal(Pgs(e.state().cycle, 2, Pose2{1.0 + k, 1, 0}));
+    const auto w = cycle();
+    ASSERT_TRUE(w && w->source == Planner::kPgs) << k << ": " << e.state().message;
+    e.OnNavigation({w->id, NavOutcome::kFailed, "unreachable: no path"});
+  }
+  e.OnPgsProposal(Pgs(e.state().cycle, 2, Pose2{5, 1, 0}));
+  auto dock = cycle();
+  ASSERT_EQ(e.state().phase, Phase::kRecovering) << e.state().message;
+  EXPECT_NE(e.state().message.find("3 places the robot had been to unreachable"), std::string::npos)
+      << e.state().message;
+  EXPECT_NE(e.state().message.find("checkpoint of region 1"), std::string::npos) << e.state().message;
+  EXPECT_EQ(e.state().recoveries, 1u);
+  ASSERT_TRUE(dock && dock->to_dock);
+  // The dock cannot be reached: three tries, then a return by hand.
+  for (int k = 0; k < o.dock_attempts; ++k) {
+    ASSERT_TRUE(dock && dock->to_dock) << k;
+    e.OnNavigation({dock->id, NavOutcome::kFailed, "blocked"});
+    dock = cycle();
+  }
+  EXPECT_FALSE(dock);
+  EXPECT_EQ(e.state().return_requests, 1u);
+  EXPECT_TRUE(e.state().returned_by_hand);
+  EXPECT_EQ(e.state().restore_requests, 0u);
+  for (int k = 0; k < o.return_wait_cycles; ++k) cycle();
+  EXPECT_EQ(e.state().restore_requests, 1u) << e.state().message;
+  EXPECT_EQ(e.state().phase, Phase::kRecovering);
+  cycle();
+  EXPECT_NE(e.state().message.find("waiting for the checkpoint's restore"), std::string::npos);
+  e.OnRestoreFailed(7, "not ours");  // another request's answer
+  EXPECT_EQ(e.state().phase, Phase::kRecovering);
+  // The checkpoint after region 1 restored: between regions, turning at the dock first.
+  e.SetPose(Pose2{0, 0, 0}, 0);
+  e.RestoreProgress({{1}, {1}, Pose2{0, 0, 0}}, "restored from the checkpoint after region 1");
+  EXPECT_EQ(e.state().phase, Phase::kExploring);
+  EXPECT_EQ(e.state().completed_regions, 1u);
+  const auto turn = cycle();
+  ASSERT_TRUE(turn && turn->look_around) << e.state().message;
+
+  // A hull vertex after hull vertex out of reach is the same signal, in refinement; a failed restore ends it.
+  Explorer f(o);
+  t = 0;
+  f.SetMapReceived(0);
+  f.SetPose(Pose2{0, 0, 0}, 0);
+  auto fcycle = [&] { return f.Cycle(t += kSecond); };
+  for (int k = 0; k < 2; ++k) {
+    const auto turn2 = fcycle();
+    f.OnNavigation({turn2->id, NavOutcome::kReached, "turned"});
+  }
+  f.SetActiveRegion(1);
+  fcycle();
+  f.OnProposal(InRegion(None(f.state().cycle), 1));
+  fcycle();
+  f.OnPgsProposal(Pgs(f.state().cycle, 1, std::nullopt));
+  fcycle();
+  f.SetActiveRegion(2);
+  f.OnProposal(InRegion(None(f.state().cycle), 2));
+  fcycle();
+  ASSERT_EQ(f.state().phase, Phase::kRefinement);
+  std::optional<Goal> w;
+  for (int k = 0; k < 3; ++k) {
+    if (k > 0) {
+      EXPECT_FALSE(fcycle()) << "the failure taken in; the planner's next vertex comes after it";
+    }
+    f.OnPgsProposal(Pgs(f.state().cycle, 2, Pose2{1.0 + k, 1, 0}));
+    w = fcycle();
+    ASSERT_TRUE(w && w->source == Planner::kPgs) << k << ": " << f.state().message;
+    f.OnNavigation({w->id, NavOutcome::kFailed, "unreachable: no path"});
+  }
+  f.OnPgsProposal(Pgs(f.state().cycle, 2, Pose2{5, 1, 0}));
+  const auto back = fcycle();
+  ASSERT_EQ(f.state().phase, Phase::kRecovering) << f.state().message;
+  EXPECT_NE(f.state().message.find("places the robot had been to unreachable"), std::string::npos);
+  f.OnNavigation({back->id, NavOutcome::kReached, "at the dock"});
+  fcycle();
+  EXPECT_EQ(f.state().restore_requests, 1u);
+  EXPECT_FALSE(f.state().returned_by_hand);
+  f.OnRestoreFailed(1, "no checkpoint verifies");
+  EXPECT_EQ(f.state().phase, Phase::kFailed);
+  EXPECT_NE(f.state().message.find("no checkpoint verifies"), std::string::npos);
+}
+
 TEST(Explorer, OptionsRejectAnUnknownMethod) {
   for (const char* m : {"frontier", "ralc", "ralc-nomarg", "alcv2"}) {
     EXPECT_EQ(ExplorerOptions::Schema().Load(YAML::Load(std::string("method: ") + m), "explorer.yaml").method, m);

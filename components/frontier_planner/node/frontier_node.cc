@@ -23,6 +23,15 @@ const common::config::Schema<FrontierNodeOptions>& FrontierNodeOptions::Schema()
 FrontierNode::FrontierNode(runtime::NodeContext& ctx, const FrontierNodeOptions& options)
     : ctx_(ctx), options_(options), planner_(options.planner) {
   proposal_pub_ = ctx_.Advertise<ralc_msgs::PlannerProposal>(topics::kFrontierProposals);
+  checkpoint_sub_ = ctx_.Subscribe<ralc_msgs::CheckpointEvent>(
+      topics::kCheckpointEvents, [this](const ralc_msgs::CheckpointEvent& m) {
+        if (m.kind() != ralc_msgs::CHECKPOINT_RESTORED) return;
+        const std::size_t forgotten = planner_.blacklist().size();
+        planner_ = FrontierPlanner(options_.planner);
+        goals_.clear();
+        reached_.clear();
+        ctx_.log().info("checkpoint of region {} restored: {} blacklisted places forgotten", m.region_id(), forgotten);
+      });
   map_sub_ = ctx_.Subscribe<ralc_msgs::OccupancyGrid>(topics::kGlobalMap, [this](const ralc_msgs::OccupancyGrid& m) {
     if (auto g = grid::FromMsg(m)) {
       map_ = std::move(g);

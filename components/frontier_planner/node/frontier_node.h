@@ -59,6 +59,9 @@ class FrontierNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::RegionArray>> regions_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationGoal>> goal_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::NavigationStatus>> nav_sub_;
+  // A checkpoint restored: what the planner learned about the map since (blacklisted places, the
+  // previous target) belongs to the map that was replaced; it starts afresh.
+  std::unique_ptr<dds::Subscriber<ralc_msgs::CheckpointEvent>> checkpoint_sub_;
 };
 
 }  // namespace ralc::frontier

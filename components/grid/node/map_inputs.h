@@ -24,6 +24,7 @@ class MapPose {
   std::optional<pose_graph::Pose2> T_map_base() const;
   common::TimeNs stamp_ns() const { return stamp_ns_; }
   const pose_graph::Pose2& T_map_odom() const { return T_map_odom_; }
+  const std::optional<pose_graph::Pose2>& T_odom_base() const { return T_odom_base_; }
 
  private:
   std::optional<pose_graph::Pose2> T_odom_base_;

@@ -86,7 +86,7 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
           map_.Snapshot(&s);
           return s.SerializeAsString();
         },
-        [this](const std::string& bytes) {
+        [this](const std::string& bytes, const ralc_msgs::SnapshotRequest&) {
           checkpoint::MapState s;
           if (!s.ParseFromString(bytes)) throw std::invalid_argument("the map's state does not parse");
           map_.Restore(s);  // throws, changing nothing, on a malformed state

@@ -67,6 +67,13 @@ const common::config::Schema<BackendOptions>& BackendOptions::Schema() {
 
 Backend::Backend(const BackendOptions& options) : options_(options) {}
 
+void Backend::Rejoin(const Pose2& T_map_base, const Pose2& T_odom_base, const Eigen::Matrix3d& information) {
+  if (!IsSymmetricPositiveDefinite(information)) {
+    throw std::invalid_argument("rejoin: the information is not symmetric positive definite");
+  }
+  rejoin_ = RejoinAt{T_map_base, T_odom_base, information};
+}
+
 Pose2 Backend::MapFromOdom() const {
   if (order_.empty() || !graph_.HasNode(last_)) return Pose2{};
   return graph_.node(last_).pose * keyframes_.at(last_).T_odom_base.Inverse();
@@ -100,8 +107,30 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   // Without its edge's other end (the first keyframe, a vio restart, a lost message), a keyframe starts a
   // new piece of the graph where the odometry puts it.
   const bool chained = k.has_edge && graph_.HasNode(k.from_id);
-  const Pose2 initial = chained ? graph_.node(k.from_id).pose * k.delta : MapFromOdom() * k.T_odom_base;
+  Pose2 initial = chained ? graph_.node(k.from_id).pose * k.delta : MapFromOdom() * k.T_odom_base;
+  std::optional<RelativeFactor> rejoin;
+  if (!chained && rejoin_ && graph_.num_nodes() > 0) {
+    // Where the robot was put back, plus the odometry since (Rejoin): relative to the graph's node
+    // nearest to it, so that the factor holds the new piece where the restored map has that place (a
+    // relative factor, not a prior: the map keeps its gauge).
+    initial = rejoin_->T_map_base * Between(rejoin_->T_odom_base, k.T_odom_base);
+    NodeId nearest = graph_.nodes().begin()->first;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [id, n] : graph_.nodes()) {
+      const double d = std::hypot(n.pose.x - initial.x, n.pose.y - initial.y);
+      if (d < best) best = d, nearest = id;
+    }
+    RelativeFactor f;
+    f.from = nearest;
+    f.to = k.id;
+    f.measurement = Between(graph_.node(nearest).pose, initial);
+    f.information = rejoin_->information;
+    f.kind = FactorKind::kLoopClosure;
+    rejoin = f;
+    rejoin_.reset();
+  }
   graph_.AddNode(k.id, initial);
+  if (rejoin) graph_.AddRelative(*rejoin);
   if (chained) {
     RelativeFactor f;
     f.from = k.from_id;

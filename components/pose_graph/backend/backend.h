@@ -149,6 +149,15 @@ class Backend {
   // Every keyframe ever added, in id order: the graph's nodes and the marginalized ones.
   std::map<NodeId, KeyframePose> AllKeyframePoses() const;
 
+  // The robot is at T_map_base now, its odometry at T_odom_base (a checkpoint was restored under it at the
+  // dock it was driven or carried back to). The next keyframe whose edge's other end is not in the graph
+  // is placed there, plus its odometry since, tied to the graph's nearest node by a relative factor of
+  // `information` (over x, y, theta; the map keeps its gauge), instead of where the odometry alone would
+  // put it: the new trajectory joins the restored graph and loop closures at the dock then tighten it.
+  // Transient (not in a snapshot); a later call replaces it.
+  void Rejoin(const Pose2& T_map_base, const Pose2& T_odom_base, const Eigen::Matrix3d& information);
+  bool rejoin_pending() const { return rejoin_.has_value(); }
+
   // The whole state, for a checkpoint (components/checkpointer/proto/checkpoint.proto): a Backend with
   // the same options restored from it goes on exactly as this one (backend_checkpoint.cc).
   void Snapshot(checkpoint::PoseGraphState* out) const;
@@ -172,6 +181,11 @@ class Backend {
     common::TimeNs stamp_ns = 0;
   };
   std::map<NodeId, Attachment> marginalized_;
+  struct RejoinAt {
+    Pose2 T_map_base, T_odom_base;
+    Eigen::Matrix3d information;
+  };
+  std::optional<RejoinAt> rejoin_;
   std::vector<NodeId> order_;  // insertion order
   std::vector<LoopClosureRecord> closures_;
   BackendStats stats_;

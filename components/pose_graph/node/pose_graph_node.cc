@@ -59,7 +59,8 @@ PoseGraphNode::PoseGraphNode(runtime::NodeContext& ctx, const PoseGraphNodeOptio
   marg_sub_ = ctx_.Subscribe<ralc_msgs::MarginalizeRequest>(
       topics::kMarginalizeRequest, [this](const ralc_msgs::MarginalizeRequest& m) { OnMarginalizeRequest(m); });
   snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
-      ctx_, "pose_graph", [this] { return TakeSnapshot(); }, [this](const std::string& b) { RestoreSnapshot(b); });
+      ctx_, "pose_graph", [this] { return TakeSnapshot(); },
+      [this](const std::string& b, const ralc_msgs::SnapshotRequest& q) { RestoreSnapshot(b, q.robot()); });
 }
 
 std::string PoseGraphNode::TakeSnapshot() const {
@@ -73,7 +74,7 @@ std::string PoseGraphNode::TakeSnapshot() const {
   return s.SerializeAsString();
 }
 
-void PoseGraphNode::RestoreSnapshot(const std::string& bytes) {
+void PoseGraphNode::RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot) {
   checkpoint::PoseGraphState s;
   if (!s.ParseFromString(bytes)) throw std::invalid_argument("the pose graph's state does not parse");
   backend_.Restore(s);  // throws, changing nothing, on an inconsistent state
@@ -82,6 +83,19 @@ void PoseGraphNode::RestoreSnapshot(const std::string& bytes) {
   newest_T_odom_base_ = Pose2{s.newest_t_odom_base().x(), s.newest_t_odom_base().y(), s.newest_t_odom_base().theta()};
   ctx_.log().info("restored: {} nodes, {} keyframes kept, {} marginalized, newest keyframe {}",
                   backend_.graph().num_nodes(), s.keyframes_size(), s.marginalized_size(), newest_keyframe_);
+  if (robot.known()) {
+    // The robot was brought back (the dock): the next keyframe joins the restored graph there.
+    const auto& p = robot.T_map_base();
+    const auto& o = robot.T_odom_base();
+    Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+    info(0, 0) = info(1, 1) = 1.0 / (robot.sigma_m() * robot.sigma_m());
+    info(2, 2) = 1.0 / (robot.sigma_rad() * robot.sigma_rad());
+    backend_.Rejoin(Pose2{p.x(), p.y(), p.yaw()}, Pose2{o.x(), o.y(), o.yaw()}, info);
+    // Until that keyframe, the robot is where it was put.
+    map_from_odom_after_restore_ = Pose2{p.x(), p.y(), p.yaw()} * Pose2{o.x(), o.y(), o.yaw()}.Inverse();
+    ctx_.log().info("the next keyframe joins the graph at ({:.2f}, {:.2f}, {:.2f}) +- {:.2f} m, {:.2f} rad", p.x(),
+                    p.y(), p.yaw(), robot.sigma_m(), robot.sigma_rad());
+  }
   PublishGraph(ctx_.Now());
 }
 
@@ -187,6 +201,7 @@ void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
   }
   newest_keyframe_ = k.id;
   newest_T_odom_base_ = k.T_odom_base;
+  map_from_odom_after_restore_.reset();
   const bool optimized = backend_.stats().optimizations != before;
   const common::TimeNs period = common::SecondsToNs(options_.publish_period_s);
   if (optimized || last_publish_ < 0 || k.stamp_ns - last_publish_ >= period) PublishGraph(k.stamp_ns);
@@ -199,8 +214,10 @@ void PoseGraphNode::PublishGraph(common::TimeNs stamp) {
   m.header().stamp_ns(stamp);
   m.header().frame_id("map");
   m.header().seq(graph_seq_++);
-  if (g.HasNode(newest_keyframe_)) {
-    const Pose2 T_map_odom = g.nodes().at(newest_keyframe_).pose * newest_T_odom_base_.Inverse();
+  if (g.HasNode(newest_keyframe_) || map_from_odom_after_restore_) {
+    const Pose2 T_map_odom = map_from_odom_after_restore_
+                                 ? *map_from_odom_after_restore_
+                                 : g.nodes().at(newest_keyframe_).pose * newest_T_odom_base_.Inverse();
     m.T_map_odom().x(T_map_odom.x);
     m.T_map_odom().y(T_map_odom.y);
     m.T_map_odom().yaw(T_map_odom.theta);

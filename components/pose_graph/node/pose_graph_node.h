@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "components/checkpointer/node/snapshot_responder.h"
@@ -36,7 +37,7 @@ class PoseGraphNode : public runtime::Node {
   void PublishGraph(common::TimeNs stamp);
   void WriteReport() const;
   std::string TakeSnapshot() const;
-  void RestoreSnapshot(const std::string& bytes);
+  void RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot);
 
   runtime::NodeContext& ctx_;
   PoseGraphNodeOptions options_;
@@ -45,6 +46,7 @@ class PoseGraphNode : public runtime::Node {
   nlohmann::json marginalizations_ = nlohmann::json::array();  // one entry per request served
   NodeId newest_keyframe_ = 0;                                 // T_map_odom comes from it
   Pose2 newest_T_odom_base_;
+  std::optional<Pose2> map_from_odom_after_restore_;  // from a restore's robot pose until the next keyframe
   std::uint64_t graph_seq_ = 0, cov_seq_ = 0, marg_seq_ = 0, optimizations_published_ = 0;
   common::TimeNs last_publish_ = -1;
   std::unique_ptr<dds::Publisher<ralc_msgs::PoseGraph>> graph_pub_;

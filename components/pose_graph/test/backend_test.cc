@@ -312,6 +312,55 @@ TEST(BackendCheckpoint, ARestoredBackEndGoesOnExactlyAsTheOriginal) {
   EXPECT_EQ(original.MapFromOdom().x, restored.MapFromOdom().x);
 }
 
+// After a restore under a robot put back at the dock: the first keyframe whose odometry edge leads
+// nowhere is placed where the robot was put (plus its odometry since), tied to the nearest node, not
+// where the odometry alone (which never saw the robot carried) would put it.
+TEST(BackendCheckpoint, TheFirstKeyframeAfterARestoreJoinsTheGraphWhereTheRobotWasPut) {
+  Backend b{BackendOptions{}};
+  for (std::uint64_t id = 1; id <= 5; ++id) {
+    KeyframeInput in;
+    in.id = id;
+    in.T_odom_base = Pose2{0.5 * static_cast<double>(id - 1), 0, 0};
+    in.has_edge = id > 1;
+    in.from_id = id - 1;
+    in.delta = Pose2{0.5, 0, 0};
+    in.information = Eigen::Matrix3d::Identity() * 100;
+    b.AddKeyframe(in);
+  }
+  EXPECT_THROW(b.Rejoin(Pose2{}, Pose2{}, Eigen::Matrix3d::Zero()), std::invalid_argument);
+  // The odometry says the robot is at (10, 3) (it drove on, then was carried); it is at the dock (0, 0)
+  // facing +y, and has turned 0.3 rad since that moment.
+  b.Rejoin(Pose2{0, 0, M_PI / 2}, Pose2{10, 3, 0}, Eigen::Matrix3d::Identity() * 400);
+  EXPECT_TRUE(b.rejoin_pending());
+  const std::size_t factors = b.graph().relatives().size();
+  KeyframeInput k;
+  k.id = 40;
+  k.T_odom_base = Pose2{10, 3, 0.3};
+  k.has_edge = true;
+  k.from_id = 39;  // made before the restore: not in the graph
+  k.delta = Pose2{0.1, 0, 0};
+  k.information = Eigen::Matrix3d::Identity() * 100;
+  b.AddKeyframe(k);
+  EXPECT_FALSE(b.rejoin_pending());
+  const Pose2 p = b.graph().node(40).pose;
+  EXPECT_NEAR(p.x, 0, 1e-12);
+  EXPECT_NEAR(p.y, 0, 1e-12);
+  EXPECT_NEAR(p.theta, M_PI / 2 + 0.3, 1e-12);
+  ASSERT_EQ(b.graph().relatives().size(), factors + 1);
+  const RelativeFactor& f = b.graph().relatives().back();
+  EXPECT_EQ(f.from, 1u) << "the nearest node, at the dock";
+  EXPECT_EQ(f.to, 40u);
+  // The next one chains by odometry as usual, and an optimization keeps the joined piece in place.
+  KeyframeInput k2 = k;
+  k2.id = 41;
+  k2.from_id = 40;
+  k2.T_odom_base = Pose2{10.1, 3, 0.3};
+  b.AddKeyframe(k2);
+  b.Optimize();
+  EXPECT_NEAR(b.graph().node(40).pose.x, 0, 1e-6);
+  EXPECT_NEAR(b.graph().node(41).pose.y, 0.1 * std::sin(M_PI / 2 + 0.3) + 0, 0.02);
+}
+
 TEST(BackendCheckpoint, AnInconsistentStateIsRefusedAndChangesNothing) {
   Backend b{BackendOptions{}};
   KeyframeInput k;

@@ -59,7 +59,7 @@ RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionMana
         manager_.Snapshot(&s);
         return s.SerializeAsString();
       },
-      [this](const std::string& bytes) {
+      [this](const std::string& bytes, const ralc_msgs::SnapshotRequest&) {
         checkpoint::RegionState s;
         if (!s.ParseFromString(bytes)) throw std::invalid_argument("the regions' state does not parse");
         manager_.Restore(s);  // throws, changing nothing, on a malformed state
