@@ -14,5 +14,10 @@ explorer:
   pgs_tolerance_m: 0.35         # PGS hull vertices
   planner_timeout_cycles: 10    # without a fresh ALC/PGS proposal this long, that planner is taken as absent
   region_timeout_cycles: 15     # between regions without the region manager opening one: failed
+  recovery_after_failures: 3    # places been to (hull vertices, ALC targets, no-path goals) unreachable in a row: recover (0: off)
+  max_recoveries: 2             # more failures than this: the exploration fails
+  recovery_timeout_cycles: 60   # waiting for the checkpoint's restore
+  return_wait_cycles: 3         # given to a return by hand before the restore (the teleport takes one)
 exit_when_done: true            # end the process (and a stack with shutdown_on_exit) when done
 report_json: ""
+return_by: teleport             # teleport (the simulator's sim/teleport) | operator (a warning asks to carry it)

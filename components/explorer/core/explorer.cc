@@ -1,5 +1,6 @@
 #include "components/explorer/core/explorer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -93,6 +94,14 @@ void Explorer::OnProposal(const PlannerProposal& p) { KeepNewest(proposal_, p); 
 void Explorer::OnAlcProposal(const PlannerProposal& p) { KeepNewest(alc_, p); }
 void Explorer::OnPgsProposal(const PlannerProposal& p) { KeepNewest(pgs_, p); }
 void Explorer::SetActiveRegion(std::uint32_t id) { manager_region_ = id; }
+
+bool ClosedOff(const std::string& nav_message) {
+  // The navigator's words (components/navigator/core/navigator.cc) when its global planner finds no way
+  // from the robot: no path, or no free cell near the robot.
+  return nav_message.rfind("unreachable: no path from", 0) == 0 ||
+         (nav_message.rfind("unreachable: no traversable cell within", 0) == 0 &&
+          nav_message.find("of the robot") != std::string::npos);
+}
 
 Progress Explorer::progress() const { return Progress{completed_ids_, state_.region_tour_goals, dock_}; }
 
@@ -189,8 +198,14 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
     } else {
       ++state_.goals_failed;
       if (counts) ++consecutive_failures_;  // a turn, an ALC target or a hull vertex that failed is skipped
-      // ... but a hull vertex is a keyframe's place: one the robot has been to (the recovery's signal).
-      if (goal_->source == Planner::kPgs || goal_->source == Planner::kAlc) ++known_place_failures_;
+      // ... but a hull vertex or an ALC target is a keyframe's place, one the robot has been to (the
+      // recovery's signal); and so is any goal the map closes the robot off from (no path at all from
+      // where it stands: the map around it shut, a distortion or clutter).
+      if (goal_->source == Planner::kPgs || goal_->source == Planner::kAlc || ClosedOff(nav_->message)) {
+        ++known_place_failures_;
+      } else {
+        known_place_failures_ = 0;
+      }
     }
   }
   const bool reached = goal_done && nav_ && nav_->outcome == NavOutcome::kReached;
@@ -208,6 +223,10 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
       if (failed && ++dock_failures_ >= options_.dock_attempts) {
         goal_.reset();
         state_.goal_id = 0;
+        // The dock is a place the robot has been to: with a checkpoint to go back to, that is a failure
+        // to recover from (the exploration is not over if the map shut the robot off).
+        known_place_failures_ = std::max(known_place_failures_, options_.recovery_after_failures);
+        if (auto r = MaybeRecover(nav_message)) return *r;
         Transition(Phase::kFinished, "no reachable frontier left; could not return to the dock (" + nav_message + ")");
         return std::nullopt;
       }
@@ -260,6 +279,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
       return g;
     }
     case Phase::kStabilizing: {
+      if (auto r = MaybeRecover(nav_message)) return *r;
       bool over = false;
       auto g = Tour(0, &over);
       if (over) {
@@ -284,10 +304,17 @@ std::optional<std::optional<Goal>> Explorer::MaybeRecover(const std::string& nav
     return std::nullopt;  // nothing to recover from (no checkpoint yet), or off
   }
   // The paper's signal: places the robot has been to that it cannot reach any more. Frontier goals lie at
-  // the edge of the unknown, where failures are part of exploring: they do not count.
-  if (known_place_failures_ < options_.recovery_after_failures) return std::nullopt;
-  const std::string why = std::to_string(known_place_failures_) +
-                          " places the robot had been to unreachable in a row (last: " + nav_message + ")";
+  // the edge of the unknown, where failures are part of exploring: they count only when so many failed in
+  // a row that the exploration would fail otherwise (max_consecutive_failures).
+  std::string why;
+  if (known_place_failures_ >= options_.recovery_after_failures) {
+    why = std::to_string(known_place_failures_) +
+          " places the robot had been to unreachable in a row (last: " + nav_message + ")";
+  } else if (consecutive_failures_ >= options_.max_consecutive_failures) {
+    why = std::to_string(consecutive_failures_) + " goals failed in a row (last: " + nav_message + ")";
+  } else {
+    return std::nullopt;
+  }
   if (static_cast<int>(state_.recoveries) >= options_.max_recoveries) {
     Transition(Phase::kFailed, why + " after " + std::to_string(state_.recoveries) + " recoveries");
     return std::optional<Goal>{};

@@ -75,9 +75,12 @@ struct ExplorerOptions {
   // Exploration recovery (issue #8; methods with regions, once a region is completed and checkpointed):
   // this many places the robot has been to (PGS hull vertices and ALC targets: keyframes' poses)
   // unreachable in a row, in discovery or refinement, are a failure (navigation cannot reach what the map
-  // has; failed frontier goals do not count); the robot drives back to the dock (dock_attempts tries), or, when it
-  // cannot, asks to be returned by hand (the simulator's teleport); then the latest checkpoint is restored and
-  // exploration resumes from the region after it. 0: off (the failures count towards max_consecutive_failures).
+  // has; any goal the map shuts the robot off from, no path at all, counts as such: ClosedOff), and so are
+  // max_consecutive_failures goals of any kind failed in a row (other failed frontier goals, at the edge
+  // of the unknown where failing is part of exploring, count only so); when the return to the dock at the
+  // end fails too, the exploration is not over but recovers; the robot drives back to the dock (dock_attempts tries),
+  // or, when it cannot, asks to be returned by hand (the simulator's teleport); then the latest checkpoint is restored
+  // and exploration resumes from the region after it. 0: off (the failures count towards max_consecutive_failures).
   int recovery_after_failures = 3;
   int max_recoveries = 2;            // more failures than this end the exploration (failed)
   int recovery_timeout_cycles = 60;  // waiting for the restore: failed after this
@@ -156,6 +159,10 @@ struct Progress {
   std::vector<std::uint32_t> region_tour_goals;  // of each
   std::optional<Pose2> dock;
 };
+
+// True when a navigation failure says there is no way at all from where the robot stands (no path, no
+// free cell near it): the map shuts the robot off, which counts as a place it has been to out of reach.
+bool ClosedOff(const std::string& nav_message);
 
 class Explorer {
  public:

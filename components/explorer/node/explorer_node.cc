@@ -122,6 +122,8 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
           if (s.has_dock()) p.dock = Pose2{s.dock().x(), s.dock().y(), s.dock().theta()};
           explorer_.RestoreProgress(p, "restored from the checkpoint after region " +
                                            std::to_string(p.completed_ids.empty() ? 0 : p.completed_ids.back()));
+          ctx_.log().info("cycle {}: {}", explorer_.state().cycle, explorer_.state().message);
+          PublishState();
         });
     if (options_.return_by == "teleport") teleport_pub_ = ctx_.Advertise<ralc_msgs::SimTeleport>(topics::kTeleport);
     recover_pub_ = ctx_.Advertise<ralc_msgs::CheckpointRecover>(topics::kCheckpointRecover);

@@ -557,6 +557,16 @@ TEST(Explorer, RecoversFromTheLatestCheckpointWhenGoalsKeepFailing) {
   EXPECT_NE(f.state().message.find("no checkpoint verifies"), std::string::npos);
 }
 
+// The navigator's failures that mean "no way at all from where the robot is" (they count as places been
+// to out of reach), against the ordinary ones of exploring.
+TEST(Explorer, ClosedOffIsTheNavigatorSayingThereIsNoWayFromTheRobot) {
+  EXPECT_TRUE(ClosedOff("unreachable: no path from (-2.12, 0.22) to (-2.07, -0.82) for goal 11"));
+  EXPECT_TRUE(ClosedOff("unreachable: no traversable cell within 0.5 m of the robot at (1.00, 2.00) for goal 3"));
+  EXPECT_FALSE(ClosedOff("unreachable: no traversable cell within 0.85 m of the goal (3.00, 1.00) for goal 4"));
+  EXPECT_FALSE(ClosedOff("blocked: an obstacle 0.40 m ahead at (5.71, 4.94) after 2 recoveries (goal 120)"));
+  EXPECT_FALSE(ClosedOff("timeout: no progress for 20 s"));
+}
+
 TEST(Explorer, OptionsRejectAnUnknownMethod) {
   for (const char* m : {"frontier", "ralc", "ralc-nomarg", "alcv2"}) {
     EXPECT_EQ(ExplorerOptions::Schema().Load(YAML::Load(std::string("method: ") + m), "explorer.yaml").method, m);

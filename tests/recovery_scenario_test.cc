@@ -1,0 +1,207 @@
+// The paper's recovery scenario (issue #8, "Exploration Recovery"), in the simulator: R-ALC on a
+// multi-room plan; during region 2 clutter is put round the robot at run time, so that it cannot reach
+// places it has been to; the failure is detected, the robot is returned to the dock and the clutter
+// removed; the checkpoint of the last completed region is restored; exploration completes. Against an
+// undisturbed run of the same seed: the same coverage (within 0.02), and the completed regions are not
+// explored again (the time from the restore to the next region's discovery is reported). Every component
+// its own process, in lockstep; the test drives the clutter over DDS on the run's domain.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <regex>
+#include <thread>
+
+#include "components/checkpointer/core/checkpoint_file.h"
+#include "components/common/core/topics.h"
+#include "components/common/dds/pubsub.h"
+#include "tests/support/harness.h"
+
+namespace ralc {
+namespace {
+
+using namespace std::chrono_literals;
+using ralc::testing::Bin;
+using ralc::testing::TempDir;
+using ralc::testing::TestDomain;
+
+// The newest sample of a topic.
+template <class T>
+struct Latest {
+  std::mutex m;
+  std::condition_variable cv;
+  std::optional<T> value;
+  void Set(const T& v) {
+    std::lock_guard<std::mutex> l(m);
+    value = v;
+    cv.notify_all();
+  }
+  std::optional<T> WaitFor(const std::function<bool(const T&)>& pred, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> l(m);
+    if (!cv.wait_for(l, timeout, [&] { return value && pred(*value); })) return std::nullopt;
+    return value;
+  }
+};
+
+std::vector<std::string> ExploreArgs(const std::string& out, int domain) {
+  std::vector<std::string> args = {"explore", "--plan",   "two_rooms",           "--method", "ralc",
+                                   "--seed",  "1",        "--timeout",           "900",      "--out",
+                                   out,       "--domain", std::to_string(domain)};
+  for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
+                        "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
+    args.insert(args.end(), {"--set", s});
+  }
+  return args;
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  if (!std::filesystem::exists(path)) return nlohmann::json::object();
+  return nlohmann::json::parse(ralc::testing::ReadFile(path));
+}
+
+TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
+  TempDir dir;
+  const auto shm_before = ralc::testing::ShmFiles();
+  // The undisturbed run.
+  const auto calm_run = ralc::testing::Run(Bin("ralc"), ExploreArgs(dir.path() + "/calm", TestDomain(0)), 400);
+  ASSERT_EQ(calm_run.status.code, 0) << calm_run.output;
+  const auto calm = ReadJson(dir.path() + "/calm/metrics.json");
+  EXPECT_EQ(ReadJson(dir.path() + "/calm/explorer.json")["recoveries"].get<int>(), 0) << "a recovery without a failure";
+
+  // The disturbed one, its output into a file (nobody reads the pipe while the test waits on DDS).
+  const int domain = TestDomain(1);
+  const std::string out = dir.path() + "/disturbed";
+  std::string command = "exec " + Bin("ralc");
+  for (const auto& a : ExploreArgs(out, domain)) command += " '" + a + "'";
+  command += " > '" + dir.path() + "/disturbed.log' 2>&1";
+  launch::ChildProcess explore({"/bin/sh", {"-c", command}, {}});
+  std::optional<launch::ExitStatus> status;
+  {  // the test's own participant, gone before the shared-memory check at the end
+    dds::Participant p(dds::ParticipantOptions{"recovery_test", domain, dds::ResolveProfileFile("")});
+    Latest<ralc_msgs::ExplorationState> state;
+    Latest<ralc_msgs::PoseStamped2D> truth;
+    dds::Subscriber<ralc_msgs::ExplorationState> state_sub(p, common::topics::kExplorationState,
+                                                           [&](const ralc_msgs::ExplorationState& m) { state.Set(m); });
+    dds::Subscriber<ralc_msgs::PoseStamped2D> truth_sub(p, common::topics::kGroundTruth,
+                                                        [&](const ralc_msgs::PoseStamped2D& m) { truth.Set(m); });
+    dds::Publisher<ralc_msgs::SimObstacle> obstacles(p, common::topics::kObstacles);
+
+    // Region 2 in discovery, the robot out of the dock's room (more than 2 m from where it started):
+    // clutter all round it (four boxes 0.45 m away), so that the dock cannot be reached either.
+    const auto start = truth.WaitFor([](const ralc_msgs::PoseStamped2D&) { return true; }, 60s);
+    ASSERT_TRUE(start);
+    std::uint32_t opened_at = 0;
+    std::optional<ralc_msgs::PoseStamped2D> at;
+    const auto in_region2 = state.WaitFor(
+        [&](const ralc_msgs::ExplorationState& s) {
+          if (s.active_region_id() < 2 || s.phase() != ralc_msgs::EXPLORATION_REGION_DISCOVERY) return false;
+          if (opened_at == 0) opened_at = s.cycle();
+          std::lock_guard<std::mutex> l(truth.m);
+          at = truth.value;
+          return at && std::hypot(at->pose().x() - start->pose().x(), at->pose().y() - start->pose().y()) > 2.0;
+        },
+        300s);
+    ASSERT_TRUE(in_region2 && at) << ralc::testing::ReadFile(dir.path() + "/disturbed.log");
+    ASSERT_TRUE(obstacles.WaitForMatched(1, 20s));
+    const double x = at->pose().x(), y = at->pose().y();
+    struct Box {
+      double dx, dy, hw, hh;
+    };
+    const Box ring[] = {{0.45, 0, 0.05, 0.5}, {-0.45, 0, 0.05, 0.5}, {0, 0.45, 0.5, 0.05}, {0, -0.45, 0.5, 0.05}};
+    std::uint32_t id = 1;
+    for (const Box& b : ring) {
+      ralc_msgs::SimObstacle o;
+      o.action(ralc_msgs::OBSTACLE_ADD);
+      o.id(id++);
+      o.pose().x(x + b.dx);
+      o.pose().y(y + b.dy);
+      o.half_width_m(b.hw);
+      o.half_height_m(b.hh);
+      ASSERT_TRUE(obstacles.Write(o));
+    }
+    const std::uint32_t cluttered_at = state.value->cycle();
+    std::printf("[ recovery ] clutter round (%.2f, %.2f) at cycle %u, in region %u (opened at cycle %u)\n", x, y,
+                cluttered_at, in_region2->active_region_id(), opened_at);
+
+    // The failure detected: the robot goes (or is taken) back; the clutter is removed, as in the paper.
+    const auto recovering = state.WaitFor(
+        [](const ralc_msgs::ExplorationState& s) {
+          return s.phase() == ralc_msgs::EXPLORATION_RECOVERY || s.phase() == ralc_msgs::EXPLORATION_FAILED ||
+                 s.phase() == ralc_msgs::EXPLORATION_FINISHED;
+        },
+        300s);
+    ASSERT_TRUE(recovering) << ralc::testing::ReadFile(dir.path() + "/disturbed.log");
+    EXPECT_EQ(recovering->phase(), ralc_msgs::EXPLORATION_RECOVERY) << recovering->phase();
+    const std::uint32_t detected_at = recovering->cycle();
+    ralc_msgs::SimObstacle clear;
+    clear.action(ralc_msgs::OBSTACLE_CLEAR);
+    ASSERT_TRUE(obstacles.Write(clear));
+    std::printf("[ recovery ] failure detected at cycle %u (%u cycles after the clutter); clutter removed\n",
+                detected_at, detected_at - cluttered_at);
+
+    status = explore.Wait(600 * ralc::testing::TimeScale());
+  }
+  ASSERT_TRUE(status) << "the exploration did not end";
+  const std::string log = ralc::testing::ReadFile(dir.path() + "/disturbed.log");
+  EXPECT_TRUE(status->success()) << status->ToString() << "\n" << log;
+  // The story: the explorer's transitions, the checkpointer, the restores.
+  for (const auto& line : ralc::testing::Lines(ralc::testing::ReadFile(out + "/explore.log"))) {
+    if ((line.find("[explorer]") != std::string::npos && line.find("->") != std::string::npos) ||
+        line.find("recovery") != std::string::npos || line.find("restore") != std::string::npos ||
+        line.find("joins the graph") != std::string::npos || line.find("teleport") != std::string::npos) {
+      std::printf("%s\n", line.c_str());
+    }
+  }
+  const auto disturbed = ReadJson(out + "/metrics.json");
+  const auto report = ReadJson(out + "/explorer.json");
+  ASSERT_TRUE(disturbed.contains("coverage") && calm.contains("coverage")) << log;
+  EXPECT_TRUE(disturbed["finished"].get<bool>()) << disturbed.dump(1);
+  EXPECT_EQ(report["recoveries"].get<int>(), 1) << report.dump(1);
+  // The same coverage as the undisturbed run.
+  EXPECT_GE(disturbed["coverage"].get<double>(), calm["coverage"].get<double>() - 0.02);
+  EXPECT_EQ(disturbed["collisions"].get<double>(), 0);
+
+  // The restore, and what came after it, from the run's log.
+  const std::string explorer_log = ralc::testing::ReadFile(out + "/explore.log");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      explorer_log, m, std::regex(R"(cycle (\d+): -> exploring: restored from the checkpoint after region (\d+))")))
+      << explorer_log.substr(explorer_log.size() > 4000 ? explorer_log.size() - 4000 : 0);
+  const int restored_at = std::stoi(m[1]);
+  const int region = std::stoi(m[2]);
+  EXPECT_GE(region, 1);
+  // The next region's discovery after the restore: the completed ones are not explored again.
+  const std::string after = m.suffix();
+  std::smatch next;
+  ASSERT_TRUE(std::regex_search(after, next, std::regex(R"(\[region_manager\].*cycle (\d+): region (\d+) opened)")));
+  const int reopened_at = std::stoi(next[1]);
+  EXPECT_EQ(std::stoi(next[2]), region + 1) << "the region after the checkpoint's, not an earlier one";
+  EXPECT_LT(reopened_at - restored_at, 60) << "cycles from the restore to the next region";
+  std::printf(
+      "[ recovery ] restored region %d's checkpoint at cycle %d; region %d opened %d cycles later (the turn at the "
+      "dock and the way to it: no completed region explored again); %s\n"
+      "[ recovery ] undisturbed: %.0f s, coverage %.3f, mIoU %.3f; disturbed: %.0f s, coverage %.3f, mIoU %.3f\n",
+      region, restored_at, region + 1, reopened_at - restored_at,
+      std::regex_search(explorer_log, std::regex("returned to the dock by the simulator's teleport"))
+          ? "the dock was unreachable: returned by teleport"
+          : "driven back to the dock",
+      calm["duration_s"].get<double>(), calm["coverage"].get<double>(), calm["miou"].get<double>(),
+      disturbed["duration_s"].get<double>(), disturbed["coverage"].get<double>(), disturbed["miou"].get<double>());
+
+  // Checkpoints: every one verifies; those written after the restore continue the sequence.
+  const checkpointer::CheckpointDir store(out + "/checkpoints");
+  const auto v = store.Verify();
+  EXPECT_TRUE(v.bad.empty()) << (v.bad.empty() ? "" : v.bad[0].what());
+  EXPECT_GE(v.good.size(), calm["regions_completed"].get<std::size_t>());
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(0)), std::vector<std::string>{});
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(1)), std::vector<std::string>{});
+}
+
+}  // namespace
+}  // namespace ralc
