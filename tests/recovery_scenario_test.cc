@@ -203,5 +203,58 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(1)), std::vector<std::string>{});
 }
 
+// `ralc explore --resume DIR` (issue #8): a run stopped part way (every process ended at its sim-time
+// limit) goes on from its newest checkpoint in a new stack: its method and plan, the completed regions
+// kept, the next region opened after the checkpoint's, the exploration finished.
+TEST(RecoveryScenario, AStoppedRunResumesFromItsNewestCheckpoint) {
+  TempDir dir;
+  const auto shm_before = ralc::testing::ShmFiles();
+  const std::string out = dir.path() + "/run";
+  auto first_args = ExploreArgs(out, TestDomain(2));
+  for (std::size_t i = 0; i < first_args.size(); ++i) {
+    if (first_args[i] == "--timeout") first_args[i + 1] = "60";
+  }
+  const auto first = ralc::testing::Run(Bin("ralc"), first_args, 300);
+  EXPECT_EQ(first.status.code, 1) << "stopped by its time limit, not finished:\n" << first.output;
+  const auto stopped = checkpointer::CheckpointDir(out + "/checkpoints").LoadLatest();
+  ASSERT_TRUE(stopped) << first.output;
+  const std::uint32_t region = stopped->header.region_id();
+
+  std::vector<std::string> args = {"explore", "--resume", out, "--domain", std::to_string(TestDomain(3))};
+  for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
+                        "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
+    args.insert(args.end(), {"--set", s});
+  }
+  const auto resumed = ralc::testing::Run(Bin("ralc"), args, 400);
+  std::printf("%s", resumed.output.substr(resumed.output.size() > 1200 ? resumed.output.size() - 1200 : 0).c_str());
+  EXPECT_EQ(resumed.status.code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming " + out), std::string::npos) << resumed.output;
+  const auto metrics = ReadJson(out + "/metrics.json");
+  ASSERT_TRUE(metrics.contains("coverage")) << resumed.output;
+  EXPECT_TRUE(metrics["finished"].get<bool>());
+  EXPECT_GE(metrics["coverage"].get<double>(), 0.95);
+  EXPECT_EQ(metrics["method"], "ralc");
+  const std::string log = ralc::testing::ReadFile(out + "/explore.log");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(-> exploring: restored from the checkpoint after region (\d+))")))
+      << log.substr(log.size() > 3000 ? log.size() - 3000 : 0);
+  EXPECT_EQ(static_cast<std::uint32_t>(std::stoi(m[1])), region);
+  std::smatch next;
+  const std::string after = m.suffix();
+  ASSERT_TRUE(std::regex_search(after, next, std::regex(R"(\[region_manager\].*region (\d+) opened)")));
+  EXPECT_EQ(static_cast<std::uint32_t>(std::stoi(next[1])), region + 1);
+  // The checkpoints of the resumed run continue the sequence of the first one's.
+  const auto v = checkpointer::CheckpointDir(out + "/checkpoints").Verify();
+  EXPECT_TRUE(v.bad.empty());
+  ASSERT_FALSE(v.good.empty());
+  EXPECT_GE(v.good.front().header.sequence(), stopped->header.sequence());
+  std::printf(
+      "[ resume ] stopped at 60 s after region %u; resumed: %.0f s more, coverage %.3f, mIoU %.3f, %zu checkpoints\n",
+      region, metrics["duration_s"].get<double>(), metrics["coverage"].get<double>(), metrics["miou"].get<double>(),
+      v.good.size());
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(2)), std::vector<std::string>{});
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(3)), std::vector<std::string>{});
+}
+
 }  // namespace
 }  // namespace ralc

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "components/checkpointer/core/checkpoint_file.h"
 #include "components/cli/commands.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/process_info.h"
@@ -48,6 +49,7 @@ struct ExploreFlags {
   bool verbose = false;
   bool composed = false;          // every node in one process (ralc_container) instead of one process each
   std::vector<std::string> sets;  // PROCESS.KEY=VALUE: a config override for one process of the stack
+  std::string resume;             // a run directory to resume from its latest checkpoint
 };
 
 // Where the component configs are: $RALC_CONFIG_DIR, the installed share/ralc/config, or the sources.
@@ -244,6 +246,38 @@ int RunExplore(ExploreFlags flags) {
   std::string dir, plan_arg;
   sim::FloorPlan plan;
   try {
+    if (!flags.resume.empty()) {
+      // The run goes on in its directory, from its newest checkpoint that verifies: its method, its plan.
+      std::vector<checkpointer::CheckpointError> skipped;
+      const auto latest = checkpointer::CheckpointDir(flags.resume + "/checkpoints").LoadLatest(&skipped);
+      for (const auto& e : skipped) std::printf("[explore] skipping a bad checkpoint: %s\n", e.what());
+      if (!latest) {
+        throw common::InputError(flags.resume, "--resume",
+                                 "no checkpoint that verifies in " + flags.resume + "/checkpoints");
+      }
+      const std::string method = latest->body.explorer().method();
+      if (flags.method != "frontier" && flags.method != method) {
+        throw common::InputError(flags.resume, "--method",
+                                 "'" + flags.method + "' against the checkpoint's '" + method + "'");
+      }
+      flags.method = method;
+      if (flags.plan == "home" && !latest->header.plan().empty()) flags.plan = latest->header.plan();
+      flags.out = flags.resume;
+      flags.sets.push_back("explorer.explorer.resume=true");
+      // New processes number their keyframes and submaps from 0: past the checkpoint's, so that nothing
+      // new takes the id of something restored.
+      std::uint64_t keyframe = 0, submap = 0;
+      const auto& g = latest->body.pose_graph();
+      for (const auto& n : g.nodes()) keyframe = std::max<std::uint64_t>(keyframe, n.id() + 1);
+      for (const auto& a : g.marginalized()) keyframe = std::max<std::uint64_t>(keyframe, a.id() + 1);
+      for (const auto& k : g.keyframes()) keyframe = std::max<std::uint64_t>(keyframe, k.id() + 1);
+      for (const auto& m : latest->body.map().submaps()) submap = std::max<std::uint64_t>(submap, m.submap_id() + 1);
+      flags.sets.push_back("vio.estimator.first_keyframe_id=" + std::to_string(keyframe));
+      flags.sets.push_back("sensing.submaps.first_submap_id=" + std::to_string(submap));
+      std::printf("[explore] resuming %s from %s (after region %u, sim time %.1f s), method %s, plan %s\n",
+                  flags.resume.c_str(), latest->path.c_str(), latest->header.region_id(),
+                  static_cast<double>(latest->header.stamp_ns()) * 1e-9, method.c_str(), flags.plan.c_str());
+    }
     if (flags.method != "frontier" && flags.method != "ralc" && flags.method != "ralc-nomarg" &&
         flags.method != "alcv2") {
       throw common::InputError("", "--method",
@@ -275,6 +309,13 @@ int RunExplore(ExploreFlags flags) {
          {"metrics.json", "map.pgm", "map.yaml", "map.png", "keyframes.csv", "pose_graph.json", "explorer.json",
           "sim_bridge.json", "sensing.json", "regions.json", "ground_truth.csv", "odometry.csv"}) {
       fs::remove(fs::path(dir) / stale);
+    }
+    // A new run's checkpoints start afresh (a recovery must never restore another run's); a resumed run
+    // goes on with its own.
+    if (flags.resume.empty() && fs::exists(fs::path(dir) / "checkpoints")) {
+      const auto n = checkpointer::CheckpointDir(dir + "/checkpoints").List().size();
+      fs::remove_all(fs::path(dir) / "checkpoints");
+      if (n > 0) std::printf("[explore] removed %zu checkpoints of an earlier run in %s/checkpoints\n", n, dir.c_str());
     }
     {
       std::ofstream s(dir + "/stack.yaml");
@@ -470,6 +511,10 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--set", flags->sets,
                   "PROCESS.KEY=VALUE: override one key of a process's config (repeatable; e.g. "
                   "region_manager.regions.size.w_max=6); the process's own --set rules apply");
+  cmd->add_option("--resume", flags->resume,
+                  "A run directory (--out of an earlier ralc or ralc-nomarg run): go on from its newest checkpoint "
+                  "that verifies, with its method and plan (pass the same --set overrides again); the outputs "
+                  "go into it");
   cmd->add_flag("--composed", flags->composed,
                 "Every component a node of one process (ralc_container) instead of a process of its own");
   cmd->callback([flags, &exit_code] { exit_code = RunExplore(*flags); });

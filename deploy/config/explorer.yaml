@@ -18,6 +18,7 @@ explorer:
   max_recoveries: 2             # more failures than this: the exploration fails
   recovery_timeout_cycles: 60   # waiting for the checkpoint's restore
   return_wait_cycles: 3         # given to a return by hand before the restore (the teleport takes one)
+  resume: false                 # start by restoring the latest checkpoint (ralc explore --resume sets it)
 exit_when_done: true            # end the process (and a stack with shutdown_on_exit) when done
 report_json: ""
 return_by: teleport             # teleport (the simulator's sim/teleport) | operator (a warning asks to carry it)

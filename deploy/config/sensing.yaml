@@ -1,5 +1,6 @@
 # ralc_sensing: per-keyframe local submaps (components/sensing).
 submaps:
+  first_submap_id: 0            # ralc explore --resume sets it past the checkpoint's ids
   resolution_m: 0.05            # as in the paper
   keyframes_per_submap: 5       # a new submap every 5 keyframes ...
   submap_distance_m: 1.5        # ... or 1.5 m from the current submap's origin

@@ -1,6 +1,7 @@
 # ralc_vio: visual-inertial-wheel odometry (components/vio). The estimator's sensor model must match the
 # robot: for the simulator these are sim_bridge's defaults (robot and sensors sections of sim_bridge.yaml).
 estimator:
+  first_keyframe_id: 0          # ralc explore --resume sets it past the checkpoint's ids
   wheel_radius_m: 0.035
   wheel_base_m: 0.23
   slip_sigma: 0.02

@@ -47,6 +47,8 @@ const common::config::Schema<ExplorerOptions>& ExplorerOptions::Schema() {
                  Range<int>{0, 100})
           .Field("recovery_timeout_cycles", &ExplorerOptions::recovery_timeout_cycles,
                  "cycles to wait for the restore before the exploration fails", Range<int>{1, 10000})
+          .Field("resume", &ExplorerOptions::resume,
+                 "start by restoring the latest checkpoint (ralc explore --resume; methods with regions)")
           .Field("return_wait_cycles", &ExplorerOptions::return_wait_cycles,
                  "cycles given to a return by hand (the simulator's teleport) before the restore",
                  Range<int>{1, 100000});
@@ -252,6 +254,16 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
     case Phase::kWaiting: {
       if (have_map_ && pose_) {
         dock_ = *pose_;
+        if (options_.resume && options_.regions()) {
+          // `ralc explore --resume`: the robot starts at the dock; the latest checkpoint is restored under
+          // it (as a recovery's last step), then the turn at the dock and the next region.
+          Transition(Phase::kRecovering, "map and pose received; resuming from the latest checkpoint");
+          recovery_step_ = RecoveryStep::kRestoring;
+          recovery_wait_ = 0;
+          state_.returned_by_hand = true;  // at the dock, where the checkpoint's map began
+          ++state_.restore_requests;
+          return std::nullopt;
+        }
         Transition(Phase::kExploring, "map and pose received");
         if (auto look = StartLookAround()) return look;
       } else if (state_.elapsed_s > options_.start_timeout_s) {

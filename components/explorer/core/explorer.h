@@ -87,6 +87,8 @@ struct ExplorerOptions {
   // Cycles given to a return by hand before the restore: the simulator's teleport takes one; on a robot,
   // the operator's time to carry it back.
   int return_wait_cycles = 3;
+  // Start by restoring the latest checkpoint, the robot at the dock (`ralc explore --resume DIR`).
+  bool resume = false;
 
   bool regions() const { return method == "ralc" || method == "ralc-nomarg"; }
   bool alc() const { return method != "frontier"; }

@@ -13,6 +13,9 @@ using pose_graph::WrapAngle;
 const common::config::Schema<SensingOptions>& SensingOptions::Schema() {
   static const auto schema =
       common::config::Schema<SensingOptions>()
+          .Field("first_submap_id", &SensingOptions::first_submap_id,
+                 "the first submap's id (ralc explore --resume continues after the checkpoint's)",
+                 Range<std::int64_t>{0, std::int64_t{1} << 53})
           .Field("resolution_m", &SensingOptions::resolution_m, "submap cell size", Range<double>{0.01, 1.0})
           .Field("keyframes_per_submap", &SensingOptions::keyframes_per_submap,
                  "a new submap after this many keyframes", Range<int>{1, 10000})
@@ -46,7 +49,8 @@ struct SubmapBuilder::Active {
   bool changed = false;
 };
 
-SubmapBuilder::SubmapBuilder(const SensingOptions& options) : options_(options) {}
+SubmapBuilder::SubmapBuilder(const SensingOptions& options)
+    : options_(options), next_submap_id_(static_cast<std::uint64_t>(options.first_submap_id)) {}
 SubmapBuilder::~SubmapBuilder() = default;
 
 void SubmapBuilder::AddOdometry(TimeNs stamp, const Pose2& T_odom_base) {

@@ -29,6 +29,7 @@ using common::TimeNs;
 using pose_graph::Pose2;
 
 struct SensingOptions {
+  std::int64_t first_submap_id = 0;  // a resumed run goes on after the checkpoint's ids
   double resolution_m = 0.05;
   int keyframes_per_submap = 5;
   double submap_distance_m = 1.5;

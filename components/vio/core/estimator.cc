@@ -14,6 +14,9 @@ using pose_graph::WrapAngle;
 const common::config::Schema<VioOptions>& VioOptions::Schema() {
   static const auto schema =
       common::config::Schema<VioOptions>()
+          .Field("first_keyframe_id", &VioOptions::first_keyframe_id,
+                 "the first keyframe's id (ralc explore --resume continues after the checkpoint's)",
+                 Range<std::int64_t>{0, std::int64_t{1} << 53})
           .Field("wheel_radius_m", &VioOptions::wheel_radius_m, "nominal wheel radius", Range<double>{0.005, 1.0})
           .Field("wheel_base_m", &VioOptions::wheel_base_m, "distance between the wheels", Range<double>{0.02, 5.0})
           .Field("slip_sigma", &VioOptions::slip_sigma, "relative sigma of a wheel's travel per interval",
@@ -96,7 +99,8 @@ Eigen::Matrix3d ComposedCovariance(double theta_a, const Eigen::Matrix3d& cov_a,
 
 }  // namespace
 
-VioEstimator::VioEstimator(const VioOptions& options) : options_(options) {
+VioEstimator::VioEstimator(const VioOptions& options)
+    : options_(options), next_keyframe_id_(static_cast<std::uint64_t>(options.first_keyframe_id)) {
   P_.diagonal().setConstant(1e-12);
   P_(kB, kB) = options_.gyro_initial_bias_sigma * options_.gyro_initial_bias_sigma;
 }

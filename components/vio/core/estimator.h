@@ -61,6 +61,8 @@ struct FeatureFrame {
 };
 
 struct VioOptions {
+  // The first keyframe's id (a resumed run goes on after the checkpoint's ids: ralc explore --resume).
+  std::int64_t first_keyframe_id = 0;
   double wheel_radius_m = 0.035;
   double wheel_base_m = 0.23;
   double slip_sigma = 0.02;                         // relative sigma of each wheel's travel over an interval
