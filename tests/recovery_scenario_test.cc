@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <mutex>
@@ -49,14 +50,31 @@ struct Latest {
   }
 };
 
-std::vector<std::string> ExploreArgs(const std::string& out, int domain) {
-  std::vector<std::string> args = {"explore", "--plan",   "two_rooms",           "--method", "ralc",
-                                   "--seed",  "1",        "--timeout",           "900",      "--out",
-                                   out,       "--domain", std::to_string(domain)};
+// The plan: the built-in two_rooms with small regions (1.5 x 1.5 up to 2.5 x 2.5 m, so that the small plan
+// holds several), or $RALC_RECOVERY_PLAN (a built-in name or a map_server .yaml) with the default regions.
+std::string Plan() {
+  const char* p = std::getenv("RALC_RECOVERY_PLAN");
+  return p != nullptr && *p != '\0' ? p : "two_rooms";
+}
+bool SmallPlan() { return Plan() == "two_rooms"; }
+double WallLimit() { return (SmallPlan() ? 400 : 2400) * ralc::testing::TimeScale(); }
+
+std::vector<std::string> RegionSets() {
+  if (!SmallPlan()) return {};
+  std::vector<std::string> sets;
   for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
                         "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
-    args.insert(args.end(), {"--set", s});
+    sets.insert(sets.end(), {"--set", s});
   }
+  return sets;
+}
+
+std::vector<std::string> ExploreArgs(const std::string& out, int domain) {
+  std::vector<std::string> args = {
+      "explore", "--plan", Plan(), "--method", "ralc", "--seed", "1", "--out", out, "--domain", std::to_string(domain)};
+  if (SmallPlan()) args.insert(args.end(), {"--timeout", "900"});
+  const auto sets = RegionSets();
+  args.insert(args.end(), sets.begin(), sets.end());
   return args;
 }
 
@@ -69,7 +87,8 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
   TempDir dir;
   const auto shm_before = ralc::testing::ShmFiles();
   // The undisturbed run.
-  const auto calm_run = ralc::testing::Run(Bin("ralc"), ExploreArgs(dir.path() + "/calm", TestDomain(0)), 400);
+  std::printf("[ recovery ] plan %s\n", Plan().c_str());
+  const auto calm_run = ralc::testing::Run(Bin("ralc"), ExploreArgs(dir.path() + "/calm", TestDomain(0)), WallLimit());
   ASSERT_EQ(calm_run.status.code, 0) << calm_run.output;
   const auto calm = ReadJson(dir.path() + "/calm/metrics.json");
   EXPECT_EQ(ReadJson(dir.path() + "/calm/explorer.json")["recoveries"].get<int>(), 0) << "a recovery without a failure";
@@ -106,7 +125,7 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
           at = truth.value;
           return at && std::hypot(at->pose().x() - start->pose().x(), at->pose().y() - start->pose().y()) > 2.0;
         },
-        300s);
+        std::chrono::seconds(static_cast<int>(WallLimit())));
     ASSERT_TRUE(in_region2 && at) << ralc::testing::ReadFile(dir.path() + "/disturbed.log");
     ASSERT_TRUE(obstacles.WaitForMatched(1, 20s));
     const double x = at->pose().x(), y = at->pose().y();
@@ -135,7 +154,7 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
           return s.phase() == ralc_msgs::EXPLORATION_RECOVERY || s.phase() == ralc_msgs::EXPLORATION_FAILED ||
                  s.phase() == ralc_msgs::EXPLORATION_FINISHED;
         },
-        300s);
+        std::chrono::seconds(static_cast<int>(WallLimit())));
     ASSERT_TRUE(recovering) << ralc::testing::ReadFile(dir.path() + "/disturbed.log");
     EXPECT_EQ(recovering->phase(), ralc_msgs::EXPLORATION_RECOVERY) << recovering->phase();
     const std::uint32_t detected_at = recovering->cycle();
@@ -145,7 +164,7 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
     std::printf("[ recovery ] failure detected at cycle %u (%u cycles after the clutter); clutter removed\n",
                 detected_at, detected_at - cluttered_at);
 
-    status = explore.Wait(600 * ralc::testing::TimeScale());
+    status = explore.Wait(WallLimit() * 1.5);
   }
   ASSERT_TRUE(status) << "the exploration did not end";
   const std::string log = ralc::testing::ReadFile(dir.path() + "/disturbed.log");
@@ -211,21 +230,23 @@ TEST(RecoveryScenario, AStoppedRunResumesFromItsNewestCheckpoint) {
   const auto shm_before = ralc::testing::ShmFiles();
   const std::string out = dir.path() + "/run";
   auto first_args = ExploreArgs(out, TestDomain(2));
+  // Stopped part way: after a minute of sim time on two_rooms (two regions done), ten on another plan.
+  const std::string stop_at = SmallPlan() ? "60" : "600";
+  bool has_timeout = false;
   for (std::size_t i = 0; i < first_args.size(); ++i) {
-    if (first_args[i] == "--timeout") first_args[i + 1] = "60";
+    if (first_args[i] == "--timeout") first_args[i + 1] = stop_at, has_timeout = true;
   }
-  const auto first = ralc::testing::Run(Bin("ralc"), first_args, 300);
+  if (!has_timeout) first_args.insert(first_args.end(), {"--timeout", stop_at});
+  const auto first = ralc::testing::Run(Bin("ralc"), first_args, WallLimit());
   EXPECT_EQ(first.status.code, 1) << "stopped by its time limit, not finished:\n" << first.output;
   const auto stopped = checkpointer::CheckpointDir(out + "/checkpoints").LoadLatest();
   ASSERT_TRUE(stopped) << first.output;
   const std::uint32_t region = stopped->header.region_id();
 
   std::vector<std::string> args = {"explore", "--resume", out, "--domain", std::to_string(TestDomain(3))};
-  for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
-                        "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
-    args.insert(args.end(), {"--set", s});
-  }
-  const auto resumed = ralc::testing::Run(Bin("ralc"), args, 400);
+  const auto sets = RegionSets();
+  args.insert(args.end(), sets.begin(), sets.end());
+  const auto resumed = ralc::testing::Run(Bin("ralc"), args, WallLimit());
   std::printf("%s", resumed.output.substr(resumed.output.size() > 1200 ? resumed.output.size() - 1200 : 0).c_str());
   EXPECT_EQ(resumed.status.code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming " + out), std::string::npos) << resumed.output;
@@ -249,9 +270,9 @@ TEST(RecoveryScenario, AStoppedRunResumesFromItsNewestCheckpoint) {
   ASSERT_FALSE(v.good.empty());
   EXPECT_GE(v.good.front().header.sequence(), stopped->header.sequence());
   std::printf(
-      "[ resume ] stopped at 60 s after region %u; resumed: %.0f s more, coverage %.3f, mIoU %.3f, %zu checkpoints\n",
-      region, metrics["duration_s"].get<double>(), metrics["coverage"].get<double>(), metrics["miou"].get<double>(),
-      v.good.size());
+      "[ resume ] stopped at %s s after region %u; resumed: %.0f s more, coverage %.3f, mIoU %.3f, %zu checkpoints\n",
+      stop_at.c_str(), region, metrics["duration_s"].get<double>(), metrics["coverage"].get<double>(),
+      metrics["miou"].get<double>(), v.good.size());
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(2)), std::vector<std::string>{});
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(3)), std::vector<std::string>{});
 }
