@@ -9,10 +9,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -23,6 +21,7 @@
 #include "components/common/core/topics.h"
 #include "components/common/dds/pubsub.h"
 #include "tests/support/harness.h"
+#include "tests/support/latest.h"
 
 namespace ralc {
 namespace {
@@ -32,23 +31,7 @@ using ralc::testing::Bin;
 using ralc::testing::TempDir;
 using ralc::testing::TestDomain;
 
-// The newest sample of a topic.
-template <class T>
-struct Latest {
-  std::mutex m;
-  std::condition_variable cv;
-  std::optional<T> value;
-  void Set(const T& v) {
-    std::lock_guard<std::mutex> l(m);
-    value = v;
-    cv.notify_all();
-  }
-  std::optional<T> WaitFor(const std::function<bool(const T&)>& pred, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> l(m);
-    if (!cv.wait_for(l, timeout, [&] { return value && pred(*value); })) return std::nullopt;
-    return value;
-  }
-};
+using ralc::testing::Latest;
 
 // The plan: the built-in two_rooms with small regions (1.5 x 1.5 up to 2.5 x 2.5 m, so that the small plan
 // holds several), or $RALC_RECOVERY_PLAN (a built-in name or a map_server .yaml) with the default regions.
@@ -113,11 +96,11 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
 
     // Region 2 in discovery, the robot out of the dock's room (more than 2 m from where it started):
     // clutter all round it (four boxes 0.45 m away), so that the dock cannot be reached either.
-    const auto start = truth.WaitFor([](const ralc_msgs::PoseStamped2D&) { return true; }, 60s);
+    const auto start = truth.Await([](const ralc_msgs::PoseStamped2D&) { return true; }, 60s);
     ASSERT_TRUE(start);
     std::uint32_t opened_at = 0;
     std::optional<ralc_msgs::PoseStamped2D> at;
-    const auto in_region2 = state.WaitFor(
+    const auto in_region2 = state.Await(
         [&](const ralc_msgs::ExplorationState& s) {
           if (s.active_region_id() < 2 || s.phase() != ralc_msgs::EXPLORATION_REGION_DISCOVERY) return false;
           if (opened_at == 0) opened_at = s.cycle();
@@ -149,7 +132,7 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
                 cluttered_at, in_region2->active_region_id(), opened_at);
 
     // The failure detected: the robot goes (or is taken) back; the clutter is removed, as in the paper.
-    const auto recovering = state.WaitFor(
+    const auto recovering = state.Await(
         [](const ralc_msgs::ExplorationState& s) {
           return s.phase() == ralc_msgs::EXPLORATION_RECOVERY || s.phase() == ralc_msgs::EXPLORATION_FAILED ||
                  s.phase() == ralc_msgs::EXPLORATION_FINISHED;

@@ -12,6 +12,7 @@
 #include "components/common/core/topics.h"
 #include "components/common/dds/pubsub.h"
 #include "tests/support/harness.h"
+#include "tests/support/latest.h"
 
 namespace ralc {
 namespace {
@@ -58,25 +59,7 @@ TEST(SimProcess, LockstepRunsWithTheSameSeedAreByteIdentical) {
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(0)), std::vector<std::string>{});
 }
 
-// Collects the newest sample of a topic.
-template <class T>
-struct Latest {
-  std::mutex m;
-  std::condition_variable cv;
-  std::optional<T> value;
-  std::size_t count = 0;
-  void Set(const T& v) {
-    std::lock_guard<std::mutex> l(m);
-    value = v;
-    ++count;
-    cv.notify_all();
-  }
-  T WaitFor(const std::function<bool(const T&)>& pred, std::chrono::milliseconds timeout = 10s) {
-    std::unique_lock<std::mutex> l(m);
-    if (!cv.wait_for(l, timeout, [&] { return value && pred(*value); })) throw std::runtime_error("timeout");
-    return *value;
-  }
-};
+using ralc::testing::Latest;
 
 TEST(SimProcess, TeleportAndObstaclesOverDdsAndRealTimeFactor) {
   const int domain = TestDomain(2);

@@ -28,6 +28,11 @@ constexpr std::size_t kPreamble = sizeof(kMagic) + 4 + 4;
 constexpr std::uint32_t kMaxHeader = 1 << 16;  // a header is a few hundred bytes
 constexpr char kManifest[] = "manifest.json";
 
+// The temporary file of an interrupted atomic write (WriteAtomically's ".NAME.tmp").
+bool IsLeftover(const std::string& name) {
+  return name.size() > 5 && name[0] == '.' && name.compare(name.size() - 4, 4, ".tmp") == 0;
+}
+
 std::uint32_t Crc32(const std::string& bytes) {
   uLong crc = crc32(0L, Z_NULL, 0);
   // zlib takes uInt lengths: feed in pieces.
@@ -273,7 +278,7 @@ std::string CheckpointDir::Write(checkpoint::Header header, const checkpoint::Ch
   // Leftovers of writes that died before their rename.
   for (const auto& e : fs::directory_iterator(dir_)) {
     const std::string name = e.path().filename().string();
-    if (name.size() > 5 && name[0] == '.' && name.compare(name.size() - 4, 4, ".tmp") == 0) {
+    if (IsLeftover(name)) {
       std::error_code ec;
       fs::remove(e.path(), ec);
     }
@@ -348,7 +353,7 @@ VerifyResult CheckpointDir::Verify() const {
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(dir_)) {
     const std::string name = e.path().filename().string();
-    if (name.size() > 5 && name[0] == '.' && name.compare(name.size() - 4, 4, ".tmp") == 0) {
+    if (IsLeftover(name)) {
       r.leftovers.push_back(name);
     } else if (e.is_regular_file() && name != kManifest && !ParseCheckpointName(name) &&
                name.size() > std::strlen(kFileSuffix) &&

@@ -209,11 +209,7 @@ void CheckpointerNode::FinishSave() {
       Event(ralc_msgs::CHECKPOINT_SAVE_FAILED, 0, p.region_id, 0, "", e.what());
     }
   }
-  if (queued_save_) {
-    const std::uint32_t r = *queued_save_;
-    queued_save_.reset();
-    StartSave(r);
-  }
+  StartQueuedSave();
 }
 
 void CheckpointerNode::Fail(const std::string& why) {
@@ -229,11 +225,14 @@ void CheckpointerNode::Fail(const std::string& why) {
     Event(ralc_msgs::CHECKPOINT_RESTORE_FAILED, p.recover_id, p.region_id, p.loaded.header.sequence(), p.loaded.path,
           why);
   }
-  if (queued_save_) {
-    const std::uint32_t r = *queued_save_;
-    queued_save_.reset();
-    StartSave(r);
-  }
+  StartQueuedSave();
+}
+
+void CheckpointerNode::StartQueuedSave() {
+  if (!queued_save_) return;
+  const std::uint32_t r = *queued_save_;
+  queued_save_.reset();
+  StartSave(r);
 }
 
 void CheckpointerNode::OnTimer() {

@@ -64,6 +64,7 @@ class CheckpointerNode : public runtime::Node {
   void OnTimer();
   void StartSave(std::uint32_t region_id);
   void FinishSave();
+  void StartQueuedSave();  // the save asked for while another request ran, if any
   void Fail(const std::string& why);
   void Event(ralc_msgs::CheckpointEventKind kind, std::uint64_t request_id, std::uint32_t region_id,
              std::uint64_t sequence, const std::string& path, const std::string& message);

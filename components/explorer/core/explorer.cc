@@ -1,6 +1,5 @@
 #include "components/explorer/core/explorer.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -227,8 +226,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
         state_.goal_id = 0;
         // The dock is a place the robot has been to: with a checkpoint to go back to, that is a failure
         // to recover from (the exploration is not over if the map shut the robot off).
-        known_place_failures_ = std::max(known_place_failures_, options_.recovery_after_failures);
-        if (auto r = MaybeRecover(nav_message)) return *r;
+        if (CanRecover()) return StartRecovery("the dock unreachable at the end (last: " + nav_message + ")");
         Transition(Phase::kFinished, "no reachable frontier left; could not return to the dock (" + nav_message + ")");
         return std::nullopt;
       }
@@ -311,10 +309,13 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
   return std::nullopt;
 }
 
+bool Explorer::CanRecover() const {
+  // Off, or nothing to recover from (no checkpoint yet).
+  return options_.regions() && options_.recovery_after_failures > 0 && state_.completed_regions > 0;
+}
+
 std::optional<std::optional<Goal>> Explorer::MaybeRecover(const std::string& nav_message) {
-  if (!options_.regions() || options_.recovery_after_failures <= 0 || state_.completed_regions == 0) {
-    return std::nullopt;  // nothing to recover from (no checkpoint yet), or off
-  }
+  if (!CanRecover()) return std::nullopt;
   // The paper's signal: places the robot has been to that it cannot reach any more. Frontier goals lie at
   // the edge of the unknown, where failures are part of exploring: they count only when so many failed in
   // a row that the exploration would fail otherwise (max_consecutive_failures).
@@ -327,9 +328,13 @@ std::optional<std::optional<Goal>> Explorer::MaybeRecover(const std::string& nav
   } else {
     return std::nullopt;
   }
+  return StartRecovery(why);
+}
+
+std::optional<Goal> Explorer::StartRecovery(const std::string& why) {
   if (static_cast<int>(state_.recoveries) >= options_.max_recoveries) {
     Transition(Phase::kFailed, why + " after " + std::to_string(state_.recoveries) + " recoveries");
-    return std::optional<Goal>{};
+    return std::nullopt;
   }
   ++state_.recoveries;
   state_.returned_by_hand = false;

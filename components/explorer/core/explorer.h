@@ -205,6 +205,8 @@ class Explorer {
   // Queues the look-around's headings and sends the first (nullopt when look_around_steps is 0).
   // A recovery begins when enough goals failed (nullopt: none; else the goal to send, perhaps none).
   std::optional<std::optional<Goal>> MaybeRecover(const std::string& nav_message);
+  bool CanRecover() const;
+  std::optional<Goal> StartRecovery(const std::string& why);  // the goal to the dock (none: failed instead)
   std::optional<Goal> Recovery(bool reached, bool failed, const std::string& nav_message);
   std::optional<Goal> StartLookAround();
   std::optional<Goal> NextLookAround();

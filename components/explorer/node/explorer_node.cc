@@ -4,7 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "components/checkpointer/proto/checkpoint.pb.h"
+#include "components/checkpointer/proto/pose_codec.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
 
@@ -95,11 +95,7 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
           s.set_regions_completed(st.completed_regions);
           for (const auto id : p.completed_ids) s.add_completed_region_ids(id);
           for (const auto g : p.region_tour_goals) s.add_region_tour_goals(g);
-          if (p.dock) {
-            s.mutable_dock()->set_x(p.dock->x);
-            s.mutable_dock()->set_y(p.dock->y);
-            s.mutable_dock()->set_theta(p.dock->theta);
-          }
+          if (p.dock) checkpoint::PutPose(*p.dock, s.mutable_dock());
           auto& c = *s.mutable_counters();
           c["elapsed_s"] = st.elapsed_s;
           c["goals_sent"] = st.goals_sent;
@@ -119,7 +115,7 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
           Progress p;
           p.completed_ids.assign(s.completed_region_ids().begin(), s.completed_region_ids().end());
           p.region_tour_goals.assign(s.region_tour_goals().begin(), s.region_tour_goals().end());
-          if (s.has_dock()) p.dock = Pose2{s.dock().x(), s.dock().y(), s.dock().theta()};
+          if (s.has_dock()) p.dock = checkpoint::GetPose(s.dock());
           explorer_.RestoreProgress(p, "restored from the checkpoint after region " +
                                            std::to_string(p.completed_ids.empty() ? 0 : p.completed_ids.back()));
           ctx_.log().info("cycle {}: {}", explorer_.state().cycle, explorer_.state().message);

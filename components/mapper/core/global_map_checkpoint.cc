@@ -4,21 +4,13 @@
 
 #include "components/checkpointer/core/grid_codec.h"
 #include "components/checkpointer/proto/checkpoint.pb.h"
+#include "components/checkpointer/proto/pose_codec.h"
 #include "components/mapper/core/global_map.h"
 
 namespace ralc::mapper {
 
-namespace {
-
-void Put(const Pose2& p, checkpoint::Pose2* out) {
-  out->set_x(p.x);
-  out->set_y(p.y);
-  out->set_theta(p.theta);
-}
-
-Pose2 Get(const checkpoint::Pose2& p) { return Pose2{p.x(), p.y(), p.theta()}; }
-
-}  // namespace
+using checkpoint::GetPose;
+using checkpoint::PutPose;
 
 void GlobalMap::Snapshot(checkpoint::MapState* out) const {
   out->Clear();
@@ -28,19 +20,19 @@ void GlobalMap::Snapshot(checkpoint::MapState* out) const {
     m->set_keyframe_id(e.submap.keyframe_id);
     checkpointer::PutGrid(e.submap.grid, m->mutable_grid());
     m->set_placed(e.pose.has_value());
-    if (e.pose) Put(*e.pose, m->mutable_pose());
+    if (e.pose) PutPose(*e.pose, m->mutable_pose());
   }
   checkpointer::PutGrid(last_, out->mutable_global());
   for (const auto& [id, p] : keyframes_) {
     auto* k = out->add_keyframes();
     k->set_id(id);
-    Put(p, k->mutable_pose());
+    PutPose(p, k->mutable_pose());
   }
   for (const auto& [id, a] : attached_) {
     auto* m = out->add_attached();
     m->set_id(id);
     m->set_to(a.to);
-    Put(a.relative, m->mutable_relative());
+    PutPose(a.relative, m->mutable_relative());
   }
   out->set_dirty(dirty_);
 }
@@ -56,15 +48,15 @@ void GlobalMap::Restore(const checkpoint::MapState& s) {
     } catch (const std::invalid_argument& ex) {
       throw std::invalid_argument("submap " + std::to_string(m.submap_id()) + ": " + ex.what());
     }
-    if (m.placed()) e.pose = Get(m.pose());
+    if (m.placed()) e.pose = GetPose(m.pose());
     if (!submaps.emplace(m.submap_id(), std::move(e)).second) {
       throw std::invalid_argument("submap " + std::to_string(m.submap_id()) + " twice");
     }
   }
   std::map<std::uint64_t, Pose2> keyframes;
-  for (const auto& k : s.keyframes()) keyframes[k.id()] = Get(k.pose());
+  for (const auto& k : s.keyframes()) keyframes[k.id()] = GetPose(k.pose());
   std::map<std::uint64_t, Attachment> attached;
-  for (const auto& a : s.attached()) attached[a.id()] = Attachment{a.to(), Get(a.relative())};
+  for (const auto& a : s.attached()) attached[a.id()] = Attachment{a.to(), GetPose(a.relative())};
   GridData last = checkpointer::GetGrid(s.global());
 
   submaps_ = std::move(submaps);

@@ -8,19 +8,15 @@
 #include <type_traits>
 
 #include "components/checkpointer/proto/checkpoint.pb.h"
+#include "components/checkpointer/proto/pose_codec.h"
 #include "components/pose_graph/backend/backend.h"
 
 namespace ralc::pose_graph {
 
 namespace {
 
-void Put(const Pose2& p, checkpoint::Pose2* out) {
-  out->set_x(p.x);
-  out->set_y(p.y);
-  out->set_theta(p.theta);
-}
-
-Pose2 Get(const checkpoint::Pose2& p) { return Pose2{p.x(), p.y(), p.theta()}; }
+using checkpoint::GetPose;
+using checkpoint::PutPose;
 
 template <class Repeated>
 void PutMatrix3(const Eigen::Matrix3d& m, Repeated* out) {
@@ -104,14 +100,14 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
   for (const auto& [id, n] : graph_.nodes()) {
     auto* m = out->add_nodes();
     m->set_id(id);
-    Put(n.pose, m->mutable_pose());
+    PutPose(n.pose, m->mutable_pose());
     m->set_fixed(n.fixed);
   }
   for (const RelativeFactor& f : graph_.relatives()) {
     auto* m = out->add_relatives();
     m->set_from(f.from);
     m->set_to(f.to);
-    Put(f.measurement, m->mutable_measurement());
+    PutPose(f.measurement, m->mutable_measurement());
     PutMatrix3(f.information, m->mutable_information());
     m->set_kind(Put(f.kind));
     m->set_kernel(Put(f.kernel));
@@ -120,13 +116,13 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
   for (const PriorFactor& f : graph_.priors()) {
     auto* m = out->add_priors();
     m->set_node(f.node);
-    Put(f.measurement, m->mutable_measurement());
+    PutPose(f.measurement, m->mutable_measurement());
     PutMatrix3(f.information, m->mutable_information());
   }
   for (const DenseFactor& f : graph_.denses()) {
     auto* m = out->add_denses();
     for (NodeId id : f.nodes) m->add_nodes(id);
-    for (const Pose2& z : f.measurements) Put(z, m->add_measurements());
+    for (const Pose2& z : f.measurements) PutPose(z, m->add_measurements());
     m->set_rows(static_cast<std::uint32_t>(f.sqrt_information.rows()));
     for (Eigen::Index r = 0; r < f.sqrt_information.rows(); ++r) {
       for (Eigen::Index c = 0; c < f.sqrt_information.cols(); ++c) m->add_sqrt_information(f.sqrt_information(r, c));
@@ -138,10 +134,10 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
     auto* m = out->add_keyframes();
     m->set_id(id);
     m->set_stamp_ns(k.stamp_ns);
-    Put(k.T_odom_base, m->mutable_t_odom_base());
+    PutPose(k.T_odom_base, m->mutable_t_odom_base());
     m->set_has_edge(k.has_edge);
     m->set_from_id(k.from_id);
-    Put(k.delta, m->mutable_delta());
+    PutPose(k.delta, m->mutable_delta());
     PutMatrix3(k.information, m->mutable_information());
     for (const vio::Feature& f : k.features) {
       auto* fm = m->add_features();
@@ -155,7 +151,7 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
     auto* m = out->add_marginalized();
     m->set_id(id);
     m->set_to(a.to);
-    Put(a.relative, m->mutable_relative());
+    PutPose(a.relative, m->mutable_relative());
     m->set_stamp_ns(a.stamp_ns);
   }
   for (NodeId id : order_) out->add_order(id);
@@ -163,7 +159,7 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
     auto* m = out->add_closures();
     m->set_from(c.from);
     m->set_to(c.to);
-    Put(c.measurement, m->mutable_measurement());
+    PutPose(c.measurement, m->mutable_measurement());
     m->set_inliers(c.inliers);
     m->set_rms_m(c.rms_m);
     m->set_rms_sigmas(c.rms_sigmas);
@@ -180,13 +176,13 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
   PoseGraph graph;
   for (const auto& n : s.nodes()) {
     if (graph.HasNode(n.id())) throw std::invalid_argument("node " + std::to_string(n.id()) + " twice");
-    graph.AddNode(n.id(), Get(n.pose()), n.fixed());
+    graph.AddNode(n.id(), GetPose(n.pose()), n.fixed());
   }
   for (const auto& m : s.relatives()) {
     RelativeFactor f;
     f.from = m.from();
     f.to = m.to();
-    f.measurement = Get(m.measurement());
+    f.measurement = GetPose(m.measurement());
     f.information = GetMatrix3(m.information(), "relative factor information");
     f.kind = Get(m.kind());
     f.kernel = Get(m.kernel());
@@ -196,14 +192,14 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
   for (const auto& m : s.priors()) {
     PriorFactor f;
     f.node = m.node();
-    f.measurement = Get(m.measurement());
+    f.measurement = GetPose(m.measurement());
     f.information = GetMatrix3(m.information(), "prior information");
     graph.AddPrior(f);
   }
   for (const auto& m : s.denses()) {
     DenseFactor f;
     f.nodes.assign(m.nodes().begin(), m.nodes().end());
-    for (const auto& z : m.measurements()) f.measurements.push_back(Get(z));
+    for (const auto& z : m.measurements()) f.measurements.push_back(GetPose(z));
     const auto cols = static_cast<Eigen::Index>(3 * f.nodes.size());
     const auto rows = static_cast<Eigen::Index>(m.rows());
     if (m.sqrt_information_size() != rows * cols) {
@@ -227,10 +223,10 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
     KeyframeInput k;
     k.id = m.id();
     k.stamp_ns = m.stamp_ns();
-    k.T_odom_base = Get(m.t_odom_base());
+    k.T_odom_base = GetPose(m.t_odom_base());
     k.has_edge = m.has_edge();
     k.from_id = m.from_id();
-    k.delta = Get(m.delta());
+    k.delta = GetPose(m.delta());
     k.information = GetMatrix3(m.information(), "keyframe " + std::to_string(k.id) + " information");
     for (const auto& fm : m.features()) {
       vio::Feature f;
@@ -254,7 +250,7 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
       throw std::invalid_argument("marginalized keyframe " + std::to_string(m.id()) + " attached to " +
                                   std::to_string(m.to()) + ", which is nowhere");
     }
-    marginalized[m.id()] = Attachment{m.to(), Get(m.relative()), m.stamp_ns()};
+    marginalized[m.id()] = Attachment{m.to(), GetPose(m.relative()), m.stamp_ns()};
   }
   std::vector<NodeId> order(s.order().begin(), s.order().end());
   for (NodeId id : order) {
@@ -275,7 +271,7 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
     LoopClosureRecord c;
     c.from = m.from();
     c.to = m.to();
-    c.measurement = Get(m.measurement());
+    c.measurement = GetPose(m.measurement());
     c.inliers = m.inliers();
     c.rms_m = m.rms_m();
     c.rms_sigmas = m.rms_sigmas();

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "components/checkpointer/proto/checkpoint.pb.h"
+#include "components/checkpointer/proto/pose_codec.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
 #include "components/pose_graph/core/io.h"
@@ -68,9 +68,7 @@ std::string PoseGraphNode::TakeSnapshot() const {
   backend_.Snapshot(&s);
   for (const NodeId id : anchors_) s.add_anchors(id);
   s.set_newest_keyframe(newest_keyframe_);
-  s.mutable_newest_t_odom_base()->set_x(newest_T_odom_base_.x);
-  s.mutable_newest_t_odom_base()->set_y(newest_T_odom_base_.y);
-  s.mutable_newest_t_odom_base()->set_theta(newest_T_odom_base_.theta);
+  checkpoint::PutPose(newest_T_odom_base_, s.mutable_newest_t_odom_base());
   return s.SerializeAsString();
 }
 
@@ -80,7 +78,7 @@ void PoseGraphNode::RestoreSnapshot(const std::string& bytes, const ralc_msgs::R
   backend_.Restore(s);  // throws, changing nothing, on an inconsistent state
   anchors_ = std::set<NodeId>(s.anchors().begin(), s.anchors().end());
   newest_keyframe_ = s.newest_keyframe();
-  newest_T_odom_base_ = Pose2{s.newest_t_odom_base().x(), s.newest_t_odom_base().y(), s.newest_t_odom_base().theta()};
+  newest_T_odom_base_ = checkpoint::GetPose(s.newest_t_odom_base());
   ctx_.log().info("restored: {} nodes, {} keyframes kept, {} marginalized, newest keyframe {}",
                   backend_.graph().num_nodes(), s.keyframes_size(), s.marginalized_size(), newest_keyframe_);
   if (robot.known()) {
