@@ -28,11 +28,6 @@ constexpr std::size_t kPreamble = sizeof(kMagic) + 4 + 4;
 constexpr std::uint32_t kMaxHeader = 1 << 16;  // a header is a few hundred bytes
 constexpr char kManifest[] = "manifest.json";
 
-// The temporary file of an interrupted atomic write (WriteAtomically's ".NAME.tmp").
-bool IsLeftover(const std::string& name) {
-  return name.size() > 5 && name[0] == '.' && name.compare(name.size() - 4, 4, ".tmp") == 0;
-}
-
 std::uint32_t Crc32(const std::string& bytes) {
   uLong crc = crc32(0L, Z_NULL, 0);
   // zlib takes uInt lengths: feed in pieces.
@@ -149,6 +144,10 @@ checkpoint::Header ParseHeader(const std::string& path, const std::string& bytes
 }
 
 }  // namespace
+
+bool IsLeftover(const std::string& name) {
+  return name.size() > 5 && name[0] == '.' && name.compare(name.size() - 4, 4, ".tmp") == 0;
+}
 
 void WriteCheckpointFile(const std::string& path, checkpoint::Header header, const checkpoint::Checkpoint& body) {
   std::string b;

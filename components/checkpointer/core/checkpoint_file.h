@@ -114,6 +114,9 @@ class CheckpointDir {
   int retention_;
 };
 
+// The temporary file of an interrupted atomic write (".NAME.tmp", the checkpoint's or the manifest's).
+bool IsLeftover(const std::string& name);
+
 // "ckpt_000003_region_0002.ralcckpt" -> {3, 2}; nullopt for any other name.
 std::optional<std::pair<std::uint64_t, std::uint32_t>> ParseCheckpointName(const std::string& file);
 std::string CheckpointName(std::uint64_t sequence, std::uint32_t region_id);

@@ -55,6 +55,9 @@ const common::config::Schema<CheckpointerNodeOptions>& CheckpointerNodeOptions::
 
 CheckpointerNode::CheckpointerNode(runtime::NodeContext& ctx, const CheckpointerNodeOptions& options)
     : ctx_(ctx), options_(options), store_(options.dir, options.retention) {
+  // Request ids from the wall clock (microseconds), so that a restarted checkpointer never takes a late
+  // reply to its predecessor's request for one of its own.
+  next_request_id_ = static_cast<std::uint64_t>(WallNs() / 1000);
   if (options_.components.empty()) throw std::invalid_argument("checkpointer: components is empty");
   request_pub_ = ctx_.Advertise<ralc_msgs::SnapshotRequest>(topics::kSnapshotRequest);
   event_pub_ = ctx_.Advertise<ralc_msgs::CheckpointEvent>(topics::kCheckpointEvents);
