@@ -104,3 +104,11 @@ ralc_add_test(checkpointer_kill_test
   LABELS multiprocess
   TIMEOUT 600
   DOMAIN 35)
+
+# `ralc bench explore` end to end, small: two_rooms, one seed, ralc and alcv2 (issue #9's CI smoke bench).
+ralc_add_test(bench_explore_smoke_test
+  SOURCES bench_explore_smoke_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 600
+  DOMAIN 65)

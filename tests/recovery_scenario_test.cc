@@ -156,7 +156,8 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
   for (const auto& line : ralc::testing::Lines(ralc::testing::ReadFile(out + "/explore.log"))) {
     if ((line.find("[explorer]") != std::string::npos && line.find("->") != std::string::npos) ||
         line.find("recovery") != std::string::npos || line.find("restore") != std::string::npos ||
-        line.find("joins the graph") != std::string::npos || line.find("teleport") != std::string::npos) {
+        line.find("joins the graph") != std::string::npos || line.find("teleport") != std::string::npos ||
+        line.find("] collision ") != std::string::npos) {
       std::printf("%s\n", line.c_str());
     }
   }

@@ -17,10 +17,11 @@ void AddEvalCommand(CLI::App& parent, int& exit_code);
 void AddExploreCommand(CLI::App& parent, int& exit_code);
 void AddCheckpointCommand(CLI::App& parent, int& exit_code);
 
-// `bench` is a group: `ralc bench dds` now; later `pgo`, `sim`, `explore`.
+// `bench` is a group: dds, sim, pgo, marginalize, explore.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
 void AddBenchSimCommand(CLI::App& bench, int& exit_code);
 void AddBenchPgoCommand(CLI::App& bench, int& exit_code);
 void AddBenchMarginalizeCommand(CLI::App& bench, int& exit_code);
+void AddBenchExploreCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace ralc::cli

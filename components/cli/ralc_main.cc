@@ -22,12 +22,13 @@ int main(int argc, char** argv) {
   ralc::cli::AddEvalCommand(app, exit_code);
   ralc::cli::AddExploreCommand(app, exit_code);
   ralc::cli::AddCheckpointCommand(app, exit_code);
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures (dds; later pgo, sim, explore)");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures (dds, sim, pgo, marginalize, explore)");
   bench->require_subcommand(1);
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);
   ralc::cli::AddBenchSimCommand(*bench, exit_code);
   ralc::cli::AddBenchPgoCommand(*bench, exit_code);
   ralc::cli::AddBenchMarginalizeCommand(*bench, exit_code);
+  ralc::cli::AddBenchExploreCommand(*bench, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -132,6 +132,17 @@ void Matched(const std::vector<StampedPose>& keyframes, const std::vector<Stampe
   }
 }
 
+// The map-from-reference transform from the two runs' alignments with the ground truth (before the
+// registration); nullopt when either cannot be aligned.
+std::optional<Pose2> AlignedMapFromReference(const std::vector<StampedPose>& keyframes,
+                                             const std::vector<StampedPose>& truth, const fs::path& ref_dir) {
+  const auto T_plan_map = AlignToTruth(keyframes, truth);
+  const auto T_plan_ref =
+      AlignToTruth(ReadIfPresent(ref_dir / "keyframes.csv"), ReadIfPresent(ref_dir / "ground_truth.csv"));
+  if (!T_plan_map || !T_plan_ref) return std::nullopt;
+  return T_plan_map->Inverse() * *T_plan_ref;
+}
+
 }  // namespace
 
 Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) {
@@ -252,14 +263,12 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) 
       throw common::InputError(options.reference_dir, "", "no map.yaml in the reference run");
     }
     const Grid ref = ReadMapServerGrid((ref_dir / "map.yaml").string());
-    const auto ref_keyframes = ReadIfPresent(ref_dir / "keyframes.csv");
-    const auto ref_truth = ReadIfPresent(ref_dir / "ground_truth.csv");
-    const auto T_plan_ref = AlignToTruth(ref_keyframes, ref_truth);
-    if (!T_plan_map || !T_plan_ref) {
+    const auto aligned = AlignedMapFromReference(keyframes, truth, ref_dir);
+    if (!aligned) {
       throw common::InputError(options.reference_dir, "",
                                "keyframes.csv and ground_truth.csv are needed in both runs to align the maps");
     }
-    const Pose2 T_aligned = T_plan_map->Inverse() * *T_plan_ref;
+    const Pose2 T_aligned = *aligned;
     const auto ref_classes = Classify(ref);
     const auto unregistered =
         CompareMaps(ResampleInto(map, T_aligned, ref), ref_classes, ref.width, ref.height, ref.resolution_m);
@@ -322,6 +331,47 @@ sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, i
       if (classes[k] == CellClass::kOccupied) r = g = b = 0;
       for (int dy = 0; dy < ppc; ++dy)
         for (int dx = 0; dx < ppc; ++dx) img.Set(col * ppc + dx, (map.height - 1 - row) * ppc + dy, r, g, b);
+    }
+  }
+  return img;
+}
+
+std::optional<Pose2> MapFromReference(const std::string& run_dir, const std::string& reference_dir,
+                                      const RegistrationOptions& registration) {
+  const fs::path dir(run_dir);
+  const auto aligned = AlignedMapFromReference(ReadIfPresent(dir / "keyframes.csv"),
+                                               ReadIfPresent(dir / "ground_truth.csv"), fs::path(reference_dir));
+  if (!aligned) return std::nullopt;
+  const Grid map = ReadMapServerGrid((dir / "map.yaml").string());
+  const Grid ref = ReadMapServerGrid((fs::path(reference_dir) / "map.yaml").string());
+  return RegisterMaps(map, ref, *aligned, registration);
+}
+
+sim::RgbImage RenderOverlay(const Grid& map, const Grid& ref, const Pose2& T_map_ref, int ppc) {
+  sim::RgbImage img;
+  img.width = ref.width * ppc;
+  img.height = ref.height * ppc;
+  img.rgb.assign(static_cast<std::size_t>(img.width) * img.height * 3, 255);
+  const auto test = ResampleInto(map, T_map_ref, ref);
+  const auto reference = Classify(ref);
+  for (int row = 0; row < ref.height; ++row) {
+    for (int col = 0; col < ref.width; ++col) {
+      const std::size_t k = static_cast<std::size_t>(row) * ref.width + col;
+      const CellClass t = test[k], r = reference[k];
+      std::uint8_t cr = 255, cg = 255, cb = 255;  // unknown to both
+      if (t == CellClass::kOccupied && r == CellClass::kOccupied) {
+        cr = cg = cb = 0;
+      } else if (r == CellClass::kOccupied) {
+        cr = 30, cg = 90, cb = 230;
+      } else if (t == CellClass::kOccupied) {
+        cr = 230, cg = 40, cb = 30;
+      } else if (t == CellClass::kFree) {
+        cr = cg = cb = 225;
+      } else if (r == CellClass::kFree) {
+        cr = 215, cg = 230, cb = 255;
+      }
+      for (int dy = 0; dy < ppc; ++dy)
+        for (int dx = 0; dx < ppc; ++dx) img.Set(col * ppc + dx, (ref.height - 1 - row) * ppc + dy, cr, cg, cb);
     }
   }
   return img;

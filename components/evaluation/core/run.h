@@ -93,6 +93,17 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options =
 sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, int pixels_per_cell = 2,
                         double robot_radius_m = 0.17);
 
+// The transform the map scores use between a run's map and its reference run's (T_map_ref: from the
+// trajectories' alignment with the ground truth, refined by RegisterMaps). nullopt when either run lacks
+// keyframes.csv or ground_truth.csv with 3 matches.
+std::optional<Pose2> MapFromReference(const std::string& run_dir, const std::string& reference_dir,
+                                      const RegistrationOptions& registration = {});
+
+// The run's map over its reference (the paper's overlay figure), in the reference's cells: occupied in
+// both black, only in the reference blue, only in the run's map red; free in the run's map light grey,
+// free only in the reference pale blue; unknown to both white.
+sim::RgbImage RenderOverlay(const Grid& map, const Grid& ref, const Pose2& T_map_ref, int pixels_per_cell = 2);
+
 // `{"key": value, ...}` with the keys sorted, one per line.
 std::string MetricsJson(const Metrics& metrics);
 

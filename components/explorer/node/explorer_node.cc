@@ -188,7 +188,9 @@ ExplorerNode::~ExplorerNode() {
                                  {"global_tour_goals", s.global_tour_goals},
                                  {"recoveries", s.recoveries},
                                  {"explored_area_m2", explored_m2_},
-                                 {"odometry_distance_m", distance_m_}};
+                                 {"odometry_distance_m", distance_m_},
+                                 {"timeline_columns", {"t_s", "explored_area_m2", "distance_m"}},
+                                 {"timeline", timeline_}};
   std::ofstream out(options_.report_json);
   out << report.dump(1) << "\n";
   if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
@@ -293,6 +295,11 @@ void ExplorerNode::PublishState() {
   m.elapsed_s(s.elapsed_s);
   m.message(s.message);
   state_pub_->Write(m);
+  constexpr double kTimelinePeriodS = 5.0;
+  if (s.elapsed_s >= next_timeline_s_) {
+    timeline_.push_back({s.elapsed_s, explored_m2_, distance_m_});
+    next_timeline_s_ = s.elapsed_s + kTimelinePeriodS;
+  }
 }
 
 }  // namespace ralc::explorer

@@ -9,6 +9,7 @@
 // with shutdown_on_exit stops.
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "components/checkpointer/node/snapshot_responder.h"
@@ -44,6 +45,10 @@ class ExplorerNode : public runtime::Node {
   grid::MapPose pose_;
   std::optional<Pose2> last_pose_;
   double distance_m_ = 0, explored_m2_ = 0;
+  // [elapsed s, explored area m^2, distance m] every kTimelinePeriodS of exploration (the report's
+  // timeline; `ralc bench explore` plots coverage over time from it).
+  nlohmann::json timeline_ = nlohmann::json::array();
+  double next_timeline_s_ = 0;
   Phase last_phase_ = Phase::kWaiting;
   std::uint32_t last_region_ = 0;
   int done_cycles_ = 0;

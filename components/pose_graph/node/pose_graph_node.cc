@@ -75,7 +75,9 @@ std::string PoseGraphNode::TakeSnapshot() const {
 void PoseGraphNode::RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot) {
   checkpoint::PoseGraphState s;
   if (!s.ParseFromString(bytes)) throw std::invalid_argument("the pose graph's state does not parse");
-  backend_.Restore(s);  // throws, changing nothing, on an inconsistent state
+  backend_.Restore(s);                                     // throws, changing nothing, on an inconsistent state
+  logged_optimizations_ = backend_.stats().optimizations;  // the log goes on from the restored counters
+  logged_optimization_s_ = backend_.stats().total_optimization_s;
   anchors_ = std::set<NodeId>(s.anchors().begin(), s.anchors().end());
   newest_keyframe_ = s.newest_keyframe();
   newest_T_odom_base_ = checkpoint::GetPose(s.newest_t_odom_base());
@@ -159,10 +161,24 @@ void PoseGraphNode::WriteReport() const {
                                  {"total_optimization_s", s.total_optimization_s},
                                  {"marginalized", s.marginalized},
                                  {"marginalizations", marginalizations_},
+                                 {"optimization_log_columns", {"t_s", "nodes", "ms"}},
+                                 {"optimization_log", optimization_log_},
                                  {"closures", closures}};
   std::ofstream out(options_.report_json);
   out << report.dump(1) << "\n";
   if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
+}
+
+void PoseGraphNode::LogOptimizations(common::TimeNs stamp) {
+  const BackendStats& s = backend_.stats();
+  if (s.optimizations <= logged_optimizations_) return;
+  // Usually one optimization per call; several share their mean.
+  const double ms = 1e3 * (s.total_optimization_s - logged_optimization_s_) /
+                    static_cast<double>(s.optimizations - logged_optimizations_);
+  for (; logged_optimizations_ < s.optimizations; ++logged_optimizations_) {
+    optimization_log_.push_back({common::NsToSeconds(stamp), backend_.graph().num_nodes(), ms});
+  }
+  logged_optimization_s_ = s.total_optimization_s;
 }
 
 void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
@@ -197,6 +213,7 @@ void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
     ctx_.log().warn("keyframe {} rejected: {}", k.id, e.what());
     return;
   }
+  LogOptimizations(k.stamp_ns);
   newest_keyframe_ = k.id;
   newest_T_odom_base_ = k.T_odom_base;
   map_from_odom_after_restore_.reset();
@@ -309,6 +326,7 @@ void PoseGraphNode::OnMarginalizeRequest(const ralc_msgs::MarginalizeRequest& m)
                                                                static_cast<int>(m.max_anchors()), &kept, anchors_);
     for (const NodeId id : kept) anchors_.insert(id);
     const OptimizationReport opt = backend_.Optimize();
+    LogOptimizations(ctx_.Now());
     const std::size_t after = backend_.graph().num_nodes();
     res.success(true);
     res.removed_count(static_cast<std::uint32_t>(r.removed));

@@ -44,7 +44,13 @@ class PoseGraphNode : public runtime::Node {
   Backend backend_;
   std::set<NodeId> anchors_;
   nlohmann::json marginalizations_ = nlohmann::json::array();  // one entry per request served
-  NodeId newest_keyframe_ = 0;                                 // T_map_odom comes from it
+  // Every optimization: [sim time s, nodes, ms] (the report's optimization_log; `ralc bench explore`
+  // plots PGO time over explored area from it).
+  void LogOptimizations(common::TimeNs stamp);
+  nlohmann::json optimization_log_ = nlohmann::json::array();
+  std::uint64_t logged_optimizations_ = 0;
+  double logged_optimization_s_ = 0;
+  NodeId newest_keyframe_ = 0;  // T_map_odom comes from it
   Pose2 newest_T_odom_base_;
   std::optional<Pose2> map_from_odom_after_restore_;  // from a restore's robot pose until the next keyframe
   std::uint64_t graph_seq_ = 0, cov_seq_ = 0, marg_seq_ = 0, optimizations_published_ = 0;
