@@ -1,11 +1,11 @@
 # components/region_manager: the exploration's regions (paper, "Region Definition", "Region Based Exploration").
 ralc_add_core_library(ralc_region_manager_core
-  SOURCES core/region.cc core/region_manager.cc core/region_manager_checkpoint.cc
+  SOURCES core/checkpoint_requests.cc core/region.cc core/region_manager.cc core/region_manager_checkpoint.cc
   DEPS ralc_common_core ralc_checkpoint_proto)
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(region_manager_core_test
-    SOURCES test/region_test.cc test/region_manager_test.cc
+    SOURCES test/checkpoint_requests_test.cc test/region_test.cc test/region_manager_test.cc
     DEPS ralc_region_manager_core)
 endif()
 

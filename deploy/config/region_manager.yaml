@@ -8,4 +8,7 @@ regions:
     radius: 1.5                 # r: a region grows to cover the disc of this radius around the robot
   max_anchors: 3                # keyframes a completed region keeps in the pose graph
   marginalize: true             # false: the ralc-nomarg method
+checkpoint:                     # a completed region's save, asked of the checkpointer (docs/checkpoints.md)
+  retry_s: 60.0                 # sim time without its "saved" report before asking again
+  attempts: 3                   # asks in all
 report_json: ""

@@ -15,12 +15,14 @@ const common::config::Schema<RegionManagerNodeOptions>& RegionManagerNodeOptions
       common::config::Schema<RegionManagerNodeOptions>()
           .Nested("regions", &RegionManagerNodeOptions::regions, RegionManagerOptions::Schema(),
                   "region sizes, anchors, marginalization")
+          .Nested("checkpoint", &RegionManagerNodeOptions::checkpoint, CheckpointRequestOptions::Schema(),
+                  "a completed region's save, asked again until the checkpointer reports it")
           .Field("report_json", &RegionManagerNodeOptions::report_json, "write the regions here when the process ends");
   return schema;
 }
 
 RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionManagerNodeOptions& options)
-    : ctx_(ctx), options_(options), manager_(options.regions) {
+    : ctx_(ctx), options_(options), manager_(options.regions), saves_(options.checkpoint) {
   regions_pub_ = ctx_.Advertise<ralc_msgs::RegionArray>(topics::kRegions);
   marg_pub_ = ctx_.Advertise<ralc_msgs::MarginalizeRequest>(topics::kMarginalizeRequest);
   odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
@@ -52,6 +54,12 @@ RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionMana
         }
       });
   save_pub_ = ctx_.Advertise<ralc_msgs::CheckpointSave>(topics::kCheckpointSave);
+  events_sub_ = ctx_.Subscribe<ralc_msgs::CheckpointEvent>(topics::kCheckpointEvents,
+                                                           [this](const ralc_msgs::CheckpointEvent& e) {
+                                                             if (e.kind() == ralc_msgs::CHECKPOINT_SAVED)
+                                                               saves_.Saved(e.region_id());
+                                                           });
+  ctx_.AddTimer(1.0, [this] { OnSaveTimer(); });
   snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
       ctx_, "region_manager",
       [this] {
@@ -64,6 +72,7 @@ RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionMana
         if (!s.ParseFromString(bytes)) throw std::invalid_argument("the regions' state does not parse");
         manager_.Restore(s);  // throws, changing nothing, on a malformed state
         checkpoint_pending_ = 0;
+        saves_.Clear();
         ctx_.log().info("restored: {} regions, {} completed", manager_.regions().size(), manager_.completed_count());
         Publish();
       });
@@ -71,13 +80,33 @@ RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionMana
 
 void RegionManagerNode::RequestCheckpoint(std::uint32_t region_id, const char* why) {
   checkpoint_pending_ = 0;
+  saves_.Asked(region_id, ctx_.Now());
+  PublishSave(region_id);
+  ctx_.log().info("region {}: checkpoint requested ({})", region_id, why);
+}
+
+void RegionManagerNode::OnSaveTimer() {
+  const auto due = saves_.Poll(ctx_.Now());
+  if (!due) return;
+  if (due->give_up) {
+    ctx_.log().error(
+        "region {}: no checkpoint reported saved after {} asks; the latest checkpoint stays an older "
+        "region's",
+        due->region_id, due->attempt);
+    return;
+  }
+  ctx_.log().warn("region {}: no checkpoint reported saved within {:.0f} s: asked again ({} of {})", due->region_id,
+                  options_.checkpoint.retry_s, due->attempt, options_.checkpoint.attempts);
+  PublishSave(due->region_id);
+}
+
+void RegionManagerNode::PublishSave(std::uint32_t region_id) {
   ralc_msgs::CheckpointSave q;
   q.header().stamp_ns(ctx_.Now());
   q.header().frame_id("map");
   q.header().seq(save_seq_++);
   q.region_id(region_id);
   save_pub_->Write(q);
-  ctx_.log().info("region {}: checkpoint requested ({})", region_id, why);
 }
 
 RegionManagerNode::~RegionManagerNode() {

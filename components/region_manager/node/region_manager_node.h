@@ -22,6 +22,7 @@
 #include "components/checkpointer/node/snapshot_responder.h"
 #include "components/common/runtime/node_context.h"
 #include "components/grid/node/map_inputs.h"
+#include "components/region_manager/core/checkpoint_requests.h"
 #include "components/region_manager/core/region_manager.h"
 #include "components/region_manager/node/region_inputs.h"
 
@@ -29,6 +30,7 @@ namespace ralc::region_manager {
 
 struct RegionManagerNodeOptions {
   RegionManagerOptions regions;
+  CheckpointRequestOptions checkpoint;
   std::string report_json;  // the regions when the process ends ("": not written)
 
   static const common::config::Schema<RegionManagerNodeOptions>& Schema();
@@ -67,9 +69,14 @@ class RegionManagerNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::MarginalizeResult>> result_sub_;
   // Checkpoints: the region completed last waits for its marginalization's result, then the checkpointer
   // is asked to save (at once without marginalization).
+  // A save asked for is asked again until the checkpointer reports it (checkpoint_requests.h).
   std::uint32_t checkpoint_pending_ = 0;
   std::uint64_t save_seq_ = 0;
+  CheckpointRequests saves_;
+  void PublishSave(std::uint32_t region_id);
+  void OnSaveTimer();
   std::unique_ptr<dds::Publisher<ralc_msgs::CheckpointSave>> save_pub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::CheckpointEvent>> events_sub_;
   std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;
 };
 
