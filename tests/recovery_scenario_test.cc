@@ -95,7 +95,9 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
     dds::Publisher<ralc_msgs::SimObstacle> obstacles(p, common::topics::kObstacles);
 
     // Region 2 in discovery, the robot out of the dock's room (more than 2 m from where it started):
-    // clutter all round it (four boxes 0.45 m away), so that the dock cannot be reached either.
+    // clutter all round it (four boxes 0.6 m away, closed at the corners), so that the dock cannot be
+    // reached either. Not nearer: the camera looks forwards, and the navigator's back-ups (0.15 m each,
+    // checked against the map only) once ran into a box put 0.23 m behind the robot (HouseExpo plan).
     const auto start = truth.Await([](const ralc_msgs::PoseStamped2D&) { return true; }, 60s);
     ASSERT_TRUE(start);
     std::uint32_t opened_at = 0;
@@ -115,7 +117,7 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
     struct Box {
       double dx, dy, hw, hh;
     };
-    const Box ring[] = {{0.45, 0, 0.05, 0.5}, {-0.45, 0, 0.05, 0.5}, {0, 0.45, 0.5, 0.05}, {0, -0.45, 0.5, 0.05}};
+    const Box ring[] = {{0.6, 0, 0.05, 0.65}, {-0.6, 0, 0.05, 0.65}, {0, 0.6, 0.65, 0.05}, {0, -0.6, 0.65, 0.05}};
     std::uint32_t id = 1;
     for (const Box& b : ring) {
       ralc_msgs::SimObstacle o;

@@ -96,14 +96,6 @@ void Explorer::OnAlcProposal(const PlannerProposal& p) { KeepNewest(alc_, p); }
 void Explorer::OnPgsProposal(const PlannerProposal& p) { KeepNewest(pgs_, p); }
 void Explorer::SetActiveRegion(std::uint32_t id) { manager_region_ = id; }
 
-bool ClosedOff(const std::string& nav_message) {
-  // The navigator's words (components/navigator/core/navigator.cc) when its global planner finds no way
-  // from the robot: no path, or no free cell near the robot.
-  return nav_message.rfind("unreachable: no path from", 0) == 0 ||
-         (nav_message.rfind("unreachable: no traversable cell within", 0) == 0 &&
-          nav_message.find("of the robot") != std::string::npos);
-}
-
 Progress Explorer::progress() const { return Progress{completed_ids_, state_.region_tour_goals, dock_}; }
 
 void Explorer::RestoreProgress(const Progress& p, const std::string& why) {
@@ -202,7 +194,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
       // ... but a hull vertex or an ALC target is a keyframe's place, one the robot has been to (the
       // recovery's signal); and so is any goal the map closes the robot off from (no path at all from
       // where it stands: the map around it shut, a distortion or clutter).
-      if (goal_->source == Planner::kPgs || goal_->source == Planner::kAlc || ClosedOff(nav_->message)) {
+      if (goal_->source == Planner::kPgs || goal_->source == Planner::kAlc || nav_->no_path_from_robot) {
         ++known_place_failures_;
       } else {
         known_place_failures_ = 0;

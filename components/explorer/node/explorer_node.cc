@@ -132,17 +132,14 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
           }
         });
   }
-  nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(topics::kNavigationStatus,
-                                                         [this](const ralc_msgs::NavigationStatus& m) {
-                                                           NavOutcome o = NavOutcome::kActive;
-                                                           if (m.state() == ralc_msgs::NAV_REACHED)
-                                                             o = NavOutcome::kReached;
-                                                           if (m.state() == ralc_msgs::NAV_FAILED)
-                                                             o = NavOutcome::kFailed;
-                                                           if (m.state() == ralc_msgs::NAV_CANCELED)
-                                                             o = NavOutcome::kCanceled;
-                                                           explorer_.OnNavigation({m.goal_id(), o, m.message()});
-                                                         });
+  nav_sub_ = ctx_.Subscribe<ralc_msgs::NavigationStatus>(
+      topics::kNavigationStatus, [this](const ralc_msgs::NavigationStatus& m) {
+        NavOutcome o = NavOutcome::kActive;
+        if (m.state() == ralc_msgs::NAV_REACHED) o = NavOutcome::kReached;
+        if (m.state() == ralc_msgs::NAV_FAILED) o = NavOutcome::kFailed;
+        if (m.state() == ralc_msgs::NAV_CANCELED) o = NavOutcome::kCanceled;
+        explorer_.OnNavigation({m.goal_id(), o, m.message(), m.no_path_from_robot()});
+      });
   map_sub_ = ctx_.Subscribe<ralc_msgs::OccupancyGrid>(topics::kGlobalMap, [this](const ralc_msgs::OccupancyGrid& m) {
     std::size_t known = 0;
     for (const auto v : m.data()) known += v >= 0 ? 1 : 0;

@@ -557,14 +557,45 @@ TEST(Explorer, RecoversFromTheLatestCheckpointWhenGoalsKeepFailing) {
   EXPECT_NE(f.state().message.find("no checkpoint verifies"), std::string::npos);
 }
 
-// The navigator's failures that mean "no way at all from where the robot is" (they count as places been
-// to out of reach), against the ordinary ones of exploring.
-TEST(Explorer, ClosedOffIsTheNavigatorSayingThereIsNoWayFromTheRobot) {
-  EXPECT_TRUE(ClosedOff("unreachable: no path from (-2.12, 0.22) to (-2.07, -0.82) for goal 11"));
-  EXPECT_TRUE(ClosedOff("unreachable: no traversable cell within 0.5 m of the robot at (1.00, 2.00) for goal 3"));
-  EXPECT_FALSE(ClosedOff("unreachable: no traversable cell within 0.85 m of the goal (3.00, 1.00) for goal 4"));
-  EXPECT_FALSE(ClosedOff("blocked: an obstacle 0.40 m ahead at (5.71, 4.94) after 2 recoveries (goal 120)"));
-  EXPECT_FALSE(ClosedOff("timeout: no progress for 20 s"));
+// A frontier goal the navigator finds no way to at all from where the robot stands
+// (NavigationStatus.no_path_from_robot: the map shuts the robot in) counts as a place out of reach,
+// unlike a frontier goal that merely fails: three in a row start the recovery.
+TEST(Explorer, GoalsWithNoWayFromTheRobotStartTheRecovery) {
+  ExplorerOptions o;
+  o.method = "ralc";
+  o.no_frontier_cycles = 1;
+  o.look_around_steps = 0;
+  o.recovery_after_failures = 3;
+  Explorer e(o);
+  TimeNs t = 0;
+  auto cycle = [&] { return e.Cycle(t += kSecond); };
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{0, 0, 0}, 0);
+  e.SetActiveRegion(1);
+  cycle();
+  e.OnProposal(InRegion(None(e.state().cycle), 1));
+  cycle();
+  ASSERT_EQ(e.state().phase, Phase::kRefinement);
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, std::nullopt));
+  cycle();
+  ASSERT_EQ(e.state().completed_regions, 1u);
+  e.SetActiveRegion(2);
+  for (int k = 0; k < 3; ++k) {
+    e.OnProposal(InRegion(Target(e.state().cycle, 3.0 + k, 0), 2));
+    const auto g = cycle();
+    ASSERT_TRUE(g) << k << ": " << e.state().message;
+    ASSERT_EQ(e.state().phase, Phase::kExploring) << k;
+    // The message alone does not count (it is for people); the flag does.
+    e.OnNavigation({g->id, NavOutcome::kFailed, "unreachable: no path from (0, 0) to (3, 0)", k > 0});
+  }
+  e.OnProposal(InRegion(Target(e.state().cycle, 7.0, 0), 2));
+  const auto g = cycle();
+  EXPECT_EQ(e.state().phase, Phase::kExploring) << "two in a row only: " << e.state().message;
+  ASSERT_TRUE(g);
+  e.OnNavigation({g->id, NavOutcome::kFailed, "unreachable: no path", true});
+  e.OnProposal(InRegion(Target(e.state().cycle, 8.0, 0), 2));
+  cycle();
+  EXPECT_EQ(e.state().phase, Phase::kRecovering) << e.state().message;
 }
 
 TEST(Explorer, OptionsRejectAnUnknownMethod) {

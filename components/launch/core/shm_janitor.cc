@@ -5,11 +5,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <set>
+#include <thread>
+#include <vector>
 
 namespace ralc::launch {
 
@@ -59,16 +62,16 @@ double AgeSeconds(const std::string& path) {
 
 }  // namespace
 
-std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir) {
+namespace {
+
+// The zombies in `dir` now: each as the files to remove (data, lock, mutex).
+std::vector<std::vector<std::string>> Zombies(double min_age_s, const std::string& dir) {
   static const std::regex segment_lock("^fastrtps_[0-9a-z]{16}_(el|sl)$");
   static const std::regex port_lock("^fastrtps_port[0-9]{1,5}_(el|sl)$");
-  std::vector<std::string> removed;
+  std::vector<std::vector<std::string>> zombies;
   std::error_code ec;
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
-  auto remove = [&](const std::string& name) {
-    if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
-  };
   // Built lazily: reading every process's memory map is the expensive part, done only when some lock file
   // is found free.
   std::set<std::string> mapped;
@@ -90,9 +93,9 @@ std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir
     // Live processes that sent to a dead listener's port still map it; Fast DDS re-initializes such a port
     // in place when the listener comes back, so unlinking it now would cut them off.
     if (mapped_by_someone(base) || (port && mapped_by_someone("sem." + base + "_mutex"))) continue;
-    remove(base);
-    remove(name);
-    if (port) remove("sem." + base + "_mutex");
+    std::vector<std::string> files = {base, name};
+    if (port) files.push_back("sem." + base + "_mutex");
+    zombies.push_back(std::move(files));
   }
   // A port whose lock file is already gone (a participant that reopened a zombie port removes it when it
   // exits) but whose data and mutex files stayed behind: removed when no live process maps them.
@@ -105,8 +108,29 @@ std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir
     if (AgeSeconds(base.string()) < min_age_s) continue;
     const std::string mutex = "sem." + name + "_mutex";
     if (mapped_by_someone(name) || mapped_by_someone(mutex)) continue;
-    remove(name);
-    remove(mutex);
+    zombies.push_back({name, mutex});
+  }
+  return zombies;
+}
+
+}  // namespace
+
+std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir) {
+  // Twice, a moment apart: a participant that is closing has let go of its lock and unmapped its files an
+  // instant before it unlinks them itself; taken for a zombie then, its files would go from under it (a
+  // run ending while another run's launcher cleaned up saw its processes fail on their own unlink). What
+  // is still there, unlocked and unmapped, a moment later is a zombie.
+  const auto first = Zombies(min_age_s, dir);
+  if (first.empty()) return {};
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto second = Zombies(min_age_s, dir);
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (const auto& files : first) {
+    if (std::find(second.begin(), second.end(), files) == second.end()) continue;
+    for (const auto& f : files) {
+      if (fs::remove(fs::path(dir) / f, ec)) removed.push_back(f);
+    }
   }
   return removed;
 }

@@ -9,7 +9,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
+#include <vector>
 
 #include "tests/support/harness.h"
 
@@ -85,6 +88,25 @@ TEST(ShmJanitor, RemovesZombiesAndKeepsLiveAndFreshFiles) {
         "fastrtps_fedcba9876543210_el", "fastrtps_port7417", "fastrtps_port7417_el", "other_file"}) {
     EXPECT_TRUE(fs::exists(dir.path() + "/" + kept)) << kept;
   }
+}
+
+// A participant that is closing lets go of its lock an instant before it unlinks its files: the janitor
+// looks twice, a moment apart, and leaves what the owner removed meanwhile to the owner.
+TEST(ShmJanitor, LeavesAClosingParticipantsFilesToIt) {
+  ralc::testing::TempDir dir;
+  for (const char* name : {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_aaaaaaaaaaaaaaaa",
+                           "fastrtps_aaaaaaaaaaaaaaaa_el"}) {
+    MakeOld(dir.Write(name, ""));
+  }
+  // The closing one: its owner unlinks it 100 ms into the clean-up.
+  std::thread owner([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    fs::remove(dir.path() + "/fastrtps_aaaaaaaaaaaaaaaa");
+    fs::remove(dir.path() + "/fastrtps_aaaaaaaaaaaaaaaa_el");
+  });
+  const auto removed = CleanZombieShm(1.0, dir.path());
+  owner.join();
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el"}));
 }
 
 }  // namespace

@@ -414,14 +414,15 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
   const auto& m = *costmap_;
   const std::string id = " for goal " + std::to_string(status_.goal_id);
   const std::string from = Point(pose_.x, pose_.y), to = Point(target_.x, target_.y);
-  auto fail = [&](const std::string& what) {
+  auto fail = [&](const std::string& what, bool from_robot = false) {
     Finish(NavState::kFailed, FailReason::kUnreachable, "unreachable: " + what + id);
+    status_.no_path_from_robot = from_robot;
     return false;
   };
   int start = m.CellAt(pose_.x, pose_.y);
-  if (start < 0) return fail("the robot at " + from + " is outside the map");
+  if (start < 0) return fail("the robot at " + from + " is outside the map", true);
   if (!m.Traversable(start)) start = m.NearestTraversable(start, kStartSnap);
-  if (start < 0) return fail("no traversable cell within 0.5 m of the robot at " + from);
+  if (start < 0) return fail("no traversable cell within 0.5 m of the robot at " + from, true);
   const int goal_cell = m.CellAt(target_.x, target_.y);
   if (goal_cell < 0) return fail("the goal " + to + " is outside the map");
   const bool snapped = !m.Traversable(goal_cell);
@@ -430,7 +431,7 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
     return fail("no traversable cell within " + Format("%.2f", tolerance_m_ + kGoalSnapExtra) + " m of the goal " + to);
   }
   const auto cells = grid::AStar(m, start, goal);
-  if (!cells) return fail("no path from " + from + " to " + to);
+  if (!cells) return fail("no path from " + from + " to " + to, true);
 
   path_ = grid::ShortenPath(m, cells->cells);
   if (!snapped) path_.back() = {target_.x, target_.y};  // the exact target, in the goal's cell
@@ -562,6 +563,7 @@ void Navigator::ResetProgress(TimeNs now) {
 void Navigator::Finish(NavState state, FailReason reason, std::string message) {
   status_.state = state;
   status_.reason = reason;
+  status_.no_path_from_robot = false;
   status_.message = std::move(message);
   if (state == NavState::kFailed) ++status_.consecutive_failures;
   if (state == NavState::kReached) status_.consecutive_failures = 0;

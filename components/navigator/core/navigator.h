@@ -98,6 +98,9 @@ struct Status {
   FailReason reason = FailReason::kNone;   // set with kFailed
   double distance_remaining_m = 0;         // along the path from the robot (straight line before a plan)
   std::uint32_t consecutive_failures = 0;  // failed goals in a row; a reached goal resets it
+  // kUnreachable because no way leads from the robot: no path at all to the goal, or no traversable cell
+  // near the robot (not when the goal's cell has no traversable cell near it).
+  bool no_path_from_robot = false;
   // One line on the last state change (and on replans), e.g. "unreachable: no path from (1.00, 2.00) to
   // (5.00, 1.00) for goal 7".
   std::string message;

@@ -40,6 +40,20 @@ ralc_msgs::NavigationState ToMsg(NavState s) {
   return ralc_msgs::NAV_IDLE;
 }
 
+ralc_msgs::NavigationFailure ToMsg(FailReason r) {
+  switch (r) {
+    case FailReason::kNone: return ralc_msgs::NAV_FAILURE_NONE;
+    case FailReason::kUnreachable: return ralc_msgs::NAV_FAILURE_UNREACHABLE;
+    case FailReason::kBlocked: return ralc_msgs::NAV_FAILURE_BLOCKED;
+    case FailReason::kTimeout: return ralc_msgs::NAV_FAILURE_TIMEOUT;
+    case FailReason::kStuck: return ralc_msgs::NAV_FAILURE_STUCK;
+    case FailReason::kSourceSilent: return ralc_msgs::NAV_FAILURE_SOURCE_SILENT;
+    case FailReason::kNoMap: return ralc_msgs::NAV_FAILURE_NO_MAP;
+    case FailReason::kNoPose: return ralc_msgs::NAV_FAILURE_NO_POSE;
+  }
+  return ralc_msgs::NAV_FAILURE_NONE;
+}
+
 }  // namespace
 
 NavigatorNode::NavigatorNode(runtime::NodeContext& ctx, const NavigatorNodeOptions& options)
@@ -125,6 +139,8 @@ void NavigatorNode::PublishStatus() {
   m.state(ToMsg(s.state));
   m.distance_remaining_m(static_cast<float>(s.distance_remaining_m));
   m.consecutive_failures(s.consecutive_failures);
+  m.failure(ToMsg(s.reason));
+  m.no_path_from_robot(s.no_path_from_robot);
   m.message(s.message);
   status_pub_->Write(m);
   last_status_ = s;

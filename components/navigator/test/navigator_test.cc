@@ -321,6 +321,7 @@ TEST(NavigatorLoop, AGoalInAClosedOffAreaIsUnreachable) {
   const Status& s = loop.nav.status();
   EXPECT_EQ(s.state, NavState::kFailed);
   EXPECT_EQ(s.reason, FailReason::kUnreachable);
+  EXPECT_TRUE(s.no_path_from_robot) << "no path from the robot to the closed room";
   EXPECT_NE(s.message.find("unreachable"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("(5.00, 3.00)"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("goal 7"), std::string::npos) << s.message;
@@ -334,6 +335,7 @@ TEST(NavigatorLoop, AGoalInAClosedOffAreaIsUnreachable) {
   // In the middle of the block: no traversable cell within tolerance + 0.3 m to stand in for it.
   loop.nav.SetGoal(8, Pose2{2.3, 3.5, 0.0}, 0.05, loop.now);
   EXPECT_EQ(loop.nav.status().reason, FailReason::kUnreachable);
+  EXPECT_FALSE(loop.nav.status().no_path_from_robot) << "the goal's side: its cell has no free cell near it";
   EXPECT_NE(loop.nav.status().message.find("(2.30, 3.50)"), std::string::npos) << loop.nav.status().message;
   EXPECT_EQ(loop.nav.status().consecutive_failures, 2u);
   // A reached goal resets the count.
