@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "components/common/core/errors.h"
 
 namespace ralc::explorer {
@@ -431,6 +433,18 @@ TEST(Explorer, RestoringProgressGoesBackToBetweenRegions) {
   EXPECT_THROW(alcv2.RestoreProgress(p, "no regions"), std::logic_error);
 }
 
+// Region 1 of a ralc exploration: opened, no frontier in it, a PGS tour with no vertex, completed.
+void CompleteRegion1(Explorer& e, const std::function<std::optional<Goal>()>& cycle) {
+  e.SetActiveRegion(1);
+  cycle();
+  e.OnProposal(InRegion(None(e.state().cycle), 1));
+  cycle();
+  ASSERT_EQ(e.state().phase, Phase::kRefinement);
+  e.OnPgsProposal(Pgs(e.state().cycle, 1, std::nullopt));
+  cycle();
+  ASSERT_EQ(e.state().completed_regions, 1u);
+}
+
 // Exploration recovery (issue #8): after a checkpointed region, goals that keep failing send the robot
 // back to the dock; when it cannot get there it asks to be returned by hand; then it asks for the restore,
 // and the restored progress resumes with a turn at the dock. A failed restore ends the exploration.
@@ -452,15 +466,8 @@ TEST(Explorer, RecoversFromTheLatestCheckpointWhenGoalsKeepFailing) {
     ASSERT_TRUE(turn && turn->look_around);
     e.OnNavigation({turn->id, NavOutcome::kReached, "turned"});
   }
-  // Region 1: no frontier, a tour of one vertex, completed.
-  e.SetActiveRegion(1);
-  cycle();
-  e.OnProposal(InRegion(None(e.state().cycle), 1));
-  cycle();
-  ASSERT_EQ(e.state().phase, Phase::kRefinement);
-  e.OnPgsProposal(Pgs(e.state().cycle, 1, std::nullopt));
-  cycle();
-  ASSERT_EQ(e.state().completed_regions, 1u);
+  // Region 1: no frontier, a tour, completed.
+  ASSERT_NO_FATAL_FAILURE(CompleteRegion1(e, cycle));
   // Region 2: frontier goals that fail are part of exploring (no recovery) ...
   e.SetActiveRegion(2);
   for (int k = 0; k < 4; ++k) {
@@ -571,14 +578,7 @@ TEST(Explorer, GoalsWithNoWayFromTheRobotStartTheRecovery) {
   auto cycle = [&] { return e.Cycle(t += kSecond); };
   e.SetMapReceived(0);
   e.SetPose(Pose2{0, 0, 0}, 0);
-  e.SetActiveRegion(1);
-  cycle();
-  e.OnProposal(InRegion(None(e.state().cycle), 1));
-  cycle();
-  ASSERT_EQ(e.state().phase, Phase::kRefinement);
-  e.OnPgsProposal(Pgs(e.state().cycle, 1, std::nullopt));
-  cycle();
-  ASSERT_EQ(e.state().completed_regions, 1u);
+  ASSERT_NO_FATAL_FAILURE(CompleteRegion1(e, cycle));
   e.SetActiveRegion(2);
   for (int k = 0; k < 3; ++k) {
     e.OnProposal(InRegion(Target(e.state().cycle, 3.0 + k, 0), 2));
