@@ -100,7 +100,7 @@ ralc_add_test(recovery_scenario_test
 # The checkpointer process SIGKILLed at random moments of its saves, 50 times (issue #8).
 ralc_add_test(checkpointer_kill_test
   SOURCES checkpointer_kill_test.cc
-  DEPS ralc_test_support ralc_checkpointer_core ralc_dds
+  DEPS ralc_test_support ralc_checkpointer_core ralc_snapshot_responder ralc_dds
   LABELS multiprocess
   TIMEOUT 600
   DOMAIN 35)

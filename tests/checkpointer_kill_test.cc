@@ -33,6 +33,7 @@
 #include <thread>
 
 #include "components/checkpointer/core/checkpoint_file.h"
+#include "components/checkpointer/node/snapshot_responder.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/pubsub.h"
 #include "components/launch/core/shm_janitor.h"
@@ -74,10 +75,8 @@ checkpointer::LoadedCheckpoint SourceCheckpoint(const std::string& scratch) {
                                      "--timeout",
                                      small ? "60" : "900"};
     if (small) {
-      for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
-                            "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
-        args.insert(args.end(), {"--set", s});
-      }
+      const auto sets = ralc::testing::SmallRegionArgs();
+      args.insert(args.end(), sets.begin(), sets.end());
     }
     std::printf("[ kill ] exploring %s for the state to save\n", plan.c_str());
     const auto r = ralc::testing::Run(Bin("ralc"), args, (small ? 300 : 1800) * ralc::testing::TimeScale());
@@ -102,7 +101,8 @@ class FakeComponents {
                  {"region_manager", body.regions().SerializeAsString()},
                  {"explorer", body.explorer().SerializeAsString()}};
     for (const auto& [name, bytes] : sections_) {
-      pubs_[name] = std::make_unique<dds::Publisher<ralc_msgs::SnapshotReply>>(p, checkpointer_topic(name));
+      pubs_[name] =
+          std::make_unique<dds::Publisher<ralc_msgs::SnapshotReply>>(p, checkpointer::SnapshotReplyTopic(name));
     }
     save_ = std::make_unique<dds::Publisher<ralc_msgs::CheckpointSave>>(p, topics::kCheckpointSave);
     requests_ = std::make_unique<dds::Subscriber<ralc_msgs::SnapshotRequest>>(
@@ -189,12 +189,6 @@ class FakeComponents {
   }
 
  private:
-  static const topics::TopicInfo& checkpointer_topic(const std::string& component) {
-    if (component == "pose_graph") return topics::kSnapshotReplyPoseGraph;
-    if (component == "mapper") return topics::kSnapshotReplyMapper;
-    if (component == "region_manager") return topics::kSnapshotReplyRegionManager;
-    return topics::kSnapshotReplyExplorer;
-  }
   // Replies to each request; again (up to three times, a second apart) while the checkpointer reports
   // nothing and asks nothing new: a reply written before a restarted checkpointer's reader matched is
   // not delivered (volatile), and a repeated one is harmless.

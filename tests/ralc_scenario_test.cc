@@ -25,10 +25,8 @@ nlohmann::json Explore(const std::string& method, const std::string& out, int do
                                    "--seed",  "1",        "--timeout",           "900",      "--out",
                                    out,       "--domain", std::to_string(domain)};
   if (method == "ralc" || method == "ralc-nomarg") {
-    for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
-                          "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
-      args.insert(args.end(), {"--set", s});
-    }
+    const auto sets = ralc::testing::SmallRegionArgs();
+    args.insert(args.end(), sets.begin(), sets.end());
   }
   const auto r = ralc::testing::Run(Bin("ralc"), args, 400);
   std::printf("%s", r.output.substr(r.output.size() > 1500 ? r.output.size() - 1500 : 0).c_str());

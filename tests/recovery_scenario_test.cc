@@ -43,13 +43,7 @@ bool SmallPlan() { return Plan() == "two_rooms"; }
 double WallLimit() { return (SmallPlan() ? 400 : 2400) * ralc::testing::TimeScale(); }
 
 std::vector<std::string> RegionSets() {
-  if (!SmallPlan()) return {};
-  std::vector<std::string> sets;
-  for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
-                        "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
-    sets.insert(sets.end(), {"--set", s});
-  }
-  return sets;
+  return SmallPlan() ? ralc::testing::SmallRegionArgs() : std::vector<std::string>{};
 }
 
 std::vector<std::string> ExploreArgs(const std::string& out, int domain) {

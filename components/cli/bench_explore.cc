@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "components/cli/commands.h"
+#include "components/cli/json_file.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/process_info.h"
 #include "components/common/core/signals.h"
@@ -89,16 +90,6 @@ std::string Slug(const std::string& s) {
   return out;
 }
 
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return json();
-  try {
-    return json::parse(in);
-  } catch (const json::exception&) {
-    return json();
-  }
-}
-
 // The record of a run from its directory (after it ended with `status`, or from an earlier bench).
 bench::RunRecord Record(const Item& item, const std::string& status) {
   bench::RunRecord r;
@@ -106,7 +97,7 @@ bench::RunRecord Record(const Item& item, const std::string& status) {
   r.method = item.method;
   r.seed = item.seed;
   r.dir = item.dir;
-  r.metrics = ReadJson(item.dir + "/metrics.json");
+  r.metrics = ReadJsonOr(item.dir + "/metrics.json");
   if (!r.metrics.is_object() || r.metrics.empty()) {
     r.failed = true;
     r.reason = status + ", no metrics.json (see " + item.dir + ".log)";
@@ -122,7 +113,7 @@ bench::RunRecord Record(const Item& item, const std::string& status) {
 
 // A run directory holds this item's finished run (for --skip-done and --report-only).
 bool Done(const Item& item) {
-  const json m = ReadJson(item.dir + "/metrics.json");
+  const json m = ReadJsonOr(item.dir + "/metrics.json");
   return m.is_object() && m.value("method", "") == item.method && m.value("seed", -1) == item.seed &&
          m.value("plan", "") == item.plan;
 }
@@ -158,7 +149,7 @@ double At(const std::vector<std::pair<double, double>>& s, double t) {
 // explored area over time from explorer.json's timeline.
 std::vector<std::pair<double, double>> Explored(const std::string& dir) {
   std::vector<std::pair<double, double>> out;
-  const json e = ReadJson(dir + "/explorer.json");
+  const json e = ReadJsonOr(dir + "/explorer.json");
   if (!e.is_object() || !e.contains("timeline")) return out;
   for (const auto& row : e["timeline"]) {
     if (row.is_array() && row.size() >= 2) out.emplace_back(row[0].get<double>(), row[1].get<double>());
@@ -223,7 +214,7 @@ sim::RgbImage PgoChart(const std::string& plan, const std::vector<std::string>& 
       const auto* r = finished.front();
       s.label += ", seed " + std::to_string(r->seed);
       const auto explored = Explored(r->dir);
-      const json g = ReadJson(r->dir + "/pose_graph.json");
+      const json g = ReadJsonOr(r->dir + "/pose_graph.json");
       std::vector<std::pair<double, double>> raw;
       if (g.is_object() && g.contains("optimization_log") && !explored.empty()) {
         for (const auto& row : g["optimization_log"]) {
@@ -253,10 +244,10 @@ std::optional<sim::RgbImage> Overlays(const std::string& plan, const std::vector
     if (finished.empty()) continue;
     const auto* r = finished.front();
     try {
-      const auto T = evaluation::MapFromReference(r->dir, r->dir + "/reference");
-      if (!T) continue;
       const auto map = evaluation::ReadMapServerGrid(r->dir + "/map.yaml");
       const auto ref = evaluation::ReadMapServerGrid(r->dir + "/reference/map.yaml");
+      const auto T = evaluation::MapFromReference(r->dir, map, r->dir + "/reference", ref);
+      if (!T) continue;
       const sim::RgbImage o = evaluation::RenderOverlay(map, ref, *T, 2);
       sim::RgbImage panel = plot::Blank(o.width, o.height + 40);
       for (int y = 0; y < o.height; ++y) {

@@ -19,6 +19,7 @@
 
 #include "components/checkpointer/core/checkpoint_file.h"
 #include "components/cli/commands.h"
+#include "components/cli/json_file.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/process_info.h"
 #include "components/common/core/signals.h"
@@ -219,16 +220,6 @@ class Progress {
   std::thread thread_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::ExplorationState>> sub_;
 };
-
-nlohmann::json ReadJsonOr(const fs::path& p) {
-  if (!fs::exists(p)) return nlohmann::json::object();
-  std::ifstream in(p);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const std::exception&) {
-    return nlohmann::json::object();
-  }
-}
 
 // The default sim-time bound: 1800 s, or 15 s per m² of the plan's free space when that is more (the
 // frontier explorations measured took 2-7 s per m²; docs/exploration.md), so a 450 m² building is not

@@ -139,6 +139,15 @@ std::vector<std::string> ShmLeftovers(const std::set<std::string>& before, int d
   return both;
 }
 
+std::vector<std::string> SmallRegionArgs() {
+  std::vector<std::string> args;
+  for (const char* s : {"region_manager.regions.size.w_min=1.5", "region_manager.regions.size.h_min=1.5",
+                        "region_manager.regions.size.w_max=2.5", "region_manager.regions.size.h_max=2.5"}) {
+    args.insert(args.end(), {"--set", s});
+  }
+  return args;
+}
+
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream in(text);

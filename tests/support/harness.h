@@ -27,6 +27,10 @@ int TestDomain(int offset = 0);
 // How much slower this build runs its tests (RALC_TEST_TIMEOUT_SCALE, set by the sanitizer build; >= 1).
 double TimeScale();
 
+// `ralc explore` arguments for small regions (1.5 x 1.5 up to 2.5 x 2.5 m), so that the small two_rooms
+// plan holds several: "--set", "region_manager.regions.size.w_min=1.5", ...
+std::vector<std::string> SmallRegionArgs();
+
 // Runs a program to completion (killed after `timeout_s` times TimeScale()).
 launch::RunResult Run(const std::string& program, const std::vector<std::string>& args, double timeout_s = 60.0,
                       const std::map<std::string, std::string>& env = {});

@@ -336,14 +336,12 @@ sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, i
   return img;
 }
 
-std::optional<Pose2> MapFromReference(const std::string& run_dir, const std::string& reference_dir,
-                                      const RegistrationOptions& registration) {
+std::optional<Pose2> MapFromReference(const std::string& run_dir, const Grid& map, const std::string& reference_dir,
+                                      const Grid& ref, const RegistrationOptions& registration) {
   const fs::path dir(run_dir);
   const auto aligned = AlignedMapFromReference(ReadIfPresent(dir / "keyframes.csv"),
                                                ReadIfPresent(dir / "ground_truth.csv"), fs::path(reference_dir));
   if (!aligned) return std::nullopt;
-  const Grid map = ReadMapServerGrid((dir / "map.yaml").string());
-  const Grid ref = ReadMapServerGrid((fs::path(reference_dir) / "map.yaml").string());
   return RegisterMaps(map, ref, *aligned, registration);
 }
 

@@ -93,11 +93,11 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options =
 sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, int pixels_per_cell = 2,
                         double robot_radius_m = 0.17);
 
-// The transform the map scores use between a run's map and its reference run's (T_map_ref: from the
-// trajectories' alignment with the ground truth, refined by RegisterMaps). nullopt when either run lacks
-// keyframes.csv or ground_truth.csv with 3 matches.
-std::optional<Pose2> MapFromReference(const std::string& run_dir, const std::string& reference_dir,
-                                      const RegistrationOptions& registration = {});
+// The transform the map scores use between a run's map and its reference run's map (T_map_ref: from the
+// trajectories' alignment with the ground truth, read from the two directories, refined by RegisterMaps
+// on the two grids). nullopt when either run lacks keyframes.csv or ground_truth.csv with 3 matches.
+std::optional<Pose2> MapFromReference(const std::string& run_dir, const Grid& map, const std::string& reference_dir,
+                                      const Grid& ref, const RegistrationOptions& registration = {});
 
 // The run's map over its reference (the paper's overlay figure), in the reference's cells: occupied in
 // both black, only in the reference blue, only in the run's map red; free in the run's map light grey,
