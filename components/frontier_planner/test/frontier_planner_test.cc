@@ -6,11 +6,20 @@
 
 #include <cmath>
 #include <set>
+#include <stdexcept>
 
 namespace ralc::frontier {
 namespace {
 
 using grid::OccupancyGrid;
+
+// The proposal's target, by value; a proposal without one fails the test (an exception gtest reports)
+// rather than dereferencing null.
+Frontier Target(const Proposal& p) {
+  const Frontier* t = p.target();
+  if (t == nullptr) throw std::runtime_error("no target: " + p.reason);
+  return *t;
+}
 
 // w x h cells at 5 cm, all unknown, with a known free rectangle [c0, c1) x [r0, r1) walled on its border
 // (the walls are left out on the sides listed open: those border the unknown).
@@ -120,7 +129,7 @@ TEST(FrontierPlanner, CutsLongFrontiersAndRanksByPathLength) {
     EXPECT_TRUE(f.reachable) << f.reason;
   }
   // The nearest cluster (north-east, above the robot) wins; C_L is the A* path length to its target.
-  const Frontier& best = *p.target();
+  const Frontier best = Target(p);
   EXPECT_GT(best.centroid_x, g.CellX(130));
   const grid::Costmap m(g, Options().costmap);
   const auto path =
@@ -148,12 +157,11 @@ TEST(FrontierPlanner, TheTurnTermPrefersTheFrontierAhead) {
     FrontierPlanner planner(o);
     const Proposal p = planner.Plan(g, Pose2{g.CellX(80), g.CellY(30), yaw});
     ASSERT_EQ(p.outcome, Outcome::kTarget) << p.reason;
-    ASSERT_NE(p.target(), nullptr);
-    const Frontier& f = *p.target();
+    const Frontier f = Target(p);
     EXPECT_EQ(f.target_x > g.CellX(80), yaw == 0.0) << "yaw " << yaw;
     EXPECT_LT(f.turn_rad, 0.3);
     for (const auto& other : p.frontiers) {
-      if (&other != &f) {
+      if (&other != p.target()) {
         EXPECT_GT(other.turn_rad, 2.8);
       }
     }
@@ -168,13 +176,13 @@ TEST(FrontierPlanner, TheSwitchTermKeepsThePreviousTarget) {
   // The robot slightly west: the west door is nearer and chosen.
   const Proposal first = planner.Plan(g, Pose2{g.CellX(78), g.CellY(30), 0});
   ASSERT_EQ(first.outcome, Outcome::kTarget);
-  EXPECT_LT(first.target()->target_x, g.CellX(78));
-  EXPECT_EQ(first.target()->switch_cost, 0.0);  // no previous target yet
+  EXPECT_LT(Target(first).target_x, g.CellX(78));
+  EXPECT_EQ(Target(first).switch_cost, 0.0);  // no previous target yet
   // Now slightly east: nearer to the east door by 0.2 m, but switching costs 1 m: the west door stays.
   const Proposal second = planner.Plan(g, Pose2{g.CellX(82), g.CellY(30), 0});
   ASSERT_EQ(second.outcome, Outcome::kTarget);
-  EXPECT_LT(second.target()->target_x, g.CellX(80));
-  EXPECT_EQ(second.target()->switch_cost, 0.0);
+  EXPECT_LT(Target(second).target_x, g.CellX(80));
+  EXPECT_EQ(Target(second).switch_cost, 0.0);
   for (const auto& f : second.frontiers) {
     if (f.target_x > g.CellX(80)) {
       EXPECT_EQ(f.switch_cost, 1.0);
@@ -184,7 +192,7 @@ TEST(FrontierPlanner, TheSwitchTermKeepsThePreviousTarget) {
   o.beta_switch = 0;
   FrontierPlanner fickle(o);
   fickle.Plan(g, Pose2{g.CellX(78), g.CellY(30), 0});
-  EXPECT_GT(fickle.Plan(g, Pose2{g.CellX(82), g.CellY(30), 0}).target()->target_x, g.CellX(80));
+  EXPECT_GT(Target(fickle.Plan(g, Pose2{g.CellX(82), g.CellY(30), 0})).target_x, g.CellX(80));
 }
 
 TEST(FrontierPlanner, TheGainTermPrefersTheBiggerFrontier) {
@@ -195,10 +203,10 @@ TEST(FrontierPlanner, TheGainTermPrefersTheBiggerFrontier) {
   FrontierPlanner near_first(o);
   // The robot 1 m nearer to the west door: path length decides with a small gain weight...
   o.beta_gain = 0.0;
-  EXPECT_LT(FrontierPlanner(o).Plan(g, Pose2{g.CellX(60), g.CellY(30), 0}).target()->target_x, g.CellX(80));
+  EXPECT_LT(Target(FrontierPlanner(o).Plan(g, Pose2{g.CellX(60), g.CellY(30), 0})).target_x, g.CellX(80));
   // ... the 30 extra cells outweigh the 1 m with beta_gain = 0.05 m/cell.
   o.beta_gain = 0.05;
-  EXPECT_GT(FrontierPlanner(o).Plan(g, Pose2{g.CellX(60), g.CellY(30), 0}).target()->target_x, g.CellX(80));
+  EXPECT_GT(Target(FrontierPlanner(o).Plan(g, Pose2{g.CellX(60), g.CellY(30), 0})).target_x, g.CellX(80));
 }
 
 TEST(FrontierPlanner, UnreachableFrontiersAreNamedAndBlacklistedAfterSomeCycles) {
@@ -231,24 +239,24 @@ TEST(FrontierPlanner, AFailedTargetIsNotProposedAgain) {
   const Pose2 robot{g.CellX(78), g.CellY(30), 0};
   const Proposal p = planner.Plan(g, robot);
   ASSERT_EQ(p.outcome, Outcome::kTarget);
-  const double x = p.target()->target_x, y = p.target()->target_y;
+  const double x = Target(p).target_x, y = Target(p).target_y;
   planner.ReportFailure(x, y, "navigation: blocked");
   const Proposal q = planner.Plan(g, robot);
   ASSERT_EQ(q.outcome, Outcome::kTarget);
   ASSERT_NE(q.target(), nullptr);
-  EXPECT_GT(std::hypot(q.target()->target_x - x, q.target()->target_y - y), 2.0);
+  EXPECT_GT(std::hypot(Target(q).target_x - x, Target(q).target_y - y), 2.0);
   bool named = false;
   for (const auto& f : q.frontiers) named |= f.reason.find("navigation: blocked") != std::string::npos;
   EXPECT_TRUE(named);
   // Both failed once: nothing else is left, so the cheaper one is tried again...
-  planner.ReportFailure(q.target()->target_x, q.target()->target_y, "navigation: timeout");
+  planner.ReportFailure(Target(q).target_x, Target(q).target_y, "navigation: timeout");
   const Proposal again = planner.Plan(g, robot);
   ASSERT_EQ(again.outcome, Outcome::kTarget);
   EXPECT_NE(again.reason.find("tried again"), std::string::npos) << again.reason;
   // ... until every place failed max_failures (3) times.
   for (int k = 0; k < 2; ++k) {
     planner.ReportFailure(x, y, "navigation: blocked");
-    planner.ReportFailure(q.target()->target_x, q.target()->target_y, "navigation: timeout");
+    planner.ReportFailure(Target(q).target_x, Target(q).target_y, "navigation: timeout");
   }
   EXPECT_EQ(planner.blacklist().size(), 2u);
   EXPECT_EQ(planner.blacklist()[0].failures, 3);
@@ -263,18 +271,18 @@ TEST(FrontierPlanner, APlaceReachedAndStillAFrontierIsNeverTriedAgain) {
   const Pose2 robot{g.CellX(78), g.CellY(30), 0};
   const Proposal p = planner.Plan(g, robot);
   ASSERT_EQ(p.outcome, Outcome::kTarget);
-  const double x = p.target()->target_x, y = p.target()->target_y;
+  const double x = Target(p).target_x, y = Target(p).target_y;
   planner.ReportFailure(x, y, "reached, and still a frontier", /*for_good=*/true);
   ASSERT_EQ(planner.blacklist().size(), 1u);
   EXPECT_EQ(planner.blacklist()[0].failures, Options().max_failures);
   const Proposal q = planner.Plan(g, robot);
   ASSERT_EQ(q.outcome, Outcome::kTarget);
-  EXPECT_GT(std::hypot(q.target()->target_x - x, q.target()->target_y - y), 2.0);
+  EXPECT_GT(std::hypot(Target(q).target_x - x, Target(q).target_y - y), 2.0);
   // The other door failed once (soft): it is tried again, the first one is not.
-  planner.ReportFailure(q.target()->target_x, q.target()->target_y, "navigation: timeout");
+  planner.ReportFailure(Target(q).target_x, Target(q).target_y, "navigation: timeout");
   const Proposal again = planner.Plan(g, robot);
   ASSERT_EQ(again.outcome, Outcome::kTarget);
-  EXPECT_NEAR(again.target()->target_x, q.target()->target_x, 1e-9) << again.reason;
+  EXPECT_NEAR(Target(again).target_x, Target(q).target_x, 1e-9) << again.reason;
 }
 
 TEST(FrontierPlanner, KeepsTheTargetWhileItsFrontierFlickersOutOfAFewMaps) {
@@ -291,25 +299,25 @@ TEST(FrontierPlanner, KeepsTheTargetWhileItsFrontierFlickersOutOfAFewMaps) {
   const Pose2 robot{g.CellX(100), g.CellY(30), 0};
   const Proposal p = planner.Plan(g, robot);
   ASSERT_EQ(p.outcome, Outcome::kTarget);
-  const double ex = p.target()->target_x;
+  const double ex = Target(p).target_x;
   ASSERT_GT(ex, g.CellX(120)) << p.reason;  // the east door, nearer
   for (int k = 1; k <= o.target_persistence_cycles; ++k) {
     const Proposal q = planner.Plan(flicker, robot);
     ASSERT_EQ(q.outcome, Outcome::kTarget) << q.reason;
-    EXPECT_NEAR(q.target()->target_x, ex, 1e-9) << q.reason;
+    EXPECT_NEAR(Target(q).target_x, ex, 1e-9) << q.reason;
     EXPECT_NE(q.reason.find("kept"), std::string::npos) << q.reason;
   }
   // Missing for longer: gone. The west door.
   const Proposal west = planner.Plan(flicker, robot);
   ASSERT_EQ(west.outcome, Outcome::kTarget);
-  EXPECT_LT(west.target()->target_x, g.CellX(40)) << west.reason;
+  EXPECT_LT(Target(west).target_x, g.CellX(40)) << west.reason;
   // Back after a single missing cycle: the count starts again.
   FrontierPlanner again(o);
   again.Plan(g, robot);
   again.Plan(flicker, robot);
   again.Plan(g, robot);
   for (int k = 1; k <= o.target_persistence_cycles; ++k) {
-    EXPECT_NEAR(again.Plan(flicker, robot).target()->target_x, ex, 1e-9);
+    EXPECT_NEAR(Target(again.Plan(flicker, robot)).target_x, ex, 1e-9);
   }
 }
 
@@ -321,11 +329,11 @@ TEST(FrontierPlanner, ExcludedRectanglesDropTheirFrontiersAndTheKeptTargetAtOnce
   const Pose2 robot{g.CellX(100), g.CellY(30), 0};
   const Proposal p = planner.Plan(g, robot);
   ASSERT_EQ(p.outcome, Outcome::kTarget);
-  ASSERT_GT(p.target()->target_x, g.CellX(120)) << p.reason;
+  ASSERT_GT(Target(p).target_x, g.CellX(120)) << p.reason;
   const Rect completed{g.CellX(110), -100, 100, 100};
   const Proposal q = planner.Plan(g, robot, std::nullopt, {completed});
   ASSERT_EQ(q.outcome, Outcome::kTarget) << q.reason;
-  EXPECT_LT(q.target()->target_x, g.CellX(40)) << q.reason;
+  EXPECT_LT(Target(q).target_x, g.CellX(40)) << q.reason;
   EXPECT_EQ(q.reason.find("kept"), std::string::npos) << q.reason;
   for (const Frontier& f : q.frontiers) {
     for (const int c : f.cells) EXPECT_FALSE(completed.Contains(g.CellX(c % g.width), g.CellY(c / g.width)));
@@ -339,7 +347,7 @@ TEST(FrontierPlanner, ARegionKeepsOnlyItsFrontiersAndSaysWhenItHasNone) {
   const Rect east{g.CellX(100), 0, 100, 100};
   const Proposal p = planner.Plan(g, robot, east);
   ASSERT_EQ(p.outcome, Outcome::kTarget);
-  EXPECT_GT(p.target()->target_x, g.CellX(100));
+  EXPECT_GT(Target(p).target_x, g.CellX(100));
   EXPECT_EQ(p.frontiers.size(), 1u);
   const Rect middle{g.CellX(50), 0, g.CellX(110), 100};
   const Proposal none = planner.Plan(g, robot, middle);
