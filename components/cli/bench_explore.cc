@@ -84,6 +84,10 @@ std::string ShellQuote(const std::string& s) {
 }
 
 // A name usable in file names (plan names come from files).
+// A plan's name on a chart: a HouseExpo plan is named by its 32-character hash, which would shrink a
+// chart's labels to nothing; its first 8 characters tell plans apart.
+std::string ChartName(const std::string& plan) { return plan.size() > 20 ? plan.substr(0, 8) + ".." : plan; }
+
 std::string Slug(const std::string& s) {
   std::string out;
   for (const char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
@@ -172,7 +176,7 @@ std::vector<const bench::RunRecord*> Finished(const std::vector<bench::RunRecord
 sim::RgbImage CoverageChart(const std::string& plan, const std::vector<std::string>& methods,
                             const std::vector<bench::RunRecord>& runs) {
   plot::LineChart chart;
-  chart.title = plan + ": coverage over time (mean over runs)";
+  chart.title = ChartName(plan) + ": coverage over time (mean over runs)";
   chart.x_label = "sim time (s)";
   chart.y_label = "coverage";
   for (const auto& method : methods) {
@@ -203,7 +207,7 @@ sim::RgbImage CoverageChart(const std::string& plan, const std::vector<std::stri
 sim::RgbImage PgoChart(const std::string& plan, const std::vector<std::string>& methods,
                        const std::vector<bench::RunRecord>& runs) {
   plot::LineChart chart;
-  chart.title = plan + ": PGO time over explored area";
+  chart.title = ChartName(plan) + ": PGO time over explored area";
   chart.x_label = "explored area (m^2)";
   chart.y_label = "optimization (ms, mean of 25)";
   for (const auto& method : methods) {
@@ -271,14 +275,18 @@ std::optional<sim::RgbImage> Overlays(const std::string& plan, const std::vector
 // Bars per metric: groups the plans, bars the methods, error bars the std.
 sim::RgbImage Bars(const json& summary, const std::vector<std::string>& plans,
                    const std::vector<std::string>& methods) {
-  const std::vector<std::pair<std::string, std::string>> metrics = {
-      {"keyframes", "keyframes (final)"}, {"submaps", "submaps"}, {"pgo_time_mean_ms", "mean PGO time (ms)"},
-      {"duration_s", "duration (s)"},     {"miou", "mIoU"},       {"mdte_m", "mDTE (m)"}};
+  const std::vector<std::pair<std::string, std::string>> metrics = {{"keyframes", "keyframes (final)"},
+                                                                    {"submaps", "submaps"},
+                                                                    {"pgo_time_mean_ms", "mean PGO time (ms)"},
+                                                                    {"pgo_cpu_time_mean_ms", "mean PGO CPU time (ms)"},
+                                                                    {"duration_s", "duration (s)"},
+                                                                    {"miou", "mIoU"},
+                                                                    {"mdte_m", "mDTE (m)"}};
   std::vector<sim::RgbImage> panels;
   for (const auto& [metric, title] : metrics) {
     plot::BarChart chart;
     chart.title = title;
-    chart.groups = plans;
+    for (const auto& plan : plans) chart.groups.push_back(ChartName(plan));
     for (const auto& method : methods) {
       plot::BarSeries s;
       s.label = method;

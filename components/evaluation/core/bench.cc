@@ -25,6 +25,7 @@ const std::map<std::string, Presentation>& Presentations() {
       {"keyframes_final", {"keyframes final", "%.0f"}},
       {"submaps", {"submaps", "%.0f"}},
       {"pgo_time_mean_ms", {"PGO time mean (ms)", "%.2f"}},
+      {"pgo_cpu_time_mean_ms", {"PGO CPU time mean (ms)", "%.2f"}},
       {"pgo_runs", {"PGO runs", "%.0f"}},
       {"duration_s", {"duration (s, sim)", "%.0f"}},
       {"wall_s", {"wall time (s)", "%.0f"}},
@@ -95,6 +96,22 @@ std::vector<std::string> Ordered(const std::set<std::string>& methods) {
   return out;
 }
 
+// The plans of a summary in the command's order ("plan_order"; by name in a summary without it).
+std::vector<std::string> PlanOrder(const json& summary) {
+  std::vector<std::string> out;
+  const json& plans = summary.at("plans");
+  if (summary.contains("plan_order")) {
+    for (const auto& p : summary["plan_order"]) {
+      if (plans.contains(p.get<std::string>())) out.push_back(p.get<std::string>());
+    }
+  }
+  for (const auto& [plan, p] : plans.items()) {
+    (void)p;
+    if (std::find(out.begin(), out.end(), plan) == out.end()) out.push_back(plan);
+  }
+  return out;
+}
+
 }  // namespace
 
 const std::vector<std::string>& SummaryMetrics() {
@@ -103,6 +120,7 @@ const std::vector<std::string>& SummaryMetrics() {
                                              "keyframes_final",
                                              "submaps",
                                              "pgo_time_mean_ms",
+                                             "pgo_cpu_time_mean_ms",
                                              "pgo_runs",
                                              "duration_s",
                                              "wall_s",
@@ -124,6 +142,7 @@ const std::vector<Target>& Targets() {
       {"keyframes", Target::kRelativeAtMost, -0.85, "-85%"},
       {"submaps", Target::kRelativeAtMost, -0.50, "-32...-50%"},
       {"pgo_time_mean_ms", Target::kRelativeAtMost, -0.80, "-78...-80%"},
+      {"pgo_cpu_time_mean_ms", Target::kRelativeAtMost, -0.80, "-78...-80% (its wall time)"},
       {"duration_s", Target::kRelativeAtMost, -0.15, "-10...-15%"},
       {"miou", Target::kDifferenceAtLeast, -0.02, "about the baseline's"},
       {"mdte_m", Target::kDifferenceAtMost, 0.02, "within 2 cm"},
@@ -147,8 +166,10 @@ json Summarize(const std::vector<RunRecord>& runs) {
   std::map<std::string, std::map<std::string, std::vector<const RunRecord*>>> by;
   std::set<std::string> methods;
   std::set<std::int64_t> seeds;
+  std::vector<std::string> order;  // plans as the runs first name them (the command's order)
   int failed = 0;
   for (const auto& r : runs) {
+    if (by.count(r.plan) == 0) order.push_back(r.plan);
     by[r.plan][r.method].push_back(&r);
     methods.insert(r.method);
     seeds.insert(r.seed);
@@ -208,6 +229,7 @@ json Summarize(const std::vector<RunRecord>& runs) {
     plans[plan] = p;
   }
   return json{{"plans", plans},
+              {"plan_order", order},
               {"methods", Ordered(methods)},
               {"seeds", std::vector<std::int64_t>(seeds.begin(), seeds.end())},
               {"runs", runs.size()},
@@ -218,7 +240,8 @@ std::string SummaryCsv(const json& summary) {
   std::ostringstream out;
   out << "plan,method,metric,mean,std,n\n";
   auto num = [](const json& v) { return v.is_number() ? Format("%.6g", v.get<double>()) : std::string(); };
-  for (const auto& [plan, p] : summary.at("plans").items()) {
+  for (const std::string& plan : PlanOrder(summary)) {
+    const json& p = summary["plans"][plan];
     // Plan names come from file names: quote them when they need it.
     std::string name = plan;
     if (name.find_first_of(",\"\n") != std::string::npos) {
@@ -252,15 +275,16 @@ std::string ReportMarkdown(const json& summary, const ReportInputs& inputs) {
       << summary["seeds"].dump() << ". Each cell: mean ± std over the runs that finished "
       << "(n). R-ALC vs ALCv2: the relative change of the means (mIoU, mDTE: the difference). Targets from "
       << "issue #9; the paper's numbers from its figure.\n\n";
-  const std::vector<std::string> shown = {"keyframes",     "submaps",        "pgo_time_mean_ms", "duration_s",
-                                          "miou",          "mdte_m",         "coverage",         "ate_m",
-                                          "loop_closures", "false_closures", "collisions",       "wall_s"};
+  const std::vector<std::string> shown = {
+      "keyframes", "submaps", "pgo_time_mean_ms", "pgo_cpu_time_mean_ms", "duration_s", "miou",  "mdte_m",
+      "coverage",  "ate_m",   "loop_closures",    "false_closures",       "collisions", "wall_s"};
   std::vector<std::string> methods;
   for (const auto& m : summary["methods"]) methods.push_back(m.get<std::string>());
   std::map<std::string, const Target*> targets;
   for (const Target& t : Targets()) targets[t.metric] = &t;
 
-  for (const auto& [plan, p] : summary.at("plans").items()) {
+  for (const std::string& plan : PlanOrder(summary)) {
+    const json& p = summary["plans"][plan];
     out << "## " << plan << "\n\n| metric |";
     for (const auto& m : methods) out << " " << m << " |";
     const bool versus = p.contains("ralc_vs_alcv2");

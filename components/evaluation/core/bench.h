@@ -47,16 +47,17 @@ nlohmann::json Stat(const std::vector<double>& values);
 //                     "ralc_vs_alcv2": {METRIC: relative change},      (both methods present, alcv2 mean != 0)
 //                     "ralc_minus_alcv2": {METRIC: difference},
 //                     "targets": {METRIC: {"kind", "bound", "value", "met", "missed_by", "paper"}}}},
-//    "methods": [...], "seeds": [...], "runs": N, "failed": K}
+//    "plan_order": [PLAN, ...] (as the runs first name them), "methods": [...], "seeds": [...],
+//    "runs": N, "failed": K}
 // Failed runs count under "failed" and in "runs", never in the statistics. A metric a run does not have
 // (or has as a non-number) is left out of that metric's statistics only.
 nlohmann::json Summarize(const std::vector<RunRecord>& runs);
 
-// summary.csv: plan,method,metric,mean,std,n (the methods' statistics, then per plan the rows
+// summary.csv: plan,method,metric,mean,std,n, plans in "plan_order" (the methods' statistics, then per plan the rows
 // "ralc_vs_alcv2" and "ralc_minus_alcv2" with the value in `mean`, and "failed" with its count).
 std::string SummaryCsv(const nlohmann::json& summary);
 
-// report.md: per plan the table of every method next to the paper's numbers, the targets met or missed
+// report.md: per plan ("plan_order") the table of every method next to the paper's numbers, the targets met or missed
 // (by how much), the failed runs with their reasons, and the figures (paths relative to the report).
 struct ReportInputs {
   std::string command;               // the command that made the benchmark

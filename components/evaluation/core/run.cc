@@ -188,7 +188,12 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) 
       for (const auto& [reason, count] : pg->at("rejected").items()) rejected += count.get<double>();
       m["closures_rejected"] = rejected;
       m["pgo_runs"] = pg->at("optimizations").get<double>();
-      if (m["pgo_runs"] > 0) m["pgo_time_mean_ms"] = 1e3 * pg->at("total_optimization_s").get<double>() / m["pgo_runs"];
+      if (m["pgo_runs"] > 0) {
+        m["pgo_time_mean_ms"] = 1e3 * pg->at("total_optimization_s").get<double>() / m["pgo_runs"];
+        if (pg->contains("total_optimization_cpu_s")) {
+          m["pgo_cpu_time_mean_ms"] = 1e3 * pg->at("total_optimization_cpu_s").get<double>() / m["pgo_runs"];
+        }
+      }
       m["keyframes_created"] = pg->at("keyframes").get<double>();
       // keyframes.csv holds every keyframe (marginalized ones through their anchors): the graph's own
       // count at the end is the report's.

@@ -154,5 +154,33 @@ TEST(BenchReport, TablesNextToThePaperWithMissesAndFailures) {
   EXPECT_NE(md.find("![figures/bars.png](figures/bars.png)"), std::string::npos);
 }
 
+TEST(BenchReport, PlansFollowTheCommandsOrderNotTheirNames) {
+  const json s = Summarize({MakeRun("zeta", "ralc", 1, 50, 0.9, 800), MakeRun("alpha", "ralc", 1, 60, 0.9, 900),
+                            MakeRun("zeta", "alcv2", 1, 900, 0.9, 900)});
+  EXPECT_EQ(s["plan_order"], json({"zeta", "alpha"}));
+  const std::string md = ReportMarkdown(s, {});
+  ASSERT_NE(md.find("## zeta"), std::string::npos);
+  ASSERT_NE(md.find("## alpha"), std::string::npos);
+  EXPECT_LT(md.find("## zeta"), md.find("## alpha"));
+  const std::string csv = SummaryCsv(s);
+  EXPECT_LT(csv.find("zeta,"), csv.find("alpha,"));
+  // A summary without the order (an older summary.json): by name, nothing lost.
+  json old = s;
+  old.erase("plan_order");
+  const std::string by_name = ReportMarkdown(old, {});
+  EXPECT_LT(by_name.find("## alpha"), by_name.find("## zeta"));
+}
+
+// The PGO CPU time is compared like the wall time.
+TEST(BenchSummary, PgoCpuTimeHasItsTarget) {
+  RunRecord a = MakeRun("home", "ralc", 1, 50, 0.9, 800), b = MakeRun("home", "alcv2", 1, 1000, 0.9, 1000);
+  a.metrics["pgo_cpu_time_mean_ms"] = 1.0;
+  b.metrics["pgo_cpu_time_mean_ms"] = 4.0;
+  const json t = Summarize({a, b})["plans"]["home"]["targets"]["pgo_cpu_time_mean_ms"];
+  EXPECT_NEAR(t["value"].get<double>(), -0.75, 1e-12);
+  EXPECT_FALSE(t["met"].get<bool>());
+  EXPECT_NEAR(t["missed_by"].get<double>(), 0.05, 1e-12);
+}
+
 }  // namespace
 }  // namespace ralc::evaluation::bench

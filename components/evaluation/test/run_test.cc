@@ -65,7 +65,7 @@ TEST(EvaluateRun, ScoresAPerfectRunAsPerfect) {
   WriteTrajectories(ref, 0.0);
   std::ofstream(run + "/pose_graph.json")
       << R"({"keyframes": 13, "candidates_tried": 5, "rejected": {"few_inliers": 2, "weak": 1},
-             "optimizations": 2, "total_optimization_s": 0.004,
+             "optimizations": 2, "total_optimization_s": 0.004, "total_optimization_cpu_s": 0.003,
              "closures": [{"from": 0, "to": 12, "from_stamp_ns": 0, "to_stamp_ns": 1200000000,
                            "x": 3.0, "y": 0.01, "theta": 0.0},
                           {"from": 2, "to": 10, "from_stamp_ns": 200000000, "to_stamp_ns": 1000000000,
@@ -87,6 +87,7 @@ TEST(EvaluateRun, ScoresAPerfectRunAsPerfect) {
   EXPECT_NEAR(m.at("max_closure_error_m"), 0.5, 1e-9);
   EXPECT_EQ(m.at("closures_rejected"), 3);
   EXPECT_NEAR(m.at("pgo_time_mean_ms"), 2.0, 1e-9);
+  EXPECT_NEAR(m.at("pgo_cpu_time_mean_ms"), 1.5, 1e-9);
   EXPECT_EQ(m.at("submaps"), 3);
   EXPECT_NEAR(m.at("map_on_walls"), 1.0, 1e-9);
   EXPECT_NEAR(m.at("coverage"), 1.0, 1e-9);

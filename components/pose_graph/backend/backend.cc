@@ -95,6 +95,7 @@ OptimizationReport Backend::Optimize() {
   ++stats_.optimizations;
   stats_.last_optimization_s = r.time_s;
   stats_.total_optimization_s += r.time_s;
+  stats_.total_optimization_cpu_s += r.cpu_time_s;
   stats_.last_chi2 = r.chi2_final;
   stats_.last_iterations = r.iterations;
   since_optimization_ = 0;

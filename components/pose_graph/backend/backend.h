@@ -109,6 +109,7 @@ struct BackendStats {
   std::uint64_t optimizations = 0;
   double last_optimization_s = 0;
   double total_optimization_s = 0;
+  double total_optimization_cpu_s = 0;  // the solving thread's CPU time (load-independent)
   double last_chi2 = 0;
   int last_iterations = 0;
   std::uint64_t marginalized = 0;

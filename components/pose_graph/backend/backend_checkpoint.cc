@@ -88,6 +88,7 @@ void ForEachStat(Stats& s, F&& f) {
   f("optimizations", s.optimizations);
   f("last_optimization_s", s.last_optimization_s);
   f("total_optimization_s", s.total_optimization_s);
+  f("total_optimization_cpu_s", s.total_optimization_cpu_s);
   f("last_chi2", s.last_chi2);
   f("last_iterations", s.last_iterations);
   f("marginalized", s.marginalized);

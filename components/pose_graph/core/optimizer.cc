@@ -112,7 +112,7 @@ BuiltProblem Build(const PoseGraph& graph) {
 }  // namespace
 
 OptimizationReport Optimize(PoseGraph& graph, const OptimizerOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const SolveStart t0;
   OptimizationReport report;
   report.chi2_initial = graph.Chi2();
   BuiltProblem built = Build(graph);

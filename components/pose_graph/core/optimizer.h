@@ -37,7 +37,8 @@ struct OptimizationReport {
   int iterations = 0;
   double chi2_initial = 0;
   double chi2_final = 0;
-  double time_s = 0;  // the solve (problem set-up included), not file parsing
+  double time_s = 0;      // the solve (problem set-up included), not file parsing; wall clock
+  double cpu_time_s = 0;  // the same on the solving thread's CPU clock (load-independent)
   bool converged = false;
   std::string message;
   std::string details;  // the solver's full report (per-iteration costs, time split), when asked for

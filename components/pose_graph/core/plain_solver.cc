@@ -12,7 +12,7 @@
 namespace ralc::pose_graph {
 
 OptimizationReport OptimizePlain(PoseGraph& graph) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const SolveStart t0;
   OptimizationReport report;
   report.chi2_initial = graph.Chi2();
   std::unordered_map<NodeId, std::array<double, 3>> blocks;

@@ -4,6 +4,7 @@
 // `ralc bench pgo` reports both the same way). `graph` must already hold the solved poses.
 
 #include <ceres/ceres.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -12,9 +13,22 @@
 
 namespace ralc::pose_graph {
 
-inline void FinishReport(const ceres::Solver::Summary& summary, const PoseGraph& graph,
-                         std::chrono::steady_clock::time_point start, OptimizationReport& report,
-                         bool want_details = false) {
+// CPU time of the calling thread (the solver runs on it with num_threads 1): unlike the wall clock, it
+// does not grow when other processes share the cores.
+inline double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// When a solve started, on both clocks.
+struct SolveStart {
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  double cpu_s = ThreadCpuSeconds();
+};
+
+inline void FinishReport(const ceres::Solver::Summary& summary, const PoseGraph& graph, const SolveStart& start,
+                         OptimizationReport& report, bool want_details = false) {
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.message = summary.message;
@@ -30,7 +44,8 @@ inline void FinishReport(const ceres::Solver::Summary& summary, const PoseGraph&
     report.details += summary.FullReport();
   }
   report.chi2_final = graph.Chi2();
-  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start.wall).count();
+  report.cpu_time_s = ThreadCpuSeconds() - start.cpu_s;
 }
 
 }  // namespace ralc::pose_graph

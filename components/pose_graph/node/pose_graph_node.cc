@@ -159,6 +159,7 @@ void PoseGraphNode::WriteReport() const {
                                    {"redundant", s.rejected_redundant}}},
                                  {"optimizations", s.optimizations},
                                  {"total_optimization_s", s.total_optimization_s},
+                                 {"total_optimization_cpu_s", s.total_optimization_cpu_s},
                                  {"marginalized", s.marginalized},
                                  {"marginalizations", marginalizations_},
                                  {"optimization_log_columns", {"t_s", "nodes", "ms"}},

@@ -285,6 +285,7 @@ TEST(BackendCheckpoint, ARestoredBackEndGoesOnExactlyAsTheOriginal) {
     b.Snapshot(&s);
     s.mutable_stats()->erase("last_optimization_s");
     s.mutable_stats()->erase("total_optimization_s");
+    s.mutable_stats()->erase("total_optimization_cpu_s");
     return s;
   };
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(comparable(original), comparable(restored)));

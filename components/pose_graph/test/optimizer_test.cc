@@ -41,6 +41,8 @@ TEST(Optimizer, ConsistentTriangleConvergesToItsExactSolution) {
   EXPECT_TRUE(r.converged) << r.message;
   EXPECT_LE(r.iterations, 10);
   EXPECT_GT(r.time_s, 0.0);
+  EXPECT_GT(r.cpu_time_s, 0.0);
+  EXPECT_LE(r.cpu_time_s, r.time_s + 1e-3) << "one thread's CPU time cannot exceed the wall time";
 }
 
 TEST(Optimizer, ConflictingMeasurementsMeetAtTheWeightedMean) {
