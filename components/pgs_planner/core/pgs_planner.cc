@@ -15,9 +15,14 @@ double Dist(const Point& a, const Point& b) { return std::hypot(a.x - b.x, a.y -
 void PgsPlanner::Start(const std::vector<Point>& keyframes, const Point& robot) {
   hull_.clear();
   tour_.clear();
+  tour_vertex_.clear();
+  closed_.clear();
   skipped_.clear();
   next_ = 0;
   reached_ = 0;
+  return_from_ = 0;
+  trimmed_ = false;
+  return_skipped_ = 0;
   for (const Point& v : QuickHull(keyframes)) {
     if (!hull_.empty() && Dist(v, hull_.back()) < options_.min_vertex_spacing_m) continue;
     hull_.push_back(v);
@@ -44,18 +49,52 @@ void PgsPlanner::Start(const std::vector<Point>& keyframes, const Point& robot) 
     if (Dist(hull_[i], robot) < Dist(hull_[start], robot)) start = i;
   }
   const std::size_t n = hull_.size();
+  closed_.assign(n, false);
+  auto add = [&](std::size_t vertex) {
+    tour_.push_back(hull_[vertex]);
+    tour_vertex_.push_back(vertex);
+  };
   // The hull is counter-clockwise: clockwise is backwards through it.
-  tour_.push_back(hull_[start]);
-  if (n == 1) return;
-  if (!options_.closed_loops) {
+  add(start);
+  if (n > 1 && !options_.closed_loops) {
     // Clockwise to the last vertex before the start, counter-clockwise back along the same edges.
-    for (std::size_t k = 1; k < n; ++k) tour_.push_back(hull_[(start + n - k) % n]);
-    for (std::size_t k = 2; k <= n; ++k) tour_.push_back(hull_[(start + k) % n]);
-    return;
+    for (std::size_t k = 1; k < n; ++k) add((start + n - k) % n);
+    return_from_ = tour_.size();
+    for (std::size_t k = 2; k <= n; ++k) add((start + k) % n);
+  } else if (n > 1) {
+    for (std::size_t k = 1; k <= n; ++k) add((start + n - k % n) % n);  // clockwise, back to start
+    return_from_ = tour_.size();
+    // (a segment: there and back is both directions)
+    if (n > 2) {
+      for (std::size_t k = 1; k <= n; ++k) add((start + k) % n);  // counter-clockwise, back to start
+    }
   }
-  for (std::size_t k = 1; k <= n; ++k) tour_.push_back(hull_[(start + n - k % n) % n]);  // clockwise, back to start
-  if (n == 2) return;  // a segment: there and back is both directions
-  for (std::size_t k = 1; k <= n; ++k) tour_.push_back(hull_[(start + k) % n]);  // counter-clockwise, back to start
+  if (return_from_ == 0) return_from_ = tour_.size();
+}
+
+void PgsPlanner::LoopClosed(const Point& where) {
+  if (done() || trimmed_) return;
+  for (std::size_t i = 0; i < hull_.size(); ++i) {
+    if (Dist(hull_[i], where) <= options_.closure_radius_m) closed_[i] = true;
+  }
+}
+
+void PgsPlanner::TrimReturnLap() {
+  if (!options_.slam_aware_return || trimmed_ || next_ != return_from_) return;
+  trimmed_ = true;
+  std::vector<Point> tour(tour_.begin(), tour_.begin() + static_cast<std::ptrdiff_t>(return_from_));
+  std::vector<std::size_t> vertex(tour_vertex_.begin(),
+                                  tour_vertex_.begin() + static_cast<std::ptrdiff_t>(return_from_));
+  for (std::size_t i = return_from_; i < tour_.size(); ++i) {
+    if (closed_[tour_vertex_[i]]) {
+      ++return_skipped_;
+      continue;
+    }
+    tour.push_back(tour_[i]);
+    vertex.push_back(tour_vertex_[i]);
+  }
+  tour_ = std::move(tour);
+  tour_vertex_ = std::move(vertex);
 }
 
 std::optional<Waypoint> PgsPlanner::Current() const {
@@ -73,12 +112,14 @@ void PgsPlanner::Reached() {
   if (done()) return;
   ++reached_;
   ++next_;
+  TrimReturnLap();
 }
 
 void PgsPlanner::Unreachable(const std::string& reason) {
   if (done()) return;
   skipped_.push_back({next_, tour_[next_], reason});
   ++next_;
+  TrimReturnLap();
 }
 
 }  // namespace ralc::pgs_planner

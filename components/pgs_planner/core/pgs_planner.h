@@ -32,6 +32,12 @@ struct PgsOptions {
   // same way (2n-1 waypoints): every vertex still passed facing both ways, the edge closing the loop not
   // driven (a quarter less travel on a square). Measured in docs/exploration.md.
   bool closed_loops = true;
+  // SLAM-aware return lap (our extension, off by default: the paper drives both laps in full). After the
+  // first (clockwise) lap, the return lap visits only the vertices near which that lap closed no loop
+  // (LoopClosed within closure_radius_m); where every vertex got one, the tour ends with the first lap.
+  // Measured in docs/results.md.
+  bool slam_aware_return = false;
+  double closure_radius_m = 1.0;
 };
 
 struct Waypoint {
@@ -59,17 +65,29 @@ class PgsPlanner {
   // The current waypoint was reached, or cannot be: on to the next.
   void Reached();
   void Unreachable(const std::string& reason);
+  // A loop closure was accepted for a keyframe made during this tour, at `where` (map frame). Marks the
+  // hull vertices within closure_radius_m as closed (slam_aware_return uses it; harmless otherwise).
+  void LoopClosed(const Point& where);
 
   bool done() const { return next_ >= tour_.size(); }
   const std::vector<Point>& hull() const { return hull_; }  // counter-clockwise, after merging
   const std::vector<Point>& tour() const { return tour_; }
   const std::vector<Skipped>& skipped() const { return skipped_; }
   std::size_t reached() const { return reached_; }
+  // Return-lap waypoints left out because the first lap closed a loop there (slam_aware_return).
+  std::size_t return_skipped() const { return return_skipped_; }
 
  private:
+  void TrimReturnLap();
+
   PgsOptions options_;
   std::vector<Point> hull_;
   std::vector<Point> tour_;
+  std::vector<std::size_t> tour_vertex_;  // the hull vertex of each waypoint
+  std::vector<bool> closed_;              // per hull vertex: a loop closed near it during the tour
+  std::size_t return_from_ = 0;           // the first waypoint of the return lap (tour_.size(): none)
+  bool trimmed_ = false;
+  std::size_t return_skipped_ = 0;
   std::size_t next_ = 0;
   std::size_t reached_ = 0;
   std::vector<Skipped> skipped_;

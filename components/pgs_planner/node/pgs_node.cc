@@ -1,5 +1,6 @@
 #include "components/pgs_planner/node/pgs_node.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "components/common/core/topics.h"
@@ -18,7 +19,13 @@ const common::config::Schema<PgsNodeOptions>& PgsNodeOptions::Schema() {
                                       common::config::Range<int>{0, 1000})
                                .Field("closed_loops", &PgsOptions::closed_loops,
                                       "true: clockwise round, then counter-clockwise round (2n+1 waypoints); "
-                                      "false: clockwise through every vertex and back the same way (2n-1)");
+                                      "false: clockwise through every vertex and back the same way (2n-1)")
+                               .Field("slam_aware_return", &PgsOptions::slam_aware_return,
+                                      "the return lap only visits the vertices near which the first lap closed no "
+                                      "loop (our extension; false: both laps in full, as in the paper)")
+                               .Field("closure_radius_m", &PgsOptions::closure_radius_m,
+                                      "a loop closed this near a hull vertex counts for it (slam_aware_return)",
+                                      common::config::Range<double>{0, 10});
   static const auto schema = common::config::Schema<PgsNodeOptions>().Nested("tour", &PgsNodeOptions::tour, tour,
                                                                              "the hull tour (core/pgs_planner.h)");
   return schema;
@@ -32,7 +39,21 @@ PgsNode::PgsNode(runtime::NodeContext& ctx, const PgsNodeOptions& options)
   graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
     pose_.OnPoseGraph(m);
     keyframes_.clear();
-    for (const auto& n : m.nodes()) keyframes_.push_back({n.T_map_base().x(), n.T_map_base().y()});
+    std::map<std::uint64_t, Point> at;
+    for (const auto& n : m.nodes()) {
+      keyframes_.push_back({n.T_map_base().x(), n.T_map_base().y()});
+      at[n.id()] = keyframes_.back();
+      newest_id_ = std::max(newest_id_, n.id());
+    }
+    // Loops the tour in progress closed: those of keyframes made since it started (the planner marks
+    // the hull vertices near them; a closure seen again marks nothing new).
+    if (!tour_ || planner_.done()) return;
+    for (const auto& e : m.edges()) {
+      if (e.kind() != ralc_msgs::EDGE_LOOP_CLOSURE) continue;
+      const std::uint64_t newer = std::max(e.from_id(), e.to_id());
+      const auto it = at.find(newer);
+      if (newer > tour_start_id_ && it != at.end()) planner_.LoopClosed(it->second);
+    }
   });
   regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(
       topics::kRegions, [this](const ralc_msgs::RegionArray& m) { regions_ = region_manager::RegionsFromMsg(m); });
@@ -97,6 +118,7 @@ void PgsNode::OnState(const ralc_msgs::ExplorationState& m) {
       return;
     }
     planner_.Start(points, {robot->x, robot->y});
+    tour_start_id_ = newest_id_;
     tour_ = key;
     goal_id_ = 0;
     ++tours_;
@@ -120,8 +142,13 @@ void PgsNode::OnState(const ralc_msgs::ExplorationState& m) {
   } else {
     p.valid(false);
     p.done(true);
-    p.reason("tour done: " + std::to_string(planner_.reached()) + " of " + std::to_string(planner_.tour().size()) +
-             " waypoints reached, " + std::to_string(planner_.skipped().size()) + " skipped");
+    std::string reason = "tour done: " + std::to_string(planner_.reached()) + " of " +
+                         std::to_string(planner_.tour().size()) + " waypoints reached, " +
+                         std::to_string(planner_.skipped().size()) + " skipped";
+    if (options_.tour.slam_aware_return) {
+      reason += ", " + std::to_string(planner_.return_skipped()) + " left off the return lap (loops closed there)";
+    }
+    p.reason(reason);
   }
   proposal_pub_->Write(p);
 }

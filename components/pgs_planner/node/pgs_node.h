@@ -43,6 +43,8 @@ class PgsNode : public runtime::Node {
   std::map<std::uint32_t, region_manager::RegionView> regions_;
   std::optional<std::pair<int, std::uint32_t>> tour_;  // (phase, region) of the tour in progress
   std::uint64_t goal_id_ = 0;                          // the explorer's goal at the current waypoint
+  std::uint64_t newest_id_ = 0;                        // the newest keyframe id seen
+  std::uint64_t tour_start_id_ = 0;                    // the newest keyframe id when the tour started
   std::uint32_t last_cycle_ = 0;
   std::uint64_t seq_ = 0, tours_ = 0, reached_ = 0, skipped_ = 0;
   std::unique_ptr<dds::Publisher<ralc_msgs::PlannerProposal>> proposal_pub_;

@@ -165,6 +165,69 @@ TEST(PgsPlanner, WithoutClosedLoopsGoesRoundClockwiseAndBackTheSameWay) {
   EXPECT_DOUBLE_EQ(open, 22.0);  // the edge (4,3)-(4,0) not driven, either way
 }
 
+// SLAM-aware return lap: the counter-clockwise lap visits only the vertices where the clockwise one
+// closed no loop; loops closed everywhere end the tour with the first lap; off, both laps in full.
+TEST(PgsPlanner, TheSlamAwareReturnLapVisitsOnlyWhereTheFirstLapClosedNoLoop) {
+  const std::vector<Point> kf = {{0, 0}, {4, 0}, {4, 3}, {0, 3}, {2, 1.5}};
+  PgsOptions o;
+  o.slam_aware_return = true;
+  PgsPlanner pgs(o);
+  pgs.Start(kf, Point{3.5, -0.3});
+  ASSERT_EQ(pgs.tour().size(), 9u) << "planned in full: what the first lap closes is not known yet";
+  // Lap 1: (4,0) (0,0) (0,3) (4,3) (4,0). Loops closed 0.5 m from (0,0) and at (4,3), 1.5 m from (0,3).
+  pgs.Reached();
+  pgs.LoopClosed({0.3, 0.4});
+  pgs.Reached();
+  pgs.LoopClosed({1.5, 3.0});  // 1.5 m from (0,3), 2.5 m from (4,3): neither
+  pgs.Reached();
+  pgs.LoopClosed({4.0, 2.2});
+  pgs.Reached();
+  ASSERT_EQ(pgs.tour().size(), 9u);
+  pgs.Reached();  // back at the start: the return lap is trimmed now
+  // Return lap was (4,3) (0,3) (0,0) (4,0): (4,3) and (0,0) closed, the start (4,0) not.
+  ASSERT_EQ(pgs.tour().size(), 7u);
+  EXPECT_EQ(pgs.return_skipped(), 2u);
+  ASSERT_TRUE(pgs.Current());
+  EXPECT_EQ(pgs.Current()->position.x, 0);
+  EXPECT_EQ(pgs.Current()->position.y, 3);
+  pgs.LoopClosed({4, 0});  // too late: the return lap is fixed once it starts
+  pgs.Reached();
+  EXPECT_EQ(pgs.Current()->position.x, 4);
+  EXPECT_EQ(pgs.Current()->position.y, 0);
+  pgs.Reached();
+  EXPECT_TRUE(pgs.done());
+  EXPECT_EQ(pgs.reached(), 7u);
+  EXPECT_TRUE(pgs.skipped().empty()) << "skipped() is for unreachable vertices";
+
+  // Loops closed at every vertex: the tour ends with the first lap.
+  PgsPlanner all(o);
+  all.Start(kf, Point{3.5, -0.3});
+  for (const Point& v : all.hull()) all.LoopClosed(v);
+  for (int i = 0; i < 5; ++i) all.Reached();
+  EXPECT_TRUE(all.done());
+  EXPECT_EQ(all.return_skipped(), 4u);
+
+  // Off (the default): closures change nothing.
+  PgsPlanner plain;
+  plain.Start(kf, Point{3.5, -0.3});
+  for (const Point& v : plain.hull()) plain.LoopClosed(v);
+  int steps = 0;
+  while (!plain.done()) plain.Reached(), ++steps;
+  EXPECT_EQ(steps, 9);
+
+  // The open tour's return lap the same way: (4,0) (0,0) (0,3) (4,3) | (0,3) (0,0) (4,0).
+  PgsOptions open = o;
+  open.closed_loops = false;
+  PgsPlanner back(open);
+  back.Start(kf, Point{3.5, -0.3});
+  ASSERT_EQ(back.tour().size(), 7u);
+  back.LoopClosed({0, 3});
+  for (int i = 0; i < 4; ++i) back.Reached();
+  ASSERT_EQ(back.tour().size(), 6u);
+  EXPECT_EQ(back.Current()->position.x, 0);
+  EXPECT_EQ(back.Current()->position.y, 0);
+}
+
 TEST(PgsPlanner, MergesCloseVerticesAndHandlesLinesAndNothing) {
   PgsPlanner pgs;
   pgs.Start({}, Point{});
