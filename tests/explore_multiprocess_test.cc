@@ -25,10 +25,11 @@ TEST(Explore, TwoRoomsEndToEndAsProcesses) {
   TempDir dir;
   const auto shm_before = ralc::testing::ShmFiles();
   const std::string out = dir.path() + "/run";
-  const auto r = ralc::testing::Run(Bin("ralc"),
-                                    {"explore", "--plan", "two_rooms", "--seed", "1", "--lockstep", "--timeout", "600",
-                                     "--out", out, "--domain", std::to_string(TestDomain(0))},
-                                    240);
+  const auto r =
+      ralc::testing::Run(Bin("ralc"),
+                         {"explore", "--plan", "two_rooms", "--method", "frontier", "--seed", "1", "--lockstep",
+                          "--timeout", "600", "--out", out, "--domain", std::to_string(TestDomain(0))},
+                         240);
   std::printf("%s", r.output.c_str());
   ASSERT_EQ(r.status.code, 0) << r.output;
   for (const char* f : {"metrics.json", "map.pgm", "map.yaml", "map.png", "stack.yaml", "explore.log",
@@ -66,10 +67,11 @@ TEST(Explore, TwoRoomsComposedInOneProcess) {
   TempDir dir;
   const auto shm_before = ralc::testing::ShmFiles();
   const std::string out = dir.path() + "/run";
-  const auto r = ralc::testing::Run(Bin("ralc"),
-                                    {"explore", "--plan", "two_rooms", "--seed", "1", "--lockstep", "--composed",
-                                     "--timeout", "600", "--out", out, "--domain", std::to_string(TestDomain(2))},
-                                    240);
+  const auto r =
+      ralc::testing::Run(Bin("ralc"),
+                         {"explore", "--plan", "two_rooms", "--method", "frontier", "--seed", "1", "--lockstep",
+                          "--composed", "--timeout", "600", "--out", out, "--domain", std::to_string(TestDomain(2))},
+                         240);
   std::printf("%s", r.output.c_str());
   ASSERT_EQ(r.status.code, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/composed.yaml"));
@@ -97,9 +99,9 @@ TEST(Explore, ComposedAndSeparateProcessesAreOneRunOfTheHome) {
   for (const bool composed : {false, true}) {
     const std::string run = dir.path() + (composed ? "/composed" : "/processes");
     std::filesystem::create_directories(run + "/trace");
-    std::vector<std::string> args = {"explore", "--plan",     "home",      "--seed",
-                                     "1",       "--lockstep", "--timeout", "40",
-                                     "--out",   run + "/out", "--domain",  std::to_string(TestDomain(0))};
+    std::vector<std::string> args = {
+        "explore",    "--plan",    "home", "--method", "frontier",   "--seed",   "1",
+        "--lockstep", "--timeout", "40",   "--out",    run + "/out", "--domain", std::to_string(TestDomain(0))};
     if (composed) args.push_back("--composed");
     const auto r = ralc::testing::Run(Bin("ralc"), args, 120, {{"RALC_LOCKSTEP_TRACE", run + "/trace"}});
     ASSERT_TRUE(std::filesystem::exists(run + "/out/ground_truth.csv")) << r.output;
@@ -145,6 +147,12 @@ TEST(Explore, RefusesWhatItCannotDo) {
       {"explore", "--timeout", "-5", "--out", dir.path() + "/x", "--domain", std::to_string(TestDomain(1))}, 30);
   EXPECT_EQ(timeout.status.code, 2) << timeout.output;
   EXPECT_NE(timeout.output.find("--timeout"), std::string::npos) << timeout.output;
+  // Without --method the stack is ALCv2 mode's: an override of a process it lacks names the method.
+  const auto set = ralc::testing::Run(
+      Bin("ralc"),
+      {"explore", "--set", "nothing.x=1", "--out", dir.path() + "/x", "--domain", std::to_string(TestDomain(1))}, 30);
+  EXPECT_EQ(set.status.code, 2) << set.output;
+  EXPECT_NE(set.output.find("no process 'nothing' in a alcv2 run"), std::string::npos) << set.output;
 }
 
 TEST(Explore, RefusesADomainAnotherStackIsRunningOn) {

@@ -37,9 +37,16 @@ namespace {
 namespace fs = std::filesystem;
 namespace topics = common::topics;
 
+// The method that mapped every plan measured well (docs/results.md, 2026-12-18: mIoU 0.869-0.921 on the
+// home, a HouseExpo and six Explore-Bench plans, optimized ATE 3-6% of the odometry's, no false closure),
+// where plain frontier exploration misses mIoU 0.8 on a third of its runs and R-ALC on Explore-Bench's open
+// room (0.714). `--method ralc` keeps a tenth of the keyframes and checkpoints each region; `--method
+// frontier` is the fastest (the home in about 75 s of wall time, against about 240 s).
+constexpr const char* kDefaultMethod = "alcv2";
+
 struct ExploreFlags {
   std::string plan = "home";
-  std::string method = "frontier";
+  std::string method;  // empty: kDefaultMethod (or, with --resume, the checkpoint's)
   std::int64_t seed = 1;
   bool lockstep = false;
   double rtf = 0;  // > 0: free running at this real-time factor instead of lockstep
@@ -247,7 +254,7 @@ int RunExplore(ExploreFlags flags) {
                                  "no checkpoint that verifies in " + flags.resume + "/checkpoints");
       }
       const std::string method = latest->body.explorer().method();
-      if (flags.method != "frontier" && flags.method != method) {
+      if (!flags.method.empty() && flags.method != method) {
         throw common::InputError(flags.resume, "--method",
                                  "'" + flags.method + "' against the checkpoint's '" + method + "'");
       }
@@ -269,6 +276,7 @@ int RunExplore(ExploreFlags flags) {
                   flags.resume.c_str(), latest->path.c_str(), latest->header.region_id(),
                   static_cast<double>(latest->header.stamp_ns()) * 1e-9, method.c_str(), flags.plan.c_str());
     }
+    if (flags.method.empty()) flags.method = kDefaultMethod;
     if (flags.method != "frontier" && flags.method != "ralc" && flags.method != "ralc-nomarg" &&
         flags.method != "alcv2") {
       throw common::InputError("", "--method",
@@ -481,10 +489,12 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--plan", flags->plan,
                   "Built-in plan (home, office, two_rooms) or a map_server .yaml / HouseExpo .json")
       ->capture_default_str();
-  cmd->add_option("--method", flags->method,
-                  "Exploration method: ralc (regions, ALC, PGS, marginalization), ralc-nomarg (without "
-                  "marginalization), alcv2 (ALC + frontier over the whole map, global PGS), frontier (plain)")
-      ->capture_default_str();
+  cmd->add_option(
+      "--method", flags->method,
+      std::string("Exploration method: ralc (regions, ALC, PGS, marginalization, checkpoints), ralc-nomarg "
+                  "(without marginalization), alcv2 (ALC + frontier over the whole map, global PGS), frontier "
+                  "(plain, the fastest). Default: ") +
+          kDefaultMethod + "; with --resume, the checkpoint's");
   cmd->add_option("--seed", flags->seed, "Simulator seed (sensor noise, landmarks)")->capture_default_str();
   auto* lockstep = cmd->add_flag("--lockstep", flags->lockstep,
                                  "Lockstep with the simulator: reproducible, as fast as the slowest process (default)");
