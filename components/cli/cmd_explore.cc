@@ -38,7 +38,7 @@ namespace fs = std::filesystem;
 namespace topics = common::topics;
 
 // The method that mapped every plan measured well (docs/results.md, 2026-12-18: mIoU 0.869-0.921 on the
-// home, a HouseExpo and six Explore-Bench plans, optimized ATE 3-6% of the odometry's, no false closure),
+// home, a HouseExpo and six Explore-Bench plans, optimized ATE 3-10% of the odometry's, no false closure),
 // where plain frontier exploration misses mIoU 0.8 on a third of its runs and R-ALC on Explore-Bench's open
 // room (0.714). `--method ralc` keeps a tenth of the keyframes and checkpoints each region; `--method
 // frontier` is the fastest (the home in about 75 s of wall time, against about 240 s).
