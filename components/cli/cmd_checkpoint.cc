@@ -90,7 +90,7 @@ nlohmann::json Summary(const checkpointer::LoadedCheckpoint& c) {
 int RunList(const std::string& dir_in) {
   const std::string dir = CheckpointsOf(dir_in);
   if (!fs::is_directory(dir)) {
-    std::cerr << "ralc checkpoint list: error: " << dir << ": not a directory" << std::endl;
+    std::fprintf(stderr, "ralc checkpoint list: error: %s: not a directory\n", dir.c_str());
     return common::kExitBadInput;
   }
   const auto entries = CheckpointDir(dir).List();
@@ -122,9 +122,11 @@ int RunInspect(const std::string& target, bool json) {
     if (fs::is_directory(target)) {
       std::vector<CheckpointError> skipped;
       const auto latest = CheckpointDir(CheckpointsOf(target)).LoadLatest(&skipped);
-      for (const auto& s : skipped) std::cerr << "ralc checkpoint inspect: skipped " << s.what() << std::endl;
+      // One write per message: stderr is unbuffered, and a message written in pieces can be split by the
+      // output of stdout where both reach one reader (checkpoint_cli_test once saw it so).
+      for (const auto& s : skipped) std::fprintf(stderr, "ralc checkpoint inspect: skipped %s\n", s.what());
       if (!latest) {
-        std::cerr << "ralc checkpoint inspect: error: " << target << ": no checkpoint that verifies" << std::endl;
+        std::fprintf(stderr, "ralc checkpoint inspect: error: %s: no checkpoint that verifies\n", target.c_str());
         return common::kExitFailure;
       }
       c = *latest;
@@ -150,7 +152,7 @@ int RunInspect(const std::string& target, bool json) {
     std::printf("  explorer: %s\n", j["explorer"].dump().c_str());
     return common::kExitOk;
   } catch (const CheckpointError& e) {
-    std::cerr << "ralc checkpoint inspect: error: " << e.what() << std::endl;
+    std::fprintf(stderr, "ralc checkpoint inspect: error: %s\n", e.what());
     return common::kExitFailure;
   }
 }
