@@ -83,11 +83,11 @@ std::string ShellQuote(const std::string& s) {
   return out + "'";
 }
 
-// A name usable in file names (plan names come from files).
 // A plan's name on a chart: a HouseExpo plan is named by its 32-character hash, which would shrink a
 // chart's labels to nothing; its first 8 characters tell plans apart.
 std::string ChartName(const std::string& plan) { return plan.size() > 20 ? plan.substr(0, 8) + ".." : plan; }
 
+// A name usable in file names (plan names come from files).
 std::string Slug(const std::string& s) {
   std::string out;
   for (const char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';

@@ -21,7 +21,6 @@ void PgsPlanner::Start(const std::vector<Point>& keyframes, const Point& robot) 
   next_ = 0;
   reached_ = 0;
   return_from_ = 0;
-  trimmed_ = false;
   return_skipped_ = 0;
   for (const Point& v : QuickHull(keyframes)) {
     if (!hull_.empty() && Dist(v, hull_.back()) < options_.min_vertex_spacing_m) continue;
@@ -73,15 +72,15 @@ void PgsPlanner::Start(const std::vector<Point>& keyframes, const Point& robot) 
 }
 
 void PgsPlanner::LoopClosed(const Point& where) {
-  if (done() || trimmed_) return;
+  if (done() || next_ >= return_from_) return;  // the return lap is fixed once it starts
   for (std::size_t i = 0; i < hull_.size(); ++i) {
     if (Dist(hull_[i], where) <= options_.closure_radius_m) closed_[i] = true;
   }
 }
 
 void PgsPlanner::TrimReturnLap() {
-  if (!options_.slam_aware_return || trimmed_ || next_ != return_from_) return;
-  trimmed_ = true;
+  // Called after every step: next_ only grows, so it meets return_from_ once.
+  if (!options_.slam_aware_return || next_ != return_from_) return;
   std::vector<Point> tour(tour_.begin(), tour_.begin() + static_cast<std::ptrdiff_t>(return_from_));
   std::vector<std::size_t> vertex(tour_vertex_.begin(),
                                   tour_vertex_.begin() + static_cast<std::ptrdiff_t>(return_from_));

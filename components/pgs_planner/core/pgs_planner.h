@@ -86,7 +86,6 @@ class PgsPlanner {
   std::vector<std::size_t> tour_vertex_;  // the hull vertex of each waypoint
   std::vector<bool> closed_;              // per hull vertex: a loop closed near it during the tour
   std::size_t return_from_ = 0;           // the first waypoint of the return lap (tour_.size(): none)
-  bool trimmed_ = false;
   std::size_t return_skipped_ = 0;
   std::size_t next_ = 0;
   std::size_t reached_ = 0;

@@ -39,15 +39,16 @@ PgsNode::PgsNode(runtime::NodeContext& ctx, const PgsNodeOptions& options)
   graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
     pose_.OnPoseGraph(m);
     keyframes_.clear();
-    std::map<std::uint64_t, Point> at;
     for (const auto& n : m.nodes()) {
       keyframes_.push_back({n.T_map_base().x(), n.T_map_base().y()});
-      at[n.id()] = keyframes_.back();
       newest_id_ = std::max(newest_id_, n.id());
     }
     // Loops the tour in progress closed: those of keyframes made since it started (the planner marks
-    // the hull vertices near them; a closure seen again marks nothing new).
-    if (!tour_ || planner_.done()) return;
+    // the hull vertices near them; a closure seen again marks nothing new). Only the SLAM-aware return
+    // lap uses them.
+    if (!options_.tour.slam_aware_return || !tour_ || planner_.done()) return;
+    std::map<std::uint64_t, Point> at;
+    for (std::size_t i = 0; i < keyframes_.size(); ++i) at[m.nodes()[i].id()] = keyframes_[i];
     for (const auto& e : m.edges()) {
       if (e.kind() != ralc_msgs::EDGE_LOOP_CLOSURE) continue;
       const std::uint64_t newer = std::max(e.from_id(), e.to_id());
