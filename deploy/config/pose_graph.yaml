@@ -22,6 +22,16 @@ backend:
     range_sigma_prop: 0.02
     range_sigma_quad_per_m: 0.004
     bearing_sigma_rad: 0.005
+    scan_refinement:              # verified closures refined by the two keyframes' depth rows (ICP)
+      enabled: true
+      depth_mount: [0.12, 0.0, 0.0]  # the depth camera and its noise, as the sensor's
+      depth_sigma_base_m: 0.002
+      depth_sigma_quad_per_m: 0.0025
+      min_pairs: 30
+      max_rms_m: 0.03
+      gate_m: 0.15                # first association gate around the features' relative pose
+      covariance_scale: 4.0       # on the ICP covariance (correlated point errors)
+      consistency_chi2: 16.27     # rows against features (3 dof); beyond it the features alone count
   optimizer:
     max_iterations: 500
     function_tolerance: 1.0e-5

@@ -18,4 +18,16 @@ std::optional<common::DepthRow> ToDepthRow(const ralc_msgs::DepthScan& m) {
   return row;
 }
 
+ralc_msgs::DepthScan FromDepthRow(const common::DepthRow& row, const std::string& frame_id) {
+  ralc_msgs::DepthScan m;
+  m.header().stamp_ns(row.stamp_ns);
+  m.header().frame_id(frame_id);
+  m.angle_min_rad(static_cast<float>(row.angle_min_rad));
+  m.angle_increment_rad(static_cast<float>(row.angle_increment_rad));
+  m.range_min_m(static_cast<float>(row.range_min_m));
+  m.range_max_m(static_cast<float>(row.range_max_m));
+  m.ranges(row.ranges);
+  return m;
+}
+
 }  // namespace ralc::dds

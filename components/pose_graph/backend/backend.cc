@@ -15,6 +15,31 @@ namespace ralc::pose_graph {
 
 using common::config::Range;
 
+const common::config::Schema<ScanRefinementOptions>& ScanRefinementOptions::Schema() {
+  using O = ScanRefinementOptions;
+  static const auto schema =
+      common::config::Schema<O>()
+          .Field("enabled", &O::enabled, "refine verified closures by aligning the keyframes' depth rows")
+          .Field("depth_mount", &O::depth_mount, "depth camera in the base frame: [x, y, yaw]")
+          .Field("depth_sigma_base_m", &O::depth_sigma_base_m, "depth range sigma at 0 m", Range<double>{1e-5, 1.0})
+          .Field("depth_sigma_quad_per_m", &O::depth_sigma_quad_per_m, "depth range sigma per m^2",
+                 Range<double>{0.0, 1.0})
+          .Field("min_pairs", &O::min_pairs, "point-to-line pairs a refinement needs", Range<int>{3, 100000})
+          .Field("max_rms_m", &O::max_rms_m, "largest point-to-line RMS of a refinement", Range<double>{1e-4, 1.0})
+          .Field("gate_m", &O::gate_m, "first association gate around the feature alignment's pose",
+                 Range<double>{0.01, 2.0})
+          .Field("covariance_scale", &O::covariance_scale, "on the ICP covariance (correlated point errors)",
+                 Range<double>{1e-3, 1e6})
+          .Field("consistency_chi2", &O::consistency_chi2,
+                 "rows' alignment against the features' (chi2, 3 dof); beyond it the features alone count",
+                 Range<double>{0.1, 1e9})
+          .Check([](const O& o) -> std::optional<common::config::Violation> {
+            if (o.depth_mount.size() != 3) return common::config::Violation{"depth_mount", "expected [x, y, yaw]"};
+            return std::nullopt;
+          });
+  return schema;
+}
+
 const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
   using O = LoopClosureOptions;
   static const auto schema =
@@ -48,6 +73,8 @@ const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
           .Field("range_sigma_quad_per_m", &O::range_sigma_quad_per_m, "feature range sigma per m^2",
                  Range<double>{0.0, 1.0})
           .Field("bearing_sigma_rad", &O::bearing_sigma_rad, "feature bearing sigma", Range<double>{0.0, 0.5})
+          .Nested("scan_refinement", &O::scan_refinement, ScanRefinementOptions::Schema(),
+                  "closures refined by the keyframes' depth rows")
           .Check([](const O& o) -> std::optional<common::config::Violation> {
             if (o.camera_mount.size() != 3) return common::config::Violation{"camera_mount", "expected [x, y, yaw]"};
             return std::nullopt;
@@ -262,18 +289,65 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(NodeId candidate, No
     ++stats_.rejected_inconsistent;
     return std::nullopt;
   }
+  LoopClosureRecord record{candidate,
+                           current,
+                           Pose2{zb.x(), zb.y(), WrapAngle(zb.z())},
+                           static_cast<int>(al.inliers.size()),
+                           al.rms_m,
+                           al.rms_sigmas,
+                           R / lc.information_scale};
+  if (lc.scan_refinement.enabled) RefineByDepthRows(a.depth, b.depth, &record);
   RelativeFactor f;
   f.from = candidate;
   f.to = current;
-  f.measurement = Pose2{zb.x(), zb.y(), WrapAngle(zb.z())};
-  Eigen::Matrix3d info = lc.information_scale * ErrorFrameCovariance(R, f.measurement.theta).inverse();
+  f.measurement = record.measurement;
+  Eigen::Matrix3d info = ErrorFrameCovariance(record.covariance, f.measurement.theta).inverse();
   f.information = 0.5 * (info + info.transpose());
   f.kind = FactorKind::kLoopClosure;
   f.kernel = RobustKernel::kCauchy;
   f.kernel_width = lc.cauchy_width;
-  return VerifiedClosure{LoopClosureRecord{candidate, current, f.measurement, static_cast<int>(al.inliers.size()),
-                                           al.rms_m, al.rms_sigmas, R / lc.information_scale},
-                         f};
+  return VerifiedClosure{record, f};
+}
+
+void Backend::RefineByDepthRows(const common::DepthRow& reference, const common::DepthRow& current,
+                                LoopClosureRecord* record) {
+  const ScanRefinementOptions& o = options_.loop_closure.scan_refinement;
+  if (reference.ranges.empty() || current.ranges.empty()) {
+    ++stats_.scan_failed;
+    return;
+  }
+  const Pose2 mount{o.depth_mount[0], o.depth_mount[1], o.depth_mount[2]};
+  const vio::DepthNoise noise{o.depth_sigma_base_m, o.depth_sigma_quad_per_m};
+  vio::ScanMatchOptions so;
+  so.gate_m = o.gate_m;
+  so.min_pairs = o.min_pairs;
+  so.max_rms_m = o.max_rms_m;
+  so.mount = mount;
+  const vio::ScanAlignment s = vio::AlignScans(vio::ScanPoints(reference, mount, noise),
+                                               vio::ScanPoints(current, mount, noise), record->measurement, so);
+  if (!s.ok) {
+    ++stats_.scan_failed;
+    return;
+  }
+  // Both are (x, y, theta) of the same relative pose; they differ by centimetres and milliradians, so
+  // the fusion is linear around the rows' pose.
+  const Eigen::Matrix3d Rs = o.covariance_scale * s.covariance;
+  const Eigen::Matrix3d& Rf = record->covariance;
+  const Pose2& zf = record->measurement;
+  const Eigen::Vector3d d(zf.x - s.T.x, zf.y - s.T.y, WrapAngle(zf.theta - s.T.theta));
+  if (!(d.dot((Rf + Rs).ldlt().solve(d)) <= o.consistency_chi2)) {
+    ++stats_.scan_inconsistent;
+    return;
+  }
+  const Eigen::Matrix3d If = Rf.inverse();
+  Eigen::Matrix3d R = (If + Rs.inverse()).inverse();
+  R = 0.5 * (R + R.transpose());
+  const Eigen::Vector3d z = Eigen::Vector3d(s.T.x, s.T.y, s.T.theta) + R * (If * d);
+  record->measurement = Pose2{z.x(), z.y(), WrapAngle(z.z())};
+  record->covariance = R;
+  record->scan_refined = true;
+  record->scan_pairs = s.pairs;
+  ++stats_.scan_refined;
 }
 
 MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,

@@ -12,7 +12,12 @@
 //   3. geometric verification: RANSAC 2D rigid alignment with at least min_inliers inliers, an inlier RMS
 //      below max_rms_sigmas of their noise, a precise enough result (max_sigma_m, max_sigma_rad), and
 //      consistent with the prediction (Mahalanobis, chi2 gate);
-//   4. a loop-closure factor with the alignment's relative pose and information, under a Cauchy kernel —
+//   4. refinement by the depth rows (scan_refinement): the two keyframes' depth-camera rows aligned by
+//      point-to-line ICP from the feature alignment's pose; when it converges and agrees with it
+//      (chi2), the two are fused (information-weighted). Stereo features carry the camera's
+//      calibration (a range scale, a focal length error) into the relative pose; the depth rows do not
+//      share it, and where they constrain the pose (walls in two directions) they decide it;
+//   5. a loop-closure factor with the relative pose and information, under a Cauchy kernel —
 //
 // and the graph is optimized when a closure is accepted, or every optimize_every keyframes. Every
 // optimization's time is kept. Marginal covariances and region marginalization are served from the graph.
@@ -26,6 +31,7 @@
 
 #include "components/common/core/clock.h"
 #include "components/common/core/config.h"
+#include "components/common/core/depth_row.h"
 #include "components/pose_graph/core/graph.h"
 #include "components/pose_graph/core/marginalization.h"
 #include "components/pose_graph/core/optimizer.h"
@@ -36,6 +42,23 @@ class PoseGraphState;
 }
 
 namespace ralc::pose_graph {
+
+// Refining a verified closure by aligning the two keyframes' depth rows (vio/core/scan_matching.h).
+struct ScanRefinementOptions {
+  bool enabled = true;
+  std::vector<double> depth_mount{0.12, 0.0, 0.0};  // the depth camera in the base frame: x, y, yaw
+  double depth_sigma_base_m = 0.002;                // its range noise: base + quad * r^2
+  double depth_sigma_quad_per_m = 0.0025;
+  int min_pairs = 30;
+  double max_rms_m = 0.03;
+  double gate_m = 0.15;  // first association gate around the feature alignment's pose
+  // The ICP covariance assumes independent point errors; the line model and the rows' shared noise make
+  // it optimistic: it is multiplied by this.
+  double covariance_scale = 4.0;
+  double consistency_chi2 = 16.27;  // scan against feature alignment (3 dof, 99.9%); beyond: features only
+
+  static const common::config::Schema<ScanRefinementOptions>& Schema();
+};
 
 struct LoopClosureOptions {
   int min_separation = 15;      // keyframes between the new one and a candidate
@@ -64,6 +87,7 @@ struct LoopClosureOptions {
   double range_sigma_prop = 0.02;
   double range_sigma_quad_per_m = 0.004;
   double bearing_sigma_rad = 0.005;
+  ScanRefinementOptions scan_refinement;
 
   static const common::config::Schema<LoopClosureOptions>& Schema();
 };
@@ -86,6 +110,7 @@ struct KeyframeInput {
   // Of delta, in the error's frame as every factor's (g2o's convention; see ErrorFrameCovariance).
   Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
   std::vector<vio::Feature> features;
+  common::DepthRow depth;  // the depth camera's row at the keyframe's frame (no ranges: none)
 };
 
 struct LoopClosureRecord {
@@ -95,6 +120,8 @@ struct LoopClosureRecord {
   double rms_m = 0;
   double rms_sigmas = 0;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of the measurement (x, y, theta), as weighted
+  bool scan_refined = false;  // the depth rows' alignment is fused into measurement and covariance
+  int scan_pairs = 0;
 };
 
 struct BackendStats {
@@ -106,6 +133,9 @@ struct BackendStats {
   std::uint64_t rejected_inconsistent = 0;
   std::uint64_t rejected_weak = 0;
   std::uint64_t rejected_redundant = 0;  // verified, but another closure of the same keyframe was more precise
+  std::uint64_t scan_refined = 0;        // closures refined by their depth rows
+  std::uint64_t scan_failed = 0;         // rows missing, too few pairs or a poor fit: features only
+  std::uint64_t scan_inconsistent = 0;   // the rows' alignment disagreed with the features': features only
   std::uint64_t optimizations = 0;
   double last_optimization_s = 0;
   double total_optimization_s = 0;
@@ -172,6 +202,8 @@ class Backend {
     RelativeFactor factor;
   };
   std::optional<VerifiedClosure> TryClosure(NodeId candidate, NodeId current, const Eigen::Matrix3d& rel_cov);
+  // Fuses the depth rows' alignment into `record` (step 4), or leaves it as it is (counted).
+  void RefineByDepthRows(const common::DepthRow& reference, const common::DepthRow& current, LoopClosureRecord* record);
 
   BackendOptions options_;
   PoseGraph graph_;

@@ -2,6 +2,7 @@
 // Doubles go through protobuf unchanged (IEEE binary64), so a restored back end computes bit for bit what
 // the original would have.
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -85,6 +86,9 @@ void ForEachStat(Stats& s, F&& f) {
   f("rejected_inconsistent", s.rejected_inconsistent);
   f("rejected_weak", s.rejected_weak);
   f("rejected_redundant", s.rejected_redundant);
+  f("scan_refined", s.scan_refined);
+  f("scan_failed", s.scan_failed);
+  f("scan_inconsistent", s.scan_inconsistent);
   f("optimizations", s.optimizations);
   f("last_optimization_s", s.last_optimization_s);
   f("total_optimization_s", s.total_optimization_s);
@@ -147,6 +151,15 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
       fm->set_range_m(f.range_m);
       fm->set_response(f.response);
     }
+    if (!k.depth.ranges.empty()) {
+      auto* d = m->mutable_depth();
+      d->set_angle_min_rad(k.depth.angle_min_rad);
+      d->set_angle_increment_rad(k.depth.angle_increment_rad);
+      d->set_range_min_m(k.depth.range_min_m);
+      d->set_range_max_m(k.depth.range_max_m);
+      // A dropout (NaN) is stored as 0, below every range_min: states compare field by field.
+      for (const float r : k.depth.ranges) d->add_ranges(std::isnan(r) ? 0.0f : r);
+    }
   }
   for (const auto& [id, a] : marginalized_) {
     auto* m = out->add_marginalized();
@@ -165,6 +178,8 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
     m->set_rms_m(c.rms_m);
     m->set_rms_sigmas(c.rms_sigmas);
     PutMatrix3(c.covariance, m->mutable_covariance());
+    m->set_scan_refined(c.scan_refined);
+    m->set_scan_pairs(c.scan_pairs);
   }
   out->set_since_optimization(since_optimization_);
   out->set_last(last_);
@@ -237,6 +252,15 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
       f.response = fm.response();
       k.features.push_back(f);
     }
+    if (m.has_depth()) {
+      const auto& d = m.depth();
+      k.depth.stamp_ns = k.stamp_ns;
+      k.depth.angle_min_rad = d.angle_min_rad();
+      k.depth.angle_increment_rad = d.angle_increment_rad();
+      k.depth.range_min_m = d.range_min_m();
+      k.depth.range_max_m = d.range_max_m();
+      for (const float r : d.ranges()) k.depth.ranges.push_back(r == 0.0f ? std::nanf("") : r);
+    }
     if (!keyframes.emplace(k.id, std::move(k)).second) {
       throw std::invalid_argument("keyframe " + std::to_string(m.id()) + " twice");
     }
@@ -277,6 +301,8 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
     c.rms_m = m.rms_m();
     c.rms_sigmas = m.rms_sigmas();
     c.covariance = GetMatrix3(m.covariance(), "loop closure covariance");
+    c.scan_refined = m.scan_refined();
+    c.scan_pairs = m.scan_pairs();
     closures.push_back(c);
   }
   BackendStats stats;

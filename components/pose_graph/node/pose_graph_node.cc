@@ -7,6 +7,7 @@
 #include "components/checkpointer/proto/pose_codec.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
+#include "components/common/dds/sensor_conversion.h"
 #include "components/pose_graph/core/io.h"
 
 namespace ralc::pose_graph {
@@ -103,10 +104,12 @@ PoseGraphNode::~PoseGraphNode() {
   const BackendStats& s = backend_.stats();
   ctx_.log().info(
       "{} keyframes, {} nodes, {} loop closures ({} candidates tried; rejected {} few inliers, {} rms, {} weak, {} "
-      "inconsistent, {} redundant), {} optimizations (mean {:.2f} ms), {} marginalized",
+      "inconsistent, {} redundant; depth rows refined {}, failed {}, disagreed {}), {} optimizations (mean {:.2f} ms), "
+      "{} marginalized",
       s.keyframes, backend_.graph().num_nodes(), s.closures_accepted, s.candidates_tried, s.rejected_few_inliers,
-      s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.rejected_redundant, s.optimizations,
-      s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0, s.marginalized);
+      s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.rejected_redundant, s.scan_refined, s.scan_failed,
+      s.scan_inconsistent, s.optimizations, s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0,
+      s.marginalized);
   if (!options_.keyframes_csv.empty()) {
     if (std::FILE* f = std::fopen(options_.keyframes_csv.c_str(), "w")) {
       std::fprintf(f, "id,stamp_ns,x,y,yaw\n");
@@ -145,26 +148,31 @@ void PoseGraphNode::WriteReport() const {
          {"theta", c.measurement.theta},
          {"inliers", c.inliers},
          {"rms_sigmas", c.rms_sigmas},
+         {"scan_refined", c.scan_refined},
+         {"scan_pairs", c.scan_pairs},
          {"sigma", {std::sqrt(c.covariance(0, 0)), std::sqrt(c.covariance(1, 1)), std::sqrt(c.covariance(2, 2))}}});
   }
-  const nlohmann::json report = {{"keyframes", s.keyframes},
-                                 {"nodes", backend_.graph().num_nodes()},
-                                 {"candidates_tried", s.candidates_tried},
-                                 {"closures_accepted", s.closures_accepted},
-                                 {"rejected",
-                                  {{"few_inliers", s.rejected_few_inliers},
-                                   {"rms", s.rejected_rms},
-                                   {"weak", s.rejected_weak},
-                                   {"inconsistent", s.rejected_inconsistent},
-                                   {"redundant", s.rejected_redundant}}},
-                                 {"optimizations", s.optimizations},
-                                 {"total_optimization_s", s.total_optimization_s},
-                                 {"total_optimization_cpu_s", s.total_optimization_cpu_s},
-                                 {"marginalized", s.marginalized},
-                                 {"marginalizations", marginalizations_},
-                                 {"optimization_log_columns", {"t_s", "nodes", "ms"}},
-                                 {"optimization_log", optimization_log_},
-                                 {"closures", closures}};
+  const nlohmann::json report = {
+      {"keyframes", s.keyframes},
+      {"nodes", backend_.graph().num_nodes()},
+      {"candidates_tried", s.candidates_tried},
+      {"closures_accepted", s.closures_accepted},
+      {"rejected",
+       {{"few_inliers", s.rejected_few_inliers},
+        {"rms", s.rejected_rms},
+        {"weak", s.rejected_weak},
+        {"inconsistent", s.rejected_inconsistent},
+        {"redundant", s.rejected_redundant}}},
+      {"scan_refinement",
+       {{"refined", s.scan_refined}, {"failed", s.scan_failed}, {"inconsistent", s.scan_inconsistent}}},
+      {"optimizations", s.optimizations},
+      {"total_optimization_s", s.total_optimization_s},
+      {"total_optimization_cpu_s", s.total_optimization_cpu_s},
+      {"marginalized", s.marginalized},
+      {"marginalizations", marginalizations_},
+      {"optimization_log_columns", {"t_s", "nodes", "ms"}},
+      {"optimization_log", optimization_log_},
+      {"closures", closures}};
   std::ofstream out(options_.report_json);
   out << report.dump(1) << "\n";
   if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
@@ -205,6 +213,9 @@ void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
     if (std::isfinite(o.bearing_rad()) && std::isfinite(o.range_m()) && o.range_m() > 0) {
       k.features.push_back(vio::Feature{o.descriptor_id(), o.bearing_rad(), o.range_m(), o.response()});
     }
+  }
+  if (!m.depth().ranges().empty()) {
+    if (auto row = dds::ToDepthRow(m.depth())) k.depth = std::move(*row);
   }
   if (backend_.graph().HasNode(k.id)) return;  // a repeat
   const std::uint64_t before = backend_.stats().optimizations;

@@ -29,6 +29,7 @@ struct TourResult {
   double ate_optimized_m = 0, ate_odometry_m = 0;
   std::size_t keyframes = 0;
   int max_closures_per_keyframe = 0;
+  double closure_rms_m = 0, closure_rms_rad = 0;  // the closures' errors against ground truth
 };
 
 // ATE after the best rigid alignment (the evaluation library's definition).
@@ -64,6 +65,7 @@ TourData SimulateTour(double seconds, std::int64_t seed, const sim::SimOptions& 
   sim::Tour tour = route.empty() ? sim::Tour(plan, simulator.dock(), static_cast<std::uint64_t>(seed))
                                  : sim::Tour(plan, simulator.dock(), route);
   std::map<common::TimeNs, Pose2> gt_at;
+  std::map<common::TimeNs, common::DepthRow> depth_at;  // the depth rows of the last second
   TourData data;
   const int ticks = static_cast<int>(seconds / so.tick_s);
   for (int k = 0; k < ticks; ++k) {
@@ -71,6 +73,11 @@ TourData SimulateTour(double seconds, std::int64_t seed, const sim::SimOptions& 
     simulator.Command(v, w);
     const sim::TickOutput out = simulator.Tick();
     for (const auto& g : out.ground_truth) gt_at[g.stamp_ns] = Pose2{g.pose.x, g.pose.y, g.pose.yaw};
+    for (const auto& d : out.depth) {
+      depth_at[d.stamp_ns] =
+          common::DepthRow{d.stamp_ns, d.angle_min_rad, d.angle_increment_rad, d.range_min_m, d.range_max_m, d.ranges};
+      while (depth_at.size() > 10) depth_at.erase(depth_at.begin());
+    }
     for (const auto& g : out.imu) vio.AddGyro({g.stamp_ns, g.angular_velocity[2]});
     for (const auto& f : out.features) {
       vio::FeatureFrame frame{f.stamp_ns, {}, {}};
@@ -89,6 +96,8 @@ TourData SimulateTour(double seconds, std::int64_t seed, const sim::SimOptions& 
       in.delta = kf.delta;
       in.information = ErrorFrameCovariance(kf.covariance, kf.delta.theta).inverse();
       in.features = kf.features;
+      // The depth camera's row of the keyframe's frame (same stamp, as the vio node attaches it).
+      if (const auto d = depth_at.find(kf.stamp_ns); d != depth_at.end()) in.depth = d->second;
       data.keyframes.push_back(std::move(in));
       // Keyframes are at camera frames, whose stamps are ground-truth stamps too (10 Hz of 50 Hz).
       auto it = gt_at.lower_bound(kf.stamp_ns);
@@ -119,6 +128,12 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
     const double et = std::hypot(c.measurement.x - t.x, c.measurement.y - t.y);
     const double er = std::abs(WrapAngle(c.measurement.theta - t.theta));
     if (et > 0.25 || er > 0.1) ++r.false_closures;
+    r.closure_rms_m += et * et;
+    r.closure_rms_rad += er * er;
+  }
+  if (r.closures > 0) {
+    r.closure_rms_m = std::sqrt(r.closure_rms_m / static_cast<double>(r.closures));
+    r.closure_rms_rad = std::sqrt(r.closure_rms_rad / static_cast<double>(r.closures));
   }
   std::map<std::uint64_t, Pose2> optimized;
   for (const auto& [id, n] : backend.graph().nodes()) optimized[id] = n.pose;
@@ -180,6 +195,33 @@ TEST(BackendTourRobustness, ManyRepeatedDescriptorsGiveNoFalseClosure) {
         static_cast<unsigned long>(r.stats.rejected_few_inliers), r.ate_optimized_m, r.ate_odometry_m);
     EXPECT_EQ(r.false_closures, 0u) << "seed " << seed;
     EXPECT_LT(r.ate_optimized_m, r.ate_odometry_m) << "seed " << seed;
+  }
+}
+
+// A typical robot's stereo calibration (range scale +1.5%, focal length +0.5%: docs/slam.md "In the band")
+// biases every feature alignment; the depth rows do not share it, and the closures they refine are
+// closer to the truth.
+TEST(BackendScanRefinement, DepthRowsTakeTheStereoCalibrationOutOfTheClosures) {
+  sim::SimOptions so;
+  so.features.range_scale_error = 0.015;
+  so.features.focal_length_error = 0.005;
+  BackendOptions features_only;
+  features_only.loop_closure.scan_refinement.enabled = false;
+  for (const std::int64_t seed : {3, 5}) {
+    const TourResult off = RunTour(300.0, seed, so, features_only);
+    const TourResult on = RunTour(300.0, seed, so);
+    std::printf(
+        "seed %ld: features only %zu closures, error rms %.4f m %.5f rad, ATE %.3f m; refined %lu of %zu (%lu "
+        "failed, %lu inconsistent), error rms %.4f m %.5f rad, ATE %.3f m (odometry %.3f m)\n",
+        static_cast<long>(seed), off.closures, off.closure_rms_m, off.closure_rms_rad, off.ate_optimized_m,
+        static_cast<unsigned long>(on.stats.scan_refined), on.closures,
+        static_cast<unsigned long>(on.stats.scan_failed), static_cast<unsigned long>(on.stats.scan_inconsistent),
+        on.closure_rms_m, on.closure_rms_rad, on.ate_optimized_m, on.ate_odometry_m);
+    EXPECT_EQ(off.stats.scan_refined, 0u);
+    EXPECT_GT(on.stats.scan_refined, on.closures / 2) << "seed " << seed;
+    EXPECT_LT(on.closure_rms_m, 0.8 * off.closure_rms_m) << "seed " << seed;
+    EXPECT_EQ(on.false_closures, 0u) << "seed " << seed;
+    EXPECT_LE(on.ate_optimized_m, 0.5 * on.ate_odometry_m) << "seed " << seed;
   }
 }
 

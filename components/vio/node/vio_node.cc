@@ -66,21 +66,20 @@ VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
     sequencer_.Add(WheelSample{m.header().stamp_ns(), m.left_ticks(), m.right_ticks(), m.ticks_per_revolution()});
     Release();
   });
-  if (options_.estimator.scan_matching) {
-    // The depth row of each camera frame (same stamp). Under lockstep it is delivered before the frame's
-    // features (topic order); running free, a row that comes late is not used.
-    depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
-      auto row = dds::ToDepthRow(m);
-      if (!row) return;
-      depth_rows_.push_back(std::move(*row));
-      while (depth_rows_.size() > kDepthRowsKept) depth_rows_.pop_front();
-    });
-  }
+  // The depth row of each camera frame (same stamp): for the estimator's scan matching (when enabled)
+  // and carried by the keyframe for the pose graph's closure refinement. Under lockstep it is delivered
+  // before the frame's features (topic order); running free, a row that comes late is not used.
+  depth_sub_ = ctx_.Subscribe<ralc_msgs::DepthScan>(topics::kDepth, [this](const ralc_msgs::DepthScan& m) {
+    auto row = dds::ToDepthRow(m);
+    if (!row) return;
+    depth_rows_.push_back(std::move(*row));
+    while (depth_rows_.size() > kDepthRowsKept) depth_rows_.pop_front();
+  });
   features_sub_ = ctx_.Subscribe<ralc_msgs::FeatureFrame>(topics::kFeatures, [this](const ralc_msgs::FeatureFrame& m) {
     FeatureFrame f;
     f.stamp_ns = m.header().stamp_ns();
     for (const DepthRow& row : depth_rows_) {
-      if (row.stamp_ns != f.stamp_ns) continue;
+      if (row.stamp_ns != f.stamp_ns || !options_.estimator.scan_matching) continue;
       const auto& dm = options_.estimator.depth_mount;
       f.scan = ScanPoints(row, pose_graph::Pose2{dm[0], dm[1], dm[2]},
                           DepthNoise{options_.estimator.depth_sigma_base_m, options_.estimator.depth_sigma_quad_per_m});
@@ -199,6 +198,10 @@ void VioNode::PublishKeyframe(const KeyframeData& k) {
     o.range_m(static_cast<float>(f.range_m));
     o.response(static_cast<float>(f.response));
     m.features().push_back(o);
+  }
+  // A keyframe is released once the wheels have passed its frame, a few rows later at most.
+  for (const DepthRow& row : depth_rows_) {
+    if (row.stamp_ns == k.stamp_ns) m.depth(dds::FromDepthRow(row, "depth"));
   }
   keyframe_pub_->Write(m);
 }

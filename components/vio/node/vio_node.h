@@ -54,8 +54,8 @@ class VioNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::WheelTicks>> wheel_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::FeatureFrame>> features_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::DepthScan>> depth_sub_;
-  static constexpr std::size_t kDepthRowsKept = 4;
-  std::deque<DepthRow> depth_rows_;  // the latest, to pair with the camera frame of the same stamp
+  static constexpr std::size_t kDepthRowsKept = 30;  // 3 s at 10 Hz (ground-truth mode waits for the truth)
+  std::deque<DepthRow> depth_rows_;  // the latest, to pair with the camera frame (and keyframe) of the same stamp
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseStamped2D>> truth_sub_;
   std::map<common::TimeNs, pose_graph::Pose2> truth_;  // recent ground truth (ground_truth mode)
   std::optional<pose_graph::Pose2> truth_origin_;
