@@ -250,18 +250,7 @@ INSTANTIATE_TEST_SUITE_P(
                  200,
                  10,
                  {"sim.features.repeated_fraction=0.7", "sim.features.repeated_descriptors=4"},
-                 true},
-        // The loop again with a typical robot's calibration errors (docs/slam.md "In the band"): the stereo
-        // range scale and focal length errors bias every feature alignment; the closures' refinement by
-        // the depth rows keeps the map (0.786 without it, 0.834 with).
-        Scenario{"explore_bench_loop_typical",
-                 "tests/data/explore_bench/loop.yaml",
-                 "[-8.5, 8.5, -8.5, -8.5, 8.5, -8.5, 8.5, 8.5]",
-                 400,
-                 100,
-                 {"sim.wheels.left_radius_error=0.01", "sim.wheels.right_radius_error=-0.008",
-                  "sim.imu.gyro_initial_bias=0.005", "sim.imu.gyro_scale_error=0.01",
-                  "sim.features.range_scale_error=0.015", "sim.features.focal_length_error=0.005"}}),
+                 true}),
     [](const ::testing::TestParamInfo<Scenario>& p) { return p.param.name; });
 
 }  // namespace

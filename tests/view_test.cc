@@ -109,14 +109,16 @@ TEST(View, TheBrowserShowsTheMapRegionsPoseGraphAndRobotOfAnExploration) {
     const int path = Count(im, 0x00, 0xe5, 0xff, 25);
     const int anchors = Count(im, 0xff, 0xd6, 0x00, 20);
     const int robot = Count(im, 0xff, 0x3d, 0x00, 25);
-    std::printf("screenshot: %d wall, %d free, %d region-edge, %d path, %d anchor, %d robot pixels\n", occupied,
-                free_cells, region_edges, path, anchors, robot);
+    const int frontier_cells = Count(im, 0xc6, 0xff, 0x00, 30);
+    std::printf("screenshot: %d wall, %d free, %d region-edge, %d path, %d anchor, %d robot, %d frontier-cell pixels\n",
+                occupied, free_cells, region_edges, path, anchors, robot, frontier_cells);
     EXPECT_GT(occupied, 2000);
     EXPECT_GT(free_cells, 50000);
     EXPECT_GT(region_edges, 500);
     EXPECT_GT(path, 300);
     EXPECT_GT(anchors, 40);
     EXPECT_GT(robot, 30);
+    EXPECT_GT(frontier_cells, 20);  // even a finished map keeps some (121: free cells at the sensor's range)
     view.Signal(SIGTERM);
     EXPECT_TRUE(view.Wait(15.0).has_value());
     view_out.Drain(2s);

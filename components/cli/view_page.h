@@ -3,8 +3,8 @@
 // The page `ralc view` serves: one self-contained HTML file (no external script or font: it works offline
 // and in headless Chromium). It follows /events (Server-Sent Events, a JSON snapshot per change; polling
 // /state when EventSource is missing; one /state with ?once) and draws the map, regions by phase, the pose graph (keyframes, loop
-// closures, anchors), the robot and its path, the frontier target, the ALC target, the PGS hull tour, the
-// navigation goal, and a panel with the planner state.
+// closures, anchors), the robot and its path, the frontier cells and the frontier target, the ALC target,
+// the PGS hull tour, the navigation goal, and a panel with the planner state.
 
 namespace ralc::cli {
 
@@ -25,9 +25,11 @@ table{border-collapse:collapse}td{padding:1px 6px 1px 0;vertical-align:top}td.k{
 <script>
 "use strict";
 const COLORS = {discovery:"#2f80ff", refinement:"#ff9800", completed:"#00c853", path:"#00e5ff", node:"#e040fb",
-  anchor:"#ffd600", loop:"#ff1744", robot:"#ff3d00", frontier:"#18ffff", alc:"#ff40ff", pgs:"#ffab40", goal:"#ffff00"};
+  anchor:"#ffd600", loop:"#ff1744", robot:"#ff3d00", frontier:"#18ffff", alc:"#ff40ff", pgs:"#ffab40", goal:"#ffff00",
+  frontier_cell:"#c6ff00"};
 const LEGEND = [["region: discovery","discovery"],["region: refinement","refinement"],["region: completed","completed"],
-  ["path","path"],["keyframe","node"],["anchor","anchor"],["loop closure","loop"],["robot","robot"],
+  ["frontier cells (free next to unknown)","frontier_cell"],["path","path"],["keyframe","node"],["anchor","anchor"],
+  ["loop closure","loop"],["robot","robot"],
   ["frontier target","frontier"],["ALC target","alc"],["PGS hull tour","pgs"],["navigation goal","goal"]];
 document.getElementById("legend").innerHTML = LEGEND.map(([t,k]) =>
   `<div><span class="sw" style="background:${COLORS[k]}"></span>${t}</div>`).join("");
@@ -55,6 +57,12 @@ function buildMapImage() {
     const v = d[r * w + c], i = ((h - 1 - r) * w + c) * 4;
     const g = v < 0 ? 128 : (v >= 65 ? 0 : (v <= 20 ? 250 : 190));
     img.data[i] = img.data[i + 1] = img.data[i + 2] = g; img.data[i + 3] = 255;
+    // A frontier cell: free with an unknown 4-neighbour (the raw definition; the frontier planner also
+    // drops enclosed pockets and clusters under its minimum size, and draws its chosen target).
+    if (v >= 0 && v <= 20 && ((c > 0 && d[r * w + c - 1] < 0) || (c + 1 < w && d[r * w + c + 1] < 0) ||
+        (r > 0 && d[(r - 1) * w + c] < 0) || (r + 1 < h && d[(r + 1) * w + c] < 0))) {
+      img.data[i] = 0xc6; img.data[i + 1] = 0xff; img.data[i + 2] = 0x00;
+    }
   }
   ctx.putImageData(img, 0, 0); mapImage = off;
 }

@@ -71,8 +71,10 @@ struct WheelOptions {
   bool enabled = true;
   double rate_hz = 50.0;
   int ticks_per_revolution = 4096;
-  double left_radius_error = 0.004;  // the true wheel is this fraction larger than the nominal radius
-  double right_radius_error = -0.003;
+  // A typical robot's calibration (docs/slam.md "In the band"): the true wheel is this fraction larger
+  // than the nominal radius.
+  double left_radius_error = 0.01;
+  double right_radius_error = -0.008;
   double slip_sigma = 0.01;  // relative noise on each interval's rotation (slip, backlash)
 
   static const common::config::Schema<WheelOptions>& Schema();
@@ -104,8 +106,8 @@ struct ImuOptions {
   double rate_hz = 100.0;
   double gyro_noise_density = 0.004;       // rad/s/sqrt(Hz): white noise sigma = density * sqrt(rate)
   double gyro_bias_random_walk = 0.00004;  // rad/s^2/sqrt(Hz): bias sigma grows as walk * sqrt(t)
-  double gyro_initial_bias = 0.002;        // rad/s, z axis
-  double gyro_scale_error = 0.0;           // the rate reads this fraction too large (scale factor error)
+  double gyro_initial_bias = 0.005;        // rad/s, z axis
+  double gyro_scale_error = 0.01;          // the rate reads this fraction too large (scale factor error)
   double accel_noise_density = 0.02;       // m/s^2/sqrt(Hz)
   double gravity_m_s2 = 9.81;
 
@@ -150,10 +152,10 @@ struct FeatureOptions {
   double range_sigma_quad_per_m = 0.004;  // stereo depth noise grows with range^2: + quad * r^2
   // Stereo calibration: every range reads this fraction too long (a baseline error). Systematic, so no
   // filter averages it away: with it, visual odometry drifts like a real one (about 1% of distance).
-  double range_scale_error = 0.01;
+  double range_scale_error = 0.015;
   // Intrinsics: the focal length is this fraction off, so every bearing reads that much too large (an
   // equidistant lens, r = f * angle) and visual odometry turns by that fraction too much. Systematic.
-  double focal_length_error = 0.0;
+  double focal_length_error = 0.005;
   double detection_prob = 0.9;  // a visible landmark is detected in a frame
   std::vector<double> mount{0.1, 0.0, 0.0};
 

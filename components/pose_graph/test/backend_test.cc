@@ -167,8 +167,14 @@ INSTANTIATE_TEST_SUITE_P(Seeds, BackendTour, ::testing::Values(3, 5, 9));
 TEST(BackendTourOptions, MaxAcceptedKeepsTheMostPreciseClosuresOfEachKeyframe) {
   BackendOptions one;
   one.loop_closure.max_accepted = 1;
-  const TourResult all = RunTour(150.0, 3);
-  const TourResult r = RunTour(150.0, 3, {}, one);
+  // Without the stereo calibration errors: with them (the defaults) this short tour's odometry is
+  // stretched by the range scale (1.5%), which closures between nearby keyframes do not undo, and its ATE
+  // (0.061 m) is that stretch, as the optimized one is (0.063 m; docs/slam.md "In the band").
+  sim::SimOptions so;
+  so.features.range_scale_error = 0;
+  so.features.focal_length_error = 0;
+  const TourResult all = RunTour(150.0, 3, so);
+  const TourResult r = RunTour(150.0, 3, so, one);
   // At most one closure per keyframe; the verified rest counted as redundant.
   EXPECT_EQ(r.max_closures_per_keyframe, 1);
   EXPECT_GT(all.max_closures_per_keyframe, 1);
@@ -177,6 +183,8 @@ TEST(BackendTourOptions, MaxAcceptedKeepsTheMostPreciseClosuresOfEachKeyframe) {
   EXPECT_GT(r.closures, 0u);
   EXPECT_LT(r.closures, all.closures);
   EXPECT_EQ(r.false_closures, 0u);
+  std::printf("max_accepted 1: %zu closures, ATE %.3f m; 3: %zu closures, ATE %.3f m; odometry %.3f m\n", r.closures,
+              r.ate_optimized_m, all.closures, all.ate_optimized_m, r.ate_odometry_m);
   EXPECT_LT(r.ate_optimized_m, r.ate_odometry_m);
 }
 

@@ -221,23 +221,24 @@ void RelativeError(const std::vector<double>& dist, const std::vector<Pose2>& es
 
 // `use_features`: camera frames at all (else wheels + gyro only); `see_features`: with their features
 // (false: a camera that sees none, only the depth rows).
-// A typical robot's calibration errors (docs/slam.md, "In the band"): the sim_bridge defaults are kinder.
-void TypicalRobot(sim::SimOptions* so) {
-  so->wheels.left_radius_error = 0.01;
-  so->wheels.right_radius_error = -0.008;
-  so->imu.gyro_initial_bias = 0.005;
-  so->imu.gyro_scale_error = 0.01;
-  so->features.bearing_sigma_rad = 0.008;
-  so->features.range_scale_error = 0.015;
-  so->features.focal_length_error = 0.005;
+// A kinder calibration than a typical robot's (the sim_bridge defaults are a typical one since
+// 2026-12-21, docs/slam.md "In the band"; these were the defaults before).
+void KindRobot(sim::SimOptions* so) {
+  so->wheels.left_radius_error = 0.004;
+  so->wheels.right_radius_error = -0.003;
+  so->imu.gyro_initial_bias = 0.002;
+  so->imu.gyro_scale_error = 0;
+  so->features.bearing_sigma_rad = 0.005;
+  so->features.range_scale_error = 0.01;
+  so->features.focal_length_error = 0;
 }
 
 DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool perfect_gyro = false,
-                  bool scan_matching = false, bool see_features = true, bool typical = false) {
+                  bool scan_matching = false, bool see_features = true, bool kind = false) {
   const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
   sim::SimOptions so;
   so.seed = seed;
-  if (typical) TypicalRobot(&so);
+  if (kind) KindRobot(&so);
   if (perfect_gyro) {
     so.imu.gyro_noise_density = 0;
     so.imu.gyro_bias_random_walk = 0;
@@ -390,13 +391,16 @@ TEST(VioEstimator, WithoutFeaturesTheDepthScansHoldTheHeading) {
   EXPECT_LT(scans.rpe10_m, 0.5 * wheels.rpe10_m);
 }
 
-// With a typical robot's calibration errors the odometry drifts 1-3% of the distance in explorations
-// (docs/slam.md); these gentler tours drift 0.7-1.1%. Both bounds: the errors must take effect.
+// With a typical robot's calibration errors (the defaults) the odometry drifts 1-3% of the distance in
+// explorations (docs/slam.md); these gentler tours drift 0.7-1.1%. Both bounds, and against a kinder
+// calibration: the errors must take effect.
 TEST_P(VioDrift, WithATypicalRobotsCalibrationErrorsItDriftsAboutOnePercent) {
-  const DriftResult r = Drive(true, 200.0, GetParam(), false, false, true, /*typical=*/true);
-  const DriftResult ideal = Drive(true, 200.0, GetParam());
-  std::printf("typical robot, per 10 m: %.3f m (%.2f%%) and %.4f rad; sim_bridge defaults %.3f m and %.4f rad\n",
-              r.rpe10_m, 10 * r.rpe10_m, r.rpe10_rad, ideal.rpe10_m, ideal.rpe10_rad);
+  const DriftResult r = Drive(true, 200.0, GetParam());
+  const DriftResult ideal = Drive(true, 200.0, GetParam(), false, false, true, /*kind=*/true);
+  std::printf(
+      "typical robot (defaults), per 10 m: %.3f m (%.2f%%) and %.4f rad; kinder calibration %.3f m and "
+      "%.4f rad\n",
+      r.rpe10_m, 10 * r.rpe10_m, r.rpe10_rad, ideal.rpe10_m, ideal.rpe10_rad);
   EXPECT_GT(r.rpe10_m, 0.05);
   EXPECT_LT(r.rpe10_m, 0.3);
   EXPECT_GT(r.rpe10_m, 1.5 * ideal.rpe10_m);
