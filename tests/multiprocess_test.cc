@@ -5,11 +5,13 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
 
+#include "components/launch/core/shm_janitor.h"
 #include "tests/support/harness.h"
 
 namespace ralc {
@@ -93,6 +95,8 @@ processes:
   ASSERT_FALSE(m.empty()) << out.Text();
   const int first_pid = std::stoi(m[1]);
   ASSERT_FALSE(out.WaitFor("talker is ready", 20s).empty()) << out.Text();
+  const auto first_ports = launch::PortLockFilesOf(first_pid);
+  ASSERT_FALSE(first_ports.empty()) << "the listener opened no shared-memory port";
 
   // Killed: restarted by policy.
   kill(first_pid, SIGKILL);
@@ -103,6 +107,12 @@ processes:
   const int second_pid = std::stoi(m[1]);
   EXPECT_NE(second_pid, first_pid);
   ASSERT_FALSE(out.WaitFor("listener is ready", 20s).empty()) << out.Text();
+  // The killed listener's ports were held by the launcher: the new one took fresh ports, so that the peers'
+  // mappings of the old ones (Fast DDS 2.9 keeps writing into them) cannot cut it off.
+  EXPECT_NE(out.Text().find("holding shared-memory port(s)"), std::string::npos) << out.Text();
+  for (const auto& port : launch::PortLockFilesOf(second_pid)) {
+    EXPECT_EQ(std::count(first_ports.begin(), first_ports.end(), port), 0) << port << " reused";
+  }
 
   // Hung (stopped): its heartbeat goes silent, the launcher kills and restarts it.
   kill(second_pid, SIGSTOP);

@@ -105,7 +105,8 @@ void Launcher::CleanShm(double min_age_s) const {
   if (!removed.empty()) Log("removed %zu stale shared-memory file(s) left by killed processes", removed.size());
 }
 
-void Launcher::FinalCleanup() const {
+void Launcher::FinalCleanup() {
+  reserved_ports_.ReleaseAll();
   if (!killed_children_) return;
   // The files of killed children were written until the end: let them age past the janitor's guard.
   usleep(300 * 1000);
@@ -166,6 +167,21 @@ void Launcher::HandleExit(Proc& p, const ExitStatus& status, TimeNs now) {
     DrainFd(p, true);
   }
   p.report.last_exit = status.ToString();
+  // A child that died without deleting its participant left its ports behind; held, so that its restart
+  // (or any new participant) takes fresh ones while peers still map the old (see PortReservations).
+  const auto held =
+      shutting_down_ || status.success() ? std::vector<std::string>{} : reserved_ports_.Hold(p.port_locks);
+  p.port_locks.clear();
+  if (!held.empty()) {
+    killed_children_ = true;
+    std::string ports;
+    for (const auto& f : held) {
+      const std::string name = std::filesystem::path(f).filename().string();  // fastrtps_port<N>_el
+      ports += (ports.empty() ? "" : ", ") + name.substr(13, name.size() - 16);
+    }
+    Log("holding shared-memory port(s) %s of %s so that no new participant reuses them", ports.c_str(),
+        p.spec.name.c_str());
+  }
   if (status.signaled) {
     killed_children_ = true;
     CleanShm(1.0);
@@ -210,6 +226,8 @@ void Launcher::CheckHealth(Proc& p, TimeNs now) {
   if (p.state == State::kStarting) {
     if (hb && hb->state == common::ComponentState::kActive) {
       p.state = State::kRunning;
+      p.port_locks = PortLockFilesOf(p.child->pid());
+      p.port_scan_ns = now;
       Log("%s is ready (%.2f s)", p.spec.name.c_str(), NsToSeconds(now - p.started_ns));
     } else if (now - p.started_ns > SecondsToNs(p.spec.ready_timeout_s)) {
       p.killed_for_health = true;
@@ -218,6 +236,10 @@ void Launcher::CheckHealth(Proc& p, TimeNs now) {
     return;
   }
   if (!p.spec.is_component()) return;
+  if (p.port_locks.empty() && now - p.port_scan_ns > SecondsToNs(1.0)) {
+    p.port_locks = PortLockFilesOf(p.child->pid());
+    p.port_scan_ns = now;
+  }
   if (hb && hb->severity == common::Severity::kFatal) {
     p.killed_for_health = true;
     BeginStop(p, now, "reported a fatal error: " + hb->message);

@@ -16,6 +16,7 @@
 #include "components/common/core/clock.h"
 #include "components/common/core/status.h"
 #include "components/launch/core/process.h"
+#include "components/launch/core/shm_janitor.h"
 #include "components/launch/core/stack.h"
 
 namespace ralc::launch {
@@ -81,8 +82,9 @@ class Launcher {
   const LaunchReport& report() const { return report_; }
 
   // After Run() and after the caller deleted its own DDS participant (which maps ports the killed children
-  // shared): removes the shared-memory files that killed children could not delete.
-  void FinalCleanup() const;
+  // shared): releases the ports of killed children it held and removes the shared-memory files they could
+  // not delete.
+  void FinalCleanup();
 
  private:
   enum class State { kPending, kStarting, kRunning, kBackoff, kStopping, kEnded };
@@ -97,6 +99,9 @@ class Launcher {
     common::TimeNs kill_at_ns = 0;  // SIGKILL deadline while stopping
     bool killed_for_health = false;
     bool failed_for_good = false;
+    // The lock files of the child's shared-memory ports, read once it is ready (see PortReservations).
+    std::vector<std::string> port_locks;
+    common::TimeNs port_scan_ns = 0;
     ProcessReport report;
   };
 
@@ -119,6 +124,7 @@ class Launcher {
   common::MonotonicClock clock_;
   bool shutting_down_ = false;
   bool killed_children_ = false;
+  PortReservations reserved_ports_;
   LaunchReport report_;
 };
 

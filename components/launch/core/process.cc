@@ -8,12 +8,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
 
 extern char** environ;
+
+#ifndef CLOSE_RANGE_CLOEXEC
+#define CLOSE_RANGE_CLOEXEC (1U << 2)
+#endif
 
 namespace ralc::launch {
 
@@ -82,6 +87,15 @@ ChildProcess::ChildProcess(const SpawnSpec& spec) {
     close(err[0]);
     close(err[1]);
     close(exec_err[0]);
+    // Nothing else of the launcher's reaches the child: its DDS sockets and shared-memory lock files would
+    // otherwise stay open (and locked) in every child, for as long as the child lives.
+    if (close_range(3, ~0U, CLOSE_RANGE_CLOEXEC) != 0) {
+      const long max_fd = std::min(sysconf(_SC_OPEN_MAX), 65536L);
+      for (int fd = 3; fd < max_fd; ++fd) {
+        const int flags = fcntl(fd, F_GETFD);
+        if (flags >= 0) fcntl(fd, F_SETFD, flags | FD_CLOEXEC);
+      }
+    }
     environ = envp.data();
     execvp(argv[0], argv.data());
     const int e = errno;

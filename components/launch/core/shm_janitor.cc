@@ -135,6 +135,47 @@ std::vector<std::string> CleanZombieShm(double min_age_s, const std::string& dir
   return removed;
 }
 
+std::vector<std::string> PortLockFilesOf(int pid, const std::string& dir) {
+  static const std::regex port_lock("^fastrtps_port[0-9]{1,5}_el$");
+  std::vector<std::string> out;
+  std::error_code ec;
+  const fs::path shm = fs::path(dir);
+  for (const auto& e : fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+    std::error_code link_ec;
+    const fs::path target = fs::read_symlink(e.path(), link_ec);
+    if (link_ec || target.parent_path() != shm) continue;
+    if (!std::regex_match(target.filename().string(), port_lock)) continue;
+    if (std::find(out.begin(), out.end(), target.string()) == out.end()) out.push_back(target.string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::string> PortReservations::Hold(const std::vector<std::string>& lock_files) {
+  std::vector<std::string> taken;
+  for (const auto& path : lock_files) {
+    if (std::any_of(held_.begin(), held_.end(), [&](const auto& h) { return h.first == path; })) continue;
+    const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;                     // gone: nothing to protect
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {  // already taken again by a live participant
+      close(fd);
+      continue;
+    }
+    held_.emplace_back(path, fd);
+    taken.push_back(path);
+  }
+  while (held_.size() > max_held_) {
+    close(held_.front().second);
+    held_.pop_front();
+  }
+  return taken;
+}
+
+void PortReservations::ReleaseAll() {
+  for (const auto& h : held_) close(h.second);
+  held_.clear();
+}
+
 std::vector<std::string> FindZombieShm(double min_age_s, const std::string& dir) {
   std::vector<std::string> names;
   for (const auto& files : Zombies(min_age_s, dir)) names.insert(names.end(), files.begin(), files.end());

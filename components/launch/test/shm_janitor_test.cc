@@ -109,5 +109,66 @@ TEST(ShmJanitor, LeavesAClosingParticipantsFilesToIt) {
   EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el"}));
 }
 
+// True when some other open file description holds a lock on `path` (this process's own locks count).
+bool LockedByAnyone(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool locked = flock(fd, LOCK_EX | LOCK_NB) != 0;
+  close(fd);
+  return locked;
+}
+
+// A killed process's port lock files: found from its open files while it lives, held by the launcher once
+// it is dead so that they look in use, let go by ReleaseAll (and the oldest first beyond the cap).
+TEST(PortReservations, HoldsAKilledProcesssPortsUntilReleased) {
+  ralc::testing::TempDir dir;
+  const std::string port_a = dir.Write("fastrtps_port7412_el", "");
+  const std::string port_b = dir.Write("fastrtps_port7413_el", "");
+  const std::string segment = dir.Write("fastrtps_0123456789abcdef_el", "");
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    for (const auto& f : {port_a, port_b, segment}) {
+      const int fd = open(f.c_str(), O_RDONLY);
+      if (fd < 0 || flock(fd, LOCK_EX) != 0) _exit(1);
+    }
+    (void)!write(ready[1], "x", 1);
+    pause();
+    _exit(0);
+  }
+  char c;
+  ASSERT_EQ(read(ready[0], &c, 1), 1);
+  const auto locks = PortLockFilesOf(child, dir.path());
+  EXPECT_EQ(locks, (std::vector<std::string>{port_a, port_b}));  // ports only, not the segment
+  EXPECT_TRUE(PortLockFilesOf(getpid(), dir.path()).empty());
+
+  PortReservations reservations(/*max_held=*/8);
+  EXPECT_TRUE(reservations.Hold(locks).empty()) << "taken while the owner lives";
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  close(ready[0]);
+  close(ready[1]);
+  EXPECT_FALSE(LockedByAnyone(port_a));
+  EXPECT_EQ(reservations.Hold(locks), locks);
+  EXPECT_EQ(reservations.held(), 2u);
+  EXPECT_TRUE(LockedByAnyone(port_a));
+  EXPECT_TRUE(LockedByAnyone(port_b));
+  // A held port is no zombie: the janitor leaves it.
+  for (const auto& f : CleanZombieShm(0.0, dir.path())) EXPECT_EQ(f.find("port"), std::string::npos) << f;
+  EXPECT_TRUE(fs::exists(port_a));
+  EXPECT_TRUE(reservations.Hold(locks).empty()) << "held twice";
+  reservations.ReleaseAll();
+  EXPECT_EQ(reservations.held(), 0u);
+  EXPECT_FALSE(LockedByAnyone(port_a));
+
+  PortReservations capped(/*max_held=*/1);
+  EXPECT_EQ(capped.Hold({port_a, port_b, dir.path() + "/fastrtps_port7499_el"}), locks);  // the missing one skipped
+  EXPECT_EQ(capped.held(), 1u);
+  EXPECT_FALSE(LockedByAnyone(port_a)) << "the oldest is released beyond the cap";
+  EXPECT_TRUE(LockedByAnyone(port_b));
+}
+
 }  // namespace
 }  // namespace ralc::launch
