@@ -6,6 +6,7 @@ ralc_add_core_library(ralc_common_core
     core/clock.cc
     core/config.cc
     core/errors.cc
+    core/files.cc
     core/logging.cc
     core/payload.cc
     core/process_info.cc

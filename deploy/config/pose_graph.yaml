@@ -43,3 +43,4 @@ backend:
 publish_period_s: 1.0
 graph_out: ""
 keyframes_csv: ""
+outputs_period_s: 5.0

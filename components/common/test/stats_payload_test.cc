@@ -1,6 +1,12 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "components/common/core/errors.h"
+#include "components/common/core/files.h"
 #include "components/common/core/logging.h"
 #include "components/common/core/payload.h"
 #include "components/common/core/stats.h"
@@ -8,6 +14,26 @@
 
 namespace ralc::common {
 namespace {
+
+TEST(Files, ReplaceFileSwapsTheWholeContentAndLeavesNoTemporary) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("ralc_files_test_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "out.csv").string();
+  auto read = [&] {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  ReplaceFile(path, "a long first version\n");
+  EXPECT_EQ(read(), "a long first version\n");
+  ReplaceFile(path, "short\n");
+  EXPECT_EQ(read(), "short\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  EXPECT_THROW(ReplaceFile((dir / "missing" / "x.csv").string(), "x"), std::runtime_error);
+  fs::remove_all(dir);
+}
 
 TEST(Stats, QuantilesInterpolateLikeNumpy) {
   const std::vector<double> v{1, 2, 3, 4};

@@ -7,6 +7,7 @@
 
 #include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/common/core/errors.h"
+#include "components/common/core/files.h"
 #include "components/common/core/topics.h"
 
 namespace ralc::mapper {
@@ -98,18 +99,7 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
 }
 
 MapperNode::~MapperNode() {
-  if (!options_.keyframes_csv.empty()) {
-    if (std::FILE* f = std::fopen(options_.keyframes_csv.c_str(), "w")) {
-      std::fprintf(f, "id,stamp_ns,x,y,yaw\n");
-      for (const auto& [id, p] : poses_) {
-        std::fprintf(f, "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
-                     static_cast<long long>(stamps_.count(id) ? stamps_.at(id) : 0), p.x, p.y, p.theta);
-      }
-      std::fclose(f);
-    } else {
-      ctx_.log().warn("cannot write {}", options_.keyframes_csv);
-    }
-  }
+  WriteKeyframesCsv();
   ctx_.log().info("{} submap messages ({} submaps, {} placed), {} pose graphs, {} renders", submaps_in_,
                   map_.submap_count(), map_.placed_count(), graphs_in_, renders_);
   if (!options_.export_stem.empty()) {
@@ -153,6 +143,23 @@ void MapperNode::ResolvePending() {
   if (changed) map_.SetKeyframePoses(poses_);
 }
 
+void MapperNode::WriteKeyframesCsv() const {
+  if (options_.keyframes_csv.empty()) return;
+  std::string csv = "id,stamp_ns,x,y,yaw\n";
+  char line[160];
+  for (const auto& [id, p] : poses_) {
+    const auto stamp = stamps_.find(id);
+    std::snprintf(line, sizeof(line), "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
+                  static_cast<long long>(stamp != stamps_.end() ? stamp->second : 0), p.x, p.y, p.theta);
+    csv += line;
+  }
+  try {
+    common::ReplaceFile(options_.keyframes_csv, csv);
+  } catch (const std::exception& e) {
+    ctx_.log().warn("{}", e.what());
+  }
+}
+
 void MapperNode::OnTimer() {
   const common::TimeNs now = ctx_.Now();
   const bool export_due = !options_.export_stem.empty() && options_.export_period_s > 0 &&
@@ -169,6 +176,7 @@ void MapperNode::OnTimer() {
     } catch (const std::exception& e) {
       ctx_.log().warn("periodic export failed: {}", e.what());
     }
+    WriteKeyframesCsv();  // the map and its poses together, should the process not reach its end
     last_export_ns_ = now;
   }
   if (reference) return;

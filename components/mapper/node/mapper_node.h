@@ -26,7 +26,7 @@ struct MapperNodeOptions {
   // simulator's pose at each keyframe's stamp, the plan frame): the latter is the evaluation's reference
   // map of the same run (docs/evaluation.md); it does not publish mapping/global_map.
   std::string pose_source = "pose_graph";
-  std::string keyframes_csv;  // ground_truth: the keyframe poses used, when the process ends ("": not written)
+  std::string keyframes_csv;  // ground_truth: the keyframe poses used, with every export and at the end ("": none)
 
   static const common::config::Schema<MapperNodeOptions>& Schema();
 };
@@ -38,6 +38,7 @@ class MapperNode : public runtime::Node {
 
  private:
   void OnTimer();
+  void WriteKeyframesCsv() const;
 
   runtime::NodeContext& ctx_;
   MapperNodeOptions options_;

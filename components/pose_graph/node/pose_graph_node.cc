@@ -6,6 +6,7 @@
 
 #include "components/checkpointer/proto/pose_codec.h"
 #include "components/common/core/errors.h"
+#include "components/common/core/files.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/sensor_conversion.h"
 #include "components/pose_graph/core/io.h"
@@ -26,7 +27,10 @@ const common::config::Schema<PoseGraphNodeOptions>& PoseGraphNodeOptions::Schema
                  "write every keyframe's final pose here (id, stamp_ns, x, y, yaw; marginalized ones through their "
                  "anchor)")
           .Field("report_json", &PoseGraphNodeOptions::report_json,
-                 "write the counts and every accepted loop closure here (docs/evaluation.md)");
+                 "write the counts and every accepted loop closure here (docs/evaluation.md)")
+          .Field("outputs_period_s", &PoseGraphNodeOptions::outputs_period_s,
+                 "rewrite keyframes_csv and report_json this often (wall s) while running; 0: only at exit",
+                 Range<double>{0.0, 3600.0});
   return schema;
 }
 
@@ -110,21 +114,7 @@ PoseGraphNode::~PoseGraphNode() {
       s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.rejected_redundant, s.scan_refined, s.scan_failed,
       s.scan_inconsistent, s.optimizations, s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0,
       s.marginalized);
-  if (!options_.keyframes_csv.empty()) {
-    if (std::FILE* f = std::fopen(options_.keyframes_csv.c_str(), "w")) {
-      std::fprintf(f, "id,stamp_ns,x,y,yaw\n");
-      // Every keyframe: the marginalized ones where their attachment puts them (evaluation scores the
-      // whole trajectory; keyframes_final is the report's node count).
-      for (const auto& [id, k] : backend_.AllKeyframePoses()) {
-        std::fprintf(f, "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
-                     static_cast<long long>(k.stamp_ns), k.pose.x, k.pose.y, k.pose.theta);
-      }
-      std::fclose(f);
-    } else {
-      ctx_.log().warn("cannot write {}", options_.keyframes_csv);
-    }
-  }
-  if (!options_.report_json.empty()) WriteReport();
+  WriteOutputs();
   if (!options_.graph_out.empty()) {
     try {
       WriteGraphFile(backend_.graph(), options_.graph_out, GraphFormat::kG2o);
@@ -132,6 +122,26 @@ PoseGraphNode::~PoseGraphNode() {
       ctx_.log().warn("cannot write {}: {}", options_.graph_out, e.what());
     }
   }
+}
+
+void PoseGraphNode::WriteOutputs() const {
+  if (!options_.keyframes_csv.empty()) {
+    // Every keyframe: the marginalized ones where their attachment puts them (evaluation scores the whole
+    // trajectory; keyframes_final is the report's node count).
+    std::string csv = "id,stamp_ns,x,y,yaw\n";
+    char line[160];
+    for (const auto& [id, k] : backend_.AllKeyframePoses()) {
+      std::snprintf(line, sizeof(line), "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
+                    static_cast<long long>(k.stamp_ns), k.pose.x, k.pose.y, k.pose.theta);
+      csv += line;
+    }
+    try {
+      common::ReplaceFile(options_.keyframes_csv, csv);
+    } catch (const std::exception& e) {
+      ctx_.log().warn("{}", e.what());
+    }
+  }
+  if (!options_.report_json.empty()) WriteReport();
 }
 
 void PoseGraphNode::WriteReport() const {
@@ -173,9 +183,11 @@ void PoseGraphNode::WriteReport() const {
       {"optimization_log_columns", {"t_s", "nodes", "ms"}},
       {"optimization_log", optimization_log_},
       {"closures", closures}};
-  std::ofstream out(options_.report_json);
-  out << report.dump(1) << "\n";
-  if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
+  try {
+    common::ReplaceFile(options_.report_json, report.dump(1) + "\n");
+  } catch (const std::exception& e) {
+    ctx_.log().warn("{}", e.what());
+  }
 }
 
 void PoseGraphNode::LogOptimizations(common::TimeNs stamp) {
@@ -235,6 +247,13 @@ void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
 }
 
 void PoseGraphNode::PublishGraph(common::TimeNs stamp) {
+  if (options_.outputs_period_s > 0 && (!options_.keyframes_csv.empty() || !options_.report_json.empty())) {
+    const common::TimeNs wall = wall_.Now();
+    if (last_outputs_wall_ns_ == 0 || wall - last_outputs_wall_ns_ >= common::SecondsToNs(options_.outputs_period_s)) {
+      WriteOutputs();
+      last_outputs_wall_ns_ = wall;
+    }
+  }
   const PoseGraph& g = backend_.graph();
   const BackendStats& s = backend_.stats();
   ralc_msgs::PoseGraph m;

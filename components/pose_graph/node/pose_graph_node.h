@@ -19,8 +19,11 @@ struct PoseGraphNodeOptions {
   BackendOptions backend;
   double publish_period_s = 1.0;
   std::string graph_out;      // the final graph as g2o when the process ends ("": not written)
-  std::string keyframes_csv;  // the final keyframe poses with their stamps, when the process ends
-  std::string report_json;    // counts and the accepted loop closures, when the process ends
+  std::string keyframes_csv;  // the keyframe poses with their stamps: while running and when the process ends
+  std::string report_json;    // counts and the accepted loop closures: while running and when the process ends
+  // keyframes_csv and report_json are rewritten (atomically) at most this often in wall time while running,
+  // so that a process killed at shutdown leaves its latest outputs; 0: only when the process ends.
+  double outputs_period_s = 5.0;
 
   static const common::config::Schema<PoseGraphNodeOptions>& Schema();
 };
@@ -35,6 +38,7 @@ class PoseGraphNode : public runtime::Node {
   void OnCovarianceRequest(const ralc_msgs::CovarianceRequest& m);
   void OnMarginalizeRequest(const ralc_msgs::MarginalizeRequest& m);
   void PublishGraph(common::TimeNs stamp);
+  void WriteOutputs() const;  // keyframes_csv and report_json
   void WriteReport() const;
   std::string TakeSnapshot() const;
   void RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot);
@@ -55,6 +59,8 @@ class PoseGraphNode : public runtime::Node {
   std::optional<Pose2> map_from_odom_after_restore_;  // from a restore's robot pose until the next keyframe
   std::uint64_t graph_seq_ = 0, cov_seq_ = 0, marg_seq_ = 0, optimizations_published_ = 0;
   common::TimeNs last_publish_ = -1;
+  common::MonotonicClock wall_;
+  common::TimeNs last_outputs_wall_ns_ = 0;
   std::unique_ptr<dds::Publisher<ralc_msgs::PoseGraph>> graph_pub_;
   std::unique_ptr<dds::Publisher<ralc_msgs::CovarianceReply>> cov_pub_;
   std::unique_ptr<dds::Publisher<ralc_msgs::MarginalizeResult>> marg_pub_;
