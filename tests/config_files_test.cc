@@ -30,6 +30,7 @@ std::vector<std::string> Files(const std::string& dir, const std::string& ext) {
 class NoHeartbeats : public launch::HeartbeatSource {
  public:
   std::optional<launch::Heartbeat> Latest(const std::string&, int) const override { return std::nullopt; }
+  std::optional<launch::Heartbeat> LatestNamed(const std::string&) const override { return std::nullopt; }
 };
 
 TEST(ConfigFiles, EveryStackLoadsAndItsComponentsAcceptTheirConfigs) {

@@ -141,6 +141,58 @@ processes:
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
 }
 
+// One stack, two hosts, two launches (here on one machine, the localhost profile): each starts its host's
+// processes; the listener (robot, shutdown_on_exit) ends the robot's launch when it has everything, and the
+// laptop's launch follows from the listener's last heartbeat (docs/deploy.md).
+TEST(MultiProcess, TheTwoHostsOfAStackRunAsTwoLaunchesAndEndTogether) {
+  const int domain = TestDomain(4);
+  const auto shm_before = ralc::testing::ShmFiles();
+  ralc::testing::TempDir dir;
+  const auto stack = dir.Write("stack.yaml", R"(name: two_hosts
+hosts:
+  - {name: robot}
+  - {name: laptop}
+processes:
+  - name: listener
+    host: robot
+    component: demo_listener
+    args: ["--set", "expect=20"]
+    shutdown_on_exit: true
+  - name: talker
+    host: laptop
+    component: demo_talker
+    args: ["--set", "samples=0", "--set", "rate_hz=20"]
+  - name: idle
+    host: laptop
+    executable: sleep
+    args: ["60"]
+)");
+  auto launch = [&](const std::string& host) {
+    return std::make_unique<launch::ChildProcess>(launch::SpawnSpec{
+        Bin("ralc"), {"launch", stack, "--host", host, "--domain", std::to_string(domain), "--max-runtime", "60"}, {}});
+  };
+  auto laptop = launch("laptop");
+  OutputWatcher laptop_out(*laptop);
+  auto robot = launch("robot");
+  OutputWatcher robot_out(*robot);
+  const auto robot_status = robot->Wait(60.0);
+  robot_out.Drain(2s);
+  ASSERT_TRUE(robot_status.has_value()) << robot_out.Text();
+  EXPECT_EQ(robot_status->code, 0) << robot_out.Text();
+  EXPECT_NE(robot_out.Text().find("host robot: 1 process(es)"), std::string::npos) << robot_out.Text();
+  EXPECT_NE(robot_out.Text().find("shutting down: listener ended (exit code 0)"), std::string::npos)
+      << robot_out.Text();
+  const auto laptop_status = laptop->Wait(20.0);
+  laptop_out.Drain(2s);
+  ASSERT_TRUE(laptop_status.has_value()) << laptop_out.Text();
+  EXPECT_EQ(laptop_status->code, 0) << laptop_out.Text();
+  EXPECT_NE(laptop_out.Text().find("host laptop: 2 process(es)"), std::string::npos) << laptop_out.Text();
+  EXPECT_NE(laptop_out.Text().find("shutting down: listener on host robot ended"), std::string::npos)
+      << laptop_out.Text();
+  EXPECT_EQ(laptop_out.Text().find("[listener]"), std::string::npos) << "the robot's process ran on the laptop";
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
+}
+
 TEST(MultiProcess, DemoStackRunsToCompletion) {
   const int domain = TestDomain(3);
   const auto r = ralc::testing::Run(Bin("ralc"),

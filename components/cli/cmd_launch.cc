@@ -16,6 +16,8 @@ namespace {
 
 struct LaunchFlags {
   std::string stack;
+  std::string host;
+  bool list_hosts = false;
   int domain = -1;
   std::string profile;
   double max_runtime_s = 0;
@@ -33,8 +35,11 @@ void WriteReport(const std::string& path, const launch::LaunchReport& report) {
                      {"last_exit", p.last_exit},
                      {"outcome", p.outcome}});
   }
-  nlohmann::json j{
-      {"stack", report.stack}, {"exit_code", report.exit_code}, {"reason", report.reason}, {"processes", procs}};
+  nlohmann::json j{{"stack", report.stack},
+                   {"host", report.host},
+                   {"exit_code", report.exit_code},
+                   {"reason", report.reason},
+                   {"processes", procs}};
   std::ofstream out(path);
   out << j.dump(2) << "\n";
 }
@@ -44,6 +49,20 @@ int RunLaunch(const LaunchFlags& flags) {
   launch::LaunchOptions options;
   try {
     stack = launch::LoadStack(flags.stack);
+    if (flags.list_hosts) {
+      if (stack.hosts.empty()) std::cout << "(one host: every process runs where the stack is launched)\n";
+      for (const auto& h : stack.hosts) {
+        std::cout << h.name << ":";
+        for (const auto& p : stack.processes) {
+          if (p.host == h.name) std::cout << " " << p.name;
+        }
+        if (!h.description.empty()) std::cout << "  # " << h.description;
+        std::cout << "\n";
+      }
+      return common::kExitOk;
+    }
+    stack = launch::SelectHost(stack, flags.host);
+    options.host = flags.host;
     options.domain = flags.domain >= 0 ? flags.domain : (stack.domain >= 0 ? stack.domain : dds::DefaultDomainId());
     dds::ValidateDomainId(options.domain);
     options.profile = dds::ResolveProfileFile(!flags.profile.empty() ? flags.profile : stack.profile);
@@ -67,8 +86,8 @@ int RunLaunch(const LaunchFlags& flags) {
     std::unique_ptr<dds::Participant> participant;
     std::unique_ptr<launch::DdsHeartbeatSource> heartbeats;
     try {
-      participant = std::make_unique<dds::Participant>(
-          dds::ParticipantOptions{"launch_" + stack.name, options.domain, options.profile});
+      participant = std::make_unique<dds::Participant>(dds::ParticipantOptions{
+          "launch_" + stack.name + (options.host.empty() ? "" : "_" + options.host), options.domain, options.profile});
       heartbeats = std::make_unique<launch::DdsHeartbeatSource>(*participant);
       launch::Launcher launcher(stack, options, *heartbeats);
       for (const auto& p : stack.processes) launcher.CommandFor(p);  // unknown components fail here
@@ -97,6 +116,9 @@ void AddLaunchCommand(CLI::App& parent, int& exit_code) {
   auto flags = std::make_shared<LaunchFlags>();
   auto* cmd = parent.add_subcommand("launch", "Start the processes of a stack file on this host and supervise them");
   cmd->add_option("stack", flags->stack, "Stack file (deploy/stacks/NAME.yaml)")->required();
+  cmd->add_option("--host", flags->host,
+                  "Of a multi-host stack, start this host's processes (all: every process, on this machine)");
+  cmd->add_flag("--list-hosts", flags->list_hosts, "Print the stack's hosts and their processes, and exit");
   cmd->add_option("--domain", flags->domain, "DDS domain id (default: the stack's, else $RALC_DOMAIN_ID, else 0)");
   cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: the stack's, else localhost-only)");
   cmd->add_option("--max-runtime", flags->max_runtime_s, "Stop everything after this many seconds (0: no limit)");

@@ -125,7 +125,10 @@ struct NodeHost::Impl {
     msg.state(dds::ToMsg(state));
     const auto h = health.Get();
     msg.severity(dds::ToMsg(h.severity));
-    msg.message(h.message);
+    // Stopping: why (a launcher on another host tells a component that ended by itself, e.g. "finished",
+    // from one its launcher stopped, "SIGTERM").
+    const bool stopping = state == common::ComponentState::kStopping || state == common::ComponentState::kStopped;
+    msg.message(stopping && !stop_reason.empty() ? "stopping: " + stop_reason : h.message);
     msg.uptime_s(common::NsToSeconds(monotonic.Now() - started));
     msg.software_version(std::string(RALC_VERSION) + " (" + RALC_GIT_COMMIT + ")");
     msg.idl_hash(idl_hash);
@@ -133,6 +136,7 @@ struct NodeHost::Impl {
   }
 
   const std::uint32_t idl_hash = ralc_msgs::IdlHash();
+  std::string stop_reason;
   RunnerFlags flags;
   std::string profile;
   std::shared_ptr<spdlog::logger> logger;
@@ -205,6 +209,7 @@ void NodeHost::Stop(const std::string& reason) {
   Impl& m = *impl_;
   if (m.stopped) return;
   m.stopped = true;
+  m.stop_reason = reason;
   m.logger->info("stopping: {}", reason);
   m.strand->Run([&m] {
     m.state = common::ComponentState::kStopping;

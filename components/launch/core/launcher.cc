@@ -32,6 +32,7 @@ std::string Seconds(double s) {
 Launcher::Launcher(StackSpec stack, LaunchOptions options, const HeartbeatSource& heartbeats, std::FILE* out)
     : stack_(std::move(stack)), options_(std::move(options)), heartbeats_(heartbeats), out_(out) {
   report_.stack = stack_.name;
+  report_.host = options_.host;
   for (const auto& spec : stack_.processes) {
     Proc p;
     p.spec = spec;
@@ -80,6 +81,13 @@ SpawnSpec Launcher::CommandFor(const ProcessSpec& spec) const {
     }
   } else {
     cmd.program = spec.executable;
+    // A bare name is looked up beside the launcher first (`executable: ralc` runs this build's CLI, e.g.
+    // `ralc view`), then on PATH.
+    const std::string beside = options_.bin_dir + "/" + spec.executable;
+    if (spec.executable.find('/') == std::string::npos && !options_.bin_dir.empty() &&
+        access(beside.c_str(), X_OK) == 0) {
+      cmd.program = beside;
+    }
   }
   cmd.args.insert(cmd.args.end(), spec.args.begin(), spec.args.end());
   return cmd;
@@ -131,6 +139,23 @@ void Launcher::Start(Proc& p, TimeNs now) {
   p.state = p.spec.waits_for_heartbeat() ? State::kStarting : State::kRunning;
   Log("started %s (pid %d)%s", p.spec.name.c_str(), p.child->pid(),
       p.state == State::kStarting ? ", waiting for its heartbeat" : "");
+}
+
+void Launcher::CheckRemotes(TimeNs now) {
+  for (const auto& r : stack_.remote) {
+    if (!r.shutdown_on_exit) continue;
+    const auto hb = heartbeats_.LatestNamed(r.name);
+    if (!hb) continue;
+    const bool stopping =
+        hb->state == common::ComponentState::kStopping || hb->state == common::ComponentState::kStopped;
+    // Stopped by a signal: its own launcher stopped it (to restart it, or because that launch was
+    // interrupted); only a process that ended by itself ends the other hosts' launches.
+    const bool by_signal = hb->message.rfind("stopping: SIG", 0) == 0;
+    if (stopping && !by_signal) {
+      BeginShutdown(common::kExitOk, r.name + " on host " + r.host + " ended", now);
+      return;
+    }
+  }
 }
 
 bool Launcher::Ready(const Proc& p) const { return p.state == State::kRunning || p.state == State::kEnded; }
@@ -303,7 +328,12 @@ void Launcher::Pump(int timeout_ms) {
 
 int Launcher::Run(const std::atomic<bool>& stop) {
   const TimeNs begin = clock_.Now();
-  Log("stack '%s': %zu process(es), domain %d", stack_.name.c_str(), procs_.size(), options_.domain);
+  if (options_.host.empty()) {
+    Log("stack '%s': %zu process(es), domain %d", stack_.name.c_str(), procs_.size(), options_.domain);
+  } else {
+    Log("stack '%s', host %s: %zu process(es), domain %d, profile %s", stack_.name.c_str(), options_.host.c_str(),
+        procs_.size(), options_.domain, options_.profile.c_str());
+  }
   while (true) {
     const TimeNs now = clock_.Now();
     if (!shutting_down_) {
@@ -325,6 +355,7 @@ int Launcher::Run(const std::atomic<bool>& stop) {
         p.kill_at_ns = kNever;
       }
     }
+    if (!shutting_down_) CheckRemotes(now);
     if (!shutting_down_) {
       for (auto& p : procs_) CheckHealth(p, now);
       for (auto& p : procs_) {

@@ -34,10 +34,13 @@ class HeartbeatSource {
   virtual ~HeartbeatSource() = default;
   // The latest heartbeat from the process `name` with `pid`, if one arrived.
   virtual std::optional<Heartbeat> Latest(const std::string& name, int pid) const = 0;
+  // The latest heartbeat from any process named `name` (a process of another host, whose pid it cannot know).
+  virtual std::optional<Heartbeat> LatestNamed(const std::string& name) const = 0;
 };
 
 struct LaunchOptions {
   int domain = 0;
+  std::string host;              // the stack's host this launch runs ("" single-host, "all")
   std::string profile;           // resolved XML profile passed to every component
   std::string bin_dir;           // where ralc_<component> executables are
   double max_runtime_s = 0;      // 0: no limit
@@ -56,6 +59,7 @@ struct ProcessReport {
 
 struct LaunchReport {
   std::string stack;
+  std::string host;
   int exit_code = 0;
   std::string reason;
   std::vector<ProcessReport> processes;
@@ -114,6 +118,8 @@ class Launcher {
   void BeginStop(Proc& p, common::TimeNs now, const std::string& why);
   void BeginShutdown(int exit_code, const std::string& reason, common::TimeNs now);
   bool Ready(const Proc& p) const;
+  // Another host's shutdown_on_exit process that reported stopping ends this host's launch too.
+  void CheckRemotes(common::TimeNs now);
   void CleanShm(double min_age_s) const;
 
   StackSpec stack_;

@@ -1,5 +1,6 @@
 #include "components/launch/core/stack.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 
@@ -19,10 +20,42 @@ const common::config::Schema<RestartPolicy>& RestartPolicy::Schema() {
   return schema;
 }
 
+namespace {
+std::optional<Violation> CheckName(const std::string& key, const std::string& name, const std::string& what) {
+  if (name.empty()) return Violation{key, "missing (every " + what + " needs a name)"};
+  for (const char c : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) {
+      return Violation{key, "'" + name + "' may only contain letters, digits, '_' and '-'"};
+    }
+  }
+  return std::nullopt;
+}
+
+std::string HostList(const std::vector<HostSpec>& hosts) {
+  std::string out;
+  for (const auto& h : hosts) out += (out.empty() ? "" : ", ") + h.name;
+  return out;
+}
+}  // namespace
+
+const common::config::Schema<HostSpec>& HostSpec::Schema() {
+  static const auto schema = common::config::Schema<HostSpec>()
+                                 .Field("name", &HostSpec::name, "host name, as given to `ralc launch --host`")
+                                 .Field("description", &HostSpec::description, "what runs there")
+                                 .Field("profile", &HostSpec::profile, "Fast DDS XML profile of this host's processes")
+                                 .Check([](const HostSpec& h) -> std::optional<Violation> {
+                                   if (h.name == "all")
+                                     return Violation{"name", "'all' is reserved (`--host all` runs every host here)"};
+                                   return CheckName("name", h.name, "host");
+                                 });
+  return schema;
+}
+
 const common::config::Schema<ProcessSpec>& ProcessSpec::Schema() {
   static const auto schema =
       common::config::Schema<ProcessSpec>()
           .Field("name", &ProcessSpec::name, "unique name; prefixes the process output")
+          .Field("host", &ProcessSpec::host, "the host it runs on (multi-host stacks)")
           .Field("component", &ProcessSpec::component, "ralc component to run (build/bin/ralc_<component>)")
           .Field("executable", &ProcessSpec::executable, "or any program")
           .Field("config", &ProcessSpec::config, "component YAML configuration")
@@ -39,12 +72,7 @@ const common::config::Schema<ProcessSpec>& ProcessSpec::Schema() {
           .Field("shutdown_on_exit", &ProcessSpec::shutdown_on_exit, "the launch ends when this process ends")
           .Nested("restart", &ProcessSpec::restart, RestartPolicy::Schema(), "restart policy")
           .Check([](const ProcessSpec& p) -> std::optional<Violation> {
-            if (p.name.empty()) return Violation{"name", "missing (every process needs a name)"};
-            for (const char c : p.name) {
-              if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) {
-                return Violation{"name", "'" + p.name + "' may only contain letters, digits, '_' and '-'"};
-              }
-            }
+            if (auto bad = CheckName("name", p.name, "process")) return bad;
             if (p.component.empty() == p.executable.empty()) {
               return Violation{"component", "give exactly one of 'component' and 'executable'"};
             }
@@ -64,6 +92,7 @@ const common::config::Schema<StackSpec>& StackSpec::Schema() {
           .Field("domain", &StackSpec::domain, "DDS domain id (-1: --domain, $RALC_DOMAIN_ID or 0)",
                  Range<int>{-1, 232})
           .Field("profile", &StackSpec::profile, "Fast DDS XML profile file")
+          .ObjectList("hosts", &StackSpec::hosts, HostSpec::Schema(), "hosts of a multi-host stack")
           .ObjectList("processes", &StackSpec::processes, ProcessSpec::Schema(), "processes, in start order")
           .Check([](const StackSpec& s) -> std::optional<Violation> {
             if (s.processes.empty()) return Violation{"processes", "a stack needs at least one process"};
@@ -71,6 +100,24 @@ const common::config::Schema<StackSpec>& StackSpec::Schema() {
             for (std::size_t i = 0; i < s.processes.size(); ++i) {
               if (!names.insert(s.processes[i].name).second) {
                 return Violation{"processes", "duplicate process name '" + s.processes[i].name + "'"};
+              }
+            }
+            std::set<std::string> hosts;
+            for (const auto& h : s.hosts) {
+              if (!hosts.insert(h.name).second) return Violation{"hosts", "duplicate host name '" + h.name + "'"};
+            }
+            for (std::size_t i = 0; i < s.processes.size(); ++i) {
+              const auto& p = s.processes[i];
+              const std::string key = "processes[" + std::to_string(i) + "].host";
+              if (s.hosts.empty() && !p.host.empty()) {
+                return Violation{key, "'" + p.host + "': the stack declares no hosts (add a 'hosts' list)"};
+              }
+              if (!s.hosts.empty() && p.host.empty()) {
+                return Violation{key, "missing: process '" + p.name +
+                                          "' of a multi-host stack names its host (one of " + HostList(s.hosts) + ")"};
+              }
+              if (!p.host.empty() && hosts.count(p.host) == 0) {
+                return Violation{key, "unknown host '" + p.host + "' (hosts: " + HostList(s.hosts) + ")"};
               }
             }
             return std::nullopt;
@@ -88,6 +135,14 @@ StackSpec LoadStack(const std::string& path) {
     stack.profile = resolve(stack.profile);
     if (!fs::is_regular_file(stack.profile)) throw InputError(path, "profile", "file not found: " + stack.profile);
   }
+  for (std::size_t i = 0; i < stack.hosts.size(); ++i) {
+    auto& h = stack.hosts[i];
+    if (h.profile.empty()) continue;
+    h.profile = resolve(h.profile);
+    if (!fs::is_regular_file(h.profile)) {
+      throw InputError(path, "hosts[" + std::to_string(i) + "].profile", "file not found: " + h.profile);
+    }
+  }
   for (std::size_t i = 0; i < stack.processes.size(); ++i) {
     auto& p = stack.processes[i];
     const std::string key = "processes[" + std::to_string(i) + "]";
@@ -103,6 +158,32 @@ StackSpec LoadStack(const std::string& path) {
     }
   }
   return stack;
+}
+
+StackSpec SelectHost(const StackSpec& stack, const std::string& host) {
+  if (stack.hosts.empty()) {
+    if (host.empty() || host == "all") return stack;
+    throw InputError(stack.file, "hosts", "--host " + host + ": this stack declares no hosts (it runs on one host)");
+  }
+  if (host.empty()) {
+    throw InputError(stack.file, "hosts",
+                     "this stack runs on several hosts (" + HostList(stack.hosts) +
+                         "): choose this machine's with --host NAME, or --host all to run every process here");
+  }
+  if (host == "all") return stack;
+  const auto it =
+      std::find_if(stack.hosts.begin(), stack.hosts.end(), [&](const HostSpec& h) { return h.name == host; });
+  if (it == stack.hosts.end()) {
+    throw InputError(stack.file, "hosts", "--host " + host + ": no such host (hosts: " + HostList(stack.hosts) + ")");
+  }
+  StackSpec out = stack;
+  out.processes.clear();
+  for (const auto& p : stack.processes) (p.host == host ? out.processes : out.remote).push_back(p);
+  if (!it->profile.empty()) out.profile = it->profile;
+  if (out.processes.empty()) {
+    throw InputError(stack.file, "hosts", "--host " + host + ": no process of this stack runs there");
+  }
+  return out;
 }
 
 }  // namespace ralc::launch

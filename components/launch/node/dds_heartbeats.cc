@@ -1,5 +1,7 @@
 #include "components/launch/node/dds_heartbeats.h"
 
+#include <limits>
+
 #include "components/common/dds/status_conversion.h"
 
 namespace ralc::launch {
@@ -23,6 +25,16 @@ std::optional<Heartbeat> DdsHeartbeatSource::Latest(const std::string& name, int
   auto it = latest_.find({name, pid});
   if (it == latest_.end()) return std::nullopt;
   return it->second;
+}
+
+std::optional<Heartbeat> DdsHeartbeatSource::LatestNamed(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::optional<Heartbeat> latest;
+  for (auto it = latest_.lower_bound({name, std::numeric_limits<int>::min()});
+       it != latest_.end() && it->first.first == name; ++it) {
+    if (!latest || it->second.received_ns > latest->received_ns) latest = it->second;
+  }
+  return latest;
 }
 
 std::vector<std::pair<std::string, int>> DdsHeartbeatSource::Seen() const {

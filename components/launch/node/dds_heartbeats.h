@@ -17,6 +17,7 @@ class DdsHeartbeatSource : public HeartbeatSource {
  public:
   explicit DdsHeartbeatSource(dds::Participant& participant);
   std::optional<Heartbeat> Latest(const std::string& name, int pid) const override;
+  std::optional<Heartbeat> LatestNamed(const std::string& name) const override;
   // Every process (name, pid) a heartbeat came from so far.
   std::vector<std::pair<std::string, int>> Seen() const;
 

@@ -2,7 +2,9 @@
 #include "components/launch/core/launcher.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <chrono>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -25,15 +27,31 @@ class FakeHeartbeats : public HeartbeatSource {
     hb.received_ns = clock_.Now();
     return hb;
   }
+  std::optional<Heartbeat> LatestNamed(const std::string& name) const override {
+    std::lock_guard<std::mutex> l(mutex_);
+    auto it = remote_.find(name);
+    if (it == remote_.end()) return std::nullopt;
+    Heartbeat hb;
+    hb.state = it->second.first;
+    hb.message = it->second.second;
+    hb.received_ns = clock_.Now();
+    return hb;
+  }
   void SetActive(const std::string& name) {
     std::lock_guard<std::mutex> l(mutex_);
     active_[name] = true;
+  }
+  // A process of another host (known by name only) reports `state`.
+  void SetRemote(const std::string& name, common::ComponentState state, const std::string& message = "") {
+    std::lock_guard<std::mutex> l(mutex_);
+    remote_[name] = {state, message};
   }
 
  private:
   common::MonotonicClock clock_;
   mutable std::mutex mutex_;
   std::map<std::string, bool> active_;
+  std::map<std::string, std::pair<common::ComponentState, std::string>> remote_;
 };
 
 ProcessSpec Shell(const std::string& name, const std::string& script) {
@@ -50,10 +68,12 @@ struct Outcome {
   LaunchReport report;
 };
 
-Outcome RunStack(std::vector<ProcessSpec> procs, const HeartbeatSource& hb, double max_runtime_s = 20.0) {
+Outcome RunStack(std::vector<ProcessSpec> procs, const HeartbeatSource& hb, double max_runtime_s = 20.0,
+                 std::vector<ProcessSpec> remote = {}) {
   StackSpec stack;
   stack.name = "test";
   stack.processes = std::move(procs);
+  stack.remote = std::move(remote);
   LaunchOptions options;
   options.max_runtime_s = max_runtime_s;
   std::FILE* out = std::tmpfile();
@@ -173,6 +193,55 @@ TEST(Launcher, ShutdownOnExitEndsTheLaunchWithThatResult) {
   const auto o = RunStack({Shell("server", "sleep 30"), main}, hb);
   EXPECT_EQ(o.exit_code, 1) << o.output;
   EXPECT_NE(o.output.find("shutting down: main ended (exit code 2)"), std::string::npos) << o.output;
+}
+
+// A robot + laptop stack: the explorer (shutdown_on_exit) runs on the laptop; the robot's launch ends when
+// the explorer's heartbeat says it is stopping, and not while it is active.
+TEST(Launcher, AnotherHostsShutdownOnExitProcessEndsThisHostsLaunch) {
+  FakeHeartbeats hb;
+  ProcessSpec explorer;
+  explorer.name = "explorer";
+  explorer.component = "explorer";
+  explorer.host = "laptop";
+  explorer.shutdown_on_exit = true;
+  ProcessSpec mapper = explorer;
+  mapper.name = "mapper";
+  mapper.shutdown_on_exit = false;
+  hb.SetRemote("explorer", common::ComponentState::kActive);
+  hb.SetRemote("mapper", common::ComponentState::kStopped);  // not shutdown_on_exit: ignored
+  std::thread finish([&] {
+    // Stopped by its launcher (a restart): not the end.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    hb.SetRemote("explorer", common::ComponentState::kStopping, "stopping: SIGTERM");
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    hb.SetRemote("explorer", common::ComponentState::kStopping, "stopping: finished: no reachable frontier left");
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto o = RunStack({Shell("sim", "sleep 30")}, hb, 20.0, {mapper, explorer});
+  finish.join();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("shutting down: explorer on host laptop ended"), std::string::npos) << o.output;
+  EXPECT_GT(s, 0.6) << "ended before the explorer stopped";
+  EXPECT_LT(s, 8.0);
+}
+
+TEST(Launcher, ABareExecutableNameIsFoundBesideTheLauncherFirst) {
+  ralc::testing::TempDir dir;
+  const auto tool = dir.Write("mytool", "#!/bin/sh\necho beside\n");
+  chmod(tool.c_str(), 0755);
+  FakeHeartbeats hb;
+  StackSpec stack;
+  stack.name = "t";
+  LaunchOptions options;
+  options.bin_dir = dir.path();
+  Launcher launcher(stack, options, hb, std::tmpfile());
+  ProcessSpec p;
+  p.name = "x";
+  p.executable = "mytool";
+  EXPECT_EQ(launcher.CommandFor(p).program, tool);
+  p.executable = "sh";
+  EXPECT_EQ(launcher.CommandFor(p).program, "sh") << "not beside: left to PATH";
 }
 
 }  // namespace

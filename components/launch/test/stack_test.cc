@@ -79,6 +79,75 @@ TEST(Stack, BadStacksNameFileAndKey) {
       << ErrorOf(dir, "processes:\n  - {name: a, component: x, ready_timeout_s: fast}\n");
 }
 
+// A robot + laptop stack: each host gets its own processes, in order, and its own profile.
+TEST(Stack, SelectsTheProcessesOfOneHost) {
+  TempDir dir;
+  dir.Write("profiles/peers.xml", "<dds/>\n");
+  dir.Write("profiles/stack.xml", "<dds/>\n");
+  const auto path = dir.Write("stacks/two.yaml",
+                              "profile: ../profiles/stack.xml\n"
+                              "hosts:\n  - {name: robot, profile: ../profiles/peers.xml}\n  - {name: laptop}\n"
+                              "processes:\n"
+                              "  - {name: sim, component: sim_bridge, host: robot}\n"
+                              "  - {name: mapper, component: mapper, host: laptop}\n"
+                              "  - {name: vio, component: vio, host: robot}\n");
+  const StackSpec s = LoadStack(path);
+  ASSERT_EQ(s.hosts.size(), 2u);
+  EXPECT_EQ(s.hosts[0].profile, dir.path() + "/profiles/peers.xml");
+
+  const StackSpec robot = SelectHost(s, "robot");
+  ASSERT_EQ(robot.processes.size(), 2u);
+  EXPECT_EQ(robot.processes[0].name, "sim");
+  EXPECT_EQ(robot.processes[1].name, "vio");
+  EXPECT_EQ(robot.profile, dir.path() + "/profiles/peers.xml");
+  const StackSpec laptop = SelectHost(s, "laptop");
+  ASSERT_EQ(laptop.processes.size(), 1u);
+  EXPECT_EQ(laptop.profile, dir.path() + "/profiles/stack.xml") << "a host without a profile uses the stack's";
+  const StackSpec all = SelectHost(s, "all");
+  EXPECT_EQ(all.processes.size(), 3u);
+  EXPECT_EQ(all.profile, dir.path() + "/profiles/stack.xml");
+
+  auto error = [&](const StackSpec& stack, const std::string& host) -> std::string {
+    try {
+      SelectHost(stack, host);
+    } catch (const common::InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(error(s, "").find("runs on several hosts (robot, laptop): choose this machine's with --host NAME"),
+            std::string::npos)
+      << error(s, "");
+  EXPECT_NE(error(s, "kitchen").find("--host kitchen: no such host (hosts: robot, laptop)"), std::string::npos);
+  const StackSpec single = LoadStack(dir.Write("stacks/one.yaml", "processes:\n  - {name: a, component: x}\n"));
+  EXPECT_EQ(SelectHost(single, "").processes.size(), 1u);
+  EXPECT_EQ(SelectHost(single, "all").processes.size(), 1u);
+  EXPECT_NE(error(single, "robot").find("this stack declares no hosts"), std::string::npos);
+}
+
+TEST(Stack, BadHostsNameTheKey) {
+  TempDir dir;
+  const std::string hosts = "hosts:\n  - {name: robot}\n  - {name: laptop}\n";
+  EXPECT_NE(ErrorOf(dir, hosts + "processes:\n  - {name: a, component: x}\n")
+                .find("key 'processes[0].host': missing: process 'a' of a multi-host stack names its host (one of "
+                      "robot, laptop)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(dir, hosts + "processes:\n  - {name: a, component: x, host: lab}\n")
+                .find("key 'processes[0].host': unknown host 'lab' (hosts: robot, laptop)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(dir, "processes:\n  - {name: a, component: x, host: robot}\n").find("the stack declares no hosts"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(dir, "hosts:\n  - {name: r}\n  - {name: r}\nprocesses:\n  - {name: a, component: x, host: r}\n")
+                .find("duplicate host name 'r'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(dir, "hosts:\n  - {name: all}\nprocesses:\n  - {name: a, component: x, host: all}\n")
+                .find("'all' is reserved"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(dir, "hosts:\n  - {name: r, profile: nope.xml}\nprocesses:\n  - {name: a, component: x, host: r}\n")
+                .find("key 'hosts[0].profile': file not found"),
+            std::string::npos);
+}
+
 TEST(Stack, MissingFile) {
   try {
     LoadStack("/nonexistent/stack.yaml");
