@@ -61,6 +61,10 @@ std::string ResolveProfileFile(const std::string& explicit_path) {
       throw InputError(path, "", "DDS profile file not found (from " + origin + ")");
     return path;
   }
+  return DefaultProfileFile();
+}
+
+std::string DefaultProfileFile() {
   std::vector<std::string> candidates;
   const std::string exe_dir = common::ExecutableDir();
   if (!exe_dir.empty()) {

@@ -31,6 +31,9 @@ inline constexpr int kMaxDomainId = 232;
 // chosen file does not exist. There is no fallback to Fast DDS's built-in defaults, which would send
 // discovery multicast on every interface.
 std::string ResolveProfileFile(const std::string& explicit_path);
+// The localhost profile shipped with this build (installed share/ralc/profiles, else the source tree),
+// whatever $RALC_DDS_PROFILE says.
+std::string DefaultProfileFile();
 
 // Loads an XML profile file into Fast DDS (once per process and path). InputError when it does not
 // parse or lacks the ralc participant profile.
