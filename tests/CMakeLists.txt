@@ -86,6 +86,15 @@ ralc_add_test(explore_multiprocess_test
   TIMEOUT 300
   DOMAIN 85)
 
+# Robot and laptop in two network namespaces (made and removed by the test): a small plan explored through
+# a discovery server and with multicast discovery (issue #11). Needs root; skips otherwise.
+ralc_add_test(two_host_test
+  SOURCES two_host_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 600
+  DOMAIN 90)
+
 # R-ALC end to end: ralc against alcv2 on two_rooms (issue #7).
 ralc_add_test(ralc_scenario_test
   SOURCES ralc_scenario_test.cc

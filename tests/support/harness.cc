@@ -31,7 +31,7 @@ std::string Bin(const std::string& name) { return BinDir() + "/" + name; }
 
 int TestDomain(int offset) {
   const char* d = std::getenv("RALC_TEST_DOMAIN");
-  return (d != nullptr ? std::atoi(d) : 90) + offset;  // outside ctest; below 102 (dds::DomainIdWarning)
+  return (d != nullptr ? std::atoi(d) : 95) + offset;  // outside ctest (95..101); below 102 (dds::DomainIdWarning)
 }
 
 launch::RunResult Run(const std::string& program, const std::vector<std::string>& args, double timeout_s,

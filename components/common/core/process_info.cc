@@ -1,5 +1,7 @@
 #include "components/common/core/process_info.h"
 
+#include <cstdlib>
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -7,6 +9,8 @@
 namespace ralc::common {
 
 std::string HostName() {
+  // A launcher of a multi-host stack names the host as the stack does (robot, laptop).
+  if (const char* h = std::getenv("RALC_HOST"); h != nullptr && *h != '\0') return h;
   char buf[256] = {0};
   if (gethostname(buf, sizeof(buf) - 1) != 0) return "unknown";
   return buf;

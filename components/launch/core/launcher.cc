@@ -61,6 +61,7 @@ SpawnSpec Launcher::CommandFor(const ProcessSpec& spec) const {
   SpawnSpec cmd;
   cmd.env = spec.env;
   cmd.env.emplace("RALC_DOMAIN_ID", std::to_string(options_.domain));
+  if (!spec.host.empty()) cmd.env.emplace("RALC_HOST", spec.host);  // heartbeats name the stack's host
   if (!options_.profile.empty()) cmd.env.emplace("RALC_DDS_PROFILE", options_.profile);
   if (spec.is_component()) {
     cmd.program = options_.bin_dir + "/ralc_" + spec.component;

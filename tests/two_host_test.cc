@@ -1,0 +1,240 @@
+// Robot and laptop as two network namespaces joined by a veth pair (made and removed here; addresses inside
+// them only): a frontier exploration of the small two_rooms plan, its robot processes in one namespace and
+// its laptop processes in the other, each side started by its own `ralc launch --host`, runs to
+// completion through a discovery server, and again with multicast discovery inside the namespaces. The
+// monitoring CLI, a super-client of the discovery server, sees the processes of both hosts.
+// Needs root (network namespaces), iproute2 and fast-discovery-server (fastdds-tools); skips otherwise.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "components/launch/core/process.h"
+#include "tests/support/harness.h"
+
+namespace ralc {
+namespace {
+
+using namespace std::chrono_literals;
+using ralc::testing::Bin;
+using ralc::testing::OutputWatcher;
+using ralc::testing::SourcePath;
+using ralc::testing::TestDomain;
+
+bool OnPath(const std::string& program) {
+  return ralc::testing::Run("/bin/sh", {"-c", "command -v " + program}, 10).status.success();
+}
+
+std::string Ip(const std::vector<std::string>& args) {
+  const auto r = ralc::testing::Run("ip", args, 20);
+  if (!r.status.success()) {
+    std::string cmd = "ip";
+    for (const auto& a : args) cmd += " " + a;
+    throw std::runtime_error(cmd + ": " + r.output);
+  }
+  return r.output;
+}
+
+// Two namespaces, "robot" 10.201.D.1 and "laptop" 10.201.D.2, a veth pair between them, loopback up and a
+// multicast route in each. Removed (with whatever still runs inside) when the object goes.
+class TwoHosts {
+ public:
+  explicit TwoHosts(int domain)
+      : robot_("ralc" + std::to_string(domain) + "r"),
+        laptop_("ralc" + std::to_string(domain) + "l"),
+        subnet_("10.201." + std::to_string(domain) + ".") {
+    Remove();  // left by an earlier run that was killed
+    Ip({"netns", "add", robot_});
+    Ip({"netns", "add", laptop_});
+    Ip({"link", "add", robot_, "type", "veth", "peer", "name", laptop_});
+    for (const auto& [ns, last] : {std::pair{robot_, "1"}, std::pair{laptop_, "2"}}) {
+      Ip({"link", "set", ns, "netns", ns});
+      Ip({"-n", ns, "addr", "add", subnet_ + last + "/24", "dev", ns});
+      Ip({"-n", ns, "link", "set", ns, "up"});
+      Ip({"-n", ns, "link", "set", "lo", "up"});
+      Ip({"-n", ns, "route", "add", "224.0.0.0/4", "dev", ns});
+    }
+  }
+  ~TwoHosts() { Remove(); }
+  const std::string& robot() const { return robot_; }
+  const std::string& laptop() const { return laptop_; }
+  std::string robot_address() const { return subnet_ + "1"; }
+  std::string laptop_address() const { return subnet_ + "2"; }
+  // Packets the robot's end of the veth sent: the two hosts did talk over it.
+  long RobotTxPackets() const {
+    const auto r = ralc::testing::Run("ip", {"-n", robot_, "-s", "link", "show", robot_}, 10);
+    std::istringstream in(r.output);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.find("TX:") != std::string::npos && std::getline(in, line)) {
+        std::istringstream nums(line);
+        long bytes = 0, packets = 0;
+        nums >> bytes >> packets;
+        return packets;
+      }
+    }
+    return -1;
+  }
+
+ private:
+  void Remove() const {
+    for (const auto& ns : {robot_, laptop_}) {
+      const auto pids = ralc::testing::Run("ip", {"netns", "pids", ns}, 10);
+      std::istringstream in(pids.output);
+      for (int pid; in >> pid;) kill(pid, SIGKILL);
+      ralc::testing::Run("ip", {"netns", "del", ns}, 10);
+    }
+  }
+  std::string robot_, laptop_, subnet_;
+};
+
+// The exploration stack, split: sim_bridge, vio, sensing, pose_graph and navigator on the robot; mapper,
+// frontier_planner and the explorer on the laptop (deploy/stacks/ralc_robot_laptop.yaml's split, with
+// the plain frontier method on a small plan).
+std::string StackYaml() {
+  auto proc = [](const std::string& name, const std::string& host, const std::string& extra = "") {
+    return "  - name: " + name + "\n    host: " + host + "\n    component: " + name +
+           "\n    config: " + SourcePath("deploy/config/" + name + ".yaml") + "\n    args: [\"--lockstep\"" + extra +
+           "]\n";
+  };
+  return "name: two_hosts\nhosts:\n  - {name: robot}\n  - {name: laptop}\nprocesses:\n" + proc("vio", "robot") +
+         proc("sensing", "robot") + proc("pose_graph", "robot") + proc("navigator", "robot") +
+         proc("mapper", "laptop") + proc("frontier_planner", "laptop") +
+         proc("explorer", "laptop", ", \"--set\", \"explorer.method=frontier\"") + "    shutdown_on_exit: true\n" +
+         "  - name: sim_bridge\n    host: robot\n    component: sim_bridge\n    config: " +
+         SourcePath("deploy/config/sim_bridge.lockstep.yaml") +
+         "\n    args: [\"--set\", \"plan=two_rooms\", \"--set\", \"sim.seed=1\", \"--set\", \"max_sim_time_s=600\", "
+         "\"--set\", \"lockstep.components=[vio, sensing, pose_graph, navigator, mapper, frontier_planner, "
+         "explorer]\"]\n";
+}
+
+std::unique_ptr<launch::ChildProcess> InNamespace(const std::string& ns, const std::string& program,
+                                                  const std::vector<std::string>& args) {
+  std::vector<std::string> all = {"netns", "exec", ns, program};
+  all.insert(all.end(), args.begin(), args.end());
+  return std::make_unique<launch::ChildProcess>(launch::SpawnSpec{"ip", all, {}});
+}
+
+std::string MakeProfile(const std::string& path, const std::vector<std::string>& args) {
+  std::vector<std::string> all = {"profile", "make", "-o", path};
+  all.insert(all.end(), args.begin(), args.end());
+  const auto r = ralc::testing::Run(Bin("ralc"), all, 30);
+  if (!r.status.success()) throw std::runtime_error("ralc profile make: " + r.output);
+  return path;
+}
+
+struct Outcome {
+  std::string robot, laptop, nodes;
+};
+
+// Explores with the two launches, laptop first; `tools_profile`: also list the nodes from the laptop while
+// the exploration runs.
+Outcome Explore(const TwoHosts& hosts, int domain, const std::string& stack, const std::string& robot_profile,
+                const std::string& laptop_profile, const std::string& tools_profile = "") {
+  const std::string d = std::to_string(domain);
+  auto launch = [&](const std::string& ns, const std::string& host, const std::string& profile) {
+    return InNamespace(ns, Bin("ralc"),
+                       {"launch", stack, "--host", host, "--profile", profile, "--domain", d, "--max-runtime", "240"});
+  };
+  Outcome o;
+  auto laptop = launch(hosts.laptop(), "laptop", laptop_profile);
+  OutputWatcher laptop_out(*laptop);
+  EXPECT_FALSE(laptop_out.WaitFor("explorer is ready", 60s).empty()) << laptop_out.Text();
+  auto robot = launch(hosts.robot(), "robot", robot_profile);
+  OutputWatcher robot_out(*robot);
+  if (!tools_profile.empty()) {
+    // Every process of both hosts sends heartbeats well before the plan is explored.
+    EXPECT_FALSE(robot_out.WaitFor("sim_bridge is ready", 60s).empty()) << robot_out.Text();
+    std::this_thread::sleep_for(2s);
+    const auto r = ralc::testing::Run("ip",
+                                      {"netns", "exec", hosts.laptop(), Bin("ralc"), "node", "list", "--json",
+                                       "--profile", tools_profile, "--domain", d},
+                                      60);
+    o.nodes = r.output;
+  }
+  const auto robot_status = robot->Wait(300.0);
+  robot_out.Drain(5s);
+  const auto laptop_status = laptop->Wait(60.0);
+  laptop_out.Drain(5s);
+  o.robot = robot_out.Text();
+  o.laptop = laptop_out.Text();
+  EXPECT_TRUE(robot_status && robot_status->code == 0) << o.robot;
+  EXPECT_TRUE(laptop_status && laptop_status->code == 0) << o.laptop;
+  return o;
+}
+
+void ExpectExploredAndEndedTogether(const Outcome& o) {
+  // The explorer (laptop) finished the plan; the robot's launch ended on its last heartbeat.
+  EXPECT_NE(o.laptop.find("finished: no reachable frontier left"), std::string::npos) << o.laptop;
+  EXPECT_NE(o.laptop.find("shutting down: explorer ended (exit code 0)"), std::string::npos) << o.laptop;
+  EXPECT_NE(o.robot.find("shutting down: explorer on host laptop ended"), std::string::npos) << o.robot;
+  EXPECT_EQ(o.robot.find("[explorer]"), std::string::npos);
+  EXPECT_EQ(o.laptop.find("[sim_bridge]"), std::string::npos);
+}
+
+class TwoHostTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (geteuid() != 0) GTEST_SKIP() << "needs root for network namespaces";
+    if (!OnPath("ip")) GTEST_SKIP() << "needs iproute2 (ip)";
+    if (!OnPath("fast-discovery-server")) GTEST_SKIP() << "needs fast-discovery-server (fastdds-tools)";
+  }
+};
+
+TEST_F(TwoHostTest, ExploresThroughADiscoveryServerAndToolsSeeBothHosts) {
+  const int domain = TestDomain(0);
+  TwoHosts hosts(domain);
+  ralc::testing::TempDir dir;
+  const auto stack = dir.Write("stack.yaml", StackYaml());
+  const std::string server = hosts.laptop_address();
+  const auto robot = MakeProfile(dir.path() + "/robot.xml",
+                                 {"--discovery", "client", "--address", hosts.robot_address(), "--server", server});
+  const auto laptop =
+      MakeProfile(dir.path() + "/laptop.xml", {"--discovery", "client", "--address", server, "--server", server});
+  const auto tools =
+      MakeProfile(dir.path() + "/tools.xml", {"--discovery", "super-client", "--address", server, "--server", server});
+  auto ds = InNamespace(hosts.laptop(), "fast-discovery-server", {"-i", "0", "-l", server, "-p", "11811"});
+  OutputWatcher ds_out(*ds);
+  ASSERT_FALSE(ds_out.WaitFor("Server is running", 20s).empty()) << ds_out.Text();
+
+  const long tx_before = hosts.RobotTxPackets();
+  const Outcome o = Explore(hosts, domain, stack, robot, laptop, tools);
+  ExpectExploredAndEndedTogether(o);
+  EXPECT_GT(hosts.RobotTxPackets() - tx_before, 1000) << "the hosts did not talk over the veth";
+
+  // The super-client saw both hosts' processes, named by the stack's hosts.
+  const auto json_begin = o.nodes.find('[');
+  ASSERT_NE(json_begin, std::string::npos) << o.nodes;
+  const auto nodes = nlohmann::json::parse(o.nodes.substr(json_begin));
+  std::set<std::string> robot_nodes, laptop_nodes;
+  for (const auto& n : nodes) (n["host"] == "robot" ? robot_nodes : laptop_nodes).insert(n["name"].get<std::string>());
+  EXPECT_EQ(robot_nodes, (std::set<std::string>{"vio", "sensing", "pose_graph", "navigator", "sim_bridge"})) << o.nodes;
+  EXPECT_EQ(laptop_nodes, (std::set<std::string>{"mapper", "frontier_planner", "explorer"})) << o.nodes;
+  ds->Signal(SIGTERM);
+  ds->Wait(10.0);
+}
+
+TEST_F(TwoHostTest, ExploresWithMulticastDiscoveryInsideTheNamespaces) {
+  const int domain = TestDomain(1);
+  TwoHosts hosts(domain);
+  ralc::testing::TempDir dir;
+  const auto stack = dir.Write("stack.yaml", StackYaml());
+  const auto robot =
+      MakeProfile(dir.path() + "/robot.xml", {"--discovery", "multicast", "--address", hosts.robot_address()});
+  const auto laptop =
+      MakeProfile(dir.path() + "/laptop.xml", {"--discovery", "multicast", "--address", hosts.laptop_address()});
+  const long tx_before = hosts.RobotTxPackets();
+  const Outcome o = Explore(hosts, domain, stack, robot, laptop);
+  ExpectExploredAndEndedTogether(o);
+  EXPECT_GT(hosts.RobotTxPackets() - tx_before, 1000) << "the hosts did not talk over the veth";
+}
+
+}  // namespace
+}  // namespace ralc
