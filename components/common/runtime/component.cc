@@ -209,9 +209,9 @@ void NodeHost::Stop(const std::string& reason) {
   Impl& m = *impl_;
   if (m.stopped) return;
   m.stopped = true;
-  m.stop_reason = reason;
   m.logger->info("stopping: {}", reason);
-  m.strand->Run([&m] {
+  m.strand->Run([&m, reason] {
+    m.stop_reason = reason;  // under the strand, with the state the heartbeats read it with
     m.state = common::ComponentState::kStopping;
     m.PublishStatus();
   });

@@ -9,6 +9,7 @@
 #include "components/common/core/errors.h"
 #include "components/common/core/files.h"
 #include "components/common/core/topics.h"
+#include "components/pose_graph/core/io.h"
 
 namespace ralc::mapper {
 
@@ -145,16 +146,13 @@ void MapperNode::ResolvePending() {
 
 void MapperNode::WriteKeyframesCsv() const {
   if (options_.keyframes_csv.empty()) return;
-  std::string csv = "id,stamp_ns,x,y,yaw\n";
-  char line[160];
+  std::vector<pose_graph::KeyframeRow> rows;
   for (const auto& [id, p] : poses_) {
     const auto stamp = stamps_.find(id);
-    std::snprintf(line, sizeof(line), "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
-                  static_cast<long long>(stamp != stamps_.end() ? stamp->second : 0), p.x, p.y, p.theta);
-    csv += line;
+    rows.push_back({id, stamp != stamps_.end() ? stamp->second : 0, p});
   }
   try {
-    common::ReplaceFile(options_.keyframes_csv, csv);
+    common::ReplaceFile(options_.keyframes_csv, pose_graph::KeyframesCsv(rows));
   } catch (const std::exception& e) {
     ctx_.log().warn("{}", e.what());
   }

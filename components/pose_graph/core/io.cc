@@ -1,5 +1,6 @@
 #include "components/pose_graph/core/io.h"
 
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -163,6 +164,17 @@ void WriteGraphFile(const PoseGraph& graph, const std::string& path, GraphFormat
   std::ofstream out(path);
   if (!out) throw InputError(path, "", "cannot write file");
   WriteGraph(graph, out, format);
+}
+
+std::string KeyframesCsv(const std::vector<KeyframeRow>& rows) {
+  std::string csv = "id,stamp_ns,x,y,yaw\n";
+  char line[160];
+  for (const auto& r : rows) {
+    std::snprintf(line, sizeof(line), "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(r.id),
+                  static_cast<long long>(r.stamp_ns), r.pose.x, r.pose.y, r.pose.theta);
+    csv += line;
+  }
+  return csv;
 }
 
 }  // namespace ralc::pose_graph

@@ -5,8 +5,10 @@
 // Files with edges only are valid: nodes are created at the origin and marked as having no estimate.
 // A malformed or unknown line is an InputError with its line number.
 
+#include <cstdint>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "components/pose_graph/core/graph.h"
 
@@ -27,5 +29,15 @@ LoadedGraph ReadGraph(std::istream& in, const std::string& name);
 // InputError for graphs with priors or dense factors (neither format holds them here).
 void WriteGraphFile(const PoseGraph& graph, const std::string& path, GraphFormat format);
 void WriteGraph(const PoseGraph& graph, std::ostream& out, GraphFormat format);
+
+// One row of a run's keyframes.csv (docs/evaluation.md): `id,stamp_ns,x,y,yaw`, written by pose_graph
+// (the optimized poses) and by the reference mapper (the ground-truth poses it used).
+struct KeyframeRow {
+  NodeId id = 0;
+  std::int64_t stamp_ns = 0;
+  Pose2 pose;
+};
+// The whole file's text, header first.
+std::string KeyframesCsv(const std::vector<KeyframeRow>& rows);
 
 }  // namespace ralc::pose_graph

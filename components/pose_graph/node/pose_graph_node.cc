@@ -128,15 +128,10 @@ void PoseGraphNode::WriteOutputs() const {
   if (!options_.keyframes_csv.empty()) {
     // Every keyframe: the marginalized ones where their attachment puts them (evaluation scores the whole
     // trajectory; keyframes_final is the report's node count).
-    std::string csv = "id,stamp_ns,x,y,yaw\n";
-    char line[160];
-    for (const auto& [id, k] : backend_.AllKeyframePoses()) {
-      std::snprintf(line, sizeof(line), "%llu,%lld,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(id),
-                    static_cast<long long>(k.stamp_ns), k.pose.x, k.pose.y, k.pose.theta);
-      csv += line;
-    }
+    std::vector<KeyframeRow> rows;
+    for (const auto& [id, k] : backend_.AllKeyframePoses()) rows.push_back({id, k.stamp_ns, k.pose});
     try {
-      common::ReplaceFile(options_.keyframes_csv, csv);
+      common::ReplaceFile(options_.keyframes_csv, KeyframesCsv(rows));
     } catch (const std::exception& e) {
       ctx_.log().warn("{}", e.what());
     }

@@ -100,5 +100,14 @@ TEST(GraphIo, MalformedLinesNameTheirLine) {
   EXPECT_THROW(ReadGraphFile("/nonexistent.g2o"), common::InputError);
 }
 
+TEST(KeyframesCsv, WritesTheHeaderAndOneRowPerKeyframeAtFullPrecision) {
+  const std::string csv = KeyframesCsv({{3, 1500000000, Pose2{1.25, -0.5, 0.123456789}}, {7, 2000000000, Pose2{}}});
+  EXPECT_EQ(csv,
+            "id,stamp_ns,x,y,yaw\n"
+            "3,1500000000,1.25,-0.5,0.123456789\n"
+            "7,2000000000,0,0,0\n");
+  EXPECT_EQ(KeyframesCsv({}), "id,stamp_ns,x,y,yaw\n");
+}
+
 }  // namespace
 }  // namespace ralc::pose_graph
