@@ -130,6 +130,17 @@ std::string MakeProfile(const std::string& path, const std::vector<std::string>&
   return path;
 }
 
+// The pretty-printed JSON array in `text` ("[" and "]" on lines of their own), whatever log lines come
+// before or after it ("" when there is none).
+std::string JsonArrayIn(const std::string& text) {
+  const std::string t = "\n" + text;
+  const auto begin = t.find("\n[\n");
+  if (begin == std::string::npos) return "";
+  const auto end = t.find("\n]", begin + 2);
+  if (end == std::string::npos) return "";
+  return t.substr(begin + 1, end + 2 - (begin + 1));
+}
+
 struct Outcome {
   std::string robot, laptop, nodes;
 };
@@ -210,9 +221,9 @@ TEST_F(TwoHostTest, ExploresThroughADiscoveryServerAndToolsSeeBothHosts) {
   EXPECT_GT(hosts.RobotTxPackets() - tx_before, 1000) << "the hosts did not talk over the veth";
 
   // The super-client saw both hosts' processes, named by the stack's hosts.
-  const auto json_begin = o.nodes.find('[');
-  ASSERT_NE(json_begin, std::string::npos) << o.nodes;
-  const auto nodes = nlohmann::json::parse(o.nodes.substr(json_begin));
+  const std::string array = JsonArrayIn(o.nodes);
+  ASSERT_FALSE(array.empty()) << o.nodes;
+  const auto nodes = nlohmann::json::parse(array);
   std::set<std::string> robot_nodes, laptop_nodes;
   for (const auto& n : nodes) (n["host"] == "robot" ? robot_nodes : laptop_nodes).insert(n["name"].get<std::string>());
   EXPECT_EQ(robot_nodes, (std::set<std::string>{"vio", "sensing", "pose_graph", "navigator", "sim_bridge"})) << o.nodes;
