@@ -52,6 +52,11 @@ std::int64_t WallNs() {
 }
 
 // The UDP interface whitelist of a profile, from its XML text (empty: every interface).
+// Participants that are not components (the CLI's own tools, launchers, `ralc explore`) send no heartbeat.
+bool SendsHeartbeat(const std::string& participant) {
+  return participant.rfind("ralc_", 0) != 0 && participant.rfind("launch_", 0) != 0 && participant != "explore";
+}
+
 std::vector<std::string> Whitelist(const std::string& xml) {
   std::vector<std::string> out;
   static const std::regex address("<address>\\s*([^<\\s]+)\\s*</address>");
@@ -148,6 +153,21 @@ int RunDoctor(const DoctorArgs& a) {
                                                        sim_clock = m;
                                                      });
       std::this_thread::sleep_for(std::chrono::duration<double>(std::max(a.wait_s, 1.5)));
+      // A component's heartbeat can follow its discovery by seconds on a loaded machine: keep listening (up to
+      // 5 s more) while a participant that should send one has not, so the verdict does not race discovery.
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      while (std::chrono::steady_clock::now() < give_up) {
+        std::set<std::string> named;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (const auto& [key, m] : beats) named.insert(m.name());
+        }
+        const auto ps = w.Participants();
+        if (std::none_of(ps.begin(), ps.end(),
+                         [&](const std::string& p) { return SendsHeartbeat(p) && named.count(p) == 0; }))
+          break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
       topics = w.Topics();
       participants = w.Participants();
     } catch (const std::exception& e) {
@@ -223,7 +243,7 @@ int RunDoctor(const DoctorArgs& a) {
     for (const auto& [key, m] : beats) named.insert(m.name());
     int silent = 0;
     for (const auto& p : participants) {
-      if (named.count(p) == 0 && p.rfind("ralc_", 0) != 0 && p.rfind("launch_", 0) != 0 && p != "explore") ++silent;
+      if (named.count(p) == 0 && SendsHeartbeat(p)) ++silent;
     }
     if (silent > 0) {
       add("types", "warn",
