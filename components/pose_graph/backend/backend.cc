@@ -50,6 +50,10 @@ const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
                  Range<double>{0.1, 100.0})
           .Field("gate_sigmas", &O::gate_sigmas, "uncertainty gate in standard deviations", Range<double>{0.0, 100.0})
           .Field("max_candidates", &O::max_candidates, "candidates tried per keyframe", Range<int>{1, 1000})
+          .Field("unmodelled_sigma_m", &O::unmodelled_sigma_m,
+                 "added to every candidate's predicted translation sigma (slips, bumps)", Range<double>{0.0, 100.0})
+          .Field("unmodelled_sigma_rad", &O::unmodelled_sigma_rad,
+                 "added to every candidate's predicted rotation sigma (slips, bumps)", Range<double>{0.0, 10.0})
           .Field("max_accepted", &O::max_accepted, "verified closures added per keyframe, the most precise first",
                  Range<int>{1, 1000})
           .Field("heading_weight_m_per_rad", &O::heading_weight_m_per_rad,
@@ -216,6 +220,8 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
         J << l.Ji, l.Jj;
         rel_cov = J * cov.joints.at({c, k.id}) * J.transpose();
       }
+      const double um2 = lc.unmodelled_sigma_m * lc.unmodelled_sigma_m;
+      rel_cov.diagonal() += Eigen::Vector3d(um2, um2, lc.unmodelled_sigma_rad * lc.unmodelled_sigma_rad);
       const double sigma = std::sqrt(std::max(
           0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(rel_cov.topLeftCorner<2, 2>()).eigenvalues().maxCoeff()));
       if (d - lc.gate_sigmas * sigma > lc.view_overlap_m) continue;

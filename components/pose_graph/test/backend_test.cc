@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <string>
@@ -47,17 +48,17 @@ struct TourData {
 };
 
 TourData SimulateTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {},
-                      const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {}) {
+                      const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {},
+                      bool poor_gyro = true) {
   const sim::FloorPlan plan = sim::LoadPlan(plan_name, sim::DefaultPlansDir());
   sim::SimOptions so = base;
   so.seed = seed;
   // A gyro whose bias wanders ten times as fast as the default's (vio told so), as in
   // slam_multiprocess_test: with the default one a 200 s tour drifts too little to measure closures by.
   constexpr double kPoorGyroWalk = 4e-4;
-  so.imu.gyro_bias_random_walk = kPoorGyroWalk;
-  sim::Simulator simulator(plan, so);
   vio::VioOptions vo;
-  vo.gyro_bias_random_walk = kPoorGyroWalk;
+  if (poor_gyro) so.imu.gyro_bias_random_walk = vo.gyro_bias_random_walk = kPoorGyroWalk;
+  sim::Simulator simulator(plan, so);
   vo.camera_mount = so.features.mount;
   vo.wheel_radius_m = so.robot.wheel_radius_m;
   vo.wheel_base_m = so.robot.wheel_base_m;
@@ -456,6 +457,83 @@ TEST(BackendCheckpoint, AnInconsistentStateIsRefusedAndChangesNothing) {
     EXPECT_THROW(target.Restore(s), std::invalid_argument);
     EXPECT_EQ(target.graph().num_nodes(), 2u);
     EXPECT_TRUE(target.graph().HasNode(11));
+  }
+}
+
+// Candidate selection compared on one long random tour (an experiment, not a check: it prints the figures
+// and is skipped unless RALC_LC_EXPERIMENT names a plan; RALC_LC_SECONDS and RALC_LC_SEEDS tune it). At
+// the simulator's default calibration, as an exploration sees it.
+TEST(BackendCandidateExperiment, UnmodelledErrorsAndCandidates) {
+  const char* plan = std::getenv("RALC_LC_EXPERIMENT");
+  if (plan == nullptr) GTEST_SKIP() << "set RALC_LC_EXPERIMENT=PLAN (built-in name or file) to run";
+  const double seconds = std::getenv("RALC_LC_SECONDS") ? std::atof(std::getenv("RALC_LC_SECONDS")) : 1200.0;
+  const int seeds = std::getenv("RALC_LC_SEEDS") ? std::atoi(std::getenv("RALC_LC_SEEDS")) : 2;
+  struct Variant {
+    const char* name;
+    int max_candidates;
+    double unmodelled_m, unmodelled_rad;
+  };
+  const Variant variants[] = {{"default", 3, 0, 0},
+                              {"unmodelled 0.2 m, 0.02 rad", 3, 0.2, 0.02},
+                              {"unmodelled 0.4 m, 0.04 rad", 3, 0.4, 0.04},
+                              {"6 candidates tried", 6, 0, 0}};
+  // RALC_LC_KICK_RAD at RALC_LC_KICK_S: a heading error the odometry does not know of (a bump), added to
+  // the first keyframe edge after that time.
+  const double kick_rad = std::getenv("RALC_LC_KICK_RAD") ? std::atof(std::getenv("RALC_LC_KICK_RAD")) : 0.0;
+  const double kick_s = std::getenv("RALC_LC_KICK_S") ? std::atof(std::getenv("RALC_LC_KICK_S")) : 400.0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    // RALC_LC_ROUTE: a ground_truth.csv (stamp_ns,x,y,yaw) whose path the tour follows, one point a metre.
+    std::vector<std::pair<double, double>> route;
+    if (const char* gt = std::getenv("RALC_LC_ROUTE")) {
+      std::FILE* file = std::fopen(gt, "r");
+      ASSERT_NE(file, nullptr) << gt;
+      char line[256];
+      double lx = 1e9, ly = 1e9;
+      while (std::fgets(line, sizeof line, file) != nullptr) {
+        long long stamp = 0;
+        double x = 0, y = 0, yaw = 0;
+        if (std::sscanf(line, "%lld,%lf,%lf,%lf", &stamp, &x, &y, &yaw) != 4) continue;
+        if (std::hypot(x - lx, y - ly) >= 1.0) route.emplace_back(x, y), lx = x, ly = y;
+      }
+      std::fclose(file);
+    }
+    TourData data = SimulateTour(seconds, seed, {}, plan, route, /*poor_gyro=*/false);
+    if (kick_rad != 0) {
+      bool kicked = false;
+      Pose2 previous;
+      for (KeyframeInput& in : data.keyframes) {
+        if (!kicked && in.has_edge && in.stamp_ns > static_cast<common::TimeNs>(kick_s * 1e9)) {
+          in.delta.theta += kick_rad;
+          kicked = true;
+        }
+        if (kicked && in.has_edge) in.T_odom_base = previous * in.delta;
+        data.odometry[in.id] = in.T_odom_base;
+        previous = in.T_odom_base;
+      }
+    }
+    std::printf("seed %d: %zu keyframes, odometry ATE %.3f m\n", seed, data.keyframes.size(),
+                Ate(data.odometry, data.truth));
+    for (const Variant& v : variants) {
+      BackendOptions bo;
+      bo.loop_closure.max_candidates = v.max_candidates;
+      bo.loop_closure.unmodelled_sigma_m = v.unmodelled_m;
+      bo.loop_closure.unmodelled_sigma_rad = v.unmodelled_rad;
+      Backend backend{bo};
+      for (const KeyframeInput& in : data.keyframes) backend.AddKeyframe(in);
+      backend.Optimize();
+      std::size_t false_closures = 0;
+      for (const auto& c : backend.closures()) {
+        const Pose2 t = Between(data.truth.at(c.from), data.truth.at(c.to));
+        if (std::hypot(c.measurement.x - t.x, c.measurement.y - t.y) > 0.25 ||
+            std::abs(WrapAngle(c.measurement.theta - t.theta)) > 0.1)
+          ++false_closures;
+      }
+      std::map<std::uint64_t, Pose2> optimized;
+      for (const auto& [id, n] : backend.graph().nodes()) optimized[id] = n.pose;
+      std::printf("  %-26s closures %4zu (false %zu), tried %5zu, ATE %.3f m\n", v.name, backend.closures().size(),
+                  false_closures, static_cast<std::size_t>(backend.stats().candidates_tried),
+                  Ate(optimized, data.truth));
+    }
   }
 }
 
