@@ -1,6 +1,7 @@
 #include "components/mapper/core/global_map.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -33,6 +34,7 @@ void GlobalMap::AddSubmap(SubmapIn s) {
   const std::uint64_t id = s.submap_id;
   auto& e = submaps_[id];
   e.submap = std::move(s);
+  e.stale = true;
   const auto k = keyframes_.find(e.submap.keyframe_id);
   if (k != keyframes_.end()) e.pose = k->second;
   dirty_ = true;
@@ -78,6 +80,7 @@ bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bo
     if (!e.pose || std::hypot(p.x - e.pose->x, p.y - e.pose->y) > options_.move_epsilon_m ||
         std::abs(pose_graph::WrapAngle(p.theta - e.pose->theta)) > 0.002) {
       e.pose = p;
+      e.stale = true;
       moved = true;
     }
   }
@@ -91,88 +94,178 @@ std::size_t GlobalMap::placed_count() const {
   return n;
 }
 
+namespace {
+
+constexpr double kFixedPoint = 4096.0;  // a submap's log-odds (|l| <= 4.6) in 1/4096 steps fit an int16
+constexpr std::int16_t kUnknown = std::numeric_limits<std::int16_t>::min();
+
+// The log-odds of an occupancy percent (clamped to 1..99 %).
+const std::array<double, 101>& LogOdds() {
+  static const std::array<double, 101> table = [] {
+    std::array<double, 101> t{};
+    for (int v = 0; v <= 100; ++v) {
+      const double p = std::clamp(v / 100.0, 0.01, 0.99);
+      t[static_cast<std::size_t>(v)] = std::log(p / (1.0 - p));
+    }
+    return t;
+  }();
+  return table;
+}
+
+struct Box {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+};
+
+// The map-frame bounding box of grid `g` placed at `p`.
+Box Footprint(const GridData& g, const Pose2& p) {
+  Box b;
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  for (const double lx : {g.origin_x, g.origin_x + g.width * g.resolution_m}) {
+    for (const double ly : {g.origin_y, g.origin_y + g.height * g.resolution_m}) {
+      const double x = p.x + c * lx - s * ly, y = p.y + s * lx + c * ly;
+      b.x0 = std::min(b.x0, x), b.y0 = std::min(b.y0, y), b.x1 = std::max(b.x1, x), b.y1 = std::max(b.y1, y);
+    }
+  }
+  return b;
+}
+
+}  // namespace
+
+GlobalMap::Contribution GlobalMap::Draw(const Entry& e) const {
+  const GridData& g = e.submap.grid;
+  const Pose2& p = *e.pose;
+  const double res = options_.resolution_m;
+  const Box b = Footprint(g, p);
+  Contribution out;
+  out.col0 = static_cast<std::int64_t>(std::floor(b.x0 / res));
+  out.row0 = static_cast<std::int64_t>(std::floor(b.y0 / res));
+  out.width = static_cast<int>(static_cast<std::int64_t>(std::floor(b.x1 / res)) - out.col0 + 1);
+  out.height = static_cast<int>(static_cast<std::int64_t>(std::floor(b.y1 / res)) - out.row0 + 1);
+  out.cells.assign(static_cast<std::size_t>(out.width) * out.height, kUnknown);
+  const auto& lut = LogOdds();
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  for (int row = 0; row < out.height; ++row) {
+    for (int col = 0; col < out.width; ++col) {
+      // Global cell centre into the submap's frame (inverse of T_map_keyframe).
+      const double x = (static_cast<double>(out.col0 + col) + 0.5) * res - p.x;
+      const double y = (static_cast<double>(out.row0 + row) + 0.5) * res - p.y;
+      const double lx = c * x + s * y, ly = -s * x + c * y;
+      // Bilinear interpolation of the submap's log-odds between the four nearest cell centres (over the
+      // known ones): nearest-cell sampling would alias one-cell walls differently for every pose.
+      const double fx = (lx - g.origin_x) / g.resolution_m - 0.5, fy = (ly - g.origin_y) / g.resolution_m - 0.5;
+      const int sc = static_cast<int>(std::floor(fx)), sr = static_cast<int>(std::floor(fy));
+      const double ax = fx - sc, ay = fy - sr;
+      double sum = 0, weight = 0;
+      for (int dr = 0; dr <= 1; ++dr) {
+        for (int dc = 0; dc <= 1; ++dc) {
+          const int cc = sc + dc, rr = sr + dr;
+          if (cc < 0 || rr < 0 || cc >= g.width || rr >= g.height) continue;
+          const int v = g.at(cc, rr);
+          if (v < 0) continue;
+          const double wgt = (dc ? ax : 1 - ax) * (dr ? ay : 1 - ay);
+          sum += wgt * lut[static_cast<std::size_t>(std::min(v, 100))];
+          weight += wgt;
+        }
+      }
+      if (weight < 0.25) continue;
+      out.cells[static_cast<std::size_t>(row) * out.width + col] =
+          static_cast<std::int16_t>(std::clamp<long>(std::lround(sum / weight * kFixedPoint), kUnknown + 1, 32767));
+    }
+  }
+  return out;
+}
+
+void GlobalMap::Apply(const Contribution& c, int sign) {
+  if (c.width <= 0 || c.height <= 0) return;
+  Sums& m = sums_;
+  if (sign > 0 && (m.width == 0 || c.col0 < m.col0 || c.row0 < m.row0 || c.col0 + c.width > m.col0 + m.width ||
+                   c.row0 + c.height > m.row0 + m.height)) {
+    // Grow to the union, with a margin so that exploring outwards does not reallocate at every submap.
+    constexpr std::int64_t kMargin = 64;
+    Sums grown;
+    const bool empty = m.width == 0;
+    grown.col0 = (empty ? c.col0 : std::min(m.col0, c.col0)) - kMargin;
+    grown.row0 = (empty ? c.row0 : std::min(m.row0, c.row0)) - kMargin;
+    const std::int64_t col1 = (empty ? c.col0 + c.width : std::max(m.col0 + m.width, c.col0 + c.width)) + kMargin;
+    const std::int64_t row1 = (empty ? c.row0 + c.height : std::max(m.row0 + m.height, c.row0 + c.height)) + kMargin;
+    grown.width = static_cast<int>(col1 - grown.col0);
+    grown.height = static_cast<int>(row1 - grown.row0);
+    grown.logodds.assign(static_cast<std::size_t>(grown.width) * grown.height, 0);
+    grown.count.assign(grown.logodds.size(), 0);
+    for (int r = 0; r < m.height; ++r) {
+      const std::size_t from = static_cast<std::size_t>(r) * m.width;
+      const std::size_t to = static_cast<std::size_t>(m.row0 - grown.row0 + r) * grown.width + (m.col0 - grown.col0);
+      std::copy_n(m.logodds.begin() + from, m.width, grown.logodds.begin() + to);
+      std::copy_n(m.count.begin() + from, m.width, grown.count.begin() + to);
+    }
+    m = std::move(grown);
+  }
+  for (int r = 0; r < c.height; ++r) {
+    const std::size_t to = static_cast<std::size_t>(c.row0 - m.row0 + r) * m.width + (c.col0 - m.col0);
+    const std::int16_t* from = c.cells.data() + static_cast<std::size_t>(r) * c.width;
+    for (int k = 0; k < c.width; ++k) {
+      if (from[k] == kUnknown) continue;
+      m.logodds[to + k] += sign * from[k];
+      m.count[to + k] = static_cast<std::uint16_t>(m.count[to + k] + sign);
+    }
+  }
+}
+
+void GlobalMap::Redraw() {
+  for (auto& [id, e] : submaps_) {
+    const bool wanted = e.pose && e.submap.grid.width > 0 && e.submap.grid.height > 0;
+    if (e.drawn && (e.stale || !wanted)) {
+      Apply(*e.drawn, -1);
+      e.drawn.reset();
+    }
+    if (wanted && !e.drawn) {
+      e.drawn = Draw(e);
+      Apply(*e.drawn, +1);
+    }
+    e.stale = false;
+  }
+}
+
 std::optional<GridData> GlobalMap::Render(bool force) {
   if (!dirty_ && !force) return std::nullopt;
   dirty_ = false;
+  Redraw();
   const double res = options_.resolution_m;
   // Bounds of every placed submap's footprint.
-  double minx = 1e300, miny = 1e300, maxx = -1e300, maxy = -1e300;
+  Box all;
   for (const auto& [id, e] : submaps_) {
     if (!e.pose || e.submap.grid.width == 0) continue;
-    const GridData& g = e.submap.grid;
-    const double c = std::cos(e.pose->theta), s = std::sin(e.pose->theta);
-    for (const double lx : {g.origin_x, g.origin_x + g.width * g.resolution_m}) {
-      for (const double ly : {g.origin_y, g.origin_y + g.height * g.resolution_m}) {
-        const double x = e.pose->x + c * lx - s * ly, y = e.pose->y + s * lx + c * ly;
-        minx = std::min(minx, x), miny = std::min(miny, y), maxx = std::max(maxx, x), maxy = std::max(maxy, y);
-      }
-    }
+    const Box b = Footprint(e.submap.grid, *e.pose);
+    all.x0 = std::min(all.x0, b.x0), all.y0 = std::min(all.y0, b.y0);
+    all.x1 = std::max(all.x1, b.x1), all.y1 = std::max(all.y1, b.y1);
   }
   GridData out;
   out.resolution_m = res;
-  if (minx > maxx) {
+  if (all.x0 > all.x1) {
     last_ = out;
     return out;
   }
-  out.origin_x = std::floor(minx / res) * res;
-  out.origin_y = std::floor(miny / res) * res;
-  out.width = static_cast<int>(std::ceil((maxx - out.origin_x) / res));
-  out.height = static_cast<int>(std::ceil((maxy - out.origin_y) / res));
-  std::vector<float> logodds(static_cast<std::size_t>(out.width) * out.height, 0.0f);
-  std::vector<bool> known(logodds.size(), false);
-  for (const auto& [id, e] : submaps_) {
-    if (!e.pose || e.submap.grid.width == 0) continue;
-    const GridData& g = e.submap.grid;
-    const double c = std::cos(e.pose->theta), s = std::sin(e.pose->theta);
-    // The submap's footprint in global cells.
-    double fx0 = 1e300, fy0 = 1e300, fx1 = -1e300, fy1 = -1e300;
-    for (const double lx : {g.origin_x, g.origin_x + g.width * g.resolution_m}) {
-      for (const double ly : {g.origin_y, g.origin_y + g.height * g.resolution_m}) {
-        const double x = e.pose->x + c * lx - s * ly, y = e.pose->y + s * lx + c * ly;
-        fx0 = std::min(fx0, x), fy0 = std::min(fy0, y), fx1 = std::max(fx1, x), fy1 = std::max(fy1, y);
-      }
-    }
-    const int c0 = std::max(0, static_cast<int>(std::floor((fx0 - out.origin_x) / res)));
-    const int r0 = std::max(0, static_cast<int>(std::floor((fy0 - out.origin_y) / res)));
-    const int c1 = std::min(out.width - 1, static_cast<int>(std::floor((fx1 - out.origin_x) / res)));
-    const int r1 = std::min(out.height - 1, static_cast<int>(std::floor((fy1 - out.origin_y) / res)));
-    for (int row = r0; row <= r1; ++row) {
-      for (int col = c0; col <= c1; ++col) {
-        // Global cell centre into the submap's frame (inverse of T_map_keyframe).
-        const double x = out.origin_x + (col + 0.5) * res - e.pose->x;
-        const double y = out.origin_y + (row + 0.5) * res - e.pose->y;
-        const double lx = c * x + s * y, ly = -s * x + c * y;
-        // Bilinear interpolation of the submap's log-odds between the four nearest cell centres (over
-        // the known ones): nearest-cell sampling would alias one-cell walls differently for every pose.
-        const double fx = (lx - g.origin_x) / g.resolution_m - 0.5, fy = (ly - g.origin_y) / g.resolution_m - 0.5;
-        const int sc = static_cast<int>(std::floor(fx)), sr = static_cast<int>(std::floor(fy));
-        const double ax = fx - sc, ay = fy - sr;
-        double sum = 0, weight = 0;
-        for (int dr = 0; dr <= 1; ++dr) {
-          for (int dc = 0; dc <= 1; ++dc) {
-            const int cc = sc + dc, rr = sr + dr;
-            if (cc < 0 || rr < 0 || cc >= g.width || rr >= g.height) continue;
-            const int v = g.at(cc, rr);
-            if (v < 0) continue;
-            const double wgt = (dc ? ax : 1 - ax) * (dr ? ay : 1 - ay);
-            const double p = std::clamp(v / 100.0, 0.01, 0.99);
-            sum += wgt * std::log(p / (1.0 - p));
-            weight += wgt;
-          }
-        }
-        if (weight < 0.25) continue;
-        const std::size_t k = static_cast<std::size_t>(row) * out.width + col;
-        logodds[k] += static_cast<float>(sum / weight);
-        known[k] = true;
-      }
-    }
-  }
-  out.data.assign(logodds.size(), -1);
+  const std::int64_t col0 = static_cast<std::int64_t>(std::floor(all.x0 / res));
+  const std::int64_t row0 = static_cast<std::int64_t>(std::floor(all.y0 / res));
+  out.origin_x = static_cast<double>(col0) * res;
+  out.origin_y = static_cast<double>(row0) * res;
+  out.width = static_cast<int>(std::ceil((all.x1 - out.origin_x) / res));
+  out.height = static_cast<int>(std::ceil((all.y1 - out.origin_y) / res));
+  out.data.assign(static_cast<std::size_t>(out.width) * out.height, -1);
   const double lim = options_.max_log_odds;
-  for (std::size_t k = 0; k < logodds.size(); ++k) {
-    if (!known[k]) continue;
-    const double l = std::clamp(static_cast<double>(logodds[k]), -lim, lim);
-    out.data[k] = static_cast<std::int8_t>(std::lround(100.0 / (1.0 + std::exp(-l))));
+  const Sums& m = sums_;
+  for (int row = 0; row < out.height; ++row) {
+    const std::int64_t r = row0 + row - m.row0;
+    if (r < 0 || r >= m.height) continue;
+    for (int col = 0; col < out.width; ++col) {
+      const std::int64_t c = col0 + col - m.col0;
+      if (c < 0 || c >= m.width) continue;
+      const std::size_t k = static_cast<std::size_t>(r) * m.width + static_cast<std::size_t>(c);
+      if (m.count[k] == 0) continue;
+      const double l = std::clamp(m.logodds[k] / kFixedPoint, -lim, lim);
+      out.data[static_cast<std::size_t>(row) * out.width + col] =
+          static_cast<std::int8_t>(std::lround(100.0 / (1.0 + std::exp(-l))));
+    }
   }
   last_ = out;
   return out;

@@ -3,8 +3,10 @@
 // The global occupancy map: submaps (each a 2D grid in its keyframe's frame) placed at their keyframes'
 // optimized poses and fused by summing log-odds into one grid in the map frame. Every global cell inside a
 // placed submap's footprint samples the submap cell it falls in (inverse mapping: no holes under rotation).
-// When the pose graph moves keyframes the map is rendered again from the submaps (what moved, moves); a
-// submap whose keyframe was marginalized away keeps the last pose it had. Export as map_server PGM + YAML
+// When the pose graph moves keyframes the submaps that moved are drawn again (each submap's contribution
+// is kept, in fixed point, and taken out of the fused sums before it is drawn at its new pose; the sums
+// are integers, so the result does not depend on the order of the updates: it equals a render from
+// scratch). A submap whose keyframe was marginalized away keeps the last pose it had. Export as map_server PGM + YAML
 // (Nav2's map_server and map_saver conventions).
 
 #include <cstdint>
@@ -72,10 +74,32 @@ class GlobalMap {
   void Restore(const checkpoint::MapState& s);
 
  private:
+  // A submap's log-odds resampled into global cells: the rectangle [col0, col0 + width) x [row0, row0 +
+  // height) of absolute cell indices (cell (c, r) spans [c, c + 1) x [r, r + 1) times the resolution),
+  // log-odds times kFixedPoint, kUnknown where the submap says nothing.
+  struct Contribution {
+    std::int64_t col0 = 0, row0 = 0;
+    int width = 0, height = 0;
+    std::vector<std::int16_t> cells;
+  };
   struct Entry {
     SubmapIn submap;
-    std::optional<Pose2> pose;  // where it was last placed
+    std::optional<Pose2> pose;          // where it was last placed
+    std::optional<Contribution> drawn;  // what it adds to the sums now
+    bool stale = true;                  // its grid or pose changed since it was drawn
   };
+  // The fused sums over a rectangle of absolute cells that grows as submaps need.
+  struct Sums {
+    std::int64_t col0 = 0, row0 = 0;
+    int width = 0, height = 0;
+    std::vector<std::int32_t> logodds;  // times kFixedPoint
+    std::vector<std::uint16_t> count;   // submaps that know the cell
+  };
+  Contribution Draw(const Entry& e) const;
+  void Apply(const Contribution& c, int sign);
+  void Redraw();  // brings the sums up to date with every entry
+
+  Sums sums_;
   MapperOptions options_;
   std::map<std::uint64_t, Entry> submaps_;
   std::map<std::uint64_t, Pose2> keyframes_;

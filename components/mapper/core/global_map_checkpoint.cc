@@ -59,7 +59,8 @@ void GlobalMap::Restore(const checkpoint::MapState& s) {
   for (const auto& a : s.attached()) attached[a.id()] = Attachment{a.to(), GetPose(a.relative())};
   GridData last = checkpointer::GetGrid(s.global());
 
-  submaps_ = std::move(submaps);
+  submaps_ = std::move(submaps);  // drawn again from scratch at the next render
+  sums_ = Sums{};
   keyframes_ = std::move(keyframes);
   attached_ = std::move(attached);
   last_ = std::move(last);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 
 #include "components/checkpointer/proto/checkpoint.pb.h"
@@ -114,6 +115,46 @@ TEST(GlobalMapCheckpoint, ARestoredMapRendersAndMovesAsTheOriginal) {
   bad.mutable_submaps(1)->mutable_grid()->set_cells_zlib("not zlib");
   EXPECT_THROW(restored.Restore(bad), std::invalid_argument);
   EXPECT_EQ(restored.Render(true)->data, b->data);
+}
+
+// Only what changed is drawn again; the fused result equals a map given the same submaps and poses at once.
+TEST(GlobalMap, IncrementalRendersEqualARenderFromScratch) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  GlobalMap incremental{MapperOptions{}};
+  std::map<std::uint64_t, SubmapIn> submaps;
+  std::map<std::uint64_t, Pose2> poses;
+  for (int step = 0; step < 60; ++step) {
+    const int what = step < 10 ? 0 : static_cast<int>(rng() % 3);
+    if (what == 0) {  // a new submap, or a replaced one (its keyframe's submap grew)
+      const std::uint64_t id = step < 10 ? static_cast<std::uint64_t>(step) : rng() % 12;
+      SubmapIn s = Wall(id, id + 100);
+      if (step >= 10) s.grid.data[static_cast<std::size_t>(rng() % 400)] = static_cast<std::int8_t>(rng() % 101);
+      submaps[id] = s;
+      incremental.AddSubmap(s);
+    } else {  // the pose graph moves some keyframes
+      for (auto& [id, s] : submaps) {
+        if (rng() % 2 == 0) poses[s.keyframe_id] = Pose2{u(rng), u(rng), u(rng)};
+      }
+      incremental.SetKeyframePoses(poses);
+    }
+    const auto got = incremental.Render();
+    ASSERT_TRUE(got.has_value());
+    GlobalMap scratch{MapperOptions{}};
+    scratch.SetKeyframePoses(poses);
+    for (const auto& [id, s] : submaps) scratch.AddSubmap(s);
+    const auto want = scratch.Render();
+    ASSERT_TRUE(want.has_value());
+    ASSERT_EQ(got->width, want->width) << "step " << step;
+    ASSERT_EQ(got->height, want->height) << "step " << step;
+    EXPECT_EQ(got->origin_x, want->origin_x);
+    EXPECT_EQ(got->origin_y, want->origin_y);
+    ASSERT_EQ(got->data, want->data) << "step " << step;
+  }
+  // Overlapping walls fused: where two submaps agree on the wall it is occupied.
+  int occupied = 0;
+  for (const auto v : incremental.last().data) occupied += v > 65 ? 1 : 0;
+  EXPECT_GT(occupied, 20);
 }
 
 TEST(GlobalMap, PlacesSubmapsAtTheirKeyframesAndRerendersWhatMoved) {
