@@ -65,6 +65,14 @@ ralc_add_test(localhost_only_test
   DOMAIN 60)
 
 # The simulator as a process: lockstep determinism, real-time factor, teleport and obstacles over DDS.
+# ralc_ros2_bridge: ROS 2 names, registered types and contents, read with the ROS 2 types themselves.
+ralc_add_test(ros2_bridge_test
+  SOURCES ros2_bridge_test.cc
+  DEPS ralc_test_support ralc_dds ralc_ros2_idl
+  LABELS multiprocess
+  TIMEOUT 120
+  DOMAIN 95)
+
 ralc_add_test(sim_multiprocess_test
   SOURCES sim_multiprocess_test.cc
   DEPS ralc_test_support ralc_dds

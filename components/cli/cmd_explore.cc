@@ -59,6 +59,7 @@ struct ExploreFlags {
   std::vector<std::string> sets;  // PROCESS.KEY=VALUE: a config override for one process of the stack
   std::string resume;             // a run directory to resume from its latest checkpoint
   bool view = false;              // also run `ralc view` (the live page) for the run
+  bool ros2 = false;              // also run ralc_ros2_bridge (ROS 2 topics for RViz2 / Nav2)
   int view_port = 8765;
 };
 
@@ -332,6 +333,19 @@ int RunExplore(ExploreFlags flags) {
       if (!s) throw common::InputError(dir + "/composed.yaml", "", "cannot write");
     }
     stack = launch::LoadStack(dir + (flags.composed ? "/composed.yaml" : "/stack.yaml"));
+    if (flags.ros2) {
+      // The ROS 2 bridge (docs/ros2.md) as one more, optional, process: an observer outside the lockstep,
+      // so the run is the same with or without it.
+      launch::ProcessSpec bridge;
+      bridge.name = "ros2_bridge";
+      bridge.component = "ros2_bridge";
+      bridge.config = ConfigDir() + "/ros2_bridge.yaml";
+      if (!flags.profile.empty()) bridge.args = {"--profile", flags.profile};
+      bridge.required = false;
+      stack.processes.push_back(bridge);
+      std::printf("[explore] ROS 2: rt/map, rt/tf, rt/scan, rt/robot_pose, rt/trajectory (ROS_DOMAIN_ID=%d)\n",
+                  flags.domain >= 0 ? flags.domain : dds::DefaultDomainId());
+    }
     if (flags.view) {
       // The live page (`ralc view`) as one more, optional, process of the run: it sends no heartbeat.
       launch::ProcessSpec viewer;
@@ -531,6 +545,8 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
                   "A run directory (--out of an earlier ralc or ralc-nomarg run): go on from its newest checkpoint "
                   "that verifies, with its method and plan (pass the same --set overrides again); the outputs "
                   "go into it");
+  cmd->add_flag("--ros2", flags->ros2,
+                "Also publish the map, pose, scan and trajectory as ROS 2 messages (ralc_ros2_bridge; docs/ros2.md)");
   cmd->add_flag("--view", flags->view,
                 "Also serve the live page of the run (ralc view) on 127.0.0.1:--view-port while it runs");
   cmd->add_option("--view-port", flags->view_port, "Port of --view")

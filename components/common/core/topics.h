@@ -139,4 +139,23 @@ inline constexpr TopicInfo kAllTopics[] = {kDepth,
                                            kBenchPing,
                                            kBenchPong};
 
+// ROS 2 interoperability (ralc_ros2_bridge, docs/ros2.md): ROS 2's topic names and registered type names,
+// for ROS 2 tools on the same domain. Not ralc topics (no ralc component subscribes to them); the names are
+// those of an empty ROS 2 namespace (the bridge's `namespace` puts one between "rt/" and the name).
+inline constexpr TopicInfo kRos2Map{"rt/map", "nav_msgs::msg::dds_::OccupancyGrid_", kQosStatus,
+                                    "as mapping/global_map"};
+inline constexpr TopicInfo kRos2Scan{"rt/scan", "sensor_msgs::msg::dds_::LaserScan_", kQosSensor, "10 Hz"};
+inline constexpr TopicInfo kRos2Tf{"rt/tf", "tf2_msgs::msg::dds_::TFMessage_", kQosSensor,
+                                   "tf_rate_hz (20 Hz) and per pose graph"};
+inline constexpr TopicInfo kRos2TfStatic{"rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", kQosStatus, "once"};
+inline constexpr TopicInfo kRos2RobotPose{"rt/robot_pose", "geometry_msgs::msg::dds_::PoseStamped_", kQosSensor,
+                                          "tf_rate_hz (20 Hz)"};
+inline constexpr TopicInfo kRos2Trajectory{"rt/trajectory", "nav_msgs::msg::dds_::Path_", kQosStatus, "per pose graph"};
+inline constexpr TopicInfo kRos2Goal{"rt/ralc/goal", "geometry_msgs::msg::dds_::PoseStamped_", kQosStatus,
+                                     "per exploration goal"};
+inline constexpr TopicInfo kRos2Clock{"rt/clock", "rosgraph_msgs::msg::dds_::Clock_", kQosSensor, "per sim tick"};
+
+inline constexpr TopicInfo kRos2Topics[] = {kRos2Map,       kRos2Scan,       kRos2Tf,   kRos2TfStatic,
+                                            kRos2RobotPose, kRos2Trajectory, kRos2Goal, kRos2Clock};
+
 }  // namespace ralc::common::topics
