@@ -64,6 +64,16 @@ endif()
 install(DIRECTORY ${CMAKE_BINARY_DIR}/bin/ DESTINATION bin USE_SOURCE_PERMISSIONS
   PATTERN "tests" EXCLUDE)
 install(DIRECTORY deploy/profiles deploy/config deploy/stacks DESTINATION share/ralc)
+# systemd unit templates for the robot side, with the install prefix (the one `--prefix` gives at install
+# time) written into them.
+foreach(unit ralc@.service ralc-stack@.service)
+  install(CODE "
+    set(PREFIX \"\${CMAKE_INSTALL_PREFIX}\")
+    set(unit_out \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/share/ralc/systemd/${unit}\")
+    message(STATUS \"Installing: \${unit_out}\")
+    configure_file(\"${CMAKE_SOURCE_DIR}/deploy/systemd/${unit}.in\" \"\${unit_out}\" @ONLY)")
+endforeach()
+install(FILES deploy/systemd/README DESTINATION share/ralc/systemd)
 install(FILES sim_bridge/plans/home.yaml sim_bridge/plans/home.pgm sim_bridge/plans/office.yaml
   sim_bridge/plans/office.pgm sim_bridge/plans/two_rooms.yaml sim_bridge/plans/two_rooms.pgm
   DESTINATION share/ralc/plans)

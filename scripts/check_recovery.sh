@@ -58,7 +58,7 @@ for plan in "${plans[@]}"; do
   if [[ "$only" != recovery ]]; then
     echo "== $name: checkpointer kill loop (an exploration, then ${RALC_KILLS:-50} kills)"
     log="$out/$name.kill.log"
-    if RALC_TEST_DOMAIN=55 RALC_KILL_PLAN="$plan" "$tests/checkpointer_kill_test" >"$log" 2>&1; then
+    if RALC_TEST_DOMAIN=45 RALC_KILL_PLAN="$plan" "$tests/checkpointer_kill_test" >"$log" 2>&1; then
       r=passed
     else
       r=FAILED

@@ -73,6 +73,14 @@ ralc_add_test(ros2_bridge_test
   TIMEOUT 120
   DOMAIN 95)
 
+# cmake --install into a fresh prefix, and an exploration from the installed tree.
+ralc_add_test(install_test
+  SOURCES install_test.cc
+  DEPS ralc_test_support
+  LABELS multiprocess
+  TIMEOUT 300
+  DOMAIN 55)
+
 ralc_add_test(sim_multiprocess_test
   SOURCES sim_multiprocess_test.cc
   DEPS ralc_test_support ralc_dds

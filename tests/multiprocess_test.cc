@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -66,6 +69,50 @@ TEST(MultiProcess, SigtermStopsAComponentCleanly) {
   ASSERT_TRUE(status.has_value());
   EXPECT_TRUE(status->success()) << status->ToString();
   EXPECT_NE(out.Text().find("stopping: SIGTERM"), std::string::npos) << out.Text();
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
+}
+
+// Under systemd (Type=notify, WatchdogSec=): READY=1 once active, WATCHDOG=1 with each heartbeat,
+// STOPPING=1 on SIGTERM, sent to $NOTIFY_SOCKET (deploy/systemd/ralc@.service.in).
+TEST(MultiProcess, AComponentNotifiesSystemdReadyWatchdogAndStopping) {
+  const int domain = TestDomain(1);
+  const auto shm_before = ralc::testing::ShmFiles();
+  const std::string path = "/tmp/ralc_notify_" + std::to_string(getpid());
+  unlink(path.c_str());
+  const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strncpy(addr.sun_path, path.c_str(), sizeof(addr.sun_path) - 1);
+  ASSERT_EQ(bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0) << strerror(errno);
+  auto receive = [&](std::chrono::milliseconds timeout) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return std::string();
+    char buf[512];
+    const ssize_t n = recv(fd, buf, sizeof buf, 0);
+    return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+  };
+  launch::ChildProcess child({Bin("ralc_demo_listener"),
+                              {"--domain", std::to_string(domain), "--set", "expect=0", "--max-runtime", "30"},
+                              {{"NOTIFY_SOCKET", path}}});
+  OutputWatcher out(child);
+  EXPECT_EQ(receive(20s), "READY=1\nSTATUS=active") << out.Text();
+  EXPECT_EQ(receive(3s), "WATCHDOG=1") << "with the next heartbeat (1 s)";
+  EXPECT_EQ(receive(3s), "WATCHDOG=1");
+  child.Signal(SIGTERM);
+  EXPECT_EQ(receive(10s), "STOPPING=1\nSTATUS=stopping: SIGTERM");
+  const auto status = child.Wait(10.0);
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(status->success()) << status->ToString();
+
+  // A launcher passes no notify socket on: its children are not the unit's main process.
+  const auto r = ralc::testing::Run(Bin("ralc"),
+                                    {"launch", ralc::testing::SourcePath("deploy/stacks/demo.yaml"), "--domain",
+                                     std::to_string(domain), "--max-runtime", "60"},
+                                    90, {{"NOTIFY_SOCKET", path}});
+  EXPECT_EQ(r.status.code, 0) << r.output;
+  EXPECT_EQ(receive(100ms), "") << "a launched child notified systemd";
+  close(fd);
+  unlink(path.c_str());
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
 }
 

@@ -67,7 +67,7 @@ struct ExploreFlags {
 std::string ConfigDir() {
   if (const char* d = std::getenv("RALC_CONFIG_DIR"); d != nullptr && *d != '\0') return d;
   const std::string installed = common::ExecutableDir() + "/../share/ralc/config";
-  if (fs::is_directory(installed)) return installed;
+  if (fs::is_directory(installed)) return fs::weakly_canonical(installed).string();
   return RALC_SOURCE_CONFIG_DIR;
 }
 

@@ -10,6 +10,7 @@ ralc_add_core_library(ralc_common_core
     core/logging.cc
     core/payload.cc
     core/process_info.cc
+    core/sd_notify.cc
     core/signals.cc
     core/stats.cc
     core/status.cc
@@ -31,7 +32,7 @@ target_compile_definitions(ralc_runtime PRIVATE RALC_VERSION="${PROJECT_VERSION}
 
 if(RALC_BUILD_TESTS)
   ralc_add_test(common_core_test
-    SOURCES test/config_test.cc test/clock_timer_test.cc test/stats_payload_test.cc
+    SOURCES test/config_test.cc test/clock_timer_test.cc test/stats_payload_test.cc test/sd_notify_test.cc
     DEPS ralc_common_core)
   ralc_add_test(common_dds_test
     SOURCES test/pubsub_test.cc test/runtime_test.cc test/lockstep_client_test.cc

@@ -292,7 +292,7 @@ std::vector<std::string> BuiltinPlans() { return {"home", "office", "two_rooms"}
 std::string DefaultPlansDir() {
   if (const char* d = std::getenv("RALC_PLANS_DIR"); d != nullptr && *d != '\0') return d;
   const std::string installed = common::ExecutableDir() + "/../share/ralc/plans";
-  if (fs::is_directory(installed)) return installed;
+  if (fs::is_directory(installed)) return fs::weakly_canonical(installed).string();
   return RALC_SOURCE_PLANS_DIR;
 }
 

@@ -9,6 +9,7 @@
 
 #include "components/common/core/logging.h"
 #include "components/common/core/process_info.h"
+#include "components/common/core/sd_notify.h"
 #include "components/common/core/signals.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/participant.h"
@@ -133,7 +134,21 @@ struct NodeHost::Impl {
     msg.software_version(std::string(RALC_VERSION) + " (" + RALC_GIT_COMMIT + ")");
     msg.idl_hash(idl_hash);
     status_pub->Write(msg);
+    // Under systemd (Type=notify): READY=1 once active, WATCHDOG=1 with every heartbeat while active (a
+    // component whose strand hangs stops both, and WatchdogSec= restarts it), STOPPING=1 when stopping.
+    if (notify_systemd) {
+      if (state == common::ComponentState::kActive) {
+        common::SdNotify(notified_ready ? "WATCHDOG=1" : "READY=1\nSTATUS=active");
+        notified_ready = true;
+      } else if (stopping && !notified_stopping) {
+        common::SdNotify("STOPPING=1\nSTATUS=stopping: " + stop_reason);
+        notified_stopping = true;
+      }
+    }
   }
+
+  const bool notify_systemd = common::SdNotifyEnabled();
+  bool notified_ready = false, notified_stopping = false;
 
   const std::uint32_t idl_hash = ralc_msgs::IdlHash();
   std::string stop_reason;

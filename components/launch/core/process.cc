@@ -61,6 +61,9 @@ ChildProcess::ChildProcess(const SpawnSpec& spec) {
     const auto eq = kv.find('=');
     if (eq != std::string::npos) env_map[kv.substr(0, eq)] = kv.substr(eq + 1);
   }
+  // systemd's notify socket belongs to the unit's main process (a launcher under systemd): a child that
+  // inherited it would send READY=1 / WATCHDOG=1 for itself, which systemd refuses (NotifyAccess=main).
+  env_map.erase("NOTIFY_SOCKET");
   for (const auto& [k, v] : spec.env) env_map[k] = v;
   std::vector<std::string> env_s;
   for (const auto& [k, v] : env_map) env_s.push_back(k + "=" + v);
