@@ -51,12 +51,12 @@ std::int64_t WallNs() {
       .count();
 }
 
-// The UDP interface whitelist of a profile, from its XML text (empty: every interface).
 // Participants that are not components (the CLI's own tools, launchers, `ralc explore`) send no heartbeat.
 bool SendsHeartbeat(const std::string& participant) {
   return participant.rfind("ralc_", 0) != 0 && participant.rfind("launch_", 0) != 0 && participant != "explore";
 }
 
+// The UDP interface whitelist of a profile, from its XML text (empty: every interface).
 std::vector<std::string> Whitelist(const std::string& xml) {
   std::vector<std::string> out;
   static const std::regex address("<address>\\s*([^<\\s]+)\\s*</address>");

@@ -64,7 +64,9 @@ Ros2BridgeNode::Ros2BridgeNode(runtime::NodeContext& ctx, const Ros2BridgeOption
   odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
     pose_.OnOdometry(m);
     const std::int64_t t = m.header().stamp_ns();
-    if (last_tf_ns_ && t - *last_tf_ns_ < static_cast<std::int64_t>(1e9 / options_.tf_rate_hz)) return;
+    // At most tf_rate_hz; a stamp that went back (a simulator restarted, a run resumed) starts over.
+    if (last_tf_ns_ && t >= *last_tf_ns_ && t - *last_tf_ns_ < static_cast<std::int64_t>(1e9 / options_.tf_rate_hz))
+      return;
     last_tf_ns_ = t;
     tf2_msgs::msg::TFMessage tf;
     tf.transforms().push_back(ToRosTransform(t, options_.odom_frame, options_.base_frame, *pose_.T_odom_base()));
