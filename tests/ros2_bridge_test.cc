@@ -126,7 +126,11 @@ TEST(Ros2Bridge, RalcMessagesComeOutAsRos2StandardMessagesOnRos2Names) {
       goal_pub.Write(e);
       clock_pub.Write(c);
       std::this_thread::sleep_for(200ms);
-      if (map.Get() && scan.Get() && tf_static.Get() && pose.Get() && path.Get() && goal.Get() && clock.Get()) break;
+      // The robot pose counts once it is in the map frame of the graph (before the graph arrives the
+      // bridge composes the odometry with the identity, as vio's consumers do).
+      const auto rp = pose.Get();
+      const bool composed = rp && std::abs(rp->pose().position().x() - 9.0) < 1e-6;
+      if (map.Get() && scan.Get() && tf_static.Get() && composed && path.Get() && goal.Get() && clock.Get()) break;
     }
     const auto rm = map.Get();
     ASSERT_TRUE(rm.has_value()) << out.Text();
@@ -174,7 +178,14 @@ TEST(Ros2Bridge, RalcMessagesComeOutAsRos2StandardMessagesOnRos2Names) {
     EXPECT_EQ(clock.Get()->clock().nanosec(), 750'000'000u);
 
     // What ROS 2 tools match on: these names with these registered types, from discovery alone.
-    const auto list = ralc::testing::Run(Bin("ralc"), {"topic", "list", "-v", "--domain", d}, 30);
+    // (Discovery of the bridges' endpoints can take seconds on a loaded machine: asked again, up to 3 times.)
+    launch::RunResult list;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      list = ralc::testing::Run(Bin("ralc"), {"topic", "list", "-v", "--wait", "3", "--domain", d}, 30);
+      if (list.output.find("rt/robot1/map [nav_msgs::msg::dds_::OccupancyGrid_] 1 publisher(s)") != std::string::npos &&
+          list.output.find("rt/map [nav_msgs::msg::dds_::OccupancyGrid_] 1 publisher(s)") != std::string::npos)
+        break;
+    }
     EXPECT_EQ(list.status.code, 0) << list.output;
     for (const auto& r : topics::kRos2Topics) {
       const std::string row = std::string(r.name) + " [" + std::string(r.type) + "] 1 publisher(s)";
