@@ -51,9 +51,15 @@ std::int64_t WallNs() {
       .count();
 }
 
-// Participants that are not components (the CLI's own tools, launchers, `ralc explore`) send no heartbeat.
-bool SendsHeartbeat(const std::string& participant) {
-  return participant.rfind("ralc_", 0) != 0 && participant.rfind("launch_", 0) != 0 && participant != "explore";
+// The participants that should send a heartbeat and of which none was read. Not components, so never
+// counted: the CLI's own tools, launchers, `ralc explore`.
+template <class Beats>
+int SilentParticipants(const std::vector<std::string>& participants, const Beats& beats) {
+  std::set<std::string> named;
+  for (const auto& [key, m] : beats) named.insert(m.name());
+  return static_cast<int>(std::count_if(participants.begin(), participants.end(), [&](const std::string& p) {
+    return named.count(p) == 0 && p.rfind("ralc_", 0) != 0 && p.rfind("launch_", 0) != 0 && p != "explore";
+  }));
 }
 
 // The UDP interface whitelist of a profile, from its XML text (empty: every interface).
@@ -157,15 +163,11 @@ int RunDoctor(const DoctorArgs& a) {
       // 5 s more) while a participant that should send one has not, so the verdict does not race discovery.
       const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
       while (std::chrono::steady_clock::now() < give_up) {
-        std::set<std::string> named;
+        const auto ps = w.Participants();
         {
           std::lock_guard<std::mutex> lock(mutex);
-          for (const auto& [key, m] : beats) named.insert(m.name());
+          if (SilentParticipants(ps, beats) == 0) break;
         }
-        const auto ps = w.Participants();
-        if (std::none_of(ps.begin(), ps.end(),
-                         [&](const std::string& p) { return SendsHeartbeat(p) && named.count(p) == 0; }))
-          break;
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
       topics = w.Topics();
@@ -239,12 +241,7 @@ int RunDoctor(const DoctorArgs& a) {
     std::snprintf(buf, sizeof buf, "%d of %zu component(s) built from this IDL (%08x)", same, beats.size(), mine);
     add("types", same == static_cast<int>(beats.size()) ? "ok" : "fail", buf);
     // Participants that send no heartbeat this build can read: tools, or an older ralc.
-    std::set<std::string> named;
-    for (const auto& [key, m] : beats) named.insert(m.name());
-    int silent = 0;
-    for (const auto& p : participants) {
-      if (named.count(p) == 0 && SendsHeartbeat(p)) ++silent;
-    }
+    const int silent = SilentParticipants(participants, beats);
     if (silent > 0) {
       add("types", "warn",
           std::to_string(silent) +
