@@ -110,10 +110,8 @@ TourData SimulateTour(double seconds, std::int64_t seed, const sim::SimOptions& 
   return data;
 }
 
-// The tour's keyframes through a back end with options `bo`.
-TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {}, const BackendOptions& bo = {},
-                   const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {}) {
-  const TourData data = SimulateTour(seconds, seed, base, plan_name, route);
+// A tour's keyframes through a back end with options `bo`.
+TourResult Evaluate(const TourData& data, const BackendOptions& bo) {
   const auto& truth = data.truth;
   Backend backend{bo};
   for (const KeyframeInput& in : data.keyframes) backend.AddKeyframe(in);
@@ -141,6 +139,11 @@ TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& bas
   r.ate_optimized_m = Ate(optimized, truth);
   r.ate_odometry_m = Ate(data.odometry, truth);
   return r;
+}
+
+TourResult RunTour(double seconds, std::int64_t seed, const sim::SimOptions& base = {}, const BackendOptions& bo = {},
+                   const std::string& plan_name = "home", const std::vector<std::pair<double, double>>& route = {}) {
+  return Evaluate(SimulateTour(seconds, seed, base, plan_name, route), bo);
 }
 
 class BackendTour : public ::testing::TestWithParam<std::int64_t> {};
@@ -481,22 +484,22 @@ TEST(BackendCandidateExperiment, UnmodelledErrorsAndCandidates) {
   // the first keyframe edge after that time.
   const double kick_rad = std::getenv("RALC_LC_KICK_RAD") ? std::atof(std::getenv("RALC_LC_KICK_RAD")) : 0.0;
   const double kick_s = std::getenv("RALC_LC_KICK_S") ? std::atof(std::getenv("RALC_LC_KICK_S")) : 400.0;
-  for (int seed = 1; seed <= seeds; ++seed) {
-    // RALC_LC_ROUTE: a ground_truth.csv (stamp_ns,x,y,yaw) whose path the tour follows, one point a metre.
-    std::vector<std::pair<double, double>> route;
-    if (const char* gt = std::getenv("RALC_LC_ROUTE")) {
-      std::FILE* file = std::fopen(gt, "r");
-      ASSERT_NE(file, nullptr) << gt;
-      char line[256];
-      double lx = 1e9, ly = 1e9;
-      while (std::fgets(line, sizeof line, file) != nullptr) {
-        long long stamp = 0;
-        double x = 0, y = 0, yaw = 0;
-        if (std::sscanf(line, "%lld,%lf,%lf,%lf", &stamp, &x, &y, &yaw) != 4) continue;
-        if (std::hypot(x - lx, y - ly) >= 1.0) route.emplace_back(x, y), lx = x, ly = y;
-      }
-      std::fclose(file);
+  // RALC_LC_ROUTE: a ground_truth.csv (stamp_ns,x,y,yaw) whose path the tour follows, one point a metre.
+  std::vector<std::pair<double, double>> route;
+  if (const char* gt = std::getenv("RALC_LC_ROUTE")) {
+    std::FILE* file = std::fopen(gt, "r");
+    ASSERT_NE(file, nullptr) << gt;
+    char line[256];
+    double lx = 1e9, ly = 1e9;
+    while (std::fgets(line, sizeof line, file) != nullptr) {
+      long long stamp = 0;
+      double x = 0, y = 0, yaw = 0;
+      if (std::sscanf(line, "%lld,%lf,%lf,%lf", &stamp, &x, &y, &yaw) != 4) continue;
+      if (std::hypot(x - lx, y - ly) >= 1.0) route.emplace_back(x, y), lx = x, ly = y;
     }
+    std::fclose(file);
+  }
+  for (int seed = 1; seed <= seeds; ++seed) {
     TourData data = SimulateTour(seconds, seed, {}, plan, route, /*poor_gyro=*/false);
     if (kick_rad != 0) {
       bool kicked = false;
@@ -518,21 +521,9 @@ TEST(BackendCandidateExperiment, UnmodelledErrorsAndCandidates) {
       bo.loop_closure.max_candidates = v.max_candidates;
       bo.loop_closure.unmodelled_sigma_m = v.unmodelled_m;
       bo.loop_closure.unmodelled_sigma_rad = v.unmodelled_rad;
-      Backend backend{bo};
-      for (const KeyframeInput& in : data.keyframes) backend.AddKeyframe(in);
-      backend.Optimize();
-      std::size_t false_closures = 0;
-      for (const auto& c : backend.closures()) {
-        const Pose2 t = Between(data.truth.at(c.from), data.truth.at(c.to));
-        if (std::hypot(c.measurement.x - t.x, c.measurement.y - t.y) > 0.25 ||
-            std::abs(WrapAngle(c.measurement.theta - t.theta)) > 0.1)
-          ++false_closures;
-      }
-      std::map<std::uint64_t, Pose2> optimized;
-      for (const auto& [id, n] : backend.graph().nodes()) optimized[id] = n.pose;
-      std::printf("  %-26s closures %4zu (false %zu), tried %5zu, ATE %.3f m\n", v.name, backend.closures().size(),
-                  false_closures, static_cast<std::size_t>(backend.stats().candidates_tried),
-                  Ate(optimized, data.truth));
+      const TourResult r = Evaluate(data, bo);
+      std::printf("  %-26s closures %4zu (false %zu), tried %5zu, ATE %.3f m\n", v.name, r.closures, r.false_closures,
+                  static_cast<std::size_t>(r.stats.candidates_tried), r.ate_optimized_m);
     }
   }
 }
