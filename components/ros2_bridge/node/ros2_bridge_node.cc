@@ -77,8 +77,8 @@ Ros2BridgeNode::Ros2BridgeNode(runtime::NodeContext& ctx, const Ros2BridgeOption
   graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
     pose_.OnPoseGraph(m);
     tf2_msgs::msg::TFMessage tf;
-    tf.transforms().push_back(ToRosTransform(m.header().stamp_ns(), options_.map_frame, options_.odom_frame,
-                                             {m.T_map_odom().x(), m.T_map_odom().y(), m.T_map_odom().yaw()}));
+    tf.transforms().push_back(
+        ToRosTransform(m.header().stamp_ns(), options_.map_frame, options_.odom_frame, pose_.T_map_odom()));
     tf_pub_->Write(tf);
     path_pub_->Write(ToRosPath(m, options_.map_frame));
     ++paths_;
