@@ -85,7 +85,7 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
 
     const auto nodes = ralc::testing::Run(Bin("ralc"), {"node", "list", "--json", "--wait", "3", "--domain", d}, 30);
     EXPECT_EQ(nodes.status.code, 0) << nodes.output;
-    const auto n = nlohmann::json::parse(nodes.output, nullptr, false);
+    const auto n = nlohmann::json::parse(nodes.stdout_text, nullptr, false);
     ASSERT_TRUE(n.is_array()) << nodes.output;
     std::map<std::string, nlohmann::json> by_name;
     for (const auto& row : n) by_name[row["name"].get<std::string>()] = row;
@@ -99,7 +99,7 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
     // doctor: the localhost profile, both components on this build's IDL, every type as declared.
     const auto doctor = ralc::testing::Run(Bin("ralc"), {"doctor", "--json", "--domain", d}, 30);
     EXPECT_EQ(doctor.status.code, 0) << doctor.output;
-    const auto dj = nlohmann::json::parse(doctor.output, nullptr, false);
+    const auto dj = nlohmann::json::parse(doctor.stdout_text, nullptr, false);
     ASSERT_TRUE(dj.is_object()) << doctor.output;
     EXPECT_TRUE(dj["ok"].get<bool>()) << doctor.output;
     std::string findings;
@@ -127,7 +127,8 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
     EXPECT_EQ(seq[1], seq[0] + 1);
     EXPECT_EQ(seq[2], seq[1] + 1);
     const auto latched = ralc::testing::Run(
-        Bin("ralc"), {"topic", "echo", "system/status", "--once", "--json", "--field", "state", "--wait", "10", "--domain", d}, 30);
+        Bin("ralc"),
+        {"topic", "echo", "system/status", "--once", "--json", "--field", "state", "--wait", "10", "--domain", d}, 30);
     EXPECT_EQ(latched.status.code, 0) << latched.output;
     EXPECT_NE(latched.output.find("\"COMPONENT_ACTIVE\""), std::string::npos) << latched.output;
     const auto bad_field = ralc::testing::Run(

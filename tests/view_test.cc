@@ -82,7 +82,7 @@ TEST(View, TheBrowserShowsTheMapRegionsPoseGraphAndRobotOfAnExploration) {
              "/state',timeout=10).read().decode())"},
         30);
     ASSERT_EQ(state.status.code, 0) << state.output;
-    const auto s = nlohmann::json::parse(state.output, nullptr, false);
+    const auto s = nlohmann::json::parse(state.stdout_text, nullptr, false);
     ASSERT_TRUE(s.is_object()) << state.output.substr(0, 500);
     EXPECT_GT(s["topics"]["mapping/global_map"]["width"].get<int>(), 50);
     EXPECT_GE(s["topics"]["exploration/regions"]["regions"].size(), 2u);

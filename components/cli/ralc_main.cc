@@ -4,12 +4,16 @@
 
 #include "components/cli/commands.h"
 #include "components/common/core/errors.h"
+#include "components/common/core/logging.h"
 #include "components/common/core/signals.h"
 
 int main(int argc, char** argv) {
   // SIGINT/SIGTERM are handled by a watcher thread (common::SignalWatcher); block them before any thread
   // (Fast DDS's included) exists, so that every thread inherits the mask.
   ralc::common::BlockStopSignals();
+  // What a command prints on stdout is its result (`ralc doctor --json | jq`); Fast DDS's warnings and any
+  // other log line go to stderr.
+  ralc::common::SetUpToolLogging("ralc", spdlog::level::info);
 
   CLI::App app{"ralc: region-based SLAM-aware exploration with active loop closure", "ralc"};
   app.require_subcommand(1);

@@ -193,6 +193,7 @@ RunResult RunToCompletion(const SpawnSpec& spec, double timeout_s) {
       const ssize_t n = read(fds[i].fd, buf, sizeof(buf));
       if (n > 0) {
         result.output.append(buf, static_cast<std::size_t>(n));
+        if (i == 0) result.stdout_text.append(buf, static_cast<std::size_t>(n));
       } else if (n == 0 || (errno != EAGAIN && errno != EINTR)) {
         i == 0 ? child.CloseStdout() : child.CloseStderr();
       }

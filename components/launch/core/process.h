@@ -60,7 +60,8 @@ class ChildProcess {
 // Runs a program to completion, collecting its output (both streams), killing it after `timeout_s`.
 struct RunResult {
   ExitStatus status;
-  std::string output;
+  std::string output;       // both streams, in the order they arrived
+  std::string stdout_text;  // standard output alone (what `| jq` would read)
   bool timed_out = false;
 };
 RunResult RunToCompletion(const SpawnSpec& spec, double timeout_s);

@@ -13,6 +13,7 @@ TEST(Process, CollectsOutputAndExitCode) {
   EXPECT_FALSE(r.status.success());
   EXPECT_NE(r.output.find("out"), std::string::npos);
   EXPECT_NE(r.output.find("err"), std::string::npos);
+  EXPECT_EQ(r.stdout_text, "out\n");
 }
 
 TEST(Process, PassesEnvironment) {
