@@ -50,7 +50,7 @@ for plan in "${plans[@]}"; do
   if [[ "$only" != kill ]]; then
     echo "== $name: recovery scenario (two explorations; up to an hour of wall time on a large plan)"
     log="$out/$name.recovery.log"
-    if RALC_TEST_DOMAIN=45 RALC_RECOVERY_PLAN="$plan" "$tests/recovery_scenario_test" \
+    if RALC_TEST_DOMAIN=100 RALC_RECOVERY_PLAN="$plan" "$tests/recovery_scenario_test" \
         --gtest_filter='*ClutterDuringRegion2*' >"$log" 2>&1; then r=passed; else r=FAILED; failed=1; fi
     summary+=("$name recovery: $r")
     while IFS= read -r line; do summary+=("  $line"); done < <(grep '^\[ recovery \]' "$log" || true)
@@ -58,7 +58,7 @@ for plan in "${plans[@]}"; do
   if [[ "$only" != recovery ]]; then
     echo "== $name: checkpointer kill loop (an exploration, then ${RALC_KILLS:-50} kills)"
     log="$out/$name.kill.log"
-    if RALC_TEST_DOMAIN=45 RALC_KILL_PLAN="$plan" "$tests/checkpointer_kill_test" >"$log" 2>&1; then
+    if RALC_TEST_DOMAIN=100 RALC_KILL_PLAN="$plan" "$tests/checkpointer_kill_test" >"$log" 2>&1; then
       r=passed
     else
       r=FAILED

@@ -154,3 +154,10 @@ ralc_add_test(bench_explore_smoke_test
   LABELS multiprocess
   TIMEOUT 600
   DOMAIN 65)
+
+ralc_add_test(ctl_test
+  SOURCES ctl_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 400
+  DOMAIN 45)

@@ -23,6 +23,8 @@ void AddRecordCommands(CLI::App& parent, int& exit_code);
 void AddMapCommand(CLI::App& parent, int& exit_code);
 void AddViewCommand(CLI::App& parent, int& exit_code);
 void AddDoctorCommand(CLI::App& parent, int& exit_code);
+// `ctl` (pause, resume, dock, goto, estop, status) and `teleop`.
+void AddCtlCommands(CLI::App& parent, int& exit_code);
 
 // `bench` is a group: dds, sim, pgo, marginalize, explore.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);

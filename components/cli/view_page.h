@@ -122,7 +122,7 @@ function draw() {
   const alc = t["exploration/proposals/alc"];
   if (alc && alc.valid) mark(alc.target, COLORS.alc, 8);
   const goal = t["exploration/goal"];
-  if (goal && goal.target) mark(goal.target, COLORS.goal, 10);
+  if (goal && goal.target && !goal.cancel) mark(goal.target, COLORS.goal, 10);
   if (state.robot) {
     const r = state.robot, L = Math.max(8, 0.3 * scale);
     ctx.fillStyle = COLORS.robot; ctx.beginPath();
@@ -144,6 +144,8 @@ function info() {
     ["loop closures", st.loop_closure_count], ["marginalized", st.marginalized_count],
     ["PGO mean", fmt(st.mean_optimization_ms, 2) + " ms"],
     ["navigation", (nav.state || "").replace("NAV_", "").toLowerCase()],
+    ["control", nav.estop ? "<b style=\"color:#c00\">E-STOP</b>" :
+      (s.control || "CONTROL_MODE_AUTO").replace("CONTROL_MODE_", "").toLowerCase()],
     ["regions", (regs.regions || []).length], ["message", s.message || ""]];
   document.getElementById("info").innerHTML = rows.map(([k, v]) =>
     `<tr><td class="k">${k}</td><td>${v === undefined ? "&ndash;" : v}</td></tr>`).join("");

@@ -1,6 +1,6 @@
 # components/navigator: goal -> path on the inflated map -> velocity commands within diff-drive limits.
 ralc_add_core_library(ralc_navigator_core
-  SOURCES core/navigator.cc
+  SOURCES core/navigator.cc core/teleop_keys.cc
   DEPS ralc_common_core ralc_grid_core ralc_pose_graph_core)
 if(RALC_BUILD_TESTS)
   ralc_add_test(navigator_core_test

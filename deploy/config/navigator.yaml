@@ -21,6 +21,7 @@ navigator:
   align_heading: true           # at the goal, face the goal's heading (the frontier it was chosen for)
   heading_tolerance_rad: 0.3
   obstacle_memory_s: 60         # what blocked the robot stays in its costmap this long (0: off)
+  teleop_timeout_s: 0.5         # `ralc teleop`: a velocity older than this (sim time) stops the robot
 control_rate_hz: 20
 status_period_s: 1.0
 depth_mount: [0.12, 0.0, 0.0]

@@ -91,6 +91,8 @@ inline constexpr TopicInfo kCheckpointEvents{"checkpoint/events", "ralc_msgs::Ch
 inline constexpr TopicInfo kNavigationStatus{"navigation/status", "ralc_msgs::NavigationStatus", kQosLatched,
                                              "on change + 1 Hz"};
 inline constexpr TopicInfo kCmdVel{"control/cmd_vel", "ralc_msgs::TwistStamped2D", kQosCommand, "20 Hz"};
+inline constexpr TopicInfo kControlCommand{"control/command", "ralc_msgs::ControlCommand", kQosEvent,
+                                           "on command; 20 Hz while teleoperated"};
 
 // System.
 inline constexpr TopicInfo kStatus{"system/status", "ralc_msgs::ComponentStatus", kQosStatus,
@@ -134,6 +136,7 @@ inline constexpr TopicInfo kAllTopics[] = {kDepth,
                                            kCheckpointEvents,
                                            kNavigationStatus,
                                            kCmdVel,
+                                           kControlCommand,
                                            kStatus,
                                            kDemoChatter,
                                            kBenchPing,

@@ -37,11 +37,13 @@ class BridgeConsumer : public fdds::LogConsumer {
     }
     // Fast DDS 2.x warns this when the shared-memory transport recycles a buffer no reader is processing
     // (discovery traffic to peers that went away); it does not mean data loss (eProsima/Fast-DDS#6206).
-    // It also warns when a DATA submessage arrives for an entity with no reader, which is what a reader just
-    // deleted (a monitoring tool closing a topic) or not matched yet sees; the writer's protocol repeats
-    // what a reliable reader needs.
+    // It also warns when a submessage arrives for an entity with no reader ("Data received when NO readers
+    // are listening", "No Reader accepts this message"), which is what a reader just deleted (a monitoring
+    // tool closing a topic) or not matched yet sees; the writer's protocol repeats what a reliable reader
+    // needs.
     const bool benign = entry.message.find("Buffer is being invalidated") != std::string::npos ||
-                        entry.message.find("Data received when NO readers are listening") != std::string::npos;
+                        entry.message.find("Data received when NO readers are listening") != std::string::npos ||
+                        entry.message.find("No Reader accepts this message") != std::string::npos;
     if (entry.kind == fdds::Log::Kind::Error) {
       spdlog::error("fastdds [{}] {}", category, entry.message);
     } else if (entry.kind == fdds::Log::Kind::Warning && !benign) {

@@ -74,6 +74,18 @@ const char* ToString(Planner p) {
     case Planner::kFrontier: return "frontier";
     case Planner::kAlc: return "alc";
     case Planner::kPgs: return "pgs";
+    case Planner::kOperator: return "operator";
+  }
+  return "?";
+}
+
+const char* ToString(ControlMode m) {
+  switch (m) {
+    case ControlMode::kAuto: return "auto";
+    case ControlMode::kPaused: return "paused";
+    case ControlMode::kGoto: return "goto";
+    case ControlMode::kTeleop: return "teleop";
+    case ControlMode::kEstop: return "estop";
   }
   return "?";
 }
@@ -122,6 +134,148 @@ void Explorer::RestoreProgress(const Progress& p, const std::string& why) {
 }
 void Explorer::OnNavigation(const NavReport& r) {
   if (goal_ && r.goal_id == goal_->id) nav_ = r;
+  if (operator_goal_ && r.goal_id == operator_goal_->id) operator_nav_ = r;
+}
+
+// --- Operator control. -------------------------------------------------------------------------------
+
+void Explorer::Hold() {
+  if (goal_ && !held_) held_ = goal_;
+  goal_.reset();
+  nav_.reset();
+  operator_goal_.reset();
+  operator_nav_.reset();
+  state_.goal_id = 0;
+}
+
+Goal Explorer::CancelGoal() {
+  Goal g;
+  g.id = next_goal_id_++;
+  g.target = pose_.value_or(Pose2{});
+  g.cancel = true;
+  return g;
+}
+
+ControlReply Explorer::Control(const ControlRequest& r) {
+  using Kind = ControlRequest::Kind;
+  ControlReply reply;
+  const std::string by = r.source.empty() ? std::string() : " by " + r.source;
+  auto accept = [&](std::string message) {
+    reply.accepted = true;
+    reply.message = std::move(message);
+  };
+  ControlMode& mode = state_.control;
+  const bool over = state_.phase == Phase::kFinished || state_.phase == Phase::kFailed;
+  if (mode == ControlMode::kEstop && r.kind != Kind::kEstop && r.kind != Kind::kEstopClear && r.kind != Kind::kPause) {
+    reply.message = "refused: the e-stop is latched; clear it first (ralc ctl estop --clear)";
+  } else {
+    switch (r.kind) {
+      case Kind::kEstop:
+        Hold();
+        reply.goal = CancelGoal();
+        if (mode != ControlMode::kEstop) state_.estop_id = r.id;
+        mode = ControlMode::kEstop;
+        accept("e-stop latched" + by + ": nothing moves until it is cleared");
+        break;
+      case Kind::kEstopClear:
+        if (mode != ControlMode::kEstop) {
+          accept("no e-stop was latched");
+        } else {
+          mode = ControlMode::kPaused;
+          state_.estop_id = 0;
+          accept("e-stop cleared" + by + "; paused until resume");
+        }
+        break;
+      case Kind::kPause:
+        if (mode == ControlMode::kPaused || mode == ControlMode::kEstop) {
+          accept(std::string("already ") + (mode == ControlMode::kEstop ? "stopped (e-stop)" : "paused"));
+          break;
+        }
+        Hold();
+        reply.goal = CancelGoal();
+        mode = ControlMode::kPaused;
+        accept("paused" + by + std::string(over ? " (the exploration is over)" : ""));
+        break;
+      case Kind::kResume: {
+        if (mode == ControlMode::kAuto) {
+          accept("not paused");
+          break;
+        }
+        const bool stop = operator_goal_.has_value() || mode == ControlMode::kTeleop;
+        operator_goal_.reset();
+        operator_nav_.reset();
+        mode = ControlMode::kAuto;
+        if (held_ && !over) {
+          // The same goal under a new id (the navigator's report for the old one is a cancel).
+          goal_ = held_;
+          goal_->id = next_goal_id_++;
+          state_.goal_id = goal_->id;
+          state_.active_planner = goal_->source;
+          reply.goal = goal_;
+        } else if (stop) {
+          reply.goal = CancelGoal();
+        }
+        held_.reset();
+        accept("resumed" + by + ": " +
+               (over ? std::string("the exploration is over, nothing to do") : std::string(ToString(state_.phase))));
+        break;
+      }
+      case Kind::kDock:
+      case Kind::kGoto: {
+        const bool to_dock = r.kind == Kind::kDock;
+        if (to_dock && !dock_) {
+          reply.message = "refused: no dock yet (the exploration has not started)";
+          break;
+        }
+        Pose2 target = to_dock ? *dock_ : r.target;
+        if (!std::isfinite(target.x) || !std::isfinite(target.y) || !std::isfinite(target.theta)) {
+          reply.message = "refused: the target is not a finite pose";
+          break;
+        }
+        if (!to_dock && !r.use_yaw) {
+          target.theta = pose_ ? std::atan2(target.y - pose_->y, target.x - pose_->x) : 0.0;
+        }
+        Hold();
+        mode = ControlMode::kGoto;
+        operator_goal_ = Goal{next_goal_id_++, target, to_dock ? options_.dock_tolerance_m : options_.goal_tolerance_m,
+                              to_dock,         false,  Planner::kOperator};
+        state_.goal_id = operator_goal_->id;
+        reply.goal = operator_goal_;
+        char where[96];
+        std::snprintf(where, sizeof(where), "(%.2f, %.2f)", target.x, target.y);
+        accept(std::string(to_dock ? "docking" : "driving") + by + " to " + where + " (goal " +
+               std::to_string(operator_goal_->id) + "); paused there until resume");
+        break;
+      }
+      case Kind::kTeleop:
+        if (mode == ControlMode::kTeleop) {
+          accept("teleoperated" + by);
+          break;
+        }
+        Hold();
+        reply.goal = CancelGoal();
+        mode = ControlMode::kTeleop;
+        accept("teleoperated" + by + "; paused when it stops, until resume");
+        break;
+    }
+  }
+  state_.control_id = r.id;
+  state_.control_accepted = reply.accepted;
+  state_.control_message = reply.message;
+  return reply;
+}
+
+std::optional<Goal> Explorer::Operated() {
+  if (state_.control == ControlMode::kGoto && operator_nav_ && operator_nav_->outcome != NavOutcome::kActive) {
+    const bool reached = operator_nav_->outcome == NavOutcome::kReached;
+    state_.control_message += std::string("; ") + (reached ? "reached" : "failed") + ": " + operator_nav_->message;
+    state_.control = ControlMode::kPaused;
+    operator_goal_.reset();
+    operator_nav_.reset();
+    state_.goal_id = 0;
+  }
+  state_.message = std::string("operator control: ") + ToString(state_.control);
+  return std::nullopt;
 }
 
 void Explorer::Transition(Phase to, const std::string& why) {
@@ -172,9 +326,11 @@ std::optional<Goal> Explorer::NextLookAround() {
 std::optional<Goal> Explorer::Cycle(TimeNs now) {
   if (!start_) start_ = now;
   ++state_.cycle;
-  state_.elapsed_s = common::NsToSeconds(now - *start_);
+  const bool ended = state_.phase == Phase::kFinished || state_.phase == Phase::kFailed;
+  if (!ended) state_.elapsed_s = common::NsToSeconds(now - *start_);  // the exploration's duration
   state_.message.clear();
-  if (state_.phase == Phase::kFinished || state_.phase == Phase::kFailed) return std::nullopt;
+  if (state_.control != ControlMode::kAuto) return Operated();
+  if (ended) return std::nullopt;
 
   // The outcome of the current goal.
   bool goal_done = !goal_.has_value();

@@ -101,7 +101,7 @@ struct ExplorerOptions {
 enum class Phase { kWaiting, kExploring, kRefinement, kStabilizing, kRecovering, kReturning, kFinished, kFailed };
 const char* ToString(Phase p);
 
-enum class Planner { kNone, kFrontier, kAlc, kPgs };
+enum class Planner { kNone, kFrontier, kAlc, kPgs, kOperator };
 const char* ToString(Planner p);
 
 // What a planner (frontier, ALC or PGS) proposed for one cycle.
@@ -133,6 +133,36 @@ struct Goal {
   bool to_dock = false;
   bool look_around = false;  // one of the turns on the spot at the dock
   Planner source = Planner::kNone;
+  bool cancel = false;  // not a goal: the navigator stops and drops the one it has (the explorer paused)
+};
+
+// Operator control (`ralc ctl`, `ralc teleop`; docs/cli.md "Robot control"). The flow chart runs in
+// kAuto only; in every other mode its goal is held (re-sent under a new id on resume), its phase, counters
+// and timeouts stand still, and the planners' proposals are not taken.
+//   pause:  -> kPaused; the navigator's goal is canceled.
+//   resume: -> kAuto; the held goal is sent again.
+//   goto / dock: -> kGoto, an operator goal (source kOperator; dock: the dock's pose); when the navigator
+//           reports it reached or failed, -> kPaused (the robot waits there for resume).
+//   teleop: -> kTeleop; the navigator follows the operator's velocities; paused when they stop.
+//   estop:  -> kEstop (the navigator latches it too and holds the robot); every other command but pause
+//           is refused until estop_clear, which leaves the explorer paused (resume is explicit).
+// Commands are accepted in any phase; after the end there is no goal to hold (goto and dock still drive).
+enum class ControlMode { kAuto, kPaused, kGoto, kTeleop, kEstop };
+const char* ToString(ControlMode m);
+
+struct ControlRequest {
+  enum class Kind { kPause, kResume, kDock, kGoto, kEstop, kEstopClear, kTeleop };
+  std::uint64_t id = 0;
+  Kind kind = Kind::kPause;
+  Pose2 target;          // goto (map frame)
+  bool use_yaw = false;  // goto: else the goal faces the way from the robot to the target
+  std::string source;    // who sent it, for the messages
+};
+
+struct ControlReply {
+  bool accepted = false;
+  std::string message;
+  std::optional<Goal> goal;  // to send now: an operator goal, or a cancel
 };
 
 struct State {
@@ -155,6 +185,13 @@ struct State {
   std::uint32_t recoveries = 0, return_requests = 0, restore_requests = 0;
   bool returned_by_hand = false;  // in the current recovery
   std::string message;            // what happened in the last cycle
+  // Operator control: the mode, and the last command handled (id, accepted, what happened; an operator
+  // goal's outcome is appended when it comes).
+  ControlMode control = ControlMode::kAuto;
+  std::uint64_t control_id = 0;
+  bool control_accepted = false;
+  std::string control_message;
+  std::uint64_t estop_id = 0;  // the request that latched the e-stop (0: not latched)
 };
 
 // What a checkpoint keeps of the explorer (issue #8): the completed regions and the dock. Counters and
@@ -177,6 +214,8 @@ class Explorer {
   // The region manager's active region (0: none open).
   void SetActiveRegion(std::uint32_t id);
   void OnNavigation(const NavReport& r);
+  // An operator's command (see ControlMode).
+  ControlReply Control(const ControlRequest& r);
 
   // One planning cycle: returns a goal when a new one must be sent. The state (with the new cycle number,
   // which is also the planners' request for proposals) is then in state().
@@ -210,6 +249,10 @@ class Explorer {
   std::optional<Goal> StartLookAround();
   std::optional<Goal> NextLookAround();
   void Transition(Phase to, const std::string& why);
+  // Operator control: keeps the flow chart's goal for resume; a cancel goal for the navigator.
+  void Hold();
+  Goal CancelGoal();
+  std::optional<Goal> Operated();  // a cycle in a mode other than kAuto
 
   ExplorerOptions options_;
   State state_;
@@ -234,6 +277,9 @@ class Explorer {
   int known_place_failures_ = 0;  // hull vertices and ALC targets (keyframes' places) unreachable in a row
   bool look_after_restore_ = false;
   std::vector<double> look_headings_;  // the look-around's headings still to face, next last
+  std::optional<Goal> held_;           // the flow chart's goal while the operator has control
+  std::optional<Goal> operator_goal_;  // goto / dock
+  std::optional<NavReport> operator_nav_;
 };
 
 }  // namespace ralc::explorer

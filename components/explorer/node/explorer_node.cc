@@ -47,8 +47,34 @@ ralc_msgs::PlannerKind ToMsg(Planner p) {
     case Planner::kFrontier: return ralc_msgs::PLANNER_FRONTIER;
     case Planner::kAlc: return ralc_msgs::PLANNER_ALC;
     case Planner::kPgs: return ralc_msgs::PLANNER_PGS;
+    case Planner::kOperator: return ralc_msgs::PLANNER_OPERATOR;
   }
   return ralc_msgs::PLANNER_NONE;
+}
+
+ralc_msgs::ControlMode ToMsg(ControlMode m) {
+  switch (m) {
+    case ControlMode::kAuto: return ralc_msgs::CONTROL_MODE_AUTO;
+    case ControlMode::kPaused: return ralc_msgs::CONTROL_MODE_PAUSED;
+    case ControlMode::kGoto: return ralc_msgs::CONTROL_MODE_GOTO;
+    case ControlMode::kTeleop: return ralc_msgs::CONTROL_MODE_TELEOP;
+    case ControlMode::kEstop: return ralc_msgs::CONTROL_MODE_ESTOP;
+  }
+  return ralc_msgs::CONTROL_MODE_AUTO;
+}
+
+std::optional<ControlRequest::Kind> FromMsg(ralc_msgs::ControlKind k) {
+  using Kind = ControlRequest::Kind;
+  switch (k) {
+    case ralc_msgs::CONTROL_PAUSE: return Kind::kPause;
+    case ralc_msgs::CONTROL_RESUME: return Kind::kResume;
+    case ralc_msgs::CONTROL_DOCK: return Kind::kDock;
+    case ralc_msgs::CONTROL_GOTO: return Kind::kGoto;
+    case ralc_msgs::CONTROL_ESTOP: return Kind::kEstop;
+    case ralc_msgs::CONTROL_ESTOP_CLEAR: return Kind::kEstopClear;
+    case ralc_msgs::CONTROL_TELEOP: return Kind::kTeleop;
+  }
+  return std::nullopt;
 }
 
 PlannerProposal FromMsg(const ralc_msgs::PlannerProposal& m) {
@@ -139,7 +165,22 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
         if (m.state() == ralc_msgs::NAV_FAILED) o = NavOutcome::kFailed;
         if (m.state() == ralc_msgs::NAV_CANCELED) o = NavOutcome::kCanceled;
         explorer_.OnNavigation({m.goal_id(), o, m.message(), m.no_path_from_robot()});
+        if (m.estop() && explorer_.state().control != ControlMode::kEstop && handled_.Add(m.estop_command_id())) {
+          // The navigator latched an e-stop this explorer did not handle (it started after it, or missed the
+          // command): latched here too. A report from before a clear this explorer handled does not count
+          // (it names an e-stop handled here).
+          ControlRequest r;
+          r.id = m.estop_command_id();
+          r.kind = ControlRequest::Kind::kEstop;
+          r.source = "the navigator's latched e-stop";
+          const auto reply = explorer_.Control(r);
+          ctx_.log().warn("{}", reply.message);
+          if (reply.goal) PublishGoal(*reply.goal);
+          PublishState();
+        }
       });
+  control_sub_ = ctx_.Subscribe<ralc_msgs::ControlCommand>(
+      topics::kControlCommand, [this](const ralc_msgs::ControlCommand& m) { OnControl(m); });
   map_sub_ = ctx_.Subscribe<ralc_msgs::OccupancyGrid>(topics::kGlobalMap, [this](const ralc_msgs::OccupancyGrid& m) {
     std::size_t known = 0;
     for (const auto v : m.data()) known += v >= 0 ? 1 : 0;
@@ -196,7 +237,9 @@ ExplorerNode::~ExplorerNode() {
 void ExplorerNode::OnCycle() {
   const State& s = explorer_.state();
   if (s.phase == Phase::kFinished || s.phase == Phase::kFailed) {
-    // Keep publishing the final state (the navigator stops on it) for two cycles, then end.
+    // Keep publishing the final state (the navigator stops on it) for two cycles, then end. An operator
+    // goal after the end is followed to its outcome.
+    if (s.control != ControlMode::kAuto) explorer_.Cycle(ctx_.Now());
     PublishState();
     if (options_.exit_when_done && ++done_cycles_ == 2) {
       ctx_.RequestStop(s.phase == Phase::kFinished ? common::kExitOk : common::kExitFailure, final_message_);
@@ -205,19 +248,7 @@ void ExplorerNode::OnCycle() {
   }
   const auto goal = explorer_.Cycle(ctx_.Now());
   CarryOutRecovery();
-  if (goal) {
-    ralc_msgs::ExplorationGoal g;
-    g.header().stamp_ns(ctx_.Now());
-    g.header().frame_id("map");
-    g.header().seq(goal_seq_++);
-    g.goal_id(goal->id);
-    g.source(ToMsg(goal->source));
-    g.target().x(goal->target.x);
-    g.target().y(goal->target.y);
-    g.target().yaw(goal->target.theta);
-    g.tolerance_m(static_cast<float>(goal->tolerance_m));
-    goal_pub_->Write(g);
-  }
+  if (goal) PublishGoal(*goal);
   if (!s.message.empty()) {
     if (s.phase != last_phase_ || goal || s.active_region != last_region_) {
       ctx_.log().info("cycle {}: {}", s.cycle, s.message);
@@ -226,6 +257,45 @@ void ExplorerNode::OnCycle() {
   }
   last_phase_ = s.phase;
   last_region_ = s.active_region;
+  PublishState();
+}
+
+void ExplorerNode::PublishGoal(const Goal& goal) {
+  ralc_msgs::ExplorationGoal g;
+  g.header().stamp_ns(ctx_.Now());
+  g.header().frame_id("map");
+  g.header().seq(goal_seq_++);
+  g.goal_id(goal.id);
+  g.source(ToMsg(goal.source));
+  g.target().x(goal.target.x);
+  g.target().y(goal.target.y);
+  g.target().yaw(goal.target.theta);
+  g.tolerance_m(static_cast<float>(goal.tolerance_m));
+  g.cancel(goal.cancel);
+  goal_pub_->Write(g);
+}
+
+void ExplorerNode::OnControl(const ralc_msgs::ControlCommand& m) {
+  const auto kind = FromMsg(m.kind());
+  if (!kind) return;
+  // Each command id is acted on once. `ralc ctl` repeats a command until it sees it acknowledged (the
+  // state is published again for it). A teleop session streams one id at 20 Hz: its first message takes
+  // control (or is refused), the rest repeat it, and once another command took control back that
+  // session's messages change nothing (the tool starts a new session on the operator's next key).
+  const bool teleop = *kind == ControlRequest::Kind::kTeleop;
+  if (!handled_.Add(m.command_id())) {
+    if (!teleop) PublishState();
+    return;
+  }
+  ControlRequest r;
+  r.id = m.command_id();
+  r.kind = *kind;
+  r.target = Pose2{m.target().x(), m.target().y(), m.target().yaw()};
+  r.use_yaw = m.use_yaw();
+  r.source = m.source();
+  const auto reply = explorer_.Control(r);
+  ctx_.log().info("control {} from {}: {}", m.command_id(), m.source().empty() ? "?" : m.source(), reply.message);
+  if (reply.goal) PublishGoal(*reply.goal);
   PublishState();
 }
 
@@ -291,6 +361,11 @@ void ExplorerNode::PublishState() {
   m.distance_travelled_m(distance_m_);
   m.elapsed_s(s.elapsed_s);
   m.message(s.message);
+  m.control(ToMsg(s.control));
+  m.control_command_id(s.control_id);
+  m.control_accepted(s.control_accepted);
+  m.control_message(s.control_message);
+  m.estop_command_id(s.estop_id);
   state_pub_->Write(m);
   constexpr double kTimelinePeriodS = 5.0;
   if (s.elapsed_s >= next_timeline_s_) {

@@ -4,15 +4,18 @@
 // (and /alc, /pgs and exploration/regions for the methods that use them),
 // navigation/status, mapping/global_map (explored area), slam/odometry and slam/pose_graph in;
 // exploration/goal (on decision) and exploration/state (every cycle: the planners' request for
-// proposals and the navigator's heartbeat) out. When the exploration ends it publishes the final state,
-// writes report_json and, with exit_when_done, ends the process (0 finished, 1 failed) so that a stack
-// with shutdown_on_exit stops.
+// proposals and the navigator's heartbeat) out. control/command (the operator's `ralc ctl`, `ralc teleop`)
+// in: each is answered by an exploration/state at once (control_command_id); a navigator that reports an
+// e-stop this explorer did not handle (it restarted, or missed the command) latches it here too. When the
+// exploration ends it publishes the final state, writes report_json and, with exit_when_done, ends the process (0
+// finished, 1 failed) so that a stack with shutdown_on_exit stops.
 
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "components/checkpointer/node/snapshot_responder.h"
+#include "components/common/core/recent_ids.h"
 #include "components/common/runtime/node_context.h"
 #include "components/explorer/core/explorer.h"
 #include "components/grid/node/map_inputs.h"
@@ -38,6 +41,8 @@ class ExplorerNode : public runtime::Node {
  private:
   void OnCycle();
   void PublishState();
+  void PublishGoal(const Goal& goal);
+  void OnControl(const ralc_msgs::ControlCommand& m);
 
   runtime::NodeContext& ctx_;
   ExplorerNodeOptions options_;
@@ -62,6 +67,8 @@ class ExplorerNode : public runtime::Node {
   std::unique_ptr<dds::Subscriber<ralc_msgs::OccupancyGrid>> map_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::Odometry>> odom_sub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
+  std::unique_ptr<dds::Subscriber<ralc_msgs::ControlCommand>> control_sub_;
+  common::RecentIds handled_;  // control command ids acted on (and e-stops adopted from the navigator)
   std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;  // methods with regions
   std::unique_ptr<dds::Publisher<ralc_msgs::SimTeleport>> teleport_pub_;
   std::unique_ptr<dds::Publisher<ralc_msgs::CheckpointRecover>> recover_pub_;

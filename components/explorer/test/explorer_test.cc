@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 
 #include "components/common/core/errors.h"
@@ -604,6 +605,194 @@ TEST(Explorer, OptionsRejectAnUnknownMethod) {
   }
   EXPECT_THROW(ExplorerOptions::Schema().Load(YAML::Load("method: magic"), "explorer.yaml"), common::InputError);
   EXPECT_THROW(ExplorerOptions::Schema().Load(YAML::Load("cycle_period_s: 0"), "explorer.yaml"), common::InputError);
+}
+
+// --- Operator control (`ralc ctl`, `ralc teleop`). --------------------------------------------------------
+
+ControlRequest Ask(ControlRequest::Kind kind, std::uint64_t id, Pose2 target = {}, bool use_yaw = false) {
+  ControlRequest r;
+  r.id = id;
+  r.kind = kind;
+  r.target = target;
+  r.use_yaw = use_yaw;
+  r.source = "test";
+  return r;
+}
+
+// An exploring explorer with a frontier goal out (returned through *goal).
+Explorer Exploring(Goal* goal) {
+  Explorer e(NoLookAround());
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{1, 1, 0}, 0);
+  e.Cycle(0);
+  e.OnProposal(Target(e.state().cycle, 4, 1));
+  *goal = *e.Cycle(kSecond);
+  return e;
+}
+
+TEST(ExplorerControl, PauseHoldsTheFlowChartAndResumeSendsItsGoalAgain) {
+  using Kind = ControlRequest::Kind;
+  Goal g;
+  Explorer e = Exploring(&g);
+  const auto sent = e.state().goals_sent;
+  const auto paused = e.Control(Ask(Kind::kPause, 11));
+  EXPECT_TRUE(paused.accepted);
+  ASSERT_TRUE(paused.goal);
+  EXPECT_TRUE(paused.goal->cancel);  // the navigator stops
+  EXPECT_EQ(e.state().control, ControlMode::kPaused);
+  EXPECT_EQ(e.state().control_id, 11u);
+  // Paused: no goal for the proposals, no counting of no-frontier cycles, even for many cycles.
+  for (int k = 2; k < 20; ++k) {
+    e.OnProposal(k % 2 ? Target(e.state().cycle, 9, 9) : None(e.state().cycle));
+    EXPECT_FALSE(e.Cycle(k * kSecond));
+  }
+  EXPECT_EQ(e.state().phase, Phase::kExploring);
+  EXPECT_EQ(e.state().goals_sent, sent);
+  // The navigator's report for the canceled goal changes nothing.
+  e.OnNavigation({g.id, NavOutcome::kCanceled, "canceled"});
+  const auto resumed = e.Control(Ask(Kind::kResume, 12));
+  EXPECT_TRUE(resumed.accepted) << resumed.message;
+  ASSERT_TRUE(resumed.goal);
+  EXPECT_FALSE(resumed.goal->cancel);
+  EXPECT_GT(resumed.goal->id, paused.goal->id);  // a new id: the navigator takes it as a new goal
+  EXPECT_EQ(resumed.goal->target.x, g.target.x);
+  EXPECT_EQ(e.state().control, ControlMode::kAuto);
+  EXPECT_EQ(e.state().goal_id, resumed.goal->id);
+  EXPECT_EQ(e.state().goals_sent, sent);  // the same goal, not counted twice
+  // The flow chart goes on with it.
+  e.OnNavigation({resumed.goal->id, NavOutcome::kReached, "reached"});
+  e.OnProposal(Target(e.state().cycle, 6, 1));
+  e.Cycle(21 * kSecond);
+  EXPECT_EQ(e.state().goals_reached, 1u);
+  // Resume when not paused: accepted, nothing to do.
+  const auto again = e.Control(Ask(Kind::kResume, 13));
+  EXPECT_TRUE(again.accepted);
+  EXPECT_FALSE(again.goal);
+  EXPECT_EQ(again.message, "not paused");
+}
+
+TEST(ExplorerControl, GotoDrivesToTheOperatorsGoalThenWaitsThere) {
+  using Kind = ControlRequest::Kind;
+  Goal g;
+  Explorer e = Exploring(&g);
+  const auto r = e.Control(Ask(Kind::kGoto, 21, Pose2{1, 5, 0}));
+  ASSERT_TRUE(r.accepted) << r.message;
+  ASSERT_TRUE(r.goal);
+  EXPECT_EQ(r.goal->source, Planner::kOperator);
+  EXPECT_NEAR(r.goal->target.theta, std::atan2(4.0, 0.0), 1e-9);  // facing the way from the robot
+  EXPECT_EQ(e.state().control, ControlMode::kGoto);
+  EXPECT_FALSE(e.Cycle(2 * kSecond));
+  EXPECT_EQ(e.state().control, ControlMode::kGoto);
+  e.OnNavigation({r.goal->id, NavOutcome::kReached, "reached goal"});
+  EXPECT_FALSE(e.Cycle(3 * kSecond));
+  EXPECT_EQ(e.state().control, ControlMode::kPaused);
+  EXPECT_NE(e.state().control_message.find("; reached: reached goal"), std::string::npos) << e.state().control_message;
+  // Resume returns to the exploration's goal.
+  const auto back = e.Control(Ask(Kind::kResume, 22));
+  ASSERT_TRUE(back.goal);
+  EXPECT_EQ(back.goal->target.x, g.target.x);
+  EXPECT_EQ(back.goal->source, Planner::kFrontier);
+  // With a heading given it is kept; a non-finite target is refused.
+  const auto yaw = e.Control(Ask(Kind::kGoto, 23, Pose2{2, 2, 1.5}, true));
+  ASSERT_TRUE(yaw.goal);
+  EXPECT_EQ(yaw.goal->target.theta, 1.5);
+  const auto bad = e.Control(Ask(Kind::kGoto, 24, Pose2{std::nan(""), 2, 0}));
+  EXPECT_FALSE(bad.accepted);
+  EXPECT_EQ(e.state().control_id, 24u);
+  EXPECT_FALSE(e.state().control_accepted);
+}
+
+TEST(ExplorerControl, DockDrivesToTheDockAndIsRefusedBeforeThereIsOne) {
+  using Kind = ControlRequest::Kind;
+  Explorer fresh(NoLookAround());
+  const auto early = fresh.Control(Ask(Kind::kDock, 1));
+  EXPECT_FALSE(early.accepted);
+  EXPECT_NE(early.message.find("no dock yet"), std::string::npos);
+  Goal g;
+  Explorer e = Exploring(&g);
+  const auto d = e.Control(Ask(Kind::kDock, 2));
+  ASSERT_TRUE(d.accepted);
+  ASSERT_TRUE(d.goal);
+  EXPECT_TRUE(d.goal->to_dock);
+  EXPECT_EQ(d.goal->target.x, 1);
+  e.OnNavigation({d.goal->id, NavOutcome::kFailed, "unreachable"});
+  e.Cycle(2 * kSecond);
+  EXPECT_EQ(e.state().control, ControlMode::kPaused);
+  EXPECT_NE(e.state().control_message.find("; failed: unreachable"), std::string::npos);
+}
+
+TEST(ExplorerControl, TheEstopLatchesRefusesCommandsAndClearingLeavesThePause) {
+  using Kind = ControlRequest::Kind;
+  Goal g;
+  Explorer e = Exploring(&g);
+  const auto s = e.Control(Ask(Kind::kEstop, 31));
+  EXPECT_TRUE(s.accepted);
+  EXPECT_EQ(e.state().control, ControlMode::kEstop);
+  EXPECT_EQ(e.state().estop_id, 31u);  // what latched it (a second e-stop does not replace it)
+  e.Control(Ask(Kind::kEstop, 39));
+  EXPECT_EQ(e.state().estop_id, 31u);
+  for (const auto kind : {Kind::kResume, Kind::kGoto, Kind::kDock, Kind::kTeleop}) {
+    const auto r = e.Control(Ask(kind, 32, Pose2{2, 2, 0}));
+    EXPECT_FALSE(r.accepted);
+    EXPECT_FALSE(r.goal);
+    EXPECT_NE(r.message.find("e-stop is latched"), std::string::npos) << r.message;
+    EXPECT_EQ(e.state().control, ControlMode::kEstop);
+  }
+  EXPECT_TRUE(e.Control(Ask(Kind::kPause, 33)).accepted);  // harmless
+  EXPECT_EQ(e.state().control, ControlMode::kEstop);
+  EXPECT_FALSE(e.Cycle(5 * kSecond));
+  const auto c = e.Control(Ask(Kind::kEstopClear, 34));
+  EXPECT_TRUE(c.accepted);
+  EXPECT_EQ(e.state().estop_id, 0u);
+  EXPECT_EQ(e.state().control, ControlMode::kPaused);  // resume is explicit
+  EXPECT_FALSE(e.Cycle(6 * kSecond));
+  const auto r = e.Control(Ask(Kind::kResume, 35));
+  ASSERT_TRUE(r.goal);
+  EXPECT_EQ(r.goal->target.x, g.target.x);
+}
+
+TEST(ExplorerControl, TeleopPausesAndResumeStopsTheRobotWhenNothingWasHeld) {
+  using Kind = ControlRequest::Kind;
+  Explorer e(NoLookAround());
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{1, 1, 0}, 0);
+  e.Cycle(0);  // exploring, no goal yet
+  const auto t = e.Control(Ask(Kind::kTeleop, 41));
+  EXPECT_TRUE(t.accepted);
+  EXPECT_EQ(e.state().control, ControlMode::kTeleop);
+  const auto r = e.Control(Ask(Kind::kResume, 42));
+  ASSERT_TRUE(r.goal);
+  EXPECT_TRUE(r.goal->cancel);  // nothing to re-send: the teleop's motion is stopped
+  EXPECT_EQ(e.state().control, ControlMode::kAuto);
+}
+
+TEST(ExplorerControl, AfterTheEndTheDurationStandsAndGotoStillDrives) {
+  using Kind = ControlRequest::Kind;
+  ExplorerOptions o = NoLookAround();
+  o.no_frontier_cycles = 1;
+  Explorer e(o);
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{0, 0, 0}, 0);
+  e.Cycle(0);
+  e.OnProposal(None(e.state().cycle));
+  const auto dock = e.Cycle(kSecond);
+  ASSERT_TRUE(dock && dock->to_dock);
+  e.OnNavigation({dock->id, NavOutcome::kReached, "reached"});
+  e.Cycle(2 * kSecond);
+  ASSERT_EQ(e.state().phase, Phase::kFinished);
+  const double duration = e.state().elapsed_s;
+  const auto go = e.Control(Ask(Kind::kGoto, 51, Pose2{3, 0, 0}));
+  ASSERT_TRUE(go.goal);
+  e.Cycle(10 * kSecond);
+  e.OnNavigation({go.goal->id, NavOutcome::kReached, "reached"});
+  e.Cycle(20 * kSecond);
+  EXPECT_EQ(e.state().control, ControlMode::kPaused);
+  EXPECT_EQ(e.state().elapsed_s, duration);
+  EXPECT_EQ(e.state().phase, Phase::kFinished);
+  const auto r = e.Control(Ask(Kind::kResume, 52));
+  EXPECT_TRUE(r.accepted);
+  EXPECT_FALSE(r.goal);  // at the goal already: nothing to stop
+  EXPECT_NE(r.message.find("over"), std::string::npos);
 }
 
 }  // namespace

@@ -82,6 +82,7 @@ const char* ToString(FailReason reason) {
     case FailReason::kSourceSilent: return "source_silent";
     case FailReason::kNoMap: return "no_map";
     case FailReason::kNoPose: return "no_pose";
+    case FailReason::kEstop: return "estop";
   }
   return "?";
 }
@@ -114,6 +115,8 @@ const common::config::Schema<NavigatorOptions>& NavigatorOptions::Schema() {
                  "a goal fails after factor * path length / max speed + 20 s", Range<double>{1.0, 100.0})
           .Field("heartbeat_timeout_s", &NavigatorOptions::heartbeat_timeout_s,
                  "no heartbeat from the goal source in this long: stop and fail", Range<double>{0.05, 600.0})
+          .Field("teleop_timeout_s", &NavigatorOptions::teleop_timeout_s,
+                 "a teleop velocity older than this stops the robot (sim time)", Range<double>{0.05, 10.0})
           .Field("align_heading", &NavigatorOptions::align_heading,
                  "at the goal's position, turn to the goal's heading before reporting it reached")
           .Field("heading_tolerance_rad", &NavigatorOptions::heading_tolerance_rad, "for align_heading",
@@ -270,6 +273,10 @@ void Navigator::SetGoal(std::uint64_t goal_id, const Pose2& target, double toler
       std::abs(target.y - target_.y) < 1e-3) {
     return;  // the current goal again
   }
+  if (teleop_) {
+    teleop_.reset();
+    status_.teleop = false;
+  }
   target_ = target;
   tolerance_m_ = tolerance_m > 0 ? tolerance_m : options_.goal_tolerance_m;
   goal_start_ = now;
@@ -286,6 +293,11 @@ void Navigator::SetGoal(std::uint64_t goal_id, const Pose2& target, double toler
   status_.goal_id = goal_id;
   status_.reason = FailReason::kNone;
   status_.state = NavState::kFollowing;
+  if (status_.estop) {
+    Finish(NavState::kFailed, FailReason::kEstop,
+           "estop: the e-stop is latched, goal " + std::to_string(goal_id) + " refused");
+    return;
+  }
   if (!std::isfinite(target.x) || !std::isfinite(target.y)) {
     Finish(NavState::kFailed, FailReason::kUnreachable,
            "unreachable: the target of goal " + std::to_string(goal_id) + " is not a finite point");
@@ -403,6 +415,37 @@ bool Navigator::NearFieldCollides(const Pose2& from, double distance, double k, 
 }
 
 void Navigator::Heartbeat(TimeNs now) { heartbeat_ = std::max(heartbeat_, now); }
+
+void Navigator::Estop(const std::string& why) {
+  std::string message = "e-stop latched (" + why + ")";
+  if (Active()) {
+    message += ", canceled goal " + std::to_string(status_.goal_id);
+    Finish(NavState::kCanceled, FailReason::kNone, message);
+  }
+  teleop_.reset();
+  status_.teleop = false;
+  last_v_ = 0;
+  if (!status_.estop) status_.message = message;
+  status_.estop = true;
+}
+
+void Navigator::ClearEstop(const std::string& why) {
+  if (status_.estop) status_.message = "e-stop cleared (" + why + ")";
+  status_.estop = false;
+}
+
+bool Navigator::Teleop(const Command& cmd, TimeNs now) {
+  if (status_.estop) return false;
+  if (Active()) {
+    Finish(NavState::kCanceled, FailReason::kNone,
+           "teleop took over: canceled goal " + std::to_string(status_.goal_id));
+  }
+  if (!teleop_) status_.message = "teleoperated";
+  teleop_ = Command{std::isfinite(cmd.v) ? cmd.v : 0.0, std::isfinite(cmd.w) ? cmd.w : 0.0};
+  teleop_time_ = now;
+  status_.teleop = true;
+  return true;
+}
 
 bool Navigator::PoseFresh(TimeNs now) const { return have_pose_ && NsToSeconds(now - pose_time_) <= kMaxPoseAge; }
 
@@ -585,6 +628,16 @@ Command Navigator::Step(TimeNs now) {
 Command Navigator::StepImpl(TimeNs now) {
   const double dt = last_step_ ? std::clamp(NsToSeconds(now - *last_step_), 0.0, kMaxDt) : kNominalDt;
   last_step_ = now;
+  if (status_.estop) {
+    last_v_ = 0;
+    return {};
+  }
+  if (teleop_) {
+    if (NsToSeconds(now - teleop_time_) <= options_.teleop_timeout_s) return TeleopStep(now, dt);
+    teleop_.reset();
+    status_.teleop = false;
+    status_.message = "teleop stopped: no command for " + Format("%.2f", NsToSeconds(now - teleop_time_)) + " s";
+  }
   if (!Active()) {
     last_v_ = 0;
     return {};
@@ -742,6 +795,39 @@ Command Navigator::Follow(TimeNs now, double dt) {
     cmd.w = rotating_ ? w_spot : Clip(cmd.v * k, options_.max_turn_rad_s);
   }
   if (rotating_) blocked_since_.reset();  // turning on the spot is not being held up
+  last_v_ = cmd.v;
+  return cmd;
+}
+
+Command Navigator::TeleopStep(TimeNs now, double dt) {
+  double v = std::clamp(teleop_->v, -0.5 * options_.max_speed_m_s, options_.max_speed_m_s);
+  const double w = Clip(teleop_->w, options_.max_turn_rad_s);
+  std::string held;
+  if (v > 0) {
+    // What holds a goal's motion holds the operator's: the reactive stop's corridor (full length: there is no
+    // path end to shorten it) and the near-field guard.
+    if (have_depth_ && depth_ahead_m_ && NsToSeconds(now - depth_time_) <= kMaxDepthAge) {
+      const double corridor = options_.costmap.robot_radius_m + options_.stop_distance_m;
+      const double gap = *depth_ahead_m_ - corridor - std::max(0.0, last_v_) * NsToSeconds(now - depth_time_);
+      if (gap <= 0) {
+        held = "an obstacle " + Format("%.2f", *depth_ahead_m_) + " m ahead";
+      } else {
+        v = std::min(v, std::sqrt(2.0 * options_.max_accel_m_s2 * gap));
+      }
+    }
+    const double stopping = v * v / (2.0 * options_.max_accel_m_s2) + v * kMaxDt + kCorridorExtra;
+    std::string what;
+    if (held.empty() && have_pose_ && NearFieldCollides(PoseAt(now), stopping, w / v, &what)) held = what;
+  } else if (v < 0 && have_pose_ && BackUpCollides()) {
+    held = "the map behind the robot";
+  }
+  Command cmd{0.0, w};
+  if (held.empty()) {
+    cmd.v = LimitAccel(v, dt);
+    status_.message = "teleoperated";
+  } else {
+    status_.message = "teleoperated, held: " + held;  // immediate, as the reactive stop
+  }
   last_v_ = cmd.v;
   return cmd;
 }

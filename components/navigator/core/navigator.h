@@ -75,14 +75,17 @@ struct NavigatorOptions {
   // Held by time alone the returns ran out while the robot waited in front of a corner, and it drove on.
   double near_field_memory_s = 30.0;
   double near_field_range_m = 0.8;
+  // Teleoperation (`ralc teleop`): a velocity older than this (sim time) stops the robot; the operator's
+  // tool repeats its command at 20 Hz.
+  double teleop_timeout_s = 0.5;
 
   static const common::config::Schema<NavigatorOptions>& Schema();
 };
 
 enum class NavState { kIdle, kFollowing, kRecovering, kReached, kFailed, kCanceled };
-enum class FailReason { kNone, kUnreachable, kBlocked, kTimeout, kStuck, kSourceSilent, kNoMap, kNoPose };
+enum class FailReason { kNone, kUnreachable, kBlocked, kTimeout, kStuck, kSourceSilent, kNoMap, kNoPose, kEstop };
 // "idle", "following", ...; "none", "unreachable", "blocked", "timeout", "stuck", "source_silent", "no_map",
-// "no_pose".
+// "no_pose", "estop".
 const char* ToString(NavState state);
 const char* ToString(FailReason reason);
 
@@ -101,6 +104,8 @@ struct Status {
   // kUnreachable because no way leads from the robot: no path at all to the goal, or no traversable cell
   // near the robot (not when the goal's cell has no traversable cell near it).
   bool no_path_from_robot = false;
+  bool estop = false;   // the e-stop is latched
+  bool teleop = false;  // following teleop velocities
   // One line on the last state change (and on replans), e.g. "unreachable: no path from (1.00, 2.00) to
   // (5.00, 1.00) for goal 7".
   std::string message;
@@ -134,6 +139,18 @@ class Navigator {
   void SetDepth(const DepthScan& scan, TimeNs now);
   // The goal source is alive.
   void Heartbeat(TimeNs now);
+
+  // E-stop (`ralc ctl estop`): latched until ClearEstop(). The robot stops at once (no deceleration
+  // ramp), the current goal is canceled, teleop is dropped, and while it is latched every goal fails
+  // ("estop") and teleop is refused.
+  void Estop(const std::string& why);
+  void ClearEstop(const std::string& why);
+  bool estopped() const { return status_.estop; }
+  // Teleoperation: drive (v, w) for teleop_timeout_s from `now`, within the limits (speed, turn rate,
+  // acceleration; backwards at most half the speed). Going forward the reactive stop and the near-field
+  // guard hold the robot as they hold a goal's motion; going backwards the costmap is checked behind it.
+  // Drops the current goal (canceled). False, and ignored, while the e-stop is latched.
+  bool Teleop(const Command& cmd, TimeNs now);
 
   // Called at the control rate; returns the velocity to send now (zero when idle, done or unsafe).
   Command Step(TimeNs now);
@@ -181,6 +198,7 @@ class Navigator {
   // sent since its stamp.
   Pose2 PoseAt(TimeNs t) const;
   Command StepImpl(TimeNs now);
+  Command TeleopStep(TimeNs now, double dt);
 
   NavigatorOptions options_;
   std::optional<grid::OccupancyGrid> map_;  // the global map as received
@@ -243,6 +261,8 @@ class Navigator {
 
   double last_v_ = 0;
   std::optional<TimeNs> last_step_;
+  std::optional<Command> teleop_;  // the operator's latest velocity
+  TimeNs teleop_time_ = 0;
   Status status_;
 };
 

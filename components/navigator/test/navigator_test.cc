@@ -11,6 +11,7 @@
 #include <string>
 
 #include "components/common/core/errors.h"
+#include "components/navigator/core/teleop_keys.h"
 #include "sim_bridge/core/floor_plan.h"
 #include "sim_bridge/core/sensors.h"
 #include "sim_bridge/core/world.h"
@@ -613,6 +614,86 @@ TEST(NavigatorLoop, CancelStopsAtOnce) {
   EXPECT_TRUE(loop.nav.path().empty());
 }
 
+TEST(NavigatorLoop, TheEstopStopsAtOnceLatchesAndRefusesGoalsAndTeleopUntilCleared) {
+  const sim::FloorPlan plan = MakeRoom(8, 3);
+  Loop loop(plan, sim::Pose2{1.0, 1.5, 0.0});
+  loop.nav.SetGoal(12, Pose2{7.0, 1.5, 0.0}, 0.0, loop.now);
+  while (loop.seconds() < 3.0) loop.Tick();
+  ASSERT_GT(loop.cmd.v, 0.1);
+  loop.nav.Estop("test");
+  loop.Tick();
+  EXPECT_EQ(loop.cmd.v, 0.0);  // no deceleration ramp
+  EXPECT_EQ(loop.cmd.w, 0.0);
+  EXPECT_EQ(loop.nav.status().state, NavState::kCanceled);
+  EXPECT_TRUE(loop.nav.status().estop);
+  EXPECT_NE(loop.nav.status().message.find("e-stop latched (test), canceled goal 12"), std::string::npos)
+      << loop.nav.status().message;
+  // Latched: a new goal fails, teleop is refused, nothing moves for as long as it lasts.
+  loop.nav.SetGoal(13, Pose2{7.0, 1.5, 0.0}, 0.0, loop.now);
+  EXPECT_EQ(loop.nav.status().state, NavState::kFailed);
+  EXPECT_EQ(loop.nav.status().reason, FailReason::kEstop);
+  EXPECT_FALSE(loop.nav.Teleop(Command{0.2, 0.0}, loop.now));
+  const double x = loop.world.RobotPose().x;
+  for (int i = 0; i < 60; ++i) {
+    loop.Tick();
+    EXPECT_EQ(loop.cmd.v, 0.0);
+  }
+  EXPECT_NEAR(loop.world.RobotPose().x, x, 0.05);  // what the body still rolled after the stop
+  loop.nav.ClearEstop("test");
+  EXPECT_FALSE(loop.nav.status().estop);
+  loop.nav.SetGoal(14, Pose2{7.0, 1.5, 0.0}, 0.0, loop.now);
+  EXPECT_TRUE(loop.RunUntilDone(60));
+  EXPECT_EQ(loop.nav.status().state, NavState::kReached) << loop.nav.status().message;
+}
+
+TEST(NavigatorLoop, TeleopDrivesWithinTheLimitsStopsForObstaclesAndWhenTheStreamEnds) {
+  const sim::FloorPlan plan = MakeRoom(6, 2);
+  Loop loop(plan, sim::Pose2{1.0, 1.0, 0.0});
+  loop.nav.SetGoal(5, Pose2{5.0, 1.0, 0.0}, 0.0, loop.now);
+  loop.Tick();
+  // Teleop takes over from the goal; far above the limits it is clamped, and ramps with the acceleration.
+  ASSERT_TRUE(loop.nav.Teleop(Command{5.0, 0.0}, loop.now));
+  EXPECT_EQ(loop.nav.status().state, NavState::kCanceled);
+  EXPECT_TRUE(loop.nav.status().teleop);
+  const NavigatorOptions o;
+  double min_gap = 1e9, max_dv = 0, prev_v = 0;
+  for (int i = 0; i < 400; ++i) {  // 20 s towards the wall at x = 6 (its face at about 5.95)
+    loop.nav.Teleop(Command{5.0, 0.0}, loop.now);
+    loop.Tick();
+    EXPECT_LE(loop.cmd.v, o.max_speed_m_s + 1e-9);
+    if (loop.cmd.v > prev_v) max_dv = std::max(max_dv, loop.cmd.v - prev_v);  // speeding up; stops are immediate
+    prev_v = loop.cmd.v;
+    min_gap = std::min(min_gap, 5.95 - (loop.world.RobotPose().x + o.costmap.robot_radius_m));
+  }
+  EXPECT_GT(loop.world.RobotPose().x, 4.5);  // it drove ...
+  EXPECT_GT(min_gap, 0.1);                   // ... and the reactive stop held it before the wall
+  EXPECT_EQ(loop.world.collisions(), 0);
+  EXPECT_LE(max_dv, o.max_accel_m_s2 * kDt + 1e-9);
+  EXPECT_NE(loop.nav.status().message.find("held"), std::string::npos) << loop.nav.status().message;
+  // Turning on the spot is not held; backwards is allowed, at half the speed.
+  loop.nav.Teleop(Command{0.0, 5.0}, loop.now);
+  loop.Tick();
+  EXPECT_EQ(loop.cmd.w, o.max_turn_rad_s);
+  for (int i = 0; i < 40; ++i) {
+    loop.nav.Teleop(Command{-1.0, 0.0}, loop.now);
+    loop.Tick();
+  }
+  EXPECT_NEAR(loop.cmd.v, -0.5 * o.max_speed_m_s, 1e-9);
+  // The stream ends: stopped after teleop_timeout_s.
+  int ticks = 0;
+  while (loop.cmd.v != 0.0 && ticks < 100) {
+    loop.Tick();
+    ++ticks;
+  }
+  EXPECT_LE(ticks * kDt, o.teleop_timeout_s + kDt + 1e-9);
+  EXPECT_FALSE(loop.nav.status().teleop);
+  EXPECT_NE(loop.nav.status().message.find("teleop stopped"), std::string::npos);
+  // A goal after teleop is followed as usual.
+  loop.nav.SetGoal(6, Pose2{2.0, 1.0, 0.0}, 0.0, loop.now);
+  EXPECT_TRUE(loop.RunUntilDone(60));
+  EXPECT_EQ(loop.nav.status().state, NavState::kReached) << loop.nav.status().message;
+}
+
 // --- Without the simulator. ---------------------------------------------------------------------------
 
 // 10 m x 10 m of free space around the origin at 5 cm (cell centres at odd multiples of 2.5 cm).
@@ -785,13 +866,45 @@ TEST(NavigatorOptions, SchemaRejectsOutOfRangeValues) {
   EXPECT_DOUBLE_EQ(o.max_speed_m_s, 0.4);
   EXPECT_DOUBLE_EQ(o.costmap.safety_margin_m, 0.1);
   EXPECT_DOUBLE_EQ(o.lookahead_m, 0.35);                     // absent keys keep their defaults
-  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 19u);  // costmap + 16
+  EXPECT_EQ(NavigatorOptions::Schema().Keys().size(), 20u);  // costmap + 19
 }
 
 TEST(Navigator, NamesStatesAndReasons) {
   EXPECT_STREQ(ToString(NavState::kRecovering), "recovering");
   EXPECT_STREQ(ToString(FailReason::kSourceSilent), "source_silent");
   EXPECT_STREQ(ToString(FailReason::kNoMap), "no_map");
+  EXPECT_STREQ(ToString(FailReason::kEstop), "estop");
+}
+
+TEST(TeleopKeys, MotionKeysSetAVelocityThatStaysSpeedKeysScaleItAndTheRestAreActions) {
+  TeleopKeys k(0.2, 0.8);
+  EXPECT_EQ(k.Press('w'), TeleopKeys::Action::kMove);
+  EXPECT_EQ(k.command().v, 0.2);
+  EXPECT_EQ(k.command().w, 0.0);
+  EXPECT_EQ(k.Press('z'), TeleopKeys::Action::kNone);  // unknown: the motion stays
+  EXPECT_EQ(k.command().v, 0.2);
+  EXPECT_EQ(k.Press('q'), TeleopKeys::Action::kMove);
+  EXPECT_EQ(k.command().v, 0.2);
+  EXPECT_EQ(k.command().w, 0.8);
+  k.Press('d');
+  EXPECT_EQ(k.command().v, 0.0);
+  EXPECT_EQ(k.command().w, -0.8);
+  k.Press('x');
+  EXPECT_EQ(k.command().v, -0.2);
+  EXPECT_EQ(k.Press('+'), TeleopKeys::Action::kSpeed);
+  EXPECT_NEAR(k.command().v, -0.22, 1e-12);  // the new speed applies to the current motion
+  EXPECT_NEAR(k.turn(), 0.88, 1e-12);
+  EXPECT_EQ(k.Press(' '), TeleopKeys::Action::kStop);
+  EXPECT_EQ(k.command().v, 0.0);
+  EXPECT_EQ(k.command().w, 0.0);
+  k.Press('e');
+  EXPECT_EQ(k.Press('!'), TeleopKeys::Action::kEstop);
+  EXPECT_EQ(k.command().v, 0.0);
+  k.Press('w');
+  EXPECT_EQ(k.Press('\x03'), TeleopKeys::Action::kQuit);
+  EXPECT_EQ(k.command().v, 0.0);
+  EXPECT_EQ(k.Press('\x04'), TeleopKeys::Action::kQuit);
+  EXPECT_NE(TeleopKeys::Help().find("e-stop"), std::string::npos);
 }
 
 }  // namespace

@@ -84,6 +84,7 @@ Ros2BridgeNode::Ros2BridgeNode(runtime::NodeContext& ctx, const Ros2BridgeOption
     ++paths_;
   });
   goal_sub_ = ctx_.Subscribe<ralc_msgs::ExplorationGoal>(topics::kGoal, [this](const ralc_msgs::ExplorationGoal& m) {
+    if (m.cancel()) return;  // not a goal: the explorer paused
     goal_pub_->Write(ToRosPoseStamped(m.header().stamp_ns(), options_.map_frame,
                                       {m.target().x(), m.target().y(), m.target().yaw()}));
     ++goals_;
