@@ -161,3 +161,7 @@ ralc_add_test(ctl_test
   LABELS multiprocess
   TIMEOUT 400
   DOMAIN 45)
+# A free-running (real-time) exploration for two minutes: alone, so that its load does not slow the
+# lockstep tests' wall-clock timeouts (recovery_scenario_test saw a second recovery beside it) and theirs
+# do not starve its real-time loop.
+set_tests_properties(ctl_test PROPERTIES RUN_SERIAL TRUE)

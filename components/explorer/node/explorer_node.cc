@@ -177,6 +177,18 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
           ctx_.log().warn("{}", reply.message);
           if (reply.goal) PublishGoal(*reply.goal);
           PublishState();
+        } else if (!m.estop() && explorer_.state().control == ControlMode::kEstop && m.control_command_id() != 0 &&
+                   handled_.Add(m.control_command_id())) {
+          // The navigator cleared its e-stop with a command this explorer did not get (an id the navigator acts
+          // on with the e-stop off can only be a clear: it refuses teleop while latched, and its adopted
+          // e-stops carry this explorer's ids): cleared here too, paused. The navigator never follows the
+          // explorer's clears: the side that holds the robot releases it on an operator's command only.
+          ControlRequest r;
+          r.id = m.control_command_id();
+          r.kind = ControlRequest::Kind::kEstopClear;
+          r.source = "the navigator's clear";
+          ctx_.log().warn("{}", explorer_.Control(r).message);
+          PublishState();
         }
       });
   control_sub_ = ctx_.Subscribe<ralc_msgs::ControlCommand>(
