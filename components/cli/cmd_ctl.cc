@@ -88,7 +88,7 @@ const char* ModeName(ralc_msgs::ControlMode m) {
 class Operator {
  public:
   Operator(const std::string& name, int domain, const std::string& profile)
-      : participant_(dds::ParticipantOptions{name, domain, dds::ResolveProfileFile(profile)}),
+      : participant_(Options(name, domain, profile)),
         domain_(domain),
         state_sub_(participant_, common::topics::kExplorationState,
                    [this](const ralc_msgs::ExplorationState& m) {
@@ -105,6 +105,12 @@ class Operator {
         pub_(participant_, common::topics::kControlCommand) {}
 
   int domain() const { return domain_; }
+
+  static dds::ParticipantOptions Options(const std::string& name, int domain, const std::string& profile) {
+    dds::ParticipantOptions o{name, domain, dds::ResolveProfileFile(profile)};
+    o.shared_memory = false;  // a short-lived tool: see ParticipantOptions::shared_memory
+    return o;
+  }
 
   // Waits for a reader of control/command (an explorer or a navigator).
   void WaitForStack(double wait_s) {

@@ -1,5 +1,6 @@
 #include "components/common/dds/participant.h"
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <spdlog/spdlog.h>
 
@@ -159,6 +160,14 @@ Participant::Participant(const ParticipantOptions& options)
   fdds::DomainParticipantQos qos;
   factory->get_participant_qos_from_profile(kParticipantProfile, qos);
   qos.name(name_);
+  if (!options.shared_memory) {
+    auto& transports = qos.transport().user_transports;
+    std::vector<std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>> kept;
+    for (const auto& t : transports) {
+      if (!std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) kept.push_back(t);
+    }
+    if (!kept.empty() && !qos.transport().use_builtin_transports) transports = kept;
+  }
   // Discovery callbacks only: with data_available in the mask, a participant listener would take every
   // reader's samples away from the reader's own listener.
   const fdds::StatusMask mask = fdds::StatusMask::none();

@@ -60,6 +60,13 @@ struct ParticipantOptions {
   std::string profile_file;  // resolved path (see ResolveProfileFile)
   // Discovery callbacks from the participant's creation on (monitoring tools); must outlive it.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+  // False: leave the profile's shared-memory transport out (when it has another one), for short-lived
+  // tools that talk with a running stack (`ralc ctl`, `ralc teleop`). A tool started after another one
+  // ended takes its participant id and so its shared-memory ports, which the stack's participants still
+  // have mapped from talking to the first: they keep writing into the ended one's ring buffer and the new
+  // tool hears nothing from them (seen: `ralc teleop` never got exploration/state). UDP on loopback has
+  // no such state.
+  bool shared_memory = true;
 };
 
 // Owns a DomainParticipant with one DDS publisher and subscriber, and the topics its writers and readers
