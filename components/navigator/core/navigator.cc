@@ -750,26 +750,13 @@ Command Navigator::Follow(TimeNs now, double dt) {
   // ends where the robot's sweep does, at the end of the path (else a goal near a wall could never be
   // reached head-on; the costmap keeps the path's end radius + margin from what the map has). The scan is
   // aged by the distance driven since it was taken.
-  bool blocked = false;
-  if (have_depth_ && depth_ahead_m_ && NsToSeconds(now - depth_time_) <= kMaxDepthAge) {
-    const double corridor = options_.costmap.robot_radius_m + std::min(options_.stop_distance_m, remaining_m_);
-    const double gap = *depth_ahead_m_ - corridor - std::max(0.0, last_v_) * NsToSeconds(now - depth_time_);
-    if (gap <= 0) {
-      blocked = true;
-      blocked_by_ = "an obstacle " + Format("%.2f", *depth_ahead_m_) + " m ahead";
-    } else {
-      v = std::min(v, std::sqrt(2.0 * options_.max_accel_m_s2 * gap));
-    }
-  }
+  bool blocked = ReactiveStop(now, std::min(options_.stop_distance_m, remaining_m_), &v, &blocked_by_);
   // The near-field guard: slower while the arc to a stop would touch a kept return; stopped when even
   // the slowest approach would.
   if (!blocked && v > 0) {
-    auto stopping = [&](double speed) {
-      return speed * speed / (2.0 * options_.max_accel_m_s2) + speed * kMaxDt + kCorridorExtra;
-    };
     std::string what;
     const Pose2 here = PoseAt(now);
-    while (NearFieldCollides(here, stopping(v), k, &what)) {
+    while (NearFieldCollides(here, StoppingDistance(v), k, &what)) {
       if (v <= kMinApproachSpeed) {
         blocked = true;
         blocked_by_ = what;
@@ -799,6 +786,22 @@ Command Navigator::Follow(TimeNs now, double dt) {
   return cmd;
 }
 
+bool Navigator::ReactiveStop(TimeNs now, double length, double* v, std::string* what) const {
+  if (!have_depth_ || !depth_ahead_m_ || NsToSeconds(now - depth_time_) > kMaxDepthAge) return false;
+  const double corridor = options_.costmap.robot_radius_m + length;
+  const double gap = *depth_ahead_m_ - corridor - std::max(0.0, last_v_) * NsToSeconds(now - depth_time_);
+  if (gap <= 0) {
+    *what = "an obstacle " + Format("%.2f", *depth_ahead_m_) + " m ahead";
+    return true;
+  }
+  *v = std::min(*v, std::sqrt(2.0 * options_.max_accel_m_s2 * gap));
+  return false;
+}
+
+double Navigator::StoppingDistance(double v) const {
+  return v * v / (2.0 * options_.max_accel_m_s2) + v * kMaxDt + kCorridorExtra;
+}
+
 Command Navigator::TeleopStep(TimeNs now, double dt) {
   double v = std::clamp(teleop_->v, -0.5 * options_.max_speed_m_s, options_.max_speed_m_s);
   const double w = Clip(teleop_->w, options_.max_turn_rad_s);
@@ -806,18 +809,9 @@ Command Navigator::TeleopStep(TimeNs now, double dt) {
   if (v > 0) {
     // What holds a goal's motion holds the operator's: the reactive stop's corridor (full length: there is no
     // path end to shorten it) and the near-field guard.
-    if (have_depth_ && depth_ahead_m_ && NsToSeconds(now - depth_time_) <= kMaxDepthAge) {
-      const double corridor = options_.costmap.robot_radius_m + options_.stop_distance_m;
-      const double gap = *depth_ahead_m_ - corridor - std::max(0.0, last_v_) * NsToSeconds(now - depth_time_);
-      if (gap <= 0) {
-        held = "an obstacle " + Format("%.2f", *depth_ahead_m_) + " m ahead";
-      } else {
-        v = std::min(v, std::sqrt(2.0 * options_.max_accel_m_s2 * gap));
-      }
+    if (!ReactiveStop(now, options_.stop_distance_m, &v, &held) && have_pose_) {
+      NearFieldCollides(PoseAt(now), StoppingDistance(v), w / v, &held);  // sets `held` when it would touch
     }
-    const double stopping = v * v / (2.0 * options_.max_accel_m_s2) + v * kMaxDt + kCorridorExtra;
-    std::string what;
-    if (held.empty() && have_pose_ && NearFieldCollides(PoseAt(now), stopping, w / v, &what)) held = what;
   } else if (v < 0 && have_pose_ && BackUpCollides()) {
     held = "the map behind the robot";
   }

@@ -199,6 +199,12 @@ class Navigator {
   Pose2 PoseAt(TimeNs t) const;
   Command StepImpl(TimeNs now);
   Command TeleopStep(TimeNs now, double dt);
+  // The reactive stop on the latest depth scan (younger than kMaxDepthAge): a return within the robot's
+  // radius + `length` ahead, the scan aged by the distance driven since it was taken, holds the robot (true;
+  // *what says what); else *v is lowered so that the robot can stop before it.
+  bool ReactiveStop(TimeNs now, double length, double* v, std::string* what) const;
+  // The distance the robot needs to stop from speed v: braking, one step's delay, the corridor's margin.
+  double StoppingDistance(double v) const;
 
   NavigatorOptions options_;
   std::optional<grid::OccupancyGrid> map_;  // the global map as received
