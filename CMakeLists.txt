@@ -22,6 +22,19 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(RALC_BUILD_TESTS "Build the test suite" ON)
 option(RALC_WERROR "Treat warnings as errors in project code" OFF)
+# libFuzzer targets only (clang; scripts/fuzz; tests/fuzz/CMakeLists.txt): every library is compiled with
+# the fuzzer's coverage, ASan and UBSan.
+option(RALC_FUZZ "Build the libFuzzer targets (clang; see scripts/fuzz)" OFF)
+if(RALC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RALC_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14); scripts/fuzz sets it up")
+  endif()
+  # EIGEN_MALLOC_ALREADY_ALIGNED: as in scripts/sanitize.sh, Eigen under ASan must free what the
+  # uninstrumented Ceres allocated the way Ceres did.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(RalcHelpers)
@@ -29,6 +42,7 @@ include(RalcHelpers)
 find_package(Threads REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
+find_package(tinyxml2 REQUIRED)  # ralc security profile edits XML profiles (Fast DDS depends on it too)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
@@ -58,6 +72,7 @@ add_subdirectory(components/container)  # links node libraries of components/ an
 if(RALC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+add_subdirectory(tests/fuzz)  # the fuzzers with RALC_FUZZ, their corpus replays with the tests
 
 # `cmake --install build --prefix /opt/ralc`: executables in bin/, profiles, configs, stacks and floor
 # plans in share/ralc/ (the runtime looks there, beside the binaries, before the source tree).

@@ -6,7 +6,8 @@
 #   ralc_add_test(NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s] [DOMAIN id] [ENV ...])
 #                                                        GoogleTest executable registered with ctest.
 #                                                        DOMAIN gives the test its own DDS domain ids
-#                                                        (id .. id+4, as $RALC_TEST_DOMAIN), so tests
+#                                                        (id .. id+4, or DOMAIN_COUNT of them, as
+#                                                        $RALC_TEST_DOMAIN), so tests
 #                                                        running in parallel never cross-talk.
 
 set(RALC_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
@@ -51,7 +52,7 @@ function(ralc_add_executable name)
 endfunction()
 
 function(ralc_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT;DOMAIN" "SOURCES;DEPS;LABELS;ENV" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;DOMAIN;DOMAIN_COUNT" "SOURCES;DEPS;LABELS;ENV" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   _ralc_common_settings(${name})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
@@ -71,19 +72,23 @@ function(ralc_add_test name)
   endif()
   set(env "RALC_SOURCE_DIR=${CMAKE_SOURCE_DIR}" "RALC_BIN_DIR=${CMAKE_BINARY_DIR}/bin" ${ARG_ENV})
   if(DEFINED ARG_DOMAIN)
-    _ralc_claim_domain(${name} ${ARG_DOMAIN})
+    if(NOT ARG_DOMAIN_COUNT)
+      set(ARG_DOMAIN_COUNT 5)
+    endif()
+    _ralc_claim_domain(${name} ${ARG_DOMAIN} ${ARG_DOMAIN_COUNT})
     list(APPEND env "RALC_TEST_DOMAIN=${ARG_DOMAIN}" "RALC_DOMAIN_ID=${ARG_DOMAIN}")
   endif()
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT "${env}")
 endfunction()
 
-# Each test owns five consecutive domain ids; two tests claiming overlapping ranges is a configure error.
-function(_ralc_claim_domain test first)
+# Each test owns five consecutive domain ids (DOMAIN_COUNT: fewer); two tests claiming overlapping ranges
+# is a configure error.
+function(_ralc_claim_domain test first count)
   if(first LESS 1 OR first GREATER 228)
     message(FATAL_ERROR "test ${test}: DOMAIN ${first} outside 1..228")
   endif()
   get_property(claimed GLOBAL PROPERTY RALC_TEST_DOMAINS)
-  math(EXPR last "${first} + 4")
+  math(EXPR last "${first} + ${count} - 1")
   foreach(id RANGE ${first} ${last})
     list(FIND claimed ${id} found)
     if(NOT found EQUAL -1)

@@ -8,7 +8,7 @@ PACKAGES=(
   # Toolchain.
   build-essential cmake ninja-build pkg-config ca-certificates
   # Middleware: Fast DDS 2.9, Fast CDR, the IDL generator (brings a headless JRE) and the CLI tools.
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libtinyxml2-dev
   # Algorithms.
   libeigen3-dev libceres-dev libsuitesparse-dev liboctomap-dev libprotobuf-dev protobuf-compiler zlib1g-dev libbox2d-dev
   # Utilities used instead of hand-written code.
@@ -19,6 +19,11 @@ PACKAGES=(
   libcpp-httplib-dev chromium
   # Tests and the tools multi-process tests use (ip, ps, pkill).
   libgtest-dev libgmock-dev iproute2 procps
+  # Fuzzing (scripts/fuzz, the fuzz_*_30s tests): clang 14 with libFuzzer and the sanitizer runtimes;
+  # llvm-14 for llvm-symbolizer (readable sanitizer stacks).
+  clang-14 libclang-rt-14-dev llvm-14
+  # DDS Security credentials (ralc security init signs with the openssl command).
+  openssl
 )
 
 missing=()

@@ -165,3 +165,30 @@ ralc_add_test(ctl_test
 # lockstep tests' wall-clock timeouts (recovery_scenario_test saw a second recovery beside it) and theirs
 # do not starve its real-time loop.
 set_tests_properties(ctl_test PROPERTIES RUN_SERIAL TRUE)
+
+# #12: garbage on every topic while a stack explores (free running): refused, counted, survived. Alone,
+# for the same reason as ctl_test. Domains 2..4 (below every other test's).
+ralc_add_executable(bad_data_publisher SOURCES bad_data_publisher.cc DEPS ralc_monitor_dds ralc_dds)
+set_target_properties(bad_data_publisher PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin/tests)
+ralc_add_test(bad_data_test
+  SOURCES bad_data_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 400
+  DOMAIN 2
+  DOMAIN_COUNT 3)
+set_tests_properties(bad_data_test PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(bad_data_test bad_data_publisher)
+
+# #12: DDS Security. A secured stack explores while outsiders (no credentials, another CA, too few
+# permissions) join its domain. Domain 1, the last free one (2..99 are taken; 0 is every user's default).
+ralc_add_executable(security_probe SOURCES security_probe.cc DEPS ralc_monitor_dds ralc_dds nlohmann_json::nlohmann_json)
+set_target_properties(security_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin/tests)
+ralc_add_test(security_test
+  SOURCES security_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 500
+  DOMAIN 1
+  DOMAIN_COUNT 1)
+add_dependencies(security_test security_probe)

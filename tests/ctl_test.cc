@@ -148,11 +148,13 @@ TEST_F(RobotControl, PauseGotoDockEstopTeleopAndResumeAgainstARunningExploration
     EXPECT_NE(clear.stdout_text.find("e-stop cleared"), std::string::npos) << clear.output;
     EXPECT_FALSE(Moves(2s)) << "after the clear the exploration stays paused";
 
-    // teleop from piped keys: turn left on the spot for 1.5 s (3 s of sim time), then stop.
+    // teleop from piped keys: turn left on the spot for 1.5 s (3 s of sim time), then stop. The first key
+    // waits 3 s: the new tool must have discovered the explorer and the navigator (UDP only) first; with
+    // 1 s, a loaded CI run once turned nothing (the tool had heard no exploration/state yet).
     const Pose before_turn = GroundTruth();
     const auto teleop = ralc::testing::Run(
         "/bin/sh",
-        {"-c", "(sleep 1; printf a; sleep 1.5; printf s; sleep 0.5) | '" + Bin("ralc") + "' teleop --domain " + d}, 30);
+        {"-c", "(sleep 3; printf a; sleep 1.5; printf s; sleep 0.5) | '" + Bin("ralc") + "' teleop --domain " + d}, 30);
     EXPECT_EQ(teleop.status.code, 0) << teleop.output;
     EXPECT_NE(teleop.output.find("explorer: teleop | navigator: teleop"), std::string::npos) << teleop.output;
     EXPECT_NE(teleop.output.find("the explorer stays paused"), std::string::npos) << teleop.output;

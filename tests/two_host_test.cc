@@ -2,14 +2,17 @@
 // them only): a frontier exploration of the small two_rooms plan, its robot processes in one namespace and
 // its laptop processes in the other, each side started by its own `ralc launch --host`, runs to
 // completion through a discovery server, and again with multicast discovery inside the namespaces. The
-// monitoring CLI, a super-client of the discovery server, sees the processes of both hosts.
+// monitoring CLI, a super-client of the discovery server, sees the processes of both hosts. And once more
+// with DDS Security on both hosts.
 // Needs root (network namespaces), iproute2 and fast-discovery-server (fastdds-tools); skips otherwise.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -122,6 +125,41 @@ std::unique_ptr<launch::ChildProcess> InNamespace(const std::string& ns, const s
   return std::make_unique<launch::ChildProcess>(launch::SpawnSpec{"ip", all, {}});
 }
 
+// fast-discovery-server's own profile: the SERVER at `address`:`port`, UDP on that address only. Its default
+// transports add shared memory, whose files (under domain 0's ports, whatever the clients' domain) live in
+// the /dev/shm every namespace shares, and SIGTERM ends it without removing them.
+std::string ServerProfile(const std::string& path, const std::string& address, int port) {
+  std::ofstream(path) << R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>udp</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>)"
+                      << address << R"(</address></interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="discovery_server" is_default_profile="true">
+      <rtps>
+        <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
+        <builtin>
+          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>)"
+                      << address << "</address><port>" << port << R"(</port></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+        <userTransports><transport_id>udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+)";
+  return path;
+}
+
 std::string MakeProfile(const std::string& path, const std::vector<std::string>& args) {
   std::vector<std::string> all = {"profile", "make", "-o", path};
   all.insert(all.end(), args.begin(), args.end());
@@ -148,11 +186,14 @@ struct Outcome {
 // Explores with the two launches, laptop first; `tools_profile`: also list the nodes from the laptop while
 // the exploration runs.
 Outcome Explore(const TwoHosts& hosts, int domain, const std::string& stack, const std::string& robot_profile,
-                const std::string& laptop_profile, const std::string& tools_profile = "") {
+                const std::string& laptop_profile, const std::string& tools_profile = "",
+                const std::string& security_dir = "") {
   const std::string d = std::to_string(domain);
   auto launch = [&](const std::string& ns, const std::string& host, const std::string& profile) {
-    return InNamespace(ns, Bin("ralc"),
-                       {"launch", stack, "--host", host, "--profile", profile, "--domain", d, "--max-runtime", "240"});
+    std::vector<std::string> args = {"launch",   stack, "--host",        host, "--profile", profile,
+                                     "--domain", d,     "--max-runtime", "240"};
+    if (!security_dir.empty()) args.insert(args.end(), {"--security", security_dir});
+    return InNamespace(ns, Bin("ralc"), args);
   };
   Outcome o;
   auto laptop = launch(hosts.laptop(), "laptop", laptop_profile);
@@ -211,9 +252,14 @@ TEST_F(TwoHostTest, ExploresThroughADiscoveryServerAndToolsSeeBothHosts) {
       MakeProfile(dir.path() + "/laptop.xml", {"--discovery", "client", "--address", server, "--server", server});
   const auto tools =
       MakeProfile(dir.path() + "/tools.xml", {"--discovery", "super-client", "--address", server, "--server", server});
-  auto ds = InNamespace(hosts.laptop(), "fast-discovery-server", {"-i", "0", "-l", server, "-p", "11811"});
+  const auto shm_before = ralc::testing::ShmFiles();
+  auto ds = InNamespace(
+      hosts.laptop(), "fast-discovery-server",
+      {"-i", "0", "-l", server, "-p", "11811", "-x", ServerProfile(dir.path() + "/server.xml", server, 11811)});
   OutputWatcher ds_out(*ds);
   ASSERT_FALSE(ds_out.WaitFor("Server is running", 20s).empty()) << ds_out.Text();
+  // Its profile must not have made it a plain (SIMPLE) participant.
+  EXPECT_FALSE(ds_out.WaitFor("Participant Type: +SERVER", 10s).empty()) << ds_out.Text();
 
   const long tx_before = hosts.RobotTxPackets();
   const Outcome o = Explore(hosts, domain, stack, robot, laptop, tools);
@@ -228,12 +274,15 @@ TEST_F(TwoHostTest, ExploresThroughADiscoveryServerAndToolsSeeBothHosts) {
   for (const auto& n : nodes) (n["host"] == "robot" ? robot_nodes : laptop_nodes).insert(n["name"].get<std::string>());
   EXPECT_EQ(robot_nodes, (std::set<std::string>{"vio", "sensing", "pose_graph", "navigator", "sim_bridge"})) << o.nodes;
   EXPECT_EQ(laptop_nodes, (std::set<std::string>{"mapper", "frontier_planner", "explorer"})) << o.nodes;
-  ds->Signal(SIGTERM);
-  ds->Wait(10.0);
+  ds->Signal(SIGINT);  // its clean shutdown (SIGTERM kills it outright)
+  const auto ds_status = ds->Wait(10.0);
+  EXPECT_TRUE(ds_status && ds_status->code == 0) << ds_out.Text();
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
 }
 
-TEST_F(TwoHostTest, ExploresWithMulticastDiscoveryInsideTheNamespaces) {
-  const int domain = TestDomain(1);
+// Multicast discovery inside the namespaces, with the credentials of `security_dir` on both hosts when
+// it is given.
+void ExploreWithMulticast(int domain, const std::string& security_dir) {
   TwoHosts hosts(domain);
   ralc::testing::TempDir dir;
   const auto stack = dir.Write("stack.yaml", StackYaml());
@@ -241,10 +290,32 @@ TEST_F(TwoHostTest, ExploresWithMulticastDiscoveryInsideTheNamespaces) {
       MakeProfile(dir.path() + "/robot.xml", {"--discovery", "multicast", "--address", hosts.robot_address()});
   const auto laptop =
       MakeProfile(dir.path() + "/laptop.xml", {"--discovery", "multicast", "--address", hosts.laptop_address()});
+  const auto shm_before = ralc::testing::ShmFiles();
   const long tx_before = hosts.RobotTxPackets();
-  const Outcome o = Explore(hosts, domain, stack, robot, laptop);
+  const Outcome o = Explore(hosts, domain, stack, robot, laptop, "", security_dir);
   ExpectExploredAndEndedTogether(o);
+  if (!security_dir.empty()) {
+    EXPECT_NE(o.robot.find("DDS Security"), std::string::npos) << o.robot;
+  }
   EXPECT_GT(hosts.RobotTxPackets() - tx_before, 1000) << "the hosts did not talk over the veth";
+  EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
+}
+
+TEST_F(TwoHostTest, ExploresWithMulticastDiscoveryInsideTheNamespaces) { ExploreWithMulticast(TestDomain(1), ""); }
+
+// DDS Security across the two hosts (docs/security.md): both launches with the same credentials; the
+// robot's processes and the laptop's authenticate and encrypt over the veth.
+TEST_F(TwoHostTest, ExploresSecuredWithMulticastDiscovery) {
+  if (!OnPath("openssl")) GTEST_SKIP() << "needs the openssl command";
+  // Opt-in until its stall is understood: across the namespaces one run in three here never finished (the
+  // other two took 45 s); on one host (security_test) no secured run stalled since UDP-only.
+  if (std::getenv("RALC_TEST_SECURED_TWO_HOST") == nullptr) {
+    GTEST_SKIP() << "set RALC_TEST_SECURED_TWO_HOST=1 (stalled 1 of 3 runs; docs/security.md)";
+  }
+  ralc::testing::TempDir credentials;
+  const auto init = ralc::testing::Run(Bin("ralc"), {"security", "init", credentials.path() + "/sec"}, 120);
+  ASSERT_TRUE(init.status.success()) << init.output;
+  ExploreWithMulticast(TestDomain(2), credentials.path() + "/sec");
 }
 
 }  // namespace

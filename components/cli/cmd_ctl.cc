@@ -109,6 +109,7 @@ class Operator {
   static dds::ParticipantOptions Options(const std::string& name, int domain, const std::string& profile) {
     dds::ParticipantOptions o{name, domain, dds::ResolveProfileFile(profile)};
     o.shared_memory = false;  // a short-lived tool: see ParticipantOptions::shared_memory
+    o.identity = "operator";  // with DDS Security ($RALC_SECURITY_DIR)
     return o;
   }
 

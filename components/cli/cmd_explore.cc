@@ -29,6 +29,7 @@
 #include "components/evaluation/core/run.h"
 #include "components/launch/core/launcher.h"
 #include "components/launch/node/dds_heartbeats.h"
+#include "components/security/core/security.h"
 #include "sim_bridge/core/floor_plan.h"
 
 namespace ralc::cli {
@@ -54,6 +55,7 @@ struct ExploreFlags {
   double timeout_s = 0;  // sim time; 0: AutoTimeout of the plan
   int domain = -1;
   std::string profile;
+  std::string security_dir;  // DDS Security for the run's stack (docs/security.md)
   bool verbose = false;
   bool composed = false;          // every node in one process (ralc_container) instead of one process each
   std::vector<std::string> sets;  // PROCESS.KEY=VALUE: a config override for one process of the stack
@@ -363,6 +365,10 @@ int RunExplore(ExploreFlags flags) {
     dds::ValidateDomainId(options.domain);
     options.profile = dds::ResolveProfileFile(flags.profile);
     dds::LoadProfiles(options.profile);
+    options.security_dir = dds::ResolveSecurityDir(flags.security_dir);
+    if (!options.security_dir.empty()) {
+      security::ParticipantProperties(options.security_dir, "launch");  // InputError now, not in every process
+    }
     const char* bin = std::getenv("RALC_BIN_DIR");
     options.bin_dir = bin != nullptr && *bin != '\0' ? bin : common::ExecutableDir();
     // Wall-clock bound: generous against the sim-time timeout (lockstep runs ~10-30x real time).
@@ -392,7 +398,10 @@ int RunExplore(ExploreFlags flags) {
       return common::kExitFailure;
     }
     try {
-      dds::Participant participant(dds::ParticipantOptions{"explore", options.domain, options.profile});
+      dds::ParticipantOptions po{"explore", options.domain, options.profile};
+      po.security_dir = options.security_dir;
+      po.identity = "launch";
+      dds::Participant participant(po);
       launch::DdsHeartbeatSource heartbeats(participant);
       // A second stack on the same domain would feed this one its sensors and goals. Best effort: no
       // other participant discovered within 2 s, go; else wait up to 5 s for their heartbeats (a
@@ -537,6 +546,9 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--domain", flags->domain, "DDS domain id (default: $RALC_DOMAIN_ID, else 0)");
   cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: localhost-only)");
+  cmd->add_option("--security", flags->security_dir,
+                  "DDS Security: a directory made by `ralc security init` (default $RALC_SECURITY_DIR; "
+                  "docs/security.md)");
   cmd->add_flag("-v,--verbose", flags->verbose, "The processes' output on the terminal instead of explore.log");
   cmd->add_option("--set", flags->sets,
                   "PROCESS.KEY=VALUE: override one key of a process's config (repeatable; e.g. "

@@ -23,6 +23,7 @@ struct LaunchFlags {
   double max_runtime_s = 0;
   std::string report;
   bool no_validate = false;
+  std::string security_dir;
 };
 
 void WriteReport(const std::string& path, const launch::LaunchReport& report) {
@@ -74,6 +75,7 @@ int RunLaunch(const LaunchFlags& flags) {
     }
     if (flags.max_runtime_s < 0) throw common::InputError("", "--max-runtime", "must be >= 0");
     options.max_runtime_s = flags.max_runtime_s;
+    options.security_dir = dds::ResolveSecurityDir(flags.security_dir);
   } catch (const common::InputError& e) {
     std::cerr << "ralc launch: error: " << e.what() << std::endl;
     return common::kExitBadInput;
@@ -86,8 +88,11 @@ int RunLaunch(const LaunchFlags& flags) {
     std::unique_ptr<dds::Participant> participant;
     std::unique_ptr<launch::DdsHeartbeatSource> heartbeats;
     try {
-      participant = std::make_unique<dds::Participant>(dds::ParticipantOptions{
-          "launch_" + stack.name + (options.host.empty() ? "" : "_" + options.host), options.domain, options.profile});
+      dds::ParticipantOptions po{"launch_" + stack.name + (options.host.empty() ? "" : "_" + options.host),
+                                 options.domain, options.profile};
+      po.security_dir = options.security_dir;
+      po.identity = "launch";
+      participant = std::make_unique<dds::Participant>(po);
       heartbeats = std::make_unique<launch::DdsHeartbeatSource>(*participant);
       launch::Launcher launcher(stack, options, *heartbeats);
       for (const auto& p : stack.processes) launcher.CommandFor(p);  // unknown components fail here
@@ -122,6 +127,9 @@ void AddLaunchCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--domain", flags->domain, "DDS domain id (default: the stack's, else $RALC_DOMAIN_ID, else 0)");
   cmd->add_option("--profile", flags->profile, "Fast DDS XML profile (default: the stack's, else localhost-only)");
   cmd->add_option("--max-runtime", flags->max_runtime_s, "Stop everything after this many seconds (0: no limit)");
+  cmd->add_option("--security", flags->security_dir,
+                  "DDS Security for the whole stack: a directory made by `ralc security init` (default "
+                  "$RALC_SECURITY_DIR; docs/security.md)");
   cmd->add_option("--report", flags->report, "Write a JSON summary (starts, restarts, exits) to this file");
   cmd->add_flag("--no-validate", flags->no_validate, "Skip the --check-config pass over every component");
   cmd->callback([flags, &exit_code] { exit_code = RunLaunch(*flags); });

@@ -58,7 +58,9 @@ grid::OccupancyGrid FromCheckpoint(const std::string& target, std::string* sourc
 grid::OccupancyGrid FromLive(const MapExportArgs& a, std::string* source) {
   const int domain = a.domain >= 0 ? a.domain : dds::DefaultDomainId();
   dds::ValidateDomainId(domain);
-  dds::Participant participant(dds::ParticipantOptions{"ralc_map_export", domain, dds::ResolveProfileFile(a.profile)});
+  dds::ParticipantOptions po{"ralc_map_export", domain, dds::ResolveProfileFile(a.profile)};
+  po.identity = "monitor";  // with DDS Security ($RALC_SECURITY_DIR)
+  dds::Participant participant(po);
   std::mutex mutex;
   std::condition_variable cv;
   std::optional<grid::OccupancyGrid> map;

@@ -207,7 +207,9 @@ int RunPlay(const PlayArgs& a) {
   const std::set<std::string> wanted(a.topics.begin(), a.topics.end());
   std::map<std::uint16_t, std::string> schema_name;
   for (const auto& sc : s.schemas) schema_name[sc.id] = sc.name;
-  dds::Participant participant(dds::ParticipantOptions{"ralc_play", domain, dds::ResolveProfileFile(a.dds.profile)});
+  dds::ParticipantOptions po{"ralc_play", domain, dds::ResolveProfileFile(a.dds.profile)};
+  po.identity = "admin";  // with DDS Security ($RALC_SECURITY_DIR): it writes any topic
+  dds::Participant participant(po);
   std::map<std::uint16_t, std::unique_ptr<monitor::RawPublication>> pubs;
   for (const auto& ch : s.channels) {
     if (!wanted.empty() && wanted.count(ch.topic) == 0) continue;

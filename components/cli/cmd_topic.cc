@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -42,6 +43,14 @@ struct DomainFlags {
   std::string profile;
   double wait_s = 2.0;
 };
+
+// With DDS Security ($RALC_SECURITY_DIR) a tool authenticates with every participant before it hears
+// anything from it: a secured two_rooms stack listed 4 of its 9 processes after 2 s, 8 after 3 s, all
+// after 4 s. Without an explicit --wait, the discovery windows of list/info are stretched to 5 s then.
+void StretchWaitForSecurity(const CLI::App* cmd, DomainFlags* f) {
+  constexpr double kSecuredWaitS = 5.0;
+  if (cmd->count("--wait") == 0 && !dds::ResolveSecurityDir("").empty()) f->wait_s = std::max(f->wait_s, kSecuredWaitS);
+}
 
 void AddDomainFlags(CLI::App* cmd, DomainFlags* f) {
   cmd->add_option("--domain", f->domain, "DDS domain id (default: $RALC_DOMAIN_ID, else 0)");
@@ -376,6 +385,8 @@ int RunNodeList(const DomainFlags& f, bool json) {
                                                     h.severity = SeverityName(m.severity());
                                                     h.message = m.message();
                                                     h.uptime_s = m.uptime_s();
+                                                    h.rejected = m.rejected_messages();
+                                                    h.last_rejected = m.last_rejected();
                                                     h.received_ns = NowNs();
                                                     std::lock_guard<std::mutex> lock(mutex);
                                                     table.Add(h);
@@ -410,6 +421,8 @@ int RunNodeList(const DomainFlags& f, bool json) {
                      {"message", r.last.message},
                      {"uptime_s", r.last.uptime_s},
                      {"restarts", r.restarts},
+                     {"rejected", r.last.rejected},
+                     {"last_rejected", r.last.last_rejected},
                      {"silent", r.silent}});
     }
     std::printf("%s\n", out.dump(2).c_str());
@@ -419,12 +432,13 @@ int RunNodeList(const DomainFlags& f, bool json) {
     std::fprintf(stderr, "ralc node list: no heartbeat on domain %d within %.1f s\n", domain, listen_s);
     return common::kExitOk;
   }
-  std::printf("%-20s %-16s %8s %-9s %-8s %10s %8s  %s\n", "NAME", "HOST", "PID", "STATE", "SEVERITY", "UPTIME",
-              "RESTARTS", "MESSAGE");
+  std::printf("%-20s %-16s %8s %-9s %-8s %10s %8s %8s  %s\n", "NAME", "HOST", "PID", "STATE", "SEVERITY", "UPTIME",
+              "RESTARTS", "REJECTED", "MESSAGE");
   for (const auto& r : rows) {
-    std::printf("%-20s %-16s %8u %-9s %-8s %9.0fs %8d  %s%s\n", r.last.name.c_str(), r.last.host.c_str(), r.last.pid,
-                r.last.state.c_str(), r.last.severity.c_str(), r.last.uptime_s, r.restarts, r.silent ? "(silent) " : "",
-                r.last.message.c_str());
+    std::printf("%-20s %-16s %8u %-9s %-8s %9.0fs %8d %8llu  %s%s%s\n", r.last.name.c_str(), r.last.host.c_str(),
+                r.last.pid, r.last.state.c_str(), r.last.severity.c_str(), r.last.uptime_s, r.restarts,
+                static_cast<unsigned long long>(r.last.rejected), r.silent ? "(silent) " : "", r.last.message.c_str(),
+                r.last.rejected > 0 ? (" (last refused: " + r.last.last_rejected + ")").c_str() : "");
   }
   return common::kExitOk;
 }
@@ -449,14 +463,20 @@ void AddTopicCommand(CLI::App& parent, int& exit_code) {
   list->add_flag("-t,--show-types", types, "with each topic's type");
   list->add_flag("-v,--verbose", verbose, "with types and endpoint counts");
   list->add_flag("--json", json, "as JSON");
-  list->callback([&exit_code] { exit_code = Guarded([] { return RunList(list_flags, types, verbose, json); }); });
+  list->callback([&exit_code, list] {
+    StretchWaitForSecurity(list, &list_flags);
+    exit_code = Guarded([] { return RunList(list_flags, types, verbose, json); });
+  });
 
   CLI::App* info = cmd->add_subcommand("info", "A topic's type, QoS and endpoints");
   AddDomainFlags(info, &info_flags);
   info->add_option("topic", info_topic, "topic name")->required();
   info->add_option("--wait", info_flags.wait_s, "seconds of discovery before answering")->capture_default_str();
   info->add_flag("-v,--verbose", info_verbose, "with endpoint GUIDs");
-  info->callback([&exit_code] { exit_code = Guarded([] { return RunInfo(info_flags, info_topic, info_verbose); }); });
+  info->callback([&exit_code, info] {
+    StretchWaitForSecurity(info, &info_flags);
+    exit_code = Guarded([] { return RunInfo(info_flags, info_topic, info_verbose); });
+  });
 
   static DomainFlags echo_flags;
   echo_flags.wait_s = 5.0;  // a wait for the first publisher: returns as soon as one is there
@@ -499,13 +519,16 @@ void AddNodeCommand(CLI::App& parent, int& exit_code) {
   cmd->require_subcommand(1);
   static DomainFlags flags;
   static bool json = false;
-  CLI::App* list =
-      cmd->add_subcommand("list", "Name, host, pid, state, severity, uptime and restarts of each component");
+  CLI::App* list = cmd->add_subcommand(
+      "list", "Name, host, pid, state, severity, uptime, restarts and refused samples of each component");
   AddDomainFlags(list, &flags);
   list->add_option("--wait", flags.wait_s, "seconds to listen (at least 1.5: heartbeats are 1 Hz)")
       ->capture_default_str();
   list->add_flag("--json", json, "as JSON");
-  list->callback([&exit_code] { exit_code = Guarded([] { return RunNodeList(flags, json); }); });
+  list->callback([&exit_code, list] {
+    StretchWaitForSecurity(list, &flags);
+    exit_code = Guarded([] { return RunNodeList(flags, json); });
+  });
 }
 
 }  // namespace ralc::cli

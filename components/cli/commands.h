@@ -25,6 +25,8 @@ void AddViewCommand(CLI::App& parent, int& exit_code);
 void AddDoctorCommand(CLI::App& parent, int& exit_code);
 // `ctl` (pause, resume, dock, goto, estop, status) and `teleop`.
 void AddCtlCommands(CLI::App& parent, int& exit_code);
+// `security init` and `security show` (DDS Security).
+void AddSecurityCommand(CLI::App& parent, int& exit_code);
 
 // `bench` is a group: dds, sim, pgo, marginalize, explore.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);

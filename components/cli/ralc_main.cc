@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   ralc::cli::AddViewCommand(app, exit_code);
   ralc::cli::AddDoctorCommand(app, exit_code);
   ralc::cli::AddCtlCommands(app, exit_code);
+  ralc::cli::AddSecurityCommand(app, exit_code);
   CLI::App* bench =
       app.add_subcommand("bench", "Benchmarks that print their figures (dds, sim, pgo, marginalize, explore)");
   bench->require_subcommand(1);

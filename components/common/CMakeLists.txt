@@ -19,8 +19,8 @@ ralc_add_core_library(ralc_common_core
 
 # Fast DDS adapters: participant from XML profiles, typed publisher/subscriber, strand.
 ralc_add_library(ralc_dds
-  SOURCES dds/participant.cc dds/log_bridge.cc dds/status_conversion.cc dds/sensor_conversion.cc
-  DEPS ralc_common_core ralc_idl fastrtps)
+  SOURCES dds/participant.cc dds/log_bridge.cc dds/status_conversion.cc dds/sensor_conversion.cc dds/message_checks.cc
+  DEPS ralc_common_core ralc_security_core ralc_idl fastrtps)
 target_compile_definitions(ralc_dds PRIVATE RALC_SOURCE_PROFILE_DIR="${CMAKE_SOURCE_DIR}/deploy/profiles")
 
 # Component runner: flags, config, clock, heartbeat, signals, clean shutdown.
@@ -35,7 +35,7 @@ if(RALC_BUILD_TESTS)
     SOURCES test/config_test.cc test/clock_timer_test.cc test/stats_payload_test.cc test/sd_notify_test.cc
     DEPS ralc_common_core)
   ralc_add_test(common_dds_test
-    SOURCES test/pubsub_test.cc test/runtime_test.cc test/lockstep_client_test.cc
+    SOURCES test/pubsub_test.cc test/runtime_test.cc test/lockstep_client_test.cc test/message_checks_test.cc
     DEPS ralc_runtime ralc_test_support
     LABELS dds
     DOMAIN 10)

@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> args = {"ralc_" + p.component,        "--name",      p.name,         "--domain",
                                        std::to_string(flags.domain), "--log-level", flags.log_level};
       if (!flags.profile.empty()) args.insert(args.end(), {"--profile", flags.profile});
+      if (!flags.security_dir.empty()) args.insert(args.end(), {"--security", flags.security_dir});
       if (!p.config.empty()) args.insert(args.end(), {"--config", p.config});
       args.insert(args.end(), p.args.begin(), p.args.end());
       std::vector<char*> av;

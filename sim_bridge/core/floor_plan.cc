@@ -68,9 +68,10 @@ int PgmInt(std::istream& in, const std::string& path, const char* what) {
   throw InputError(path, "", std::string("malformed PGM header: bad ") + what + " '" + tok + "'");
 }
 
-GreyImage ReadPgm(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open image");
+}  // namespace
+
+GreyImage DecodePgm(const std::string& bytes, const std::string& path) {
+  std::istringstream in(bytes);
   const std::string magic = PgmToken(in);
   if (magic != "P5" && magic != "P2") throw InputError(path, "", "not a PGM image (magic '" + magic + "')");
   GreyImage img;
@@ -83,17 +84,19 @@ GreyImage ReadPgm(const std::string& path) {
                      "image too large (" + std::to_string(img.width) + "x" + std::to_string(img.height) + ")");
   }
   const std::size_t n = static_cast<std::size_t>(img.width) * img.height;
+  const std::size_t bpp = maxval > 255 ? 2 : 1;
+  // Checked before anything is allocated: a header alone must not make us reserve what the file lacks.
+  // P5 stores bpp bytes per pixel; P2 at least two characters ("0 ").
+  const std::size_t left = in.tellg() < 0 ? 0 : bytes.size() - static_cast<std::size_t>(in.tellg());
+  if (magic == "P5" ? left < n * bpp : left < 2 * n - 1) {
+    throw InputError(path, "",
+                     std::string("truncated PGM: ") + std::to_string(img.width) + "x" + std::to_string(img.height) +
+                         " pixels in " + std::to_string(left) + " bytes");
+  }
   img.pixels.resize(n);
   auto scale = [&](int v) { return static_cast<std::uint8_t>(std::lround(255.0 * std::min(v, maxval) / maxval)); };
   if (magic == "P5") {
-    const std::size_t bpp = maxval > 255 ? 2 : 1;
-    std::vector<unsigned char> raw(n * bpp);
-    in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
-    if (static_cast<std::size_t>(in.gcount()) != raw.size()) {
-      throw InputError(path, "",
-                       "truncated PGM: expected " + std::to_string(raw.size()) + " bytes of pixels, got " +
-                           std::to_string(in.gcount()));
-    }
+    const auto* raw = reinterpret_cast<const unsigned char*>(bytes.data()) + (bytes.size() - left);
     for (std::size_t i = 0; i < n; ++i) {
       const int v = bpp == 1 ? raw[i] : (raw[2 * i] << 8) | raw[2 * i + 1];
       img.pixels[i] = scale(v);
@@ -108,11 +111,16 @@ GreyImage ReadPgm(const std::string& path) {
   return img;
 }
 
-GreyImage ReadPng(const std::string& path) {
+GreyImage DecodePng(const std::string& bytes, const std::string& path) {
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
-  if (png_image_begin_read_from_file(&image, path.c_str()) == 0) {
+  if (png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()) == 0) {
     throw InputError(path, "", std::string("cannot read PNG: ") + image.message);
+  }
+  if (static_cast<unsigned long long>(image.width) * image.height > 400'000'000ULL) {
+    png_image_free(&image);
+    throw InputError(path, "",
+                     "image too large (" + std::to_string(image.width) + "x" + std::to_string(image.height) + ")");
   }
   image.format = PNG_FORMAT_GA;  // grey + alpha
   std::vector<std::uint8_t> ga(PNG_IMAGE_SIZE(image));
@@ -132,6 +140,17 @@ GreyImage ReadPng(const std::string& path) {
   return img;
 }
 
+namespace {
+
+std::string ReadWholeFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", std::string("cannot open ") + what);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, "", std::string("cannot read ") + what);
+  return ss.str();
+}
+
 bool HasExtension(const std::string& path, const std::string& ext) {
   std::string e = fs::path(path).extension().string();
   for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -149,17 +168,21 @@ T Scalar(const YAML::Node& root, const std::string& key, const std::string& path
 
 GreyImage ReadImage(const std::string& path) {
   if (!fs::is_regular_file(path)) throw InputError(path, "", "image file not found");
-  if (HasExtension(path, ".png")) return ReadPng(path);
-  return ReadPgm(path);
+  const std::string bytes = ReadWholeFile(path, "image");
+  if (HasExtension(path, ".png")) return DecodePng(bytes, path);
+  return DecodePgm(bytes, path);
 }
 
 FloorPlan LoadMapServer(const std::string& yaml_path) {
-  const YAML::Node root = common::config::LoadYamlFile(yaml_path);
+  return MapServerFromYaml(common::config::LoadYamlFile(yaml_path), yaml_path, ReadImage);
+}
+
+FloorPlan MapServerFromYaml(const YAML::Node& root, const std::string& yaml_path, const ImageReader& read_image) {
   if (!root.IsMap()) throw InputError(yaml_path, "", "expected a map_server YAML map");
   static const char* const kKnown[] = {"image",           "resolution",  "origin", "negate",
                                        "occupied_thresh", "free_thresh", "mode"};
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = common::config::KeyText(kv.first, yaml_path, "");
     bool known = false;
     for (const char* x : kKnown) known = known || k == x;
     if (!known) throw InputError(yaml_path, k, "unknown key");
@@ -190,7 +213,7 @@ FloorPlan LoadMapServer(const std::string& yaml_path) {
   const std::string image_path = (fs::path(yaml_path).parent_path() / image).string();
   GreyImage img;
   try {
-    img = ReadImage(image_path);
+    img = read_image(image_path);
   } catch (const InputError& e) {
     throw InputError(yaml_path, "image", e.what());
   }
@@ -210,11 +233,13 @@ FloorPlan LoadMapServer(const std::string& yaml_path) {
 }
 
 FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
-  std::ifstream in(json_path);
-  if (!in) throw InputError(json_path, "", "cannot open file");
+  return ParseHouseExpo(ReadWholeFile(json_path, "file"), json_path, resolution_m);
+}
+
+FloorPlan ParseHouseExpo(const std::string& json_text, const std::string& json_path, double resolution_m) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(json_text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(json_path, "", std::string("malformed JSON: ") + e.what());
   }
@@ -237,7 +262,8 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
     max_x = std::max(max_x, x);
     max_y = std::max(max_y, y);
   }
-  if (!(resolution_m > 0)) throw InputError(json_path, "", "resolution must be > 0");
+  if (!(resolution_m > 0) || !std::isfinite(resolution_m))
+    throw InputError(json_path, "", "resolution must be finite and > 0");
   FloorPlan plan;
   plan.source = json_path;
   plan.name =
@@ -246,10 +272,12 @@ FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m) {
   const double margin = 0.5;
   plan.origin_x = std::floor((min_x - margin) / resolution_m) * resolution_m;
   plan.origin_y = std::floor((min_y - margin) / resolution_m) * resolution_m;
-  plan.width = static_cast<int>(std::ceil((max_x + margin - plan.origin_x) / resolution_m));
-  plan.height = static_cast<int>(std::ceil((max_y + margin - plan.origin_y) / resolution_m));
-  if (static_cast<long long>(plan.width) * plan.height > 400'000'000LL)
-    throw InputError(json_path, "verts", "plan too large");
+  // In doubles first: a polygon kilometres wide must not overflow the int sizes.
+  const double w = std::ceil((max_x + margin - plan.origin_x) / resolution_m);
+  const double h = std::ceil((max_y + margin - plan.origin_y) / resolution_m);
+  if (!(w * h <= 400'000'000.0)) throw InputError(json_path, "verts", "plan too large");
+  plan.width = static_cast<int>(w);
+  plan.height = static_cast<int>(h);
   plan.cells.assign(static_cast<std::size_t>(plan.width) * plan.height, Cell::kOccupied);
   // Scanline fill (even-odd) at each row's cell centres.
   std::vector<double> xs;

@@ -5,10 +5,15 @@
 // InputError naming the file and the problem.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "components/grid/core/occupancy_grid.h"
+
+namespace YAML {
+class Node;
+}
 
 namespace ralc::sim {
 
@@ -66,14 +71,23 @@ struct GreyImage {
 // PGM (P2 ascii or P5 binary, 8 or 16 bit) and PNG (grey, grey+alpha, RGB, RGBA; colour is averaged, a
 // fully transparent pixel reads as unknown-grey 205). InputError on anything else.
 GreyImage ReadImage(const std::string& path);
+// The same from a file's bytes (`path` names it in errors). Sizes are checked against the bytes before
+// anything is allocated.
+GreyImage DecodePgm(const std::string& bytes, const std::string& path);
+GreyImage DecodePng(const std::string& bytes, const std::string& path);
 
 // ROS map_server YAML: image (relative to the YAML), resolution > 0, origin [x, y, yaw] with yaw 0,
 // negate, occupied_thresh, free_thresh, optional mode (trinary only).
 FloorPlan LoadMapServer(const std::string& yaml_path);
+// The same from the parsed YAML; `read_image` reads the image named in it (ReadImage for files).
+using ImageReader = std::function<GreyImage(const std::string& image_path)>;
+FloorPlan MapServerFromYaml(const YAML::Node& root, const std::string& yaml_path, const ImageReader& read_image);
 
 // HouseExpo JSON: `verts`, one outer polygon in metres (interior walls are thin slits of it). Rasterized at
 // `resolution_m`: a cell is free when its centre is inside the polygon; a margin of solid cells surrounds it.
 FloorPlan LoadHouseExpo(const std::string& json_path, double resolution_m = 0.05);
+// The same from the file's text (`json_path` names it in errors).
+FloorPlan ParseHouseExpo(const std::string& json_text, const std::string& json_path, double resolution_m = 0.05);
 
 // The plan as an occupancy grid (free 0, occupied 100, unknown -1): what a perfect mapper would publish.
 grid::OccupancyGrid ToOccupancyGrid(const FloorPlan& plan);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "components/common/core/errors.h"
 
@@ -163,8 +164,12 @@ double SimWorld::LinearSpeed() const {
 double SimWorld::AngularSpeed() const { return body_->GetAngularVelocity(); }
 
 bool SimWorld::Teleport(const Pose2& pose) {
+  // Box2D keeps floats: a non-finite pose, or a heading of 1e300 rad (inf as a float), would turn the robot's
+  // transform into NaN (found by bad_data_test: a later ray cast aborted on Box2D's assertion).
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw)) return false;
   if (!IsFree(pose.x, pose.y, robot_.radius_m)) return false;
-  body_->SetTransform(b2Vec2(static_cast<float>(pose.x), static_cast<float>(pose.y)), static_cast<float>(pose.yaw));
+  body_->SetTransform(b2Vec2(static_cast<float>(pose.x), static_cast<float>(pose.y)),
+                      static_cast<float>(std::remainder(pose.yaw, 2 * M_PI)));
   body_->SetLinearVelocity(b2Vec2(0, 0));
   body_->SetAngularVelocity(0);
   v_ = w_ = cmd_v_ = cmd_w_ = 0;
@@ -172,10 +177,14 @@ bool SimWorld::Teleport(const Pose2& pose) {
 }
 
 int SimWorld::AddObstacle(double x, double y, double half_w, double half_h, double yaw) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw) || !(half_w > 0) || !(half_h > 0) ||
+      !std::isfinite(half_w) || !std::isfinite(half_h)) {
+    throw std::invalid_argument("an obstacle needs a finite pose and a positive, finite size");
+  }
   b2BodyDef def;
   def.type = b2_staticBody;
   def.position.Set(static_cast<float>(x), static_cast<float>(y));
-  def.angle = static_cast<float>(yaw);
+  def.angle = static_cast<float>(std::remainder(yaw, 2 * M_PI));
   b2Body* b = world_->CreateBody(&def);
   b2PolygonShape box;
   box.SetAsBox(static_cast<float>(half_w), static_cast<float>(half_h));

@@ -69,10 +69,12 @@ class SimWorld {
   // Where the latest collision began (world frame; the robot's pose when no contact point was reported).
   std::pair<double, double> LastContactPoint() const { return last_contact_; }
 
-  // Moves the robot (e.g. "returned to the dock by hand"); velocities reset. False if the pose is blocked.
+  // Moves the robot (e.g. "returned to the dock by hand"); velocities reset. False if the pose is blocked
+  // or not finite. The heading is normalized.
   bool Teleport(const Pose2& pose);
 
   // Adds a box obstacle centred at (x, y) with half extents, rotated by yaw; returns its id.
+  // std::invalid_argument for a non-finite pose or a size that is not positive and finite.
   int AddObstacle(double x, double y, double half_w, double half_h, double yaw);
   bool RemoveObstacle(int id);
   std::size_t obstacle_count() const { return obstacles_.size(); }

@@ -133,7 +133,12 @@ void SimBridgeNode::ApplyInputs() {
   for (const auto& r : obstacle_requests_) {
     if (r.action == ralc_msgs::OBSTACLE_ADD) {
       if (ids.count(r.id) != 0) sim_.world().RemoveObstacle(ids[r.id]);
-      ids[r.id] = sim_.world().AddObstacle(r.pose.x, r.pose.y, r.half_w, r.half_h, r.pose.yaw);
+      try {
+        ids[r.id] = sim_.world().AddObstacle(r.pose.x, r.pose.y, r.half_w, r.half_h, r.pose.yaw);
+      } catch (const std::invalid_argument& e) {
+        ids.erase(r.id);
+        ctx_.Rejected(topics::kObstacles.name, e.what());
+      }
     } else if (r.action == ralc_msgs::OBSTACLE_REMOVE) {
       if (ids.count(r.id) != 0) sim_.world().RemoveObstacle(ids[r.id]);
       ids.erase(r.id);

@@ -151,6 +151,19 @@ TEST(MapServer, BadInputNamesFileAndProblem) {
   dir.Write("garbage.png", "\x89PNG this is not a PNG");
   EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("n.yaml", "image: garbage.png\n" + base)); }).find("PNG"),
             std::string::npos);
+  // A key that is a list (found by fuzz_map_server: yaml-cpp's exception escaped).
+  EXPECT_NE(
+      ErrorOf([&] { LoadMapServer(yaml("o.yaml", "image: ok.pgm\n" + base + "? [a]\n: 1\n")); }).find("expected a key"),
+      std::string::npos);
+  // A header alone claiming 400 million pixels: refused from the bytes, before any allocation.
+  dir.Write("huge.pgm", "P5\n20000 20000\n255\nab");
+  EXPECT_NE(ErrorOf([&] {
+              LoadMapServer(yaml("p.yaml", "image: huge.pgm\n" + base));
+            }).find("truncated PGM: 20000x20000 pixels in 2 bytes"),
+            std::string::npos);
+  dir.Write("huge2.pgm", "P2\n20000 20000\n255\n0 0 0");
+  EXPECT_NE(ErrorOf([&] { LoadMapServer(yaml("q.yaml", "image: huge2.pgm\n" + base)); }).find("truncated PGM"),
+            std::string::npos);
   const std::string e = ErrorOf([&] { LoadMapServer(yaml("m.yaml", "image: none.pgm\n" + base)); });
   EXPECT_NE(e.find("m.yaml"), std::string::npos) << e;
 }
@@ -174,6 +187,14 @@ TEST(HouseExpo, FillsTheOuterPolygonAndRejectsBadJson) {
   EXPECT_NE(
       ErrorOf([&] { LoadHouseExpo(dir.Write("d.json", "{\"verts\": [[0,0],[1,0],[2,0]]}")); }).find("no free cell"),
       std::string::npos);
+  // Kilometres wide: refused before the sizes are cast to int (they overflowed).
+  EXPECT_NE(
+      ErrorOf([&] { ParseHouseExpo(R"({"verts": [[0,0],[1e300,0],[0,1e300]]})", "e.json"); }).find("plan too large"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ParseHouseExpo(R"({"verts": [[0,0],[1,0],[0,1]]})", "f.json", 0.0);
+            }).find("resolution must be finite and > 0"),
+            std::string::npos);
 }
 
 TEST(HouseExpo, SharedPlanHasItsDocumentedFloorArea) {

@@ -192,7 +192,16 @@ void AlcNode::OnState(const ralc_msgs::ExplorationState& m) {
 }
 
 void AlcNode::OnReply(const ralc_msgs::CovarianceReply& m) {
-  if (!pending_ || m.requester() != ctx_.name() || m.request_id() != pending_->cycle) return;
+  if (m.requester() != ctx_.name()) return;  // another requester's
+  // A reply to a request this planner never made (ids are its cycles): bad data. A late reply to an
+  // earlier one is normal and dropped quietly.
+  if (m.request_id() > last_cycle_) {
+    ctx_.Rejected(common::topics::kCovarianceReply.name, "request_id " + std::to_string(m.request_id()) +
+                                                             ": never requested (the latest is " +
+                                                             std::to_string(last_cycle_) + ")");
+    return;
+  }
+  if (!pending_ || m.request_id() != pending_->cycle) return;
   ++replies_;
   Pending p = std::move(*pending_);
   pending_.reset();

@@ -167,8 +167,9 @@ void WriteCheckpointFile(const std::string& path, checkpoint::Header header, con
   WriteAtomically(path, out);
 }
 
-LoadedCheckpoint ReadCheckpointFile(const std::string& path) {
-  const std::string bytes = ReadWholeFile(path);
+LoadedCheckpoint ReadCheckpointFile(const std::string& path) { return DecodeCheckpoint(ReadWholeFile(path), path); }
+
+LoadedCheckpoint DecodeCheckpoint(const std::string& bytes, const std::string& path) {
   std::size_t at = 0;
   LoadedCheckpoint c;
   c.path = path;

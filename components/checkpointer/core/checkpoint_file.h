@@ -58,6 +58,8 @@ void WriteCheckpointFile(const std::string& path, checkpoint::Header header, con
 // Reads and verifies. CheckpointError naming the fault: missing, truncated, not a checkpoint, a header or
 // body checksum mismatch, a format version this build does not know, a body that does not parse.
 LoadedCheckpoint ReadCheckpointFile(const std::string& path);
+// The same from a file's bytes (`path` names it in errors).
+LoadedCheckpoint DecodeCheckpoint(const std::string& bytes, const std::string& path);
 // Only the header (its own CRC and version checked; the body not read).
 checkpoint::Header ReadCheckpointHeader(const std::string& path);
 

@@ -152,6 +152,12 @@ void CheckpointerNode::OnRecover(const ralc_msgs::CheckpointRecover& m) {
 }
 
 void CheckpointerNode::OnReply(const ralc_msgs::SnapshotReply& m) {
+  // Ids are issued in order from next_request_id_: one at or past it was never asked for (bad data); an
+  // earlier one is a late reply to a request that ended, dropped quietly.
+  if (m.request_id() >= next_request_id_) {
+    ctx_.Rejected("checkpoint/snapshot_reply/*", "request_id " + std::to_string(m.request_id()) + ": never requested");
+    return;
+  }
   if (!pending_ || m.request_id() != pending_->request_id || m.action() != pending_->action) return;
   if (!m.success()) {
     Fail(m.component_name() + ": " + m.message());

@@ -7,7 +7,9 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -297,7 +299,11 @@ TEST(CheckpointFile, AWriterKilledAtRandomMomentsNeverLeavesAHalfCheckpoint) {
   TempDir dir;
   constexpr int kKills = 60;
   std::mt19937 rng(7);
-  std::uniform_int_distribution<int> delay_us(0, 40000);
+  // Up to 40 ms, stretched by $RALC_TEST_TIMEOUT_SCALE (sanitizer builds: under TSan a 1 MB write takes
+  // longer than that, and no kill landed inside one).
+  const char* scale_env = std::getenv("RALC_TEST_TIMEOUT_SCALE");
+  const double scale = scale_env != nullptr ? std::max(1.0, std::atof(scale_env)) : 1.0;
+  std::uniform_int_distribution<int> delay_us(0, static_cast<int>(40000 * scale));
   int killed_mid_write = 0;
   std::uint64_t last_seq = 0;
   // A big body (a megabyte of grid noise) so that kills land inside writes and fsyncs.

@@ -161,6 +161,12 @@ std::string RangeText(const Range<V>& r) {
 
 }  // namespace detail
 
+// A map's key as text. InputError unless it is a scalar (YAML also allows a list or a map as a key).
+inline std::string KeyText(const YAML::Node& key, const std::string& file, const std::string& prefix) {
+  if (!key.IsScalar()) detail::Fail(file, prefix, key, "expected a key, got " + detail::Describe(key));
+  return key.Scalar();
+}
+
 // Reads one value of type V (bool, integer, floating point, string, or a std::vector of those) with the
 // same checks and messages as a Schema field; for formats whose keys are not a Schema (e.g. map_server).
 template <class V>
@@ -286,7 +292,7 @@ class Schema {
           if (!n.IsMap()) detail::Fail(file, full, n, "expected a map, got " + detail::Describe(n));
           std::map<std::string, std::string> out;
           for (const auto& kv : n) {
-            const std::string k = kv.first.as<std::string>();
+            const std::string k = KeyText(kv.first, file, full);
             out[k] = detail::Convert<std::string>(kv.second, file, full + "." + k);
           }
           t.*member = std::move(out);
@@ -314,7 +320,7 @@ class Schema {
         detail::Fail(file, prefix, node, "expected a map of keys, got " + detail::Describe(node));
       }
       for (const auto& kv : node) {
-        const std::string key = kv.first.as<std::string>();
+        const std::string key = KeyText(kv.first, file, prefix);
         auto it = index_.find(key);
         if (it == index_.end()) {
           detail::Fail(file, detail::Join(prefix, key), kv.first, "unknown key (known: " + KnownKeys() + ")");

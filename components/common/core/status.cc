@@ -33,4 +33,15 @@ HealthReport::Snapshot HealthReport::Get() const {
   return current_;
 }
 
+std::uint64_t HealthReport::Rejected(std::string_view topic, const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  rejections_.last = std::string(topic) + ": " + reason;
+  return ++rejections_.count;
+}
+
+HealthReport::Rejections HealthReport::rejections() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return rejections_;
+}
+
 }  // namespace ralc::common

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <cstdint>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 namespace ralc::common {
 
@@ -25,9 +27,19 @@ class HealthReport {
   void Set(Severity severity, std::string message);
   Snapshot Get() const;
 
+  // Received messages refused (bad data: NaN, sizes, enums, stamps; or a handler that threw), for the
+  // heartbeat: how many in all and the latest, "TOPIC: reason". Returns the new count.
+  std::uint64_t Rejected(std::string_view topic, const std::string& reason);
+  struct Rejections {
+    std::uint64_t count = 0;
+    std::string last;
+  };
+  Rejections rejections() const;
+
  private:
   mutable std::mutex mutex_;
   Snapshot current_;
+  Rejections rejections_;
 };
 
 }  // namespace ralc::common

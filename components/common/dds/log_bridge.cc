@@ -40,10 +40,12 @@ class BridgeConsumer : public fdds::LogConsumer {
     // It also warns when a submessage arrives for an entity with no reader ("Data received when NO readers
     // are listening", "No Reader accepts this message"), which is what a reader just deleted (a monitoring
     // tool closing a topic) or not matched yet sees; the writer's protocol repeats what a reliable reader
-    // needs.
+    // needs. With DDS Security, "No key material yet" is a writer sending to a peer whose key exchange
+    // has not finished (the first second of a secured stack); reliable writers send it again.
     const bool benign = entry.message.find("Buffer is being invalidated") != std::string::npos ||
                         entry.message.find("Data received when NO readers are listening") != std::string::npos ||
-                        entry.message.find("No Reader accepts this message") != std::string::npos;
+                        entry.message.find("No Reader accepts this message") != std::string::npos ||
+                        entry.message.find("No key material yet") != std::string::npos;
     if (entry.kind == fdds::Log::Kind::Error) {
       spdlog::error("fastdds [{}] {}", category, entry.message);
     } else if (entry.kind == fdds::Log::Kind::Warning && !benign) {

@@ -15,6 +15,7 @@
 #include "components/common/core/process_info.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/log_bridge.h"
+#include "components/security/core/security.h"
 #include "idl/ralc_msgs.h"
 
 namespace fdds = eprosima::fastdds::dds;
@@ -118,6 +119,13 @@ std::vector<std::string> MissingQosProfiles() {
   return missing;
 }
 
+std::string ResolveSecurityDir(const std::string& explicit_dir) {
+  const char* env = std::getenv("RALC_SECURITY_DIR");
+  const std::string dir = !explicit_dir.empty() ? explicit_dir : env != nullptr ? env : "";
+  // Absolute, so that it means the same in the processes a launcher starts elsewhere.
+  return dir.empty() ? dir : std::filesystem::absolute(dir).lexically_normal().string();
+}
+
 int DefaultDomainId() {
   if (const char* env = std::getenv("RALC_DOMAIN_ID"); env != nullptr && *env != '\0') {
     char* end = nullptr;
@@ -160,7 +168,18 @@ Participant::Participant(const ParticipantOptions& options)
   fdds::DomainParticipantQos qos;
   factory->get_participant_qos_from_profile(kParticipantProfile, qos);
   qos.name(name_);
-  if (!options.shared_memory) {
+  security_dir_ = ResolveSecurityDir(options.security_dir);
+  if (!security_dir_.empty()) {
+    identity_ = options.identity.empty() ? name_ : options.identity;
+    // InputError naming what is missing.
+    for (const auto& [key, value] : security::ParticipantProperties(security_dir_, identity_)) {
+      qos.properties().properties().emplace_back(key, value);
+    }
+  }
+  // With DDS Security the shared-memory transport is left out too: with it, Fast DDS 2.9 secured stacks
+  // stalled for good at their start (a pair of participants never matched: 4 of 6 two_rooms runs here),
+  // over UDP on loopback none did (0 of 16).
+  if (!options.shared_memory || !security_dir_.empty()) {
     auto& transports = qos.transport().user_transports;
     std::vector<std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>> kept;
     for (const auto& t : transports) {
@@ -185,7 +204,10 @@ Participant::Participant(const ParticipantOptions& options)
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos, options.listener, mask);
   }
   if (participant_ == nullptr) {
-    throw std::runtime_error("cannot create DDS participant '" + name_ + "' on domain " + std::to_string(domain_));
+    throw std::runtime_error("cannot create DDS participant '" + name_ + "' on domain " + std::to_string(domain_) +
+                             (identity_.empty() ? std::string()
+                                                : " with identity '" + identity_ + "' of " + security_dir_ +
+                                                      " (Fast DDS's security log above says why)"));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

@@ -67,7 +67,18 @@ struct ParticipantOptions {
   // tool hears nothing from them (seen: `ralc teleop` never got exploration/state). UDP on loopback has
   // no such state.
   bool shared_memory = true;
+  // DDS Security (docs/security.md): a directory made by `ralc security init` ($RALC_SECURITY_DIR when
+  // empty; no security when both are) and the identity in it to take (`name` when empty: a component's
+  // type; tools name their role, e.g. "monitor"). The builtin PKI-DH, Access-Permissions and AES-GCM-GMAC
+  // plugins then guard everything this participant does, over the profile's UDP transport only (see
+  // participant.cc: shared memory and security stalled).
+  std::string security_dir{};
+  std::string identity{};
 };
+
+// The security directory a participant with `explicit_dir` uses: it, else $RALC_SECURITY_DIR (made
+// absolute), else "".
+std::string ResolveSecurityDir(const std::string& explicit_dir);
 
 // Owns a DomainParticipant with one DDS publisher and subscriber, and the topics its writers and readers
 // share. Deleting it deletes every entity it contains, so no shared-memory files are left behind.
@@ -82,6 +93,9 @@ class Participant {
   const std::string& name() const { return name_; }
   int domain() const { return domain_; }
   const std::string& profile_file() const { return profile_file_; }
+  // The security directory and identity in use ("" without security).
+  const std::string& security_dir() const { return security_dir_; }
+  const std::string& identity() const { return identity_; }
 
   eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
@@ -109,6 +123,7 @@ class Participant {
   std::string name_;
   int domain_;
   std::string profile_file_;
+  std::string security_dir_, identity_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

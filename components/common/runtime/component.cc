@@ -12,6 +12,7 @@
 #include "components/common/core/sd_notify.h"
 #include "components/common/core/signals.h"
 #include "components/common/core/topics.h"
+#include "components/common/dds/message_checks.h"
 #include "components/common/dds/participant.h"
 #include "components/common/dds/status_conversion.h"
 #include "components/common/runtime/lockstep_client.h"
@@ -22,6 +23,10 @@ namespace ralc::runtime {
 namespace {
 
 using common::InputError;
+
+// How far ahead of a free-running component's sim clock a sim/clock sample may be (a minute of sim time:
+// a tick is 50 ms; at 10x real time a 6 s hiccup of delivery).
+constexpr common::TimeNs kMaxSimClockJumpNs = 60'000'000'000;
 
 // Where the process is asked to stop from: signals, --max-runtime, the node.
 class StopSignal {
@@ -87,6 +92,10 @@ int ComponentRunner::ParseFlags(int argc, char** argv) {
   app.add_option("--domain", flags_.domain, "DDS domain id (default $RALC_DOMAIN_ID, else 0)");
   app.add_option("--profile", flags_.profile, "Fast DDS XML profile file (default: localhost-only profile)");
   app.add_option("--name", flags_.name, "Participant and heartbeat name");
+  flags_.identity = info_.name;
+  app.add_option("--security", flags_.security_dir,
+                 "DDS Security: a directory made by `ralc security init` (default $RALC_SECURITY_DIR; none: off)");
+  app.add_option("--identity", flags_.identity, "The identity of --security to take (default: the component's type)");
   app.add_option("--max-runtime", flags_.max_runtime_s, "Stop cleanly after this many wall seconds (0: never)");
   app.add_option("--log-level", flags_.log_level, "trace|debug|info|warn|error|critical|off");
   app.add_flag("--sim-time", flags_.sim_time, "Follow the simulator clock (sim/clock)");
@@ -133,6 +142,9 @@ struct NodeHost::Impl {
     msg.uptime_s(common::NsToSeconds(monotonic.Now() - started));
     msg.software_version(std::string(RALC_VERSION) + " (" + RALC_GIT_COMMIT + ")");
     msg.idl_hash(idl_hash);
+    const auto rejected = health.rejections();
+    msg.rejected_messages(rejected.count);
+    msg.last_rejected(rejected.last);
     status_pub->Write(msg);
     // Under systemd (Type=notify): READY=1 once active, WATCHDOG=1 with every heartbeat while active (a
     // component whose strand hangs stops both, and WatchdogSec= restarts it), STOPPING=1 when stopping.
@@ -180,7 +192,10 @@ NodeHost::NodeHost(const RunnerFlags& flags, const std::string& profile, std::sh
                    std::function<void(int, const std::string&)> request_stop)
     : impl_(std::make_unique<Impl>(flags, profile, std::move(logger), std::move(request_stop))) {
   Impl& m = *impl_;
-  m.participant = std::make_unique<dds::Participant>(dds::ParticipantOptions{flags.name, flags.domain, profile});
+  dds::ParticipantOptions participant{flags.name, flags.domain, profile};
+  participant.security_dir = flags.security_dir;
+  participant.identity = flags.identity;
+  m.participant = std::make_unique<dds::Participant>(participant);
   const common::Clock& clock = flags.sim_time ? static_cast<const common::Clock&>(m.sim_clock) : m.wall;
   m.strand = std::make_shared<dds::Strand>([&m](const std::string& what) {
     m.logger->error("callback failed: {}", what);
@@ -189,13 +204,26 @@ NodeHost::NodeHost(const RunnerFlags& flags, const std::string& profile, std::sh
   m.timers = std::make_unique<TimerService>(clock, m.strand, /*manual_component=*/flags.lockstep);
   m.status_pub = std::make_unique<dds::Publisher<ralc_msgs::ComponentStatus>>(*m.participant, common::topics::kStatus);
   if (flags.lockstep) {
-    m.lockstep = std::make_unique<LockstepClient>(flags.name, *m.participant, m.sim_clock, *m.timers, m.strand);
+    m.lockstep =
+        std::make_unique<LockstepClient>(flags.name, *m.participant, m.sim_clock, *m.timers, m.strand, &m.health);
   } else if (flags.sim_time) {
-    m.clock_sub = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(*m.participant, common::topics::kSimClock,
-                                                                         [&m](const ralc_msgs::SimClock& c) {
-                                                                           m.sim_clock.Set(c.sim_time_ns());
-                                                                           m.timers->Notify();
-                                                                         });
+    m.clock_sub = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(
+        *m.participant, common::topics::kSimClock, [&m](const ralc_msgs::SimClock& c) {
+          // The simulator advances its clock a tick (50 ms) at a time: a sample far ahead of this
+          // component's clock, once it runs, is not the simulator's (a garbage clock would fire every
+          // timer and make every fresh sample look stale).
+          std::string fault = dds::CheckMessage(c);
+          const common::TimeNs now = m.sim_clock.Now();
+          if (fault.empty() && now > 0 && c.sim_time_ns() > now + kMaxSimClockJumpNs) {
+            fault = "sim_time_ns: " + std::to_string((c.sim_time_ns() - now) / 1'000'000) + " ms ahead of the clock";
+          }
+          if (!fault.empty()) {
+            m.health.Rejected(common::topics::kSimClock.name, fault);
+            return;
+          }
+          m.sim_clock.Set(c.sim_time_ns());
+          m.timers->Notify();
+        });
   }
   m.ctx = std::make_unique<NodeContext>(flags.name, *m.participant, clock, m.strand, *m.timers, m.health, m.logger,
                                         m.request_stop, m.lockstep.get());

@@ -47,6 +47,8 @@ struct RunnerFlags {
   std::string profile;
   std::string log_level = "info";
   std::string name;
+  std::string security_dir;  // DDS Security (docs/security.md); default $RALC_SECURITY_DIR
+  std::string identity;      // the identity of security_dir to take; default the component's type
   int domain = 0;
   double max_runtime_s = 0;
   bool sim_time = false;

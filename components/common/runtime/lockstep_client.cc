@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "components/common/core/topics.h"
+#include "components/common/dds/message_checks.h"
 #include "components/common/runtime/node_context.h"
 
 namespace ralc::runtime {
@@ -29,8 +30,8 @@ std::vector<ralc_msgs::TopicWatermark> Watermarks(const std::map<std::string, st
 }
 
 LockstepClient::LockstepClient(std::string name, dds::Participant& participant, common::ManualClock& clock,
-                               TimerService& timers, std::shared_ptr<dds::Strand> strand)
-    : name_(std::move(name)), clock_(clock), timers_(timers), strand_(std::move(strand)) {
+                               TimerService& timers, std::shared_ptr<dds::Strand> strand, common::HealthReport* health)
+    : name_(std::move(name)), clock_(clock), timers_(timers), strand_(std::move(strand)), health_(health) {
   ack_pub_ = std::make_unique<dds::Publisher<ralc_msgs::LockstepAck>>(participant, common::topics::kLockstepAck);
   clock_sub_ = std::make_unique<dds::Subscriber<ralc_msgs::SimClock>>(
       participant, common::topics::kSimClock, [this](const ralc_msgs::SimClock& c) { OnClock(c); }, strand_);
@@ -81,6 +82,10 @@ void LockstepClient::Start() {
 }
 
 void LockstepClient::OnClock(const ralc_msgs::SimClock& clock) {
+  if (const std::string fault = dds::CheckMessage(clock); !fault.empty()) {
+    if (health_ != nullptr) health_->Rejected(common::topics::kSimClock.name, fault);
+    return;
+  }
   // The simulator repeats a tick while it waits: a tick already acknowledged is acknowledged again (the
   // ack may have been missed); an older one is ignored; a newer one replaces whatever was pending.
   if (last_acked_tick_ && clock.tick() <= *last_acked_tick_) {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "components/common/core/clock.h"
+#include "components/common/core/status.h"
 #include "components/common/dds/pubsub.h"
 #include "idl/ralc_msgs.h"
 
@@ -33,8 +34,9 @@ std::vector<ralc_msgs::TopicWatermark> Watermarks(const std::map<std::string, st
 class LockstepClient {
  public:
   // Everything runs under `strand` (the component's). Acks carry `name`.
+  // A clock sample that fails its checks (dds/message_checks.h) is counted in `health` (when given).
   LockstepClient(std::string name, dds::Participant& participant, common::ManualClock& clock, TimerService& timers,
-                 std::shared_ptr<dds::Strand> strand);
+                 std::shared_ptr<dds::Strand> strand, common::HealthReport* health = nullptr);
 
   // Called by NodeContext (under the strand, or before Start()).
   void Subscribed(const std::string& topic);
@@ -71,6 +73,7 @@ class LockstepClient {
   common::ManualClock& clock_;
   TimerService& timers_;
   std::shared_ptr<dds::Strand> strand_;
+  common::HealthReport* health_ = nullptr;
   std::set<std::string> subscribed_;
   std::map<std::string, std::uint64_t> received_;   // topic -> last seq received
   std::map<std::string, std::uint64_t> published_;  // topic -> last seq published

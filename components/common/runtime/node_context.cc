@@ -122,6 +122,20 @@ NodeContext::NodeContext(std::string name, dds::Participant& participant, const 
       request_stop_(std::move(request_stop)),
       lockstep_(lockstep) {}
 
+void NodeContext::Rejected(std::string_view topic, const std::string& reason) {
+  const std::uint64_t total = health_.Rejected(topic, reason);
+  std::uint64_t n = 0;
+  {
+    std::lock_guard<std::mutex> lock(rejected_mutex_);
+    auto it = rejected_per_topic_.find(topic);
+    if (it == rejected_per_topic_.end()) it = rejected_per_topic_.emplace(std::string(topic), 0).first;
+    n = ++it->second;
+  }
+  if (n <= 5 || n % 100 == 0) {
+    logger_->warn("refused a sample of {} ({} from this topic, {} in all): {}", topic, n, total, reason);
+  }
+}
+
 void LockstepHold(LockstepClient* client, const std::string& topic, std::uint64_t seq, std::function<void()> deliver) {
   client->Hold(topic, seq, std::move(deliver));
 }

@@ -19,6 +19,7 @@
 #include "components/common/core/clock.h"
 #include "components/common/core/status.h"
 #include "components/common/core/timer_queue.h"
+#include "components/common/dds/message_checks.h"
 #include "components/common/dds/pubsub.h"
 
 namespace ralc::runtime {
@@ -99,9 +100,27 @@ class NodeContext {
   }
 
   // Subscribes with a callback that runs under the component's strand.
+  // Every sample is checked first (dds/message_checks.h: content, and the stamp against this
+  // component's clock): a bad one is counted in the heartbeat and logged, not delivered; so is a sample
+  // whose handler throws.
   template <class T>
   std::unique_ptr<dds::Subscriber<T>> Subscribe(const common::topics::TopicInfo& topic,
                                                 std::function<void(const T&)> callback) {
+    callback = [this, topic, cb = std::move(callback)](const T& m) {
+      std::string fault = dds::CheckMessage(m);
+      if constexpr (dds::detail::HasHeader<T>::value) {
+        if (fault.empty()) fault = dds::CheckStamp(m.header(), clock_.Now(), topic);
+      }
+      if (fault.empty()) {
+        try {
+          cb(m);
+          return;
+        } catch (const std::exception& e) {
+          fault = std::string("the handler failed: ") + e.what();
+        }
+      }
+      Rejected(topic.name, fault);
+    };
     dds::SeqHook hook = lockstep_ != nullptr ? ReceivedHook(std::string(topic.name)) : nullptr;
     if constexpr (dds::detail::HasHeader<T>::value) {
       // Lockstep: delivered at the tick boundary, in a fixed order (LockstepClient::Hold).
@@ -131,6 +150,10 @@ class NodeContext {
   // The health the heartbeat reports.
   void SetHealth(common::Severity severity, std::string message) { health_.Set(severity, std::move(message)); }
 
+  // Counts a received sample this component refuses (the checks above, or its own: an unknown id) in
+  // its heartbeat, and logs the first few of each topic, then every 100th.
+  void Rejected(std::string_view topic, const std::string& reason);
+
   // Asks for a clean shutdown of the hosting process with `exit_code`.
   void RequestStop(int exit_code, const std::string& reason) { request_stop_(exit_code, reason); }
 
@@ -146,6 +169,8 @@ class NodeContext {
 
   std::shared_ptr<spdlog::logger> logger_;
   std::function<void(int, const std::string&)> request_stop_;
+  std::mutex rejected_mutex_;
+  std::map<std::string, std::uint64_t, std::less<>> rejected_per_topic_;
   LockstepClient* lockstep_;
 };
 

@@ -90,6 +90,14 @@ TEST(Config, UnknownKeyNamesFileLineAndKey) {
   EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
 }
 
+TEST(Config, AKeyThatIsNotAScalarIsAnInputError) {
+  // YAML allows a list or a map as a key; yaml-cpp's own exception used to escape (found by fuzz_config).
+  const std::string e = ErrorOf("rate_hz: 1\n? [a, b]\n: 2\n");
+  EXPECT_NE(e.find("test.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a key, got a list"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf("inner:\n  ? {x: 1}\n  : 2\n").find("key 'inner'"), std::string::npos);
+}
+
 TEST(Config, UnknownNestedKeyHasDottedPath) {
   const std::string e = ErrorOf("inner:\n  gian: 0.1\n");
   EXPECT_NE(e.find("key 'inner.gian'"), std::string::npos) << e;

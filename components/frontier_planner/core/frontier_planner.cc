@@ -259,7 +259,9 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
     if (region || !excluded.empty()) {
       f.erase(std::remove_if(f.begin(), f.end(),
                              [&](int c) {
-                               const auto [x, y] = m.Centre(c);
+                               // Not a structured binding: clang 14 cannot capture one (the fuzz build).
+                               const std::pair<double, double> centre = m.Centre(c);
+                               const double x = centre.first, y = centre.second;
                                if (region && !region->Contains(x, y)) return true;
                                return std::any_of(excluded.begin(), excluded.end(),
                                                   [&](const Rect& e) { return e.Contains(x, y); });

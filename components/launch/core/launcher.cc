@@ -63,6 +63,8 @@ SpawnSpec Launcher::CommandFor(const ProcessSpec& spec) const {
   cmd.env.emplace("RALC_DOMAIN_ID", std::to_string(options_.domain));
   if (!spec.host.empty()) cmd.env.emplace("RALC_HOST", spec.host);  // heartbeats name the stack's host
   if (!options_.profile.empty()) cmd.env.emplace("RALC_DDS_PROFILE", options_.profile);
+  // Every process of the stack, components and programs (e.g. `ralc view`), takes its identity from it.
+  if (!options_.security_dir.empty()) cmd.env["RALC_SECURITY_DIR"] = options_.security_dir;
   if (spec.is_component()) {
     cmd.program = options_.bin_dir + "/ralc_" + spec.component;
     if (access(cmd.program.c_str(), X_OK) != 0) {
@@ -329,11 +331,13 @@ void Launcher::Pump(int timeout_ms) {
 
 int Launcher::Run(const std::atomic<bool>& stop) {
   const TimeNs begin = clock_.Now();
+  const std::string security = options_.security_dir.empty() ? "" : ", DDS Security " + options_.security_dir;
   if (options_.host.empty()) {
-    Log("stack '%s': %zu process(es), domain %d", stack_.name.c_str(), procs_.size(), options_.domain);
+    Log("stack '%s': %zu process(es), domain %d%s", stack_.name.c_str(), procs_.size(), options_.domain,
+        security.c_str());
   } else {
-    Log("stack '%s', host %s: %zu process(es), domain %d, profile %s", stack_.name.c_str(), options_.host.c_str(),
-        procs_.size(), options_.domain, options_.profile.c_str());
+    Log("stack '%s', host %s: %zu process(es), domain %d, profile %s%s", stack_.name.c_str(), options_.host.c_str(),
+        procs_.size(), options_.domain, options_.profile.c_str(), security.c_str());
   }
   while (true) {
     const TimeNs now = clock_.Now();

@@ -42,6 +42,7 @@ struct LaunchOptions {
   int domain = 0;
   std::string host;              // the stack's host this launch runs ("" single-host, "all")
   std::string profile;           // resolved XML profile passed to every component
+  std::string security_dir;      // DDS Security directory for every process ($RALC_SECURITY_DIR; "": off)
   std::string bin_dir;           // where ralc_<component> executables are
   double max_runtime_s = 0;      // 0: no limit
   bool validate_configs = true;  // run every component with --check-config before starting anything

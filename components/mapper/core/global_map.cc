@@ -7,6 +7,8 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "components/common/core/errors.h"
 
@@ -28,10 +30,59 @@ const common::config::Schema<MapperOptions>& MapperOptions::Schema() {
   return schema;
 }
 
+namespace {
+
+struct Box {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  void Extend(const Box& b) {
+    x0 = std::min(x0, b.x0), y0 = std::min(y0, b.y0), x1 = std::max(x1, b.x1), y1 = std::max(y1, b.y1);
+  }
+};
+
+// The map-frame bounding box of grid `g` placed at `p`.
+Box Footprint(const GridData& g, const Pose2& p) {
+  Box b;
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  for (const double lx : {g.origin_x, g.origin_x + g.width * g.resolution_m}) {
+    for (const double ly : {g.origin_y, g.origin_y + g.height * g.resolution_m}) {
+      const double x = p.x + c * lx - s * ly, y = p.y + s * lx + c * ly;
+      b.x0 = std::min(b.x0, x), b.y0 = std::min(b.y0, y), b.x1 = std::max(b.x1, x), b.y1 = std::max(b.y1, y);
+    }
+  }
+  return b;
+}
+
+// The union of the submaps' footprints where `pose_of(entry)` places them (nullptr: not placed; empty,
+// x0 > x1, when none is).
+template <class Submaps, class PoseOf>
+Box PlacedBounds(const Submaps& submaps, PoseOf pose_of) {
+  Box all;
+  for (const auto& [id, e] : submaps) {
+    const Pose2* p = pose_of(e);
+    if (p == nullptr || e.submap.grid.width == 0) continue;
+    all.Extend(Footprint(e.submap.grid, *p));
+  }
+  return all;
+}
+
+// The cells a render of `b` allocates (at most; 0 when empty; infinite or NaN when `b` is).
+double Cells(const Box& b, double res) {
+  if (b.x0 > b.x1 || b.y0 > b.y1) return 0;
+  return (std::ceil((b.x1 - b.x0) / res) + 1) * (std::ceil((b.y1 - b.y0) / res) + 1);
+}
+
+}  // namespace
+
 GlobalMap::GlobalMap(const MapperOptions& options) : options_(options) { last_.resolution_m = options.resolution_m; }
 
 void GlobalMap::AddSubmap(SubmapIn s) {
   const std::uint64_t id = s.submap_id;
+  if (const auto k = keyframes_.find(s.keyframe_id); k != keyframes_.end() && s.grid.width > 0) {
+    Box all =
+        PlacedBounds(submaps_, [&](const Entry& e) { return e.pose && e.submap.submap_id != id ? &*e.pose : nullptr; });
+    all.Extend(Footprint(s.grid, k->second));
+    CheckSpan(Cells(all, options_.resolution_m), "submap " + std::to_string(id));
+  }
   auto& e = submaps_[id];
   e.submap = std::move(s);
   e.stale = true;
@@ -42,12 +93,19 @@ void GlobalMap::AddSubmap(SubmapIn s) {
 
 bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete,
                                  const std::set<std::uint64_t>& anchors) {
+  for (const auto& [id, p] : poses) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta)) {
+      throw std::invalid_argument("keyframe " + std::to_string(id) + ": a pose that is not finite");
+    }
+  }
   bool moved = false;
   std::map<std::uint64_t, Pose2> placed = poses;
+  // Worked out on a copy: nothing changes when the result is refused.
+  std::map<std::uint64_t, Attachment> attached = attached_;
   if (complete && !poses.empty()) {
     // Newly missing keyframes attach to the nearest present one (by their last poses).
     for (const auto& [id, last] : keyframes_) {
-      if (poses.count(id) != 0 || attached_.count(id) != 0) continue;
+      if (poses.count(id) != 0 || attached.count(id) != 0) continue;
       std::uint64_t best = 0;
       double best_d = std::numeric_limits<double>::infinity();
       for (const auto& [other, q] : poses) {
@@ -58,20 +116,29 @@ bool GlobalMap::SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bo
         if (d < best_d) best = other, best_d = d;
       }
       const auto known = keyframes_.find(best);
-      attached_[id] = Attachment{best, (known != keyframes_.end() ? known->second : poses.at(best)).Inverse() * last};
+      attached[id] = Attachment{best, (known != keyframes_.end() ? known->second : poses.at(best)).Inverse() * last};
     }
     // Attached keyframes follow their attachment (which may itself be attached).
     std::function<std::optional<Pose2>(std::uint64_t, int)> resolve = [&](std::uint64_t id,
                                                                           int depth) -> std::optional<Pose2> {
       if (const auto it = placed.find(id); it != placed.end()) return it->second;
-      const auto a = attached_.find(id);
-      if (a == attached_.end() || depth > 64) return std::nullopt;
+      const auto a = attached.find(id);
+      if (a == attached.end() || depth > 64) return std::nullopt;
       const auto to = resolve(a->second.to, depth + 1);
       if (!to) return std::nullopt;
       return placed[id] = *to * a->second.relative;
     };
-    for (const auto& [id, a] : attached_) resolve(id, 0);
+    for (const auto& [id, a] : attached) resolve(id, 0);
   }
+  // A submap goes to its keyframe's new pose, or stays where it was (its keyframe not yet known, or
+  // missing from a partial update).
+  const auto new_pose = [&](const Entry& e) -> const Pose2* {
+    const auto k = placed.find(e.submap.keyframe_id);
+    return k != placed.end() ? &k->second : e.pose ? &*e.pose : nullptr;
+  };
+  CheckSpan(Cells(PlacedBounds(submaps_, new_pose), options_.resolution_m),
+            "the poses of " + std::to_string(poses.size()) + " keyframes");
+  attached_ = std::move(attached);
   for (const auto& [id, p] : placed) keyframes_[id] = p;
   for (auto& [id, e] : submaps_) {
     const auto k = placed.find(e.submap.keyframe_id);
@@ -110,23 +177,6 @@ const std::array<double, 101>& LogOdds() {
     return t;
   }();
   return table;
-}
-
-struct Box {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-};
-
-// The map-frame bounding box of grid `g` placed at `p`.
-Box Footprint(const GridData& g, const Pose2& p) {
-  Box b;
-  const double c = std::cos(p.theta), s = std::sin(p.theta);
-  for (const double lx : {g.origin_x, g.origin_x + g.width * g.resolution_m}) {
-    for (const double ly : {g.origin_y, g.origin_y + g.height * g.resolution_m}) {
-      const double x = p.x + c * lx - s * ly, y = p.y + s * lx + c * ly;
-      b.x0 = std::min(b.x0, x), b.y0 = std::min(b.y0, y), b.x1 = std::max(b.x1, x), b.y1 = std::max(b.y1, y);
-    }
-  }
-  return b;
 }
 
 }  // namespace
@@ -175,23 +225,47 @@ GlobalMap::Contribution GlobalMap::Draw(const Entry& e) const {
   return out;
 }
 
-void GlobalMap::Apply(const Contribution& c, int sign) {
-  if (c.width <= 0 || c.height <= 0) return;
+void GlobalMap::MakeRoom(const Contribution& c) {
   Sums& m = sums_;
-  if (sign > 0 && (m.width == 0 || c.col0 < m.col0 || c.row0 < m.row0 || c.col0 + c.width > m.col0 + m.width ||
-                   c.row0 + c.height > m.row0 + m.height)) {
-    // Grow to the union, with a margin so that exploring outwards does not reallocate at every submap.
-    constexpr std::int64_t kMargin = 64;
-    Sums grown;
-    const bool empty = m.width == 0;
-    grown.col0 = (empty ? c.col0 : std::min(m.col0, c.col0)) - kMargin;
-    grown.row0 = (empty ? c.row0 : std::min(m.row0, c.row0)) - kMargin;
-    const std::int64_t col1 = (empty ? c.col0 + c.width : std::max(m.col0 + m.width, c.col0 + c.width)) + kMargin;
-    const std::int64_t row1 = (empty ? c.row0 + c.height : std::max(m.row0 + m.height, c.row0 + c.height)) + kMargin;
-    grown.width = static_cast<int>(col1 - grown.col0);
-    grown.height = static_cast<int>(row1 - grown.row0);
-    grown.logodds.assign(static_cast<std::size_t>(grown.width) * grown.height, 0);
-    grown.count.assign(grown.logodds.size(), 0);
+  if (m.width > 0 && c.col0 >= m.col0 && c.row0 >= m.row0 && c.col0 + c.width <= m.col0 + m.width &&
+      c.row0 + c.height <= m.row0 + m.height) {
+    return;
+  }
+  // Grow to the union, with a margin so that exploring outwards does not reallocate at every submap.
+  std::int64_t col0 = c.col0, row0 = c.row0, col1 = c.col0 + c.width, row1 = c.row0 + c.height;
+  const auto cells = [&] { return static_cast<double>(col1 - col0) * static_cast<double>(row1 - row0); };
+  bool rebuild = false;
+  if (m.width > 0) {
+    col0 = std::min(col0, m.col0), row0 = std::min(row0, m.row0);
+    col1 = std::max(col1, m.col0 + m.width), row1 = std::max(row1, m.row0 + m.height);
+    if (cells() > static_cast<double>(kMaxRenderCells)) {
+      // The union with where the map was (submaps moved far, all together) is too large: only what is
+      // drawn now, and `c`, count (within the bound: SetKeyframePoses and AddSubmap check it).
+      rebuild = true;
+      col0 = c.col0, row0 = c.row0, col1 = c.col0 + c.width, row1 = c.row0 + c.height;
+      for (const auto& [id, e] : submaps_) {
+        if (!e.drawn || e.drawn->width <= 0 || e.drawn->height <= 0) continue;
+        const Contribution& d = *e.drawn;
+        col0 = std::min(col0, d.col0), row0 = std::min(row0, d.row0);
+        col1 = std::max(col1, d.col0 + d.width), row1 = std::max(row1, d.row0 + d.height);
+      }
+    }
+  }
+  constexpr std::int64_t kMargin = 64;
+  if ((static_cast<double>(col1 - col0) + 2 * kMargin) * (static_cast<double>(row1 - row0) + 2 * kMargin) <=
+      static_cast<double>(kMaxRenderCells)) {
+    col0 -= kMargin, row0 -= kMargin, col1 += kMargin, row1 += kMargin;
+  }
+  if (!(cells() <= static_cast<double>(kMaxRenderCells))) {
+    throw std::logic_error("GlobalMap: the drawn submaps span more than kMaxRenderCells (unchecked placement)");
+  }
+  Sums grown;
+  grown.col0 = col0, grown.row0 = row0;
+  grown.width = static_cast<int>(col1 - col0);
+  grown.height = static_cast<int>(row1 - row0);
+  grown.logodds.assign(static_cast<std::size_t>(grown.width) * grown.height, 0);
+  grown.count.assign(grown.logodds.size(), 0);
+  if (!rebuild) {
     for (int r = 0; r < m.height; ++r) {
       const std::size_t from = static_cast<std::size_t>(r) * m.width;
       const std::size_t to = static_cast<std::size_t>(m.row0 - grown.row0 + r) * grown.width + (m.col0 - grown.col0);
@@ -199,7 +273,18 @@ void GlobalMap::Apply(const Contribution& c, int sign) {
       std::copy_n(m.count.begin() + from, m.width, grown.count.begin() + to);
     }
     m = std::move(grown);
+    return;
   }
+  m = std::move(grown);
+  for (const auto& [id, e] : submaps_) {
+    if (e.drawn) Apply(*e.drawn, +1);
+  }
+}
+
+void GlobalMap::Apply(const Contribution& c, int sign) {
+  if (c.width <= 0 || c.height <= 0) return;
+  Sums& m = sums_;
+  if (sign > 0) MakeRoom(c);
   for (int r = 0; r < c.height; ++r) {
     const std::size_t to = static_cast<std::size_t>(c.row0 - m.row0 + r) * m.width + (c.col0 - m.col0);
     const std::int16_t* from = c.cells.data() + static_cast<std::size_t>(r) * c.width;
@@ -212,18 +297,36 @@ void GlobalMap::Apply(const Contribution& c, int sign) {
 }
 
 void GlobalMap::Redraw() {
+  // Everything out of date is taken out first, then drawn at its new place: the sums never need to hold
+  // old and new places at once (a whole map moved far would not fit).
+  const auto wanted = [](const Entry& e) { return e.pose && e.submap.grid.width > 0 && e.submap.grid.height > 0; };
   for (auto& [id, e] : submaps_) {
-    const bool wanted = e.pose && e.submap.grid.width > 0 && e.submap.grid.height > 0;
-    if (e.drawn && (e.stale || !wanted)) {
+    if (e.drawn && (e.stale || !wanted(e))) {
       Apply(*e.drawn, -1);
       e.drawn.reset();
     }
-    if (wanted && !e.drawn) {
-      e.drawn = Draw(e);
-      Apply(*e.drawn, +1);
+  }
+  for (auto& [id, e] : submaps_) {
+    if (wanted(e) && !e.drawn) {
+      Contribution c = Draw(e);
+      Apply(c, +1);  // before it counts as drawn: a rebuild of the sums applies the drawn ones
+      e.drawn = std::move(c);
     }
     e.stale = false;
   }
+}
+
+double GlobalMap::SpannedCells(const std::map<std::uint64_t, Entry>& submaps) const {
+  return Cells(PlacedBounds(submaps, [](const Entry& e) { return e.pose ? &*e.pose : nullptr; }),
+               options_.resolution_m);
+}
+
+void GlobalMap::CheckSpan(double cells, const std::string& what) {
+  if (cells <= static_cast<double>(kMaxRenderCells)) return;
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3g", cells);
+  throw std::invalid_argument(what + " would make the placed submaps span " + text + " cells, more than " +
+                              std::to_string(kMaxRenderCells) + " (1 km^2 at 5 cm)");
 }
 
 std::optional<GridData> GlobalMap::Render(bool force) {
@@ -231,14 +334,7 @@ std::optional<GridData> GlobalMap::Render(bool force) {
   dirty_ = false;
   Redraw();
   const double res = options_.resolution_m;
-  // Bounds of every placed submap's footprint.
-  Box all;
-  for (const auto& [id, e] : submaps_) {
-    if (!e.pose || e.submap.grid.width == 0) continue;
-    const Box b = Footprint(e.submap.grid, *e.pose);
-    all.x0 = std::min(all.x0, b.x0), all.y0 = std::min(all.y0, b.y0);
-    all.x1 = std::max(all.x1, b.x1), all.y1 = std::max(all.y1, b.y1);
-  }
+  const Box all = PlacedBounds(submaps_, [](const Entry& e) { return e.pose ? &*e.pose : nullptr; });
   GridData out;
   out.resolution_m = res;
   if (all.x0 > all.x1) {

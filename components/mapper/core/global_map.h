@@ -49,13 +49,15 @@ class GlobalMap {
  public:
   explicit GlobalMap(const MapperOptions& options);
 
-  // Adds or replaces a submap (by id).
+  // Adds or replaces a submap (by id). std::invalid_argument, nothing changed, when its keyframe's pose
+  // would put it where the placed submaps span more than kMaxRenderCells.
   void AddSubmap(SubmapIn s);
   // The keyframes' optimized poses (T_map_keyframe); true when any placed submap moved. With
   // `complete` (the whole pose graph), a keyframe known before and missing now was marginalized: it is
   // attached, rigidly, to the nearest of `anchors` (the graph's region anchors; all of `poses` when
   // none) and moves with it from then on (a completed region moves as a whole; the pose graph places its
-  // marginalized keyframes the same way).
+  // marginalized keyframes the same way). std::invalid_argument, nothing changed, when the poses would
+  // place the submaps over more than kMaxRenderCells (a pose graph gone wrong, or a hostile one).
   bool SetKeyframePoses(const std::map<std::uint64_t, Pose2>& poses, bool complete = false,
                         const std::set<std::uint64_t>& anchors = {});
 
@@ -72,6 +74,13 @@ class GlobalMap {
   void Snapshot(checkpoint::MapState* out) const;
   // Replaces the state. std::invalid_argument, nothing changed, when `s` is malformed.
   void Restore(const checkpoint::MapState& s);
+
+  // The most cells a render may span (as floor plans: 400 million, 1 km^2 at 5 cm). AddSubmap,
+  // SetKeyframePoses and Restore refuse what would make the placed submaps span more; the fused sums
+  // behind the render are kept within it too.
+  static constexpr std::uint64_t kMaxRenderCells = 400'000'000;
+  // Cells the fused sums hold now (for tests: bounded by kMaxRenderCells whatever the history of moves).
+  std::size_t sum_cells() const { return sums_.logodds.size(); }
 
  private:
   // A submap's log-odds resampled into global cells: the rectangle [col0, col0 + width) x [row0, row0 +
@@ -97,11 +106,18 @@ class GlobalMap {
   };
   Contribution Draw(const Entry& e) const;
   void Apply(const Contribution& c, int sign);
+  // Makes room in the sums for `c`: grows them to the union (with a margin), or, when the union with what
+  // they covered before would exceed kMaxRenderCells, rebuilds them around the drawn contributions and `c`.
+  void MakeRoom(const Contribution& c);
   void Redraw();  // brings the sums up to date with every entry
 
   Sums sums_;
   MapperOptions options_;
   std::map<std::uint64_t, Entry> submaps_;
+  // Cells of the union of the placed submaps' footprints (what Render allocates).
+  double SpannedCells(const std::map<std::uint64_t, Entry>& submaps) const;
+  // std::invalid_argument when `cells` is more than kMaxRenderCells; `what` says what would have done it.
+  static void CheckSpan(double cells, const std::string& what);
   std::map<std::uint64_t, Pose2> keyframes_;
   struct Attachment {
     std::uint64_t to = 0;

@@ -53,6 +53,9 @@ void GlobalMap::Restore(const checkpoint::MapState& s) {
       throw std::invalid_argument("submap " + std::to_string(m.submap_id()) + " twice");
     }
   }
+  // Far-apart placements would make the next render allocate their whole span (found by
+  // fuzz_checkpoint_state: 3 TB).
+  CheckSpan(SpannedCells(submaps), "the checkpoint");
   std::map<std::uint64_t, Pose2> keyframes;
   for (const auto& k : s.keyframes()) keyframes[k.id()] = GetPose(k.pose());
   std::map<std::uint64_t, Attachment> attached;

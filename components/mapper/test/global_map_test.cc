@@ -157,6 +157,60 @@ TEST(GlobalMap, IncrementalRendersEqualARenderFromScratch) {
   EXPECT_GT(occupied, 20);
 }
 
+// A pose graph gone wrong (or a hostile one) placing a submap 1,000 km from the others, or a submap
+// arriving for a keyframe out there: refused, nothing changed, instead of a render of the whole span
+// (a 4e17-cell allocation). A whole map moved 30 km at once is fine: only where it is now counts, also for
+// the fused sums behind the render.
+TEST(GlobalMap, RefusesPlacementsSpanningMoreThanTheRenderBound) {
+  GlobalMap map{MapperOptions{}};
+  map.AddSubmap(Wall(0, 1));
+  map.AddSubmap(Wall(1, 2));
+  ASSERT_TRUE(map.SetKeyframePoses({{1, Pose2{0, 0, 0}}, {2, Pose2{3, 0, 0}}}, true));
+  const auto before = map.Render();
+  ASSERT_TRUE(before.has_value());
+  try {
+    map.SetKeyframePoses({{1, Pose2{0, 0, 0}}, {2, Pose2{1e6, 1e6, 0}}}, true);
+    ADD_FAILURE() << "a submap 1,000 km away was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 400000000"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(map.SetKeyframePoses({{2, Pose2{0, std::nan(""), 0}}}), std::invalid_argument);
+  // Keyframe 1 missing from a complete graph attaches to the new keyframe 3 (where it was); 2 goes far:
+  // refused, the attachment with it (1 is not attached to 3 afterwards: it stays put below when 3 moves).
+  EXPECT_THROW(map.SetKeyframePoses({{2, Pose2{1e6, 1e6, 0}}, {3, Pose2{0, 0, 0}}}, true), std::invalid_argument);
+  EXPECT_FALSE(map.Render().has_value()) << "nothing changed";
+  EXPECT_EQ(map.Render(true)->data, before->data);
+  EXPECT_FALSE(map.SetKeyframePoses({{1, Pose2{0, 0, 0}}, {2, Pose2{3, 0, 0}}}, true)) << "poses kept";
+  // Now 1 is missing: it attaches to the nearest, 2 (3 m; 3 is 5 m away), and stays put (it would go
+  // to (0, 5) with 3 had the refused update attached it).
+  EXPECT_FALSE(map.SetKeyframePoses({{2, Pose2{3, 0, 0}}, {3, Pose2{0, 5, 0}}}, true)) << "keyframe 1 did not follow 3";
+
+  // A keyframe far out, then a submap for it.
+  EXPECT_FALSE(map.SetKeyframePoses({{9, Pose2{1e6, 1e6, 0}}}));
+  EXPECT_THROW(map.AddSubmap(Wall(5, 9)), std::invalid_argument);
+  EXPECT_EQ(map.submap_count(), 2u);
+  // Replacing a submap by one with its own (large but plausible) grid at home is fine.
+  SubmapIn big = Wall(1, 2);
+  big.grid.resolution_m = 1.0;  // 20 m x 20 m
+  EXPECT_NO_THROW(map.AddSubmap(big));
+
+  // The whole map translated 30 km diagonally, and back: each placement spans a few cells, the sums do too.
+  for (const double d : {3e4, 0.0, 3e4}) {
+    ASSERT_NO_THROW(map.SetKeyframePoses({{1, Pose2{d, d, 0}}, {2, Pose2{d + 3, d, 0}}}, true));
+    const auto g = map.Render();
+    ASSERT_TRUE(g.has_value());
+    EXPECT_LT(map.sum_cells(), 2'000'000u) << "at " << d;
+    GlobalMap scratch{MapperOptions{}};
+    scratch.SetKeyframePoses({{1, Pose2{d, d, 0}}, {2, Pose2{d + 3, d, 0}}});
+    scratch.AddSubmap(Wall(0, 1));
+    scratch.AddSubmap(big);
+    const auto want = scratch.Render();
+    EXPECT_EQ(g->origin_x, want->origin_x);
+    EXPECT_EQ(g->width, want->width);
+    EXPECT_EQ(g->data, want->data) << "at " << d;
+  }
+}
+
 TEST(GlobalMap, PlacesSubmapsAtTheirKeyframesAndRerendersWhatMoved) {
   GlobalMap map{MapperOptions{}};
   map.AddSubmap(Wall(0, 7));

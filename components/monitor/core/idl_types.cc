@@ -1,8 +1,12 @@
 #include "components/monitor/core/idl_types.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstring>
 #include <functional>
+#include <iterator>
+#include <limits>
+#include <random>
 #include <set>
 
 namespace ralc::monitor {
@@ -396,6 +400,123 @@ nlohmann::ordered_json IdlRegistry::Decode(const std::string& type, const unsign
     r.Fail("unknown type '" + name + "'");
   };
   return record(*root);
+}
+
+namespace {
+
+// Writes plain CDR, little-endian, aligned as Reader reads.
+class Writer {
+ public:
+  Writer() : out_{0, 1, 0, 0} {}
+  template <class T>
+  void Put(T v) {
+    while ((out_.size() - 4) % sizeof(T) != 0) out_.push_back('\0');
+    char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));  // the host is little-endian
+    out_.append(b, sizeof(T));
+  }
+  void Bytes(const std::string& b) { out_ += b; }
+  std::size_t size() const { return out_.size(); }
+  std::string Take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+}  // namespace
+
+std::string IdlRegistry::Garbage(const std::string& type, std::uint64_t seed, const GarbageOptions& options) const {
+  const IdlStruct* root = FindStruct(type);
+  if (root == nullptr) throw IdlError("unknown type '" + type + "' (not in the IDL files read)");
+  std::mt19937_64 rng(seed);
+  Writer w;
+  auto chance = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(rng) < p; };
+  auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+  auto floating = [&]() -> double {
+    if (chance(options.hostile_share)) {
+      const double edge[] = {0.0,
+                             -1.0,
+                             std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(),
+                             1e300,
+                             -1e300,
+                             std::numeric_limits<double>::denorm_min()};
+      return edge[pick(std::size(edge))];
+    }
+    return std::uniform_real_distribution<double>(-100, 100)(rng);
+  };
+  auto integer = [&](auto lo, auto hi) {
+    using T = decltype(lo);
+    if (chance(options.hostile_share)) {
+      const T edge[] = {T(0), lo, hi, T(1), static_cast<T>(-1)};
+      return edge[pick(std::size(edge))];
+    }
+    return static_cast<T>(std::uniform_int_distribution<long long>(0, 1000)(rng));
+  };
+  std::function<void(const std::string&)> one;
+  std::function<void(const IdlStruct&)> record = [&](const IdlStruct& s) {
+    for (const IdlField& f : s.fields) {
+      std::size_t count = 1;
+      for (const auto d : f.type.dims) count *= d;
+      for (std::size_t k = 0; k < count; ++k) {
+        if (!f.type.sequence) {
+          one(f.type.name);
+          continue;
+        }
+        std::uint32_t n = 0;
+        if (w.size() < options.max_bytes) {
+          n = chance(0.2) ? static_cast<std::uint32_t>(pick(2))
+                          : static_cast<std::uint32_t>(pick(options.max_sequence + 1));
+          if (f.type.bound != 0) n = std::min<std::uint32_t>(n, f.type.bound);
+        }
+        w.Put<std::uint32_t>(n);
+        for (std::uint32_t e = 0; e < n; ++e) one(f.type.name);
+      }
+    }
+  };
+  one = [&](const std::string& name) {
+    if (name == "boolean") return w.Put<std::uint8_t>(static_cast<std::uint8_t>(pick(2)));
+    if (name == "octet" || name == "uint8" || name == "char")
+      return w.Put<std::uint8_t>(static_cast<std::uint8_t>(pick(256)));
+    if (name == "int8") return w.Put<std::int8_t>(static_cast<std::int8_t>(pick(256)));
+    if (name == "int16" || name == "short")
+      return w.Put<std::int16_t>(integer(std::int16_t{-32768}, std::int16_t{32767}));
+    if (name == "uint16" || name == "unsigned short")
+      return w.Put<std::uint16_t>(integer(std::uint16_t{0}, std::uint16_t{65535}));
+    if (name == "int32" || name == "long") {
+      return w.Put<std::int32_t>(
+          integer(std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::max()));
+    }
+    if (name == "uint32" || name == "unsigned long")
+      return w.Put<std::uint32_t>(integer(std::uint32_t{0}, ~std::uint32_t{0}));
+    if (name == "int64" || name == "long long") {
+      return w.Put<std::int64_t>(
+          integer(std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max()));
+    }
+    if (name == "uint64" || name == "unsigned long long")
+      return w.Put<std::uint64_t>(integer(std::uint64_t{0}, ~std::uint64_t{0}));
+    if (name == "float") return w.Put<float>(static_cast<float>(floating()));
+    if (name == "double") return w.Put<double>(floating());
+    if (name == "string") {
+      std::string text(pick(40), '\0');
+      for (auto& c : text) c = static_cast<char>(1 + pick(255));  // any byte but NUL (not UTF-8, either)
+      w.Put<std::uint32_t>(static_cast<std::uint32_t>(text.size() + 1));
+      w.Bytes(text);
+      w.Bytes(std::string(1, '\0'));
+      return;
+    }
+    if (const IdlEnum* e = FindEnum(name)) {
+      // Mostly known values; now and then one past the last, or anything.
+      const std::uint32_t v = chance(0.8) ? static_cast<std::uint32_t>(pick(e->values.size()))
+                                          : (chance(0.5) ? static_cast<std::uint32_t>(e->values.size()) : ~0u);
+      return w.Put<std::uint32_t>(v);
+    }
+    if (const IdlStruct* st = FindStruct(name)) return record(*st);
+    throw IdlError("unknown type '" + name + "'");
+  };
+  record(*root);
+  return w.Take();
 }
 
 nlohmann::ordered_json SelectField(const nlohmann::ordered_json& json, const std::string& path) {

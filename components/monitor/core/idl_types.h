@@ -52,6 +52,13 @@ struct DecodeOptions {
   std::size_t max_sequence = 0;
 };
 
+// What Garbage() makes: hostile but well-formed payloads.
+struct GarbageOptions {
+  std::size_t max_sequence = 64;    // a sequence's random length is at most this (a few are 0 or 1) ...
+  std::size_t max_bytes = 1 << 20;  // ... and sequences stay empty once the payload has this many bytes
+  double hostile_share = 0.3;       // the share of numbers drawn from the edge cases (NaN, inf, limits)
+};
+
 class IdlRegistry {
  public:
   // Adds the definitions of one IDL file. IdlError("file:line: ...") on what it cannot read, including a
@@ -66,6 +73,13 @@ class IdlRegistry {
   // type is unknown, the header is not plain CDR, or the bytes end early.
   nlohmann::ordered_json Decode(const std::string& type, const unsigned char* data, std::size_t size,
                                 const DecodeOptions& options = {}) const;
+
+  // A payload of struct `type` (plain CDR, little-endian, encapsulation header included) that any reader
+  // of the type deserializes, filled with hostile values: numbers random or from the edge cases (0, -1,
+  // the type's limits, NaN, +-inf, 1e300), enums also past their last value, random sequence lengths,
+  // strings of random bytes. For tests that throw bad data at subscribers (bad_data_test). IdlError for
+  // an unknown type.
+  std::string Garbage(const std::string& type, std::uint64_t seed, const GarbageOptions& options = {}) const;
 
  private:
   std::map<std::string, IdlStruct> structs_;

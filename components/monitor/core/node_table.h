@@ -19,6 +19,8 @@ struct HeartbeatSample {
   std::string severity;  // ok, warn, error, fatal
   std::string message;
   double uptime_s = 0;
+  std::uint64_t rejected = 0;  // received samples refused as bad data (ComponentStatus.rejected_messages)
+  std::string last_rejected;
   std::int64_t received_ns = 0;  // the tool's steady clock
 };
 

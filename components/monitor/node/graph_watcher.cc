@@ -48,6 +48,7 @@ GraphWatcher::Endpoint Describe(const ProxyData& d, const std::string& guid, boo
 
 GraphWatcher::GraphWatcher(const std::string& tool_name, int domain, const std::string& profile_file) {
   dds::ParticipantOptions options{tool_name, domain, profile_file};
+  options.identity = "monitor";  // with DDS Security ($RALC_SECURITY_DIR): the read-only tools' role
   options.listener = this;
   participant_ = std::make_unique<dds::Participant>(options);
   std::lock_guard<std::mutex> lock(mutex_);

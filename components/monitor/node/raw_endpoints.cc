@@ -46,11 +46,30 @@ void* RawType::createData() { return new RawSample(); }
 void RawType::deleteData(void* data) { delete static_cast<RawSample*>(data); }
 bool RawType::getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) { return false; }
 
+namespace {
+
+// The topic for a raw endpoint. A participant holds one type support per type name: when a typed
+// endpoint registered the generated one first, raw bytes would be handed to the generated serializer
+// (memory corruption), so that is refused.
+fdds::Topic* AcquireRawTopic(dds::Participant& participant, const std::string& topic, const std::string& type) {
+  fdds::Topic* t = participant.AcquireTopic(topic, type, [type] { return new RawType(type); });
+  const fdds::TypeSupport support = participant.raw()->find_type(type);
+  if (dynamic_cast<RawType*>(support.get()) == nullptr) {
+    participant.ReleaseTopic(t);
+    throw std::logic_error("type " + type + " of '" + topic +
+                           "' is registered with its generated support in this participant: a raw endpoint needs "
+                           "a participant without typed endpoints of that type");
+  }
+  return t;
+}
+
+}  // namespace
+
 RawSubscription::RawSubscription(dds::Participant& participant, const RawSubscriptionOptions& options,
                                  Handler on_sample)
     : participant_(participant), on_sample_(std::move(on_sample)) {
   const std::string type = options.type;
-  topic_ = participant_.AcquireTopic(options.topic, type, [type] { return new RawType(type); });
+  topic_ = AcquireRawTopic(participant_, options.topic, type);
   fdds::DataReaderQos qos = participant_.subscriber()->get_default_datareader_qos();
   qos.reliability().kind = options.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   // Volatile matches writers of every durability; transient local gets a latched writer's samples.
@@ -81,6 +100,23 @@ int RawSubscription::matched() const {
   return status.current_count;
 }
 
+namespace {
+
+// Handles (GUIDs) whose participant is not `own`.
+int Elsewhere(const std::vector<fdds::InstanceHandle_t>& handles, const eprosima::fastrtps::rtps::GuidPrefix_t& own) {
+  int n = 0;
+  for (const auto& h : handles) n += eprosima::fastrtps::rtps::iHandle2GUID(h).guidPrefix == own ? 0 : 1;
+  return n;
+}
+
+}  // namespace
+
+int RawSubscription::matched_elsewhere() const {
+  std::vector<fdds::InstanceHandle_t> handles;
+  reader_->get_matched_publications(handles);
+  return Elsewhere(handles, participant_.raw()->guid().guidPrefix);
+}
+
 void RawSubscription::on_data_available(fdds::DataReader* reader) {
   RawSample sample;
   fdds::SampleInfo info;
@@ -94,6 +130,7 @@ void RawSubscription::on_data_available(fdds::DataReader* reader) {
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
             .count();
     t.source_ns = info.source_timestamp.to_ns();
+    t.own_participant = info.sample_identity.writer_guid().guidPrefix == participant_.raw()->guid().guidPrefix;
     on_sample_(sample.bytes, t);
   }
 }
@@ -101,7 +138,7 @@ void RawSubscription::on_data_available(fdds::DataReader* reader) {
 RawPublication::RawPublication(dds::Participant& participant, const RawPublicationOptions& options)
     : participant_(participant) {
   const std::string type = options.type;
-  topic_ = participant_.AcquireTopic(options.topic, type, [type] { return new RawType(type); });
+  topic_ = AcquireRawTopic(participant_, options.topic, type);
   fdds::DataWriterQos qos = participant_.publisher()->get_default_datawriter_qos();
   qos.reliability().kind = options.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind =
@@ -131,6 +168,12 @@ int RawPublication::matched() const {
   fdds::PublicationMatchedStatus status;
   writer_->get_publication_matched_status(status);
   return status.current_count;
+}
+
+int RawPublication::matched_elsewhere() const {
+  std::vector<fdds::InstanceHandle_t> handles;
+  writer_->get_matched_subscriptions(handles);
+  return Elsewhere(handles, participant_.raw()->guid().guidPrefix);
 }
 
 }  // namespace ralc::monitor

@@ -48,6 +48,7 @@ class RawSubscription : public eprosima::fastdds::dds::DataReaderListener {
     std::int64_t received_steady_ns = 0;  // this process's steady clock at reception
     std::int64_t received_wall_ns = 0;    // the system clock at reception (MCAP log time)
     std::int64_t source_ns = 0;           // the writer's source timestamp (MCAP publish time)
+    bool own_participant = false;         // written by a writer of this reader's own participant
   };
   // `on_sample(bytes, stamps)` runs on a Fast DDS thread.
   using Handler = std::function<void(const std::vector<unsigned char>&, const Stamps&)>;
@@ -57,6 +58,8 @@ class RawSubscription : public eprosima::fastdds::dds::DataReaderListener {
   RawSubscription& operator=(const RawSubscription&) = delete;
 
   int matched() const;
+  // Matched writers of other participants (not counting this participant's own).
+  int matched_elsewhere() const;
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
 
  private:
@@ -84,6 +87,8 @@ class RawPublication {
   // Publishes `bytes` as they are (they must start with a CDR encapsulation header).
   bool Write(const std::vector<unsigned char>& bytes);
   int matched() const;
+  // Matched readers of other participants (not counting this participant's own).
+  int matched_elsewhere() const;
 
  private:
   dds::Participant& participant_;

@@ -5,6 +5,9 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+
 #include "idl/ralc_idl_text.h"
 #include "idl/ralc_type_support.h"
 
@@ -130,6 +133,45 @@ TEST(IdlTypes, LongSequencesAreSummarisedOnRequestAndBadPayloadsRefused) {
   const std::size_t count_at = s.size() - 4;  // the empty data sequence's count ends the payload
   s[count_at] = s[count_at + 1] = s[count_at + 2] = 0xff;
   EXPECT_THROW(r.Decode("ralc_msgs::OccupancyGrid", s.data(), s.size()), IdlError);
+}
+
+template <class T>
+bool Deserializes(const std::string& bytes) {
+  typename ralc_msgs::TypeSupport<T>::PubSubType type;
+  SerializedPayload_t p(static_cast<std::uint32_t>(bytes.size()));
+  std::memcpy(p.data, bytes.data(), bytes.size());
+  p.length = static_cast<std::uint32_t>(bytes.size());
+  T out;
+  return type.deserialize(&p, &out);
+}
+
+TEST(IdlTypes, GarbageIsWellFormedForEveryTypeAndHostile) {
+  const IdlRegistry r = ProjectTypes();
+  // Our own reader takes every garbage payload of every type, whole.
+  for (const auto& name : r.StructNames()) {
+    for (std::uint64_t seed = 0; seed < 20; ++seed) {
+      const std::string g = r.Garbage(name, seed);
+      EXPECT_NO_THROW(r.Decode(name, reinterpret_cast<const unsigned char*>(g.data()), g.size()))
+          << name << " " << seed;
+    }
+  }
+  // Fast DDS's generated deserializers too (what a subscriber runs).
+  int nan = 0, bad_enum = 0;
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    EXPECT_TRUE(Deserializes<ralc_msgs::DepthScan>(r.Garbage("ralc_msgs::DepthScan", seed)));
+    EXPECT_TRUE(Deserializes<ralc_msgs::PoseGraph>(r.Garbage("ralc_msgs::PoseGraph", seed)));
+    EXPECT_TRUE(Deserializes<ralc_msgs::OccupancyGrid>(r.Garbage("ralc_msgs::OccupancyGrid", seed)));
+    EXPECT_TRUE(Deserializes<ralc_msgs::ComponentStatus>(r.Garbage("ralc_msgs::ComponentStatus", seed)));
+    const std::string g = r.Garbage("ralc_msgs::ExplorationGoal", seed);
+    EXPECT_TRUE(Deserializes<ralc_msgs::ExplorationGoal>(g));
+    const auto j = r.Decode("ralc_msgs::ExplorationGoal", reinterpret_cast<const unsigned char*>(g.data()), g.size());
+    nan += std::isnan(j["target"]["x"].get<double>()) ? 1 : 0;
+    bad_enum += j["source"].is_number() ? 1 : 0;
+  }
+  EXPECT_GT(nan, 0) << "the edge cases are drawn";
+  EXPECT_GT(bad_enum, 0) << "enums past their last value are drawn";
+  EXPECT_EQ(r.Garbage("ralc_msgs::Keyframe", 7), r.Garbage("ralc_msgs::Keyframe", 7)) << "seeded";
+  EXPECT_THROW(r.Garbage("ralc_msgs::Nope", 1), IdlError);
 }
 
 TEST(IdlTypes, ParseErrorsNameFileAndLine) {

@@ -3,6 +3,7 @@
 // the original would have.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -307,8 +308,16 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
   }
   BackendStats stats;
   ForEachStat(stats, [&s](const char* name, auto& v) {
+    using V = std::remove_reference_t<decltype(v)>;
     const auto it = s.stats().find(name);
-    if (it != s.stats().end()) v = static_cast<std::remove_reference_t<decltype(v)>>(it->second);
+    if (it == s.stats().end()) return;
+    const double x = it->second;
+    // A counter is a whole number a double holds exactly and its type holds (some are int: found by
+    // fuzz_checkpoint_state, 5.6e14 into an int); a time or a chi2 is finite.
+    const double most = std::min(9007199254740992.0, static_cast<double>(std::numeric_limits<V>::max()));
+    const bool ok = std::is_integral_v<V> ? (x >= 0 && x <= most && x == std::floor(x)) : std::isfinite(x);
+    if (!ok) throw std::invalid_argument(std::string("statistic ") + name + " out of range: " + std::to_string(x));
+    v = static_cast<V>(x);
   });
 
   graph_ = std::move(graph);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -444,6 +445,11 @@ TEST(BackendCheckpoint, AnInconsistentStateIsRefusedAndChangesNothing) {
          a->set_to(6);
        }},
       {"an order naming an unknown keyframe", [](auto& s) { s.add_order(42); }},
+      // Found by fuzz_checkpoint_state: cast to the counter's integer type (undefined behaviour).
+      {"a counter out of its type's range", [](auto& s) { (*s.mutable_stats())["keyframes"] = -5e303; }},
+      {"a counter that is not whole", [](auto& s) { (*s.mutable_stats())["optimizations"] = 2.5; }},
+      {"a time that is not finite",
+       [](auto& s) { (*s.mutable_stats())["total_optimization_s"] = std::numeric_limits<double>::infinity(); }},
   };
   Backend target{BackendOptions{}};
   for (std::uint64_t id : {10, 11}) {
