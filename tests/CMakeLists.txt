@@ -153,7 +153,18 @@ ralc_add_test(bench_explore_smoke_test
   DEPS ralc_test_support nlohmann_json::nlohmann_json
   LABELS multiprocess
   TIMEOUT 600
-  DOMAIN 65)
+  DOMAIN 65
+  DOMAIN_COUNT 1)
+
+# Fault injection, short: two_rooms R-ALC with vio, navigator and explorer SIGKILLed, restarted, rejoining
+# (issue #12; docs/faults.md). The long command is `ralc bench faults --runs 20`.
+ralc_add_test(fault_injection_test
+  SOURCES fault_injection_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess
+  TIMEOUT 1000
+  DOMAIN 66
+  DOMAIN_COUNT 2)
 
 ralc_add_test(ctl_test
   SOURCES ctl_test.cc

@@ -7,11 +7,13 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -63,7 +65,33 @@ struct ExploreFlags {
   bool view = false;              // also run `ralc view` (the live page) for the run
   bool ros2 = false;              // also run ralc_ros2_bridge (ROS 2 topics for RViz2 / Nav2)
   int view_port = 8765;
+  std::string restart = "on-failure";  // the stack's restart policy for every process but the simulator
+  std::vector<std::string> kills;      // NAME@SECONDS: SIGKILL that process at that sim time (docs/faults.md)
 };
+
+// A --kill: the process, and the sim time (exploration/state's elapsed_s) at which it is killed.
+struct Fault {
+  std::string name;
+  double at_s = 0;
+  // Filled in when it happened.
+  bool done = false;
+  int pid = 0;
+  double killed_at_s = -1;
+  std::uint32_t regions_completed_before = 0;
+};
+
+Fault ParseFault(const std::string& s) {
+  const auto at = s.rfind('@');
+  Fault f;
+  if (at == std::string::npos || at == 0) throw common::InputError("", "--kill", "'" + s + "': expected NAME@SECONDS");
+  f.name = s.substr(0, at);
+  char* end = nullptr;
+  f.at_s = std::strtod(s.c_str() + at + 1, &end);
+  if (end == s.c_str() + at + 1 || *end != '\0' || !(f.at_s >= 0) || f.at_s > 1e7) {
+    throw common::InputError("", "--kill", "'" + s + "': SECONDS must be a sim time >= 0");
+  }
+  return f;
+}
 
 // Where the component configs are: $RALC_CONFIG_DIR, the installed share/ralc/config, or the sources.
 std::string ConfigDir() {
@@ -112,6 +140,11 @@ std::string StackYaml(const ExploreFlags& f, const std::string& plan_arg, const 
     }
     y << "]\n";
     if (shutdown_on_exit) y << "    shutdown_on_exit: true\n";
+    // A component that dies is started again and joins the running stack (docs/faults.md); the simulator
+    // is the run's world and clock: a run without it is over.
+    if (component != "sim_bridge" && f.restart != "never") {
+      y << "    restart: {policy: " << f.restart << ", delay_s: 0.5, max_retries: 5}\n";
+    }
   };
   y << "# Written by `ralc explore`; run again with `ralc launch " << dir << "/stack.yaml`.\n";
   y << "name: explore\ndescription: " << f.method << " exploration of " << plan_arg << ", seed " << f.seed << "\n";
@@ -199,6 +232,10 @@ class Progress {
       }
     });
   }
+  std::optional<ralc_msgs::ExplorationState> Last() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_;
+  }
   ~Progress() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -248,6 +285,8 @@ int RunExplore(ExploreFlags flags) {
   launch::LaunchOptions options;
   std::string dir, plan_arg;
   sim::FloorPlan plan;
+  std::vector<Fault> faults;
+  launch::LaunchReport launch_report;
   try {
     if (!flags.resume.empty()) {
       // The run goes on in its directory, from its newest checkpoint that verifies: its method, its plan.
@@ -335,6 +374,18 @@ int RunExplore(ExploreFlags flags) {
       if (!s) throw common::InputError(dir + "/composed.yaml", "", "cannot write");
     }
     stack = launch::LoadStack(dir + (flags.composed ? "/composed.yaml" : "/stack.yaml"));
+    for (const auto& k : flags.kills) {
+      const Fault f = ParseFault(k);
+      if (flags.composed) throw common::InputError("", "--kill", "not with --composed (one process runs every node)");
+      if (f.name == "sim_bridge") throw common::InputError("", "--kill", "not the simulator: it is the run's world");
+      bool known = false;
+      for (const auto& p : stack.processes) known = known || p.name == f.name;
+      if (!known) {
+        throw common::InputError("", "--kill",
+                                 "'" + k + "': no process '" + f.name + "' in a " + flags.method + " run");
+      }
+      faults.push_back(f);
+    }
     if (flags.ros2) {
       // The ROS 2 bridge (docs/ros2.md) as one more, optional, process: an observer outside the lockstep,
       // so the run is the same with or without it.
@@ -401,8 +452,10 @@ int RunExplore(ExploreFlags flags) {
       dds::ParticipantOptions po{"explore", options.domain, options.profile};
       po.security_dir = options.security_dir;
       po.identity = "launch";
-      dds::Participant participant(po);
-      launch::DdsHeartbeatSource heartbeats(participant);
+      auto participant_owner = std::make_unique<dds::Participant>(po);
+      dds::Participant& participant = *participant_owner;
+      auto heartbeats_owner = std::make_unique<launch::DdsHeartbeatSource>(participant);
+      launch::DdsHeartbeatSource& heartbeats = *heartbeats_owner;
       // A second stack on the same domain would feed this one its sensors and goals. Best effort: no
       // other participant discovered within 2 s, go; else wait up to 5 s for their heartbeats (a
       // monitoring tool sends none). Under a loaded machine 1 s found nobody now and then.
@@ -424,11 +477,55 @@ int RunExplore(ExploreFlags flags) {
                                      ": their messages would mix with this exploration's; stop them or pass a "
                                      "free id");
       }
-      Progress progress(participant, plan.FreeArea_m2());
+      auto progress_owner = std::make_unique<Progress>(participant, plan.FreeArea_m2());
+      Progress& progress = *progress_owner;
       launch::Launcher launcher(stack, options, heartbeats, flags.verbose ? stdout : log);
       for (const auto& p : stack.processes) launcher.CommandFor(p);
       launcher.ValidateConfigs();
-      rc = launcher.Run(stop);
+      // The --kill faults: each process SIGKILLed (by its pid, as the kernel's OOM killer or a crash would
+      // end it) once the exploration's sim time passes its time.
+      std::atomic<bool> run_over{false};
+      std::thread killer;
+      if (!faults.empty()) {
+        killer = std::thread([&] {
+          while (!run_over) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            const auto state = progress.Last();
+            if (!state) continue;
+            for (auto& f : faults) {
+              if (f.done || state->elapsed_s() < f.at_s) continue;
+              int pid = 0;
+              for (const auto& [name, p] : heartbeats.Seen()) {
+                if (name == f.name && ::kill(p, 0) == 0) pid = p;
+              }
+              if (pid == 0) continue;  // not running now (being restarted): when it is
+              ::kill(pid, SIGKILL);
+              f.done = true;
+              f.pid = pid;
+              f.killed_at_s = state->elapsed_s();
+              f.regions_completed_before = state->completed_regions();
+              std::printf("[explore] fault: killed %s (pid %d) at sim %.1f s, %u regions completed\n", f.name.c_str(),
+                          pid, f.killed_at_s, f.regions_completed_before);
+              std::fflush(stdout);
+            }
+          }
+        });
+      }
+      try {
+        rc = launcher.Run(stop);
+      } catch (...) {
+        run_over = true;
+        if (killer.joinable()) killer.join();
+        throw;
+      }
+      run_over = true;
+      if (killer.joinable()) killer.join();
+      launch_report = launcher.report();
+      // The killed processes' shared-memory files go once this process's participant, which maps their
+      // ports too, is gone (as in `ralc launch`).
+      progress_owner.reset();
+      heartbeats_owner.reset();
+      participant_owner.reset();
       launcher.FinalCleanup();
     } catch (const common::InputError& e) {
       std::cerr << "ralc explore: error: " << e.what() << std::endl;
@@ -492,6 +589,27 @@ int RunExplore(ExploreFlags flags) {
     reason = "timeout: " + std::to_string(static_cast<int>(flags.timeout_s)) + " s of sim time (" + reason + ")";
   }
   metrics["reason"] = reason;
+  // Restarts (docs/faults.md): per process, and the --kill faults as they happened.
+  int restarts = 0;
+  nlohmann::json per_process = nlohmann::json::object();
+  for (const auto& p : launch_report.processes) {
+    restarts += p.restarts;
+    if (p.restarts > 0) per_process[p.name] = p.restarts;
+  }
+  metrics["restarts"] = restarts;
+  metrics["restarts_by_process"] = per_process;
+  if (!faults.empty()) {
+    nlohmann::json fj = nlohmann::json::array();
+    for (const auto& f : faults) {
+      fj.push_back({{"process", f.name},
+                    {"at_s", f.at_s},
+                    {"killed", f.done},
+                    {"killed_at_s", f.killed_at_s},
+                    {"pid", f.pid},
+                    {"regions_completed_before", f.regions_completed_before}});
+    }
+    metrics["faults"] = fj;
+  }
   metrics["method"] = flags.method;
   metrics["composed"] = flags.composed;
   metrics["plan"] = plan.name;
@@ -564,6 +682,14 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
   cmd->add_option("--view-port", flags->view_port, "Port of --view")
       ->capture_default_str()
       ->check(CLI::Range(1, 65535));
+  cmd->add_option("--restart", flags->restart,
+                  "Restart policy of every process but the simulator: a restarted component joins the running "
+                  "stack (docs/faults.md)")
+      ->check(CLI::IsMember({"never", "on-failure", "always"}))
+      ->capture_default_str();
+  cmd->add_option("--kill", flags->kills,
+                  "NAME@SECONDS: SIGKILL the process NAME once the exploration reaches SECONDS of sim time "
+                  "(repeatable; fault injection, docs/faults.md)");
   cmd->add_flag("--composed", flags->composed,
                 "Every component a node of one process (ralc_container) instead of a process of its own");
   cmd->callback([flags, &exit_code] { exit_code = RunExplore(*flags); });

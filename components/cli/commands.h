@@ -34,5 +34,6 @@ void AddBenchSimCommand(CLI::App& bench, int& exit_code);
 void AddBenchPgoCommand(CLI::App& bench, int& exit_code);
 void AddBenchMarginalizeCommand(CLI::App& bench, int& exit_code);
 void AddBenchExploreCommand(CLI::App& bench, int& exit_code);
+void AddBenchFaultsCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace ralc::cli

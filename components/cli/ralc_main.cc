@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   ralc::cli::AddBenchPgoCommand(*bench, exit_code);
   ralc::cli::AddBenchMarginalizeCommand(*bench, exit_code);
   ralc::cli::AddBenchExploreCommand(*bench, exit_code);
+  ralc::cli::AddBenchFaultsCommand(*bench, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

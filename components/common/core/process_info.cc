@@ -1,9 +1,8 @@
 #include "components/common/core/process_info.h"
 
-#include <cstdlib>
-
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 namespace ralc::common {
@@ -25,6 +24,14 @@ std::string ExecutablePath() {
 std::string ExecutableDir() {
   const std::string exe = ExecutablePath();
   return exe.empty() ? std::string() : std::filesystem::path(exe).parent_path().string();
+}
+
+int RestartCount() {
+  const char* r = std::getenv("RALC_RESTARTS");
+  if (r == nullptr || *r == '\0') return 0;
+  char* end = nullptr;
+  const long n = std::strtol(r, &end, 10);
+  return (*end != '\0' || n < 0 || n > 1000000) ? 0 : static_cast<int>(n);
 }
 
 }  // namespace ralc::common

@@ -147,14 +147,20 @@ class Publisher {
 
   // Sends one message. False when Fast DDS refused it (e.g. history full under KEEP_ALL for too long).
   bool Write(const T& message) {
-    const bool ok = writer_->write(const_cast<T*>(&message));
     if constexpr (detail::HasHeader<T>::value) {
-      if (ok && write_hook_) write_hook_(message.header().seq());
+      if (seq_offset_ != 0) {
+        T shifted = message;
+        shifted.header().seq(message.header().seq() + seq_offset_);
+        return WriteAsIs(shifted);
+      }
     }
-    return ok;
+    return WriteAsIs(message);
   }
 
   void SetWriteHook(SeqHook hook) { write_hook_ = std::move(hook); }
+  // Added to every Header.seq written: a restarted component's messages then number after its earlier
+  // run's, which receivers under lockstep still hold as the topic's watermark (docs/faults.md).
+  void SetSeqOffset(std::uint64_t offset) { seq_offset_ = offset; }
 
   int MatchedCount() const { return listener_.matched.Get(); }
   // Waits until at least `n` readers matched. False on timeout.
@@ -170,6 +176,14 @@ class Publisher {
   eprosima::fastdds::dds::DataWriter* raw() const { return writer_; }
 
  private:
+  bool WriteAsIs(const T& message) {
+    const bool ok = writer_->write(const_cast<T*>(&message));
+    if constexpr (detail::HasHeader<T>::value) {
+      if (ok && write_hook_) write_hook_(message.header().seq());
+    }
+    return ok;
+  }
+
   struct Listener : eprosima::fastdds::dds::DataWriterListener {
     void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
                                 const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
@@ -182,6 +196,7 @@ class Publisher {
   std::string name_;
   Listener listener_;
   SeqHook write_hook_;
+  std::uint64_t seq_offset_ = 0;
   eprosima::fastdds::dds::Topic* topic_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };

@@ -245,7 +245,12 @@ void NodeHost::Start(const std::function<std::unique_ptr<Node>(NodeContext&)>& m
   m.strand->Run([&m] { m.PublishStatus(); });
   m.timers->Add(
       1.0, [&m] { m.PublishStatus(); }, common::TimerClock::kWall);
-  m.logger->info("active (domain {}, profile {}, pid {})", m.flags.domain, m.profile, m.pid);
+  if (const int restarts = common::RestartCount(); restarts > 0) {
+    m.logger->info("active (domain {}, profile {}, pid {}), restart {}: joined the running stack", m.flags.domain,
+                   m.profile, m.pid, restarts);
+  } else {
+    m.logger->info("active (domain {}, profile {}, pid {})", m.flags.domain, m.profile, m.pid);
+  }
 }
 
 void NodeHost::Stop(const std::string& reason) {

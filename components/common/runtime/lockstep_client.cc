@@ -81,6 +81,8 @@ void LockstepClient::Start() {
   });
 }
 
+void LockstepClient::SetAckGate(std::function<bool()> ready) { ack_gate_ = std::move(ready); }
+
 void LockstepClient::OnClock(const ralc_msgs::SimClock& clock) {
   if (const std::string fault = dds::CheckMessage(clock); !fault.empty()) {
     if (health_ != nullptr) health_->Rejected(common::topics::kSimClock.name, fault);
@@ -151,6 +153,10 @@ void LockstepClient::TryAck() {
     for (auto& f : callbacks) f();
   }
   timers_.RunDueComponentTimers();
+  if (ack_gate_ && !ack_gate_()) {
+    pending_ = tick;  // delivered again from here when the simulator re-announces it
+    return;
+  }
   if (trace_ != nullptr) {
     std::fprintf(trace_, "%llu ack t=%lld", static_cast<unsigned long long>(tick.tick()),
                  static_cast<long long>(tick.sim_time_ns()));

@@ -62,6 +62,13 @@ class LockstepClient {
   // Acks start once the node exists: a tick seen before is held until then.
   void Start();
 
+  // While `ready` returns false (it runs on the strand) the tick is not acknowledged: the simulator, and
+  // so the whole run, waits. The tick's messages are delivered and its timers run; what arrives later is
+  // delivered as the simulator re-announces the tick (every 200 ms), and `ready` is asked again. A
+  // restarted component gets what it needs from the running stack this way before time moves on
+  // (docs/faults.md). Null: always ready.
+  void SetAckGate(std::function<bool()> ready);
+
   std::uint64_t acked_ticks() const { return acked_; }
 
  private:
@@ -85,6 +92,7 @@ class LockstepClient {
   std::set<std::pair<std::string, std::uint64_t>> given_up_;
   std::optional<std::uint64_t> last_acked_tick_;
   bool started_ = false;
+  std::function<bool()> ack_gate_;
   std::uint64_t acked_ = 0;
   std::map<std::pair<std::string, std::uint64_t>, std::vector<std::uint64_t>> digests_;
   std::FILE* trace_ = nullptr;

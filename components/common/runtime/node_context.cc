@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "components/common/core/process_info.h"
 #include "components/common/runtime/lockstep_client.h"
 
 namespace ralc::runtime {
@@ -120,7 +121,8 @@ NodeContext::NodeContext(std::string name, dds::Participant& participant, const 
       health_(health),
       logger_(std::move(logger)),
       request_stop_(std::move(request_stop)),
-      lockstep_(lockstep) {}
+      lockstep_(lockstep),
+      restarts_(common::RestartCount()) {}
 
 void NodeContext::Rejected(std::string_view topic, const std::string& reason) {
   const std::uint64_t total = health_.Rejected(topic, reason);

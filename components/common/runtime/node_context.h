@@ -84,6 +84,11 @@ class NodeContext {
               LockstepClient* lockstep = nullptr);
 
   const std::string& name() const { return name_; }
+  // How often the launcher had started this process before (common::RestartCount()): above 0, the
+  // component joins a stack that ran on without it (docs/faults.md). Its messages' Header.seq start at
+  // restarts() * kRestartSeqStride.
+  int restarts() const { return restarts_; }
+  static constexpr std::uint64_t kRestartSeqStride = std::uint64_t{1} << 40;
   dds::Participant& participant() { return participant_; }
   const common::Clock& clock() const { return clock_; }
   common::TimeNs Now() const { return clock_.Now(); }
@@ -92,6 +97,7 @@ class NodeContext {
   template <class T>
   std::unique_ptr<dds::Publisher<T>> Advertise(const common::topics::TopicInfo& topic) {
     auto pub = std::make_unique<dds::Publisher<T>>(participant_, topic);
+    if constexpr (dds::detail::HasHeader<T>::value) pub->SetSeqOffset(kRestartSeqStride * restarts_);
     if (lockstep_ != nullptr) {
       if constexpr (dds::detail::HasHeader<T>::value) LockstepAdvertised(lockstep_, std::string(topic.name));
       pub->SetWriteHook(PublishedHook(std::string(topic.name)));
@@ -172,6 +178,7 @@ class NodeContext {
   std::mutex rejected_mutex_;
   std::map<std::string, std::uint64_t, std::less<>> rejected_per_topic_;
   LockstepClient* lockstep_;
+  int restarts_ = 0;
 };
 
 // Base of every node: it owns its publishers, subscribers and timers and is destroyed after the strand is

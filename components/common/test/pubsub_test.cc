@@ -122,6 +122,27 @@ TEST(PubSub, NestedMessageArrivesIntactBetweenParticipants) {
   EXPECT_EQ(inbox.items[0].edges()[9].kind(), ralc_msgs::EDGE_LOOP_CLOSURE);
 }
 
+TEST(PubSub, ASeqOffsetShiftsEveryHeaderSeqWrittenAndReported) {
+  // A restarted component's messages number after its earlier run's (docs/faults.md).
+  Participant a(Options("a", 2)), b(Options("b", 2));
+  Inbox<ralc_msgs::PoseGraph> inbox;
+  Subscriber<ralc_msgs::PoseGraph> sub(b, common::topics::kPoseGraph,
+                                       [&](const ralc_msgs::PoseGraph& g) { inbox.Push(g); });
+  Publisher<ralc_msgs::PoseGraph> pub(a, common::topics::kPoseGraph);
+  std::vector<std::uint64_t> reported;
+  pub.SetWriteHook([&](std::uint64_t seq) { reported.push_back(seq); });
+  pub.SetSeqOffset(std::uint64_t{1} << 40);
+  ASSERT_TRUE(pub.WaitForMatched(1, 10s));
+  ASSERT_TRUE(sub.WaitForMatched(1, 10s));
+  auto sent = MakeGraph(3);
+  sent.header().seq(7);
+  ASSERT_TRUE(pub.Write(sent));
+  ASSERT_TRUE(inbox.WaitFor(1));
+  EXPECT_EQ(inbox.items[0].header().seq(), (std::uint64_t{1} << 40) + 7);
+  EXPECT_EQ(sent.header().seq(), 7u) << "the caller's message is left alone";
+  EXPECT_EQ(reported, std::vector<std::uint64_t>{(std::uint64_t{1} << 40) + 7});
+}
+
 TEST(PubSub, LatchedTopicReachesALateJoiner) {
   Participant a(Options("a", 1)), b(Options("b", 1));
   Publisher<ralc_msgs::OccupancyGrid> pub(a, common::topics::kGlobalMap);

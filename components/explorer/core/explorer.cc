@@ -132,6 +132,20 @@ void Explorer::RestoreProgress(const Progress& p, const std::string& why) {
   look_after_restore_ = state_.phase == Phase::kRecovering;
   Transition(Phase::kExploring, why);
 }
+void Explorer::TakeOver(const Progress& p) {
+  if (state_.phase == Phase::kWaiting) throw std::logic_error("explorer: the exploration has not started");
+  if (p.dock) dock_ = p.dock;
+  std::string why = "took over the running exploration";
+  if (options_.regions() && !p.completed_ids.empty()) {
+    completed_ids_ = p.completed_ids;
+    state_.completed_regions = static_cast<std::uint32_t>(p.completed_ids.size());
+    state_.region_tour_goals = p.region_tour_goals;
+    state_.region_tour_goals.resize(p.completed_ids.size(), 0);
+    why += " with " + std::to_string(p.completed_ids.size()) + " regions completed";
+  }
+  state_.message = why;
+}
+
 void Explorer::OnNavigation(const NavReport& r) {
   if (goal_ && r.goal_id == goal_->id) nav_ = r;
   if (operator_goal_ && r.goal_id == operator_goal_->id) operator_nav_ = r;

@@ -230,6 +230,11 @@ class Explorer {
   // same checkpoint, opens the next one). Any goal is dropped. std::logic_error for a method without
   // regions or before the exploration started.
   void RestoreProgress(const Progress& p, const std::string& why);
+  // A restarted explorer taking over a running exploration (docs/faults.md), once it started (map and
+  // pose, as at any start; std::logic_error before): `p.dock` is the dock (where the exploration began)
+  // and, with regions, the regions `p` names are completed (the region manager's: they are not explored
+  // again; their tour goals as `p` gives them). Its clock (elapsed_s) counts from its own start.
+  void TakeOver(const Progress& p);
   // The checkpointer's answer to restore request `id`: a failure ends the exploration (failed).
   void OnRestoreFailed(std::uint32_t id, const std::string& why);
 

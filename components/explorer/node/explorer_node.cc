@@ -1,5 +1,6 @@
 #include "components/explorer/node/explorer_node.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -107,8 +108,15 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
         topics::kPgsProposals, [this](const ralc_msgs::PlannerProposal& m) { explorer_.OnPgsProposal(FromMsg(m)); });
   }
   if (options_.explorer.regions()) {
-    regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(
-        topics::kRegions, [this](const ralc_msgs::RegionArray& m) { explorer_.SetActiveRegion(m.active_region_id()); });
+    regions_sub_ = ctx_.Subscribe<ralc_msgs::RegionArray>(topics::kRegions, [this](const ralc_msgs::RegionArray& m) {
+      explorer_.SetActiveRegion(m.active_region_id());
+      if (!taking_over_) return;
+      completed_by_manager_.clear();
+      for (const auto& r : m.regions()) {
+        if (r.phase() == ralc_msgs::REGION_COMPLETED) completed_by_manager_.push_back(r.id());
+      }
+      std::sort(completed_by_manager_.begin(), completed_by_manager_.end());  // ids grow with opening order
+    });
     // The explorer's section of a checkpoint: its progress (completed regions, dock) and counters.
     snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
         ctx_, "explorer",
@@ -209,8 +217,19 @@ ExplorerNode::ExplorerNode(runtime::NodeContext& ctx, const ExplorerNodeOptions&
       explorer_.SetPose(*p, m.header().stamp_ns());
     }
   });
-  graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph,
-                                                    [this](const ralc_msgs::PoseGraph& m) { pose_.OnPoseGraph(m); });
+  // A restarted explorer (docs/faults.md) takes over the running exploration from the latched pose graph
+  // (the dock: the map's first keyframe, where the exploration began) and regions (those completed).
+  taking_over_ = ctx_.restarts() > 0;
+  graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
+    pose_.OnPoseGraph(m);
+    if (!taking_over_ || m.nodes().empty()) return;
+    const ralc_msgs::PoseGraphNode* first = &m.nodes()[0];
+    for (const auto& n : m.nodes()) {
+      if (n.is_fixed() || n.id() < first->id()) first = &n;
+      if (n.is_fixed()) break;
+    }
+    origin_ = Pose2{first->T_map_base().x(), first->T_map_base().y(), first->T_map_base().yaw()};
+  });
   ctx_.AddTimer(options_.explorer.cycle_period_s, [this] { OnCycle(); });
 }
 
@@ -259,6 +278,7 @@ void ExplorerNode::OnCycle() {
     return;
   }
   const auto goal = explorer_.Cycle(ctx_.Now());
+  if (taking_over_ && s.phase != Phase::kWaiting) TakeOver();
   CarryOutRecovery();
   if (goal) PublishGoal(*goal);
   if (!s.message.empty()) {
@@ -270,6 +290,16 @@ void ExplorerNode::OnCycle() {
   last_phase_ = s.phase;
   last_region_ = s.active_region;
   PublishState();
+}
+
+void ExplorerNode::TakeOver() {
+  taking_over_ = false;
+  Progress p;
+  p.completed_ids = completed_by_manager_;
+  p.dock = origin_;
+  explorer_.TakeOver(p);
+  ctx_.log().warn("restart {}: {}; dock {}", ctx_.restarts(), explorer_.state().message,
+                  origin_ ? "at the map's first keyframe" : "where the robot is (no pose graph yet)");
 }
 
 void ExplorerNode::PublishGoal(const Goal& goal) {

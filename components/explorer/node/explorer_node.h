@@ -50,6 +50,11 @@ class ExplorerNode : public runtime::Node {
   grid::MapPose pose_;
   std::optional<Pose2> last_pose_;
   double distance_m_ = 0, explored_m2_ = 0;
+  // A restarted explorer (docs/faults.md): what it takes over once the exploration started (TakeOver).
+  void TakeOver();
+  bool taking_over_ = false;
+  std::optional<Pose2> origin_;                      // the pose graph's first (fixed) keyframe
+  std::vector<std::uint32_t> completed_by_manager_;  // the region manager's completed regions
   // [elapsed s, explored area m^2, distance m] every kTimelinePeriodS of exploration (the report's
   // timeline; `ralc bench explore` plots coverage over time from it).
   nlohmann::json timeline_ = nlohmann::json::array();

@@ -434,6 +434,48 @@ TEST(Explorer, RestoringProgressGoesBackToBetweenRegions) {
   EXPECT_THROW(alcv2.RestoreProgress(p, "no regions"), std::logic_error);
 }
 
+TEST(Explorer, ARestartedExplorerTakesOverTheManagersCompletedRegionsAndTheDock) {
+  // docs/faults.md: a restarted explorer starts where the robot is, then takes over what the region
+  // manager completed and the map's first keyframe as the dock; the region in progress goes on.
+  ExplorerOptions o = NoLookAround();
+  o.method = "ralc";
+  Explorer e(o);
+  EXPECT_THROW(e.TakeOver({}), std::logic_error) << "before the exploration started";
+  TimeNs t = 0;
+  auto cycle = [&] { return e.Cycle(t += kSecond); };
+  e.SetMapReceived(0);
+  e.SetPose(Pose2{3, 1, 0}, 0);
+  e.SetActiveRegion(3);
+  cycle();
+  ASSERT_EQ(e.state().phase, Phase::kExploring);
+  EXPECT_EQ(e.dock()->x, 3) << "where it started";
+  Progress p;
+  p.completed_ids = {1, 2};
+  p.dock = Pose2{0, 0, 0};
+  e.TakeOver(p);
+  EXPECT_EQ(e.state().completed_regions, 2u);
+  EXPECT_EQ(e.state().region_tour_goals, (std::vector<std::uint32_t>{0, 0}));
+  EXPECT_EQ(e.dock()->x, 0);
+  EXPECT_EQ(e.progress().completed_ids, (std::vector<std::uint32_t>{1, 2}));
+  EXPECT_NE(e.state().message.find("2 regions completed"), std::string::npos) << e.state().message;
+  // Region 3, the manager's, is explored on; a completed one is not taken again.
+  e.OnProposal(InRegion(Target(e.state().cycle, 4, 1), 3));
+  const auto g = cycle();
+  ASSERT_TRUE(g);
+  EXPECT_EQ(e.state().active_region, 3u);
+  EXPECT_EQ(g->target.x, 4);
+  // Without regions only the dock is taken over.
+  ExplorerOptions a = NoLookAround();
+  a.method = "alcv2";
+  Explorer alcv2(a);
+  alcv2.SetMapReceived(0);
+  alcv2.SetPose(Pose2{3, 1, 0}, 0);
+  alcv2.Cycle(kSecond);
+  alcv2.TakeOver(p);
+  EXPECT_EQ(alcv2.state().completed_regions, 0u);
+  EXPECT_EQ(alcv2.dock()->x, 0);
+}
+
 // Region 1 of a ralc exploration: opened, no frontier in it, a PGS tour with no vertex, completed.
 void CompleteRegion1(Explorer& e, const std::function<std::optional<Goal>()>& cycle) {
   e.SetActiveRegion(1);

@@ -125,7 +125,10 @@ void Launcher::FinalCleanup() {
 }
 
 void Launcher::Start(Proc& p, TimeNs now) {
-  const SpawnSpec cmd = CommandFor(p.spec);
+  SpawnSpec cmd = CommandFor(p.spec);
+  // How many times this process was started before: a restarted component rejoins a running stack
+  // (docs/faults.md) instead of starting one.
+  cmd.env["RALC_RESTARTS"] = std::to_string(p.report.restarts);
   p.started_ns = now;
   try {
     p.child = std::make_unique<ChildProcess>(cmd);

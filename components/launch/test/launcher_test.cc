@@ -103,8 +103,8 @@ TEST(Launcher, RestartsAFailingProcessAndCountsRestarts) {
   ralc::testing::TempDir dir;
   // Fails twice, then succeeds: the counter file survives restarts.
   const std::string counter = dir.path() + "/n";
-  auto p = Shell("flaky",
-                 "n=$(cat " + counter + " 2>/dev/null || echo 0); n=$((n+1)); echo $n > " + counter + "; [ $n -ge 3 ]");
+  auto p = Shell("flaky", "n=$(cat " + counter + " 2>/dev/null || echo 0); n=$((n+1)); echo $n > " + counter +
+                              "; echo \"restarts before: $RALC_RESTARTS\"; [ $n -ge 3 ]");
   p.restart.policy = "on-failure";
   p.restart.delay_s = 0.05;
   p.restart.max_retries = 5;
@@ -113,6 +113,10 @@ TEST(Launcher, RestartsAFailingProcessAndCountsRestarts) {
   EXPECT_EQ(o.report.processes[0].starts, 3);
   EXPECT_EQ(o.report.processes[0].restarts, 2);
   EXPECT_NE(o.output.find("(restart 2 of 5)"), std::string::npos) << o.output;
+  // Each start is told how many came before it (a restarted component joins the running stack).
+  for (const char* line : {"[flaky] restarts before: 0", "[flaky] restarts before: 1", "[flaky] restarts before: 2"}) {
+    EXPECT_NE(o.output.find(line), std::string::npos) << line << "\n" << o.output;
+  }
 }
 
 TEST(Launcher, RequiredProcessFailingForGoodFailsTheLaunchAndStopsTheOthers) {

@@ -1,5 +1,6 @@
 #include "components/sensing/node/sensing_node.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -23,8 +24,22 @@ const common::config::Schema<SensingNodeOptions>& SensingNodeOptions::Schema() {
   return schema;
 }
 
+namespace {
+
+// A restarted sensing (docs/faults.md) numbers its submaps out of the earlier runs' way: the mapper
+// replaces a submap whose id it has.
+SensingOptions ForRestart(SensingOptions o, int restarts) {
+  if (restarts > 0) o.first_submap_id = std::max<std::int64_t>(o.first_submap_id, std::int64_t{restarts} << 32);
+  return o;
+}
+
+}  // namespace
+
 SensingNode::SensingNode(runtime::NodeContext& ctx, const SensingNodeOptions& options)
-    : ctx_(ctx), options_(options), builder_(options.submaps) {
+    : ctx_(ctx), options_(options), builder_(ForRestart(options.submaps, ctx.restarts())) {
+  if (ctx_.restarts() > 0) {
+    ctx_.log().info("restart {}: submaps from id {}", ctx_.restarts(), std::int64_t{ctx_.restarts()} << 32);
+  }
   submap_pub_ = ctx_.Advertise<ralc_msgs::Submap>(topics::kSubmap);
   odom_sub_ = ctx_.Subscribe<ralc_msgs::Odometry>(topics::kOdometry, [this](const ralc_msgs::Odometry& m) {
     const auto& p = m.pose().pose();

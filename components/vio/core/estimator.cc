@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace ralc::vio {
 
@@ -397,8 +398,12 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
     kf.covariance = H * P_ * H.transpose();
     kf.covariance = 0.5 * (kf.covariance + kf.covariance.transpose());
     kf.covariance.diagonal().array() += 1e-12;
+    kf.covariance += resume_covariance_;
+    resume_covariance_.setZero();
+    kf.from_id = previous_keyframe_id_;
   }
   kf.id = next_keyframe_id_++;
+  previous_keyframe_id_ = kf.id;
   kf.stamp_ns = frame.stamp_ns;
   kf.T_odom_base = StatePose(kP);
   kf.features = frame.features;
@@ -430,6 +435,19 @@ void VioEstimator::RestartAtKeyframe(const KeyframeData& kf) {
   P_.diagonal().setConstant(1e-12);
   P_(kB, kB) = bias_var;
   x_.segment<3>(kC) = x_.segment<3>(kP);
+}
+
+void VioEstimator::Resume(const Pose2& T_odom_base, std::uint64_t previous_id, const Eigen::Matrix3d& unknown) {
+  if (have_wheels_ || have_keyframe_ || stats_.frames > 0) {
+    throw std::logic_error("VioEstimator::Resume after the first sample");
+  }
+  // The earlier run's keyframe stands in as this one's: the pose and both clones at it, exactly known
+  // relative to it (as after any keyframe, RestartAtKeyframe), with no feature frame to match against.
+  for (const int i : {kP, kC, kK}) SetStatePose(i, T_odom_base);
+  keyframe_abs_pose_ = T_odom_base;
+  have_keyframe_ = true;
+  previous_keyframe_id_ = previous_id;
+  resume_covariance_ = 0.5 * (unknown + unknown.transpose());
 }
 
 std::vector<KeyframeData> VioEstimator::TakeKeyframes() {

@@ -114,6 +114,7 @@ struct KeyframeData {
   TimeNs stamp_ns = 0;
   pose_graph::Pose2 T_odom_base;
   bool has_edge = false;                                 // false for the first keyframe
+  std::uint64_t from_id = 0;                             // the previous keyframe (with has_edge)
   pose_graph::Pose2 delta;                               // this keyframe in the frame of the previous one
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of delta, over (x, y, theta)
   std::vector<Feature> features;
@@ -144,6 +145,12 @@ class VioEstimator {
   // Propagates to the sample's stamp, applying the feature frames due by then; nullopt for the first
   // sample (it only sets the encoders' reference) and for stale ones.
   std::optional<OdometryEstimate> AddWheels(const WheelSample& sample);
+
+  // Goes on from an earlier run's keyframe `previous_id` at `T_odom_base` (a restarted vio, with the
+  // pose graph's newest keyframe; docs/faults.md): the odometry continues in that odom frame, and the
+  // first keyframe is chained to `previous_id`, its edge's covariance widened by `unknown` (the motion
+  // between that keyframe and the restart, which nobody measured). Before any sample.
+  void Resume(const pose_graph::Pose2& T_odom_base, std::uint64_t previous_id, const Eigen::Matrix3d& unknown);
 
   std::vector<KeyframeData> TakeKeyframes();
   OdometryEstimate Current() const;
@@ -198,6 +205,8 @@ class VioEstimator {
   pose_graph::Pose2 keyframe_abs_pose_;                         // the last keyframe in the odom frame
   Eigen::Matrix3d keyframe_abs_cov_ = Eigen::Matrix3d::Zero();  // its accumulated uncertainty
   std::uint64_t next_keyframe_id_ = 0;
+  std::uint64_t previous_keyframe_id_ = 0;                       // the edge's other end of the next keyframe
+  Eigen::Matrix3d resume_covariance_ = Eigen::Matrix3d::Zero();  // added to the first edge after Resume
   std::vector<KeyframeData> keyframes_;
 };
 

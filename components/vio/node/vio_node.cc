@@ -1,11 +1,14 @@
 #include "components/vio/node/vio_node.h"
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "components/common/core/errors.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/sensor_conversion.h"
+#include "components/common/runtime/lockstep_client.h"
 
 namespace ralc::vio {
 
@@ -43,10 +46,39 @@ void ToRowMajor(const Eigen::Matrix3d& m, Array& out) {
 
 VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
     : ctx_(ctx), options_(options), vio_(options.estimator), sequencer_(common::SecondsToNs(options.max_input_wait_s)) {
+  // A restarted vio goes on from the pose graph's newest keyframe (docs/faults.md) and appends to the
+  // earlier run's odometry file.
+  rejoining_ = ctx_.restarts() > 0 && !options_.ground_truth;
   if (!options_.odometry_csv.empty()) {
-    csv_ = std::fopen(options_.odometry_csv.c_str(), "w");
+    csv_ = std::fopen(options_.odometry_csv.c_str(), rejoining_ ? "a" : "w");
     if (csv_ == nullptr) throw common::InputError("", "odometry_csv", "cannot write " + options_.odometry_csv);
-    std::fprintf(csv_, "stamp_ns,x,y,yaw,var_x,var_y,var_yaw,gyro_bias\n");
+    if (!rejoining_) std::fprintf(csv_, "stamp_ns,x,y,yaw,var_x,var_y,var_yaw,gyro_bias\n");
+  }
+  if (rejoining_) {
+    ctx_.log().info("restart {}: waiting for the pose graph's newest keyframe to go on from", ctx_.restarts());
+    // A late joiner gets the latched topic's last few graphs at once, oldest first: the newest is kept and
+    // taken at the next sensor sample.
+    graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
+      if (!rejoining_ || m.nodes().empty()) return;
+      if (!rejoin_graph_ || m.header().stamp_ns() >= rejoin_graph_->header().stamp_ns()) rejoin_graph_ = m;
+    });
+    // Under lockstep the run waits for it (at most kRejoinWallWaitS of wall time): the robot stands where
+    // it was when the earlier run died.
+    if (ctx_.lockstep() != nullptr) {
+      ctx_.lockstep()->SetAckGate([this] {
+        if (!rejoining_) return true;
+        if (rejoin_graph_) {
+          Rejoin(&*rejoin_graph_);
+          rejoin_graph_.reset();
+          return true;
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (!rejoin_wall_start_) rejoin_wall_start_ = now;
+        if (std::chrono::duration<double>(now - *rejoin_wall_start_).count() < kRejoinWallWaitS) return false;
+        Rejoin(nullptr);
+        return true;
+      });
+    }
   }
   odom_pub_ = ctx_.Advertise<ralc_msgs::Odometry>(topics::kOdometry);
   keyframe_pub_ = ctx_.Advertise<ralc_msgs::Keyframe>(topics::kKeyframe);
@@ -58,11 +90,13 @@ VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
         });
   }
   imu_sub_ = ctx_.Subscribe<ralc_msgs::Imu>(topics::kImu, [this](const ralc_msgs::Imu& m) {
+    if (Rejoining(m.header().stamp_ns())) return;
     if (!std::isfinite(m.angular_velocity()[2])) return;
     sequencer_.Add(GyroSample{m.header().stamp_ns(), m.angular_velocity()[2]});
     Release();
   });
   wheel_sub_ = ctx_.Subscribe<ralc_msgs::WheelTicks>(topics::kWheel, [this](const ralc_msgs::WheelTicks& m) {
+    if (Rejoining(m.header().stamp_ns())) return;
     sequencer_.Add(WheelSample{m.header().stamp_ns(), m.left_ticks(), m.right_ticks(), m.ticks_per_revolution()});
     Release();
   });
@@ -76,6 +110,7 @@ VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
     while (depth_rows_.size() > kDepthRowsKept) depth_rows_.pop_front();
   });
   features_sub_ = ctx_.Subscribe<ralc_msgs::FeatureFrame>(topics::kFeatures, [this](const ralc_msgs::FeatureFrame& m) {
+    if (Rejoining(m.header().stamp_ns())) return;
     FeatureFrame f;
     f.stamp_ns = m.header().stamp_ns();
     for (const DepthRow& row : depth_rows_) {
@@ -103,6 +138,56 @@ VioNode::~VioNode() {
       s.wheel_samples, s.frames, s.vo_updates, s.vo_keyframe_updates, s.vo_too_few_matches, s.vo_gated, s.scan_updates,
       s.scan_failed, s.scan_gated, s.zero_velocity_updates, s.intervals_without_gyro, s.stale_inputs, s.keyframes);
   if (csv_ != nullptr) std::fclose(csv_);
+}
+
+bool VioNode::Rejoining(common::TimeNs stamp) {
+  // (The pose graph subscription stays: deleting a reader from a callback on the strand would wait for
+  // the strand; its messages are ignored once rejoined.)
+  if (!rejoining_) return false;
+  if (rejoin_graph_) {
+    Rejoin(&*rejoin_graph_);
+    rejoin_graph_.reset();
+    return false;
+  }
+  if (rejoin_first_stamp_ < 0) rejoin_first_stamp_ = stamp;
+  if (stamp - rejoin_first_stamp_ > common::SecondsToNs(kRejoinWaitS)) Rejoin(nullptr);
+  return rejoining_;
+}
+
+void VioNode::Rejoin(const ralc_msgs::PoseGraph* graph) {
+  rejoining_ = false;
+  VioOptions o = options_.estimator;
+  const ralc_msgs::PoseGraphNode* newest = nullptr;
+  std::uint64_t max_id = 0;
+  if (graph != nullptr) {
+    for (const auto& n : graph->nodes()) {
+      max_id = std::max<std::uint64_t>(max_id, n.id());
+      if (n.id() == graph->T_map_odom_keyframe_id()) newest = &n;
+    }
+  }
+  if (newest == nullptr) {
+    // Nothing to go on from (no keyframe yet, or no graph within kRejoinWaitS): a new piece of the graph,
+    // its ids out of every earlier run's way.
+    o.first_keyframe_id = std::max<std::int64_t>(o.first_keyframe_id, std::int64_t{ctx_.restarts()} << 32);
+    vio_ = VioEstimator(o);
+    ctx_.log().warn("restart {}: no pose graph keyframe to go on from; odometry starts at the origin, keyframes at {}",
+                    ctx_.restarts(), o.first_keyframe_id);
+    return;
+  }
+  // The newest keyframe in the odom frame of the earlier run: T_odom_base = T_map_odom^-1 * T_map_base.
+  const auto& mo = graph->T_map_odom();
+  const auto& mb = newest->T_map_base();
+  const pose_graph::Pose2 T_odom_base =
+      pose_graph::Pose2{mo.x(), mo.y(), mo.yaw()}.Inverse() * pose_graph::Pose2{mb.x(), mb.y(), mb.yaw()};
+  o.first_keyframe_id = std::max<std::int64_t>(o.first_keyframe_id, static_cast<std::int64_t>(max_id + kRejoinIdGap));
+  vio_ = VioEstimator(o);
+  // What the robot moved after that keyframe, before the earlier run ended, is unknown: at most about a
+  // keyframe's spacing (under lockstep nothing moves while no vio runs).
+  const double d = o.keyframe_distance_m, a = o.keyframe_angle_rad;
+  vio_.Resume(T_odom_base, newest->id(), Eigen::Vector3d(d * d, d * d, a * a).asDiagonal());
+  ctx_.log().info(
+      "restart {}: going on from keyframe {} at ({:.2f}, {:.2f}, {:.2f}) in the odom frame; keyframes from {}",
+      ctx_.restarts(), newest->id(), T_odom_base.x, T_odom_base.y, T_odom_base.theta, o.first_keyframe_id);
 }
 
 void VioNode::Release() {
@@ -183,7 +268,7 @@ void VioNode::PublishKeyframe(const KeyframeData& k) {
   ToPose(k.T_odom_base, m.T_odom_base());
   m.has_odometry_edge(k.has_edge);
   if (k.has_edge) {
-    m.odometry_edge().from_id(k.id - 1);
+    m.odometry_edge().from_id(k.from_id);
     m.odometry_edge().to_id(k.id);
     ToPose(k.delta, m.odometry_edge().delta());
     // In the error's frame, as g2o's EDGE_SE2 and the pose graph's factors.

@@ -4,6 +4,7 @@
 // sample) and slam/keyframe out. The inputs are put back into time order (InputSequencer) before the
 // estimator sees them, so a lockstep run gives the same odometry whatever the delivery order.
 
+#include <chrono>
 #include <cstdio>
 #include <deque>
 #include <map>
@@ -41,6 +42,12 @@ class VioNode : public runtime::Node {
   // Ground-truth mode: what waits for the ground truth at its stamp.
   void FlushGroundTruthPending();
   std::optional<pose_graph::Pose2> TruthAt(common::TimeNs t) const;
+  // A restarted vio (docs/faults.md): true while it drops the sensors' samples, waiting (at most
+  // kRejoinWaitS of their time; under lockstep the run waits, kRejoinWallWaitS) for the pose graph's
+  // newest keyframe to go on from.
+  bool Rejoining(common::TimeNs stamp);
+  // Goes on from the graph's newest keyframe, or (null: none came) starts a new piece of the graph.
+  void Rejoin(const ralc_msgs::PoseGraph* graph);
 
   runtime::NodeContext& ctx_;
   VioNodeOptions options_;
@@ -62,6 +69,17 @@ class VioNode : public runtime::Node {
   std::optional<pose_graph::Pose2> last_keyframe_truth_;
   std::deque<OdometryEstimate> pending_odometry_;
   std::deque<KeyframeData> pending_keyframes_;
+
+  static constexpr double kRejoinWaitS = 2.0;      // of the sensors' time, running free
+  static constexpr double kRejoinWallWaitS = 5.0;  // of wall time, holding the lockstep
+  std::optional<std::chrono::steady_clock::time_point> rejoin_wall_start_;
+  // Keyframe ids of a restarted vio start this far past the newest the pose graph published: keyframes
+  // the earlier run published after that graph keep theirs.
+  static constexpr std::uint64_t kRejoinIdGap = 1000;
+  bool rejoining_ = false;
+  common::TimeNs rejoin_first_stamp_ = -1;
+  std::optional<ralc_msgs::PoseGraph> rejoin_graph_;  // the newest received while rejoining
+  std::unique_ptr<dds::Subscriber<ralc_msgs::PoseGraph>> graph_sub_;
 };
 
 }  // namespace ralc::vio

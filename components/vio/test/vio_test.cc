@@ -160,6 +160,51 @@ TEST(VioEstimator, DeadReckonsAStraightLineAndLearnsTheBiasAtRest) {
   EXPECT_GT(vio.stats().zero_velocity_updates, 490u);
 }
 
+TEST(VioEstimator, ResumedItGoesOnInTheEarlierOdomFrameAndChainsToItsKeyframe) {
+  // A restarted vio (docs/faults.md): odometry from the pose graph's newest keyframe (41, at `at`), its
+  // first keyframe chained to 41 with the unknown motion added to the edge's covariance, later ones as usual.
+  VioOptions o;
+  o.first_keyframe_id = 1041;
+  VioEstimator vio(o);
+  const Pose2 at{2.0, -1.0, M_PI / 2};
+  const Eigen::Matrix3d unknown = Eigen::Vector3d(0.09, 0.09, 0.12).asDiagonal();
+  vio.Resume(at, 41, unknown);
+  const std::uint32_t tpr = 4096;
+  const double per_tick = 2 * M_PI * o.wheel_radius_m / tpr;
+  std::int64_t ticks = 0;
+  std::vector<KeyframeData> keyframes;
+  for (int k = 0; k <= 150; ++k) {  // 1.5 m straight at 0.5 m/s, a camera frame every 100 ms
+    const common::TimeNs t = k * 20'000'000LL;
+    vio.AddGyro({t, 0.0});
+    vio.AddGyro({t + 10'000'000LL, 0.0});
+    if (k % 5 == 0) vio.AddFeatures(FeatureFrame{t, {}, {}});
+    ticks += static_cast<std::int64_t>(std::llround(0.5 * 0.02 / per_tick));
+    vio.AddWheels({t, ticks, ticks, tpr});
+    for (auto& kf : vio.TakeKeyframes()) keyframes.push_back(std::move(kf));
+  }
+  const OdometryEstimate e = vio.Current();
+  const Pose2 expected = at * Pose2{1.5, 0.0, 0.0};
+  EXPECT_NEAR(e.pose.x, expected.x, 0.02);
+  EXPECT_NEAR(e.pose.y, expected.y, 0.02);
+  EXPECT_NEAR(e.pose.theta, at.theta, 0.01);
+  ASSERT_GE(keyframes.size(), 3u);
+  const KeyframeData& first = keyframes[0];
+  EXPECT_EQ(first.id, 1041u);
+  EXPECT_TRUE(first.has_edge);
+  EXPECT_EQ(first.from_id, 41u);
+  // At the first camera frame (every 5 cm here) past keyframe_distance_m from the resumed pose.
+  EXPECT_GE(first.delta.x, o.keyframe_distance_m);
+  EXPECT_LE(first.delta.x, o.keyframe_distance_m + 0.06);
+  EXPECT_NEAR(first.T_odom_base.x, (at * first.delta).x, 1e-9);
+  for (int i = 0; i < 3; ++i) EXPECT_GE(first.covariance(i, i), unknown(i, i)) << i;
+  EXPECT_EQ(keyframes[1].from_id, 1041u);
+  EXPECT_EQ(keyframes[1].id, 1042u);
+  EXPECT_LT(keyframes[1].covariance(0, 0), 0.01) << "the unknown motion is added to the first edge only";
+  VioEstimator started(o);
+  started.AddWheels({0, 0, 0, tpr});
+  EXPECT_THROW(started.Resume(at, 41, unknown), std::logic_error);
+}
+
 TEST(InputSequencer, ReleasesInStampOrderOnceEveryLiveStreamCaughtUp) {
   VioEstimator vio{VioOptions{}};
   InputSequencer seq(200'000'000);
