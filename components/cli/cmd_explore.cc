@@ -65,8 +65,10 @@ struct ExploreFlags {
   bool view = false;              // also run `ralc view` (the live page) for the run
   bool ros2 = false;              // also run ralc_ros2_bridge (ROS 2 topics for RViz2 / Nav2)
   int view_port = 8765;
-  std::string restart = "on-failure";  // the stack's restart policy for every process but the simulator
-  std::vector<std::string> kills;      // NAME@SECONDS: SIGKILL that process at that sim time (docs/faults.md)
+  // The stack's restart policy for every process but the simulator: a crash or a kill, not an exit of the
+  // process's own (the explorer ends a failed exploration with exit code 1).
+  std::string restart = "on-abnormal";
+  std::vector<std::string> kills;  // NAME@SECONDS: SIGKILL that process at that sim time (docs/faults.md)
 };
 
 // A --kill: the process, and the sim time (exploration/state's elapsed_s) at which it is killed.
@@ -683,9 +685,9 @@ void AddExploreCommand(CLI::App& parent, int& exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(1, 65535));
   cmd->add_option("--restart", flags->restart,
-                  "Restart policy of every process but the simulator: a restarted component joins the running "
-                  "stack (docs/faults.md)")
-      ->check(CLI::IsMember({"never", "on-failure", "always"}))
+                  "Restart policy of every process but the simulator (on-abnormal: when a signal or the health check "
+                  "ended it); a restarted component joins the running stack (docs/faults.md)")
+      ->check(CLI::IsMember({"never", "on-failure", "on-abnormal", "always"}))
       ->capture_default_str();
   cmd->add_option("--kill", flags->kills,
                   "NAME@SECONDS: SIGKILL the process NAME once the exploration reaches SECONDS of sim time "

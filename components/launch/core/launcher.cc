@@ -228,7 +228,11 @@ void Launcher::HandleExit(Proc& p, const ExitStatus& status, TimeNs now) {
   const bool failed = !status.success() || p.killed_for_health;
   Log("%s %s: %s after %.1f s", p.spec.name.c_str(), failed ? "failed" : "exited", status.ToString().c_str(), ran_s);
   const auto& policy = p.spec.restart.policy;
-  const bool wants_restart = policy == "always" || (policy == "on-failure" && failed);
+  // on-abnormal (systemd's): ended by a signal (a crash, a kill) or for its health, not by an exit of its
+  // own (a component that ends with an exit code decided to: the explorer's failed exploration).
+  const bool abnormal = status.signaled || p.killed_for_health;
+  const bool wants_restart =
+      policy == "always" || (policy == "on-failure" && failed) || (policy == "on-abnormal" && abnormal);
   if (wants_restart && p.report.restarts < p.spec.restart.max_retries) {
     ++p.report.restarts;
     p.state = State::kBackoff;

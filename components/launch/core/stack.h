@@ -38,7 +38,7 @@
 namespace ralc::launch {
 
 struct RestartPolicy {
-  std::string policy = "never";  // never | on-failure | always
+  std::string policy = "never";  // never | on-failure | on-abnormal (a signal or the health check) | always
   double delay_s = 1.0;
   int max_retries = 3;
 

@@ -119,6 +119,22 @@ TEST(Launcher, RestartsAFailingProcessAndCountsRestarts) {
   }
 }
 
+TEST(Launcher, OnAbnormalRestartsAfterASignalButNotAfterAnExitOfItsOwn) {
+  FakeHeartbeats hb;
+  ralc::testing::TempDir dir;
+  // Killed by a signal the first time (a crash), then ends with exit code 1 (its own decision): one restart.
+  const std::string counter = dir.path() + "/n";
+  auto p = Shell("crashy", "n=$(cat " + counter + " 2>/dev/null || echo 0); n=$((n+1)); echo $n > " + counter +
+                               "; if [ $n -eq 1 ]; then kill -9 $$; fi; exit 1");
+  p.restart.policy = "on-abnormal";
+  p.restart.delay_s = 0.05;
+  p.restart.max_retries = 5;
+  const auto o = RunStack({p}, hb);
+  EXPECT_EQ(o.report.processes[0].starts, 2) << o.output;
+  EXPECT_EQ(o.report.processes[0].restarts, 1) << o.output;
+  EXPECT_EQ(o.report.processes[0].outcome, "failed");
+}
+
 TEST(Launcher, RequiredProcessFailingForGoodFailsTheLaunchAndStopsTheOthers) {
   FakeHeartbeats hb;
   auto bad = Shell("bad", "exit 4");

@@ -66,7 +66,7 @@ TEST(Stack, BadStacksNameFileAndKey) {
                 .find("key 'processes[0].config': file not found"),
             std::string::npos);
   EXPECT_NE(ErrorOf(dir, "processes:\n  - {name: a, component: x, restart: {policy: sometimes}}\n")
-                .find("key 'processes[0].restart.policy': expected one of never|on-failure|always"),
+                .find("key 'processes[0].restart.policy': expected one of never|on-failure|on-abnormal|always"),
             std::string::npos);
   EXPECT_NE(ErrorOf(dir, "domain: 999\nprocesses:\n  - {name: a, component: x}\n").find("key 'domain': out of range"),
             std::string::npos);
