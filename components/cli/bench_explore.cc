@@ -22,6 +22,7 @@
 
 #include "components/cli/commands.h"
 #include "components/cli/json_file.h"
+#include "components/cli/shell_quote.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/process_info.h"
 #include "components/common/core/signals.h"
@@ -75,12 +76,6 @@ std::vector<std::string> SplitList(const std::string& s) {
     if (!part.empty()) out.push_back(part);
   }
   return out;
-}
-
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
 }
 
 // A plan's name on a chart: a HouseExpo plan is named by its 32-character hash, which would shrink a

@@ -22,6 +22,7 @@
 
 #include "components/cli/commands.h"
 #include "components/cli/json_file.h"
+#include "components/cli/shell_quote.h"
 #include "components/common/core/errors.h"
 #include "components/common/core/process_info.h"
 #include "components/common/core/signals.h"
@@ -61,12 +62,6 @@ bool InStack(const std::string& process, const std::string& method) {
   if (process == "region_manager" || process == "checkpointer") return regions;
   if (process == "alc_planner" || process == "pgs_planner") return method != "frontier";
   return true;
-}
-
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
 }
 
 struct Run {
