@@ -19,7 +19,7 @@ ralc_add_core_library(ralc_common_core
 
 # Fast DDS adapters: participant from XML profiles, typed publisher/subscriber, strand.
 ralc_add_library(ralc_dds
-  SOURCES dds/participant.cc dds/log_bridge.cc dds/status_conversion.cc dds/sensor_conversion.cc dds/message_checks.cc
+  SOURCES dds/participant.cc dds/strand.cc dds/log_bridge.cc dds/status_conversion.cc dds/sensor_conversion.cc dds/message_checks.cc
   DEPS ralc_common_core ralc_security_core ralc_idl fastrtps)
 target_compile_definitions(ralc_dds PRIVATE RALC_SOURCE_PROFILE_DIR="${CMAKE_SOURCE_DIR}/deploy/profiles")
 

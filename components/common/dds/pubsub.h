@@ -6,6 +6,7 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
@@ -202,7 +203,8 @@ class Publisher {
 };
 
 // Receives messages of type T on one topic and hands each valid sample to a callback, under a strand
-// (see strand.h). The sample passed to the callback is only valid during the call.
+// (see strand.h: on the receiving thread when the strand is free, else on the strand's worker). The sample passed to
+// the callback is only valid during the call.
 template <class T>
 class Subscriber {
  public:
@@ -223,6 +225,7 @@ class Subscriber {
   }
 
   ~Subscriber() {
+    listener_.Detach();  // no drain runs after this, so the reader can go
     reader_->set_listener(nullptr);
     participant_.subscriber()->delete_datareader(reader_);
     participant_.ReleaseTopic(topic_);
@@ -242,19 +245,32 @@ class Subscriber {
     Listener(Callback cb, std::shared_ptr<Strand> s, SeqHook hook)
         : callback(std::move(cb)),
           receive_hook(std::move(hook)),
-          strand(s ? std::move(s) : std::make_shared<Strand>()) {}
+          strand(s ? std::move(s) : std::make_shared<Strand>()),
+          source(strand->AddSource([this] { Drain(); })) {}
+    ~Listener() override { Detach(); }
+    Listener(const Listener&) = delete;
+    Listener& operator=(const Listener&) = delete;
 
-    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
-      strand->Run([&] {
-        eprosima::fastdds::dds::SampleInfo info;
-        while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-          if (!info.valid_data) continue;
-          callback(sample);
-          if constexpr (detail::HasHeader<T>::value) {
-            if (receive_hook) receive_hook(sample.header().seq());
-          }
+    void Detach() { strand->RemoveSource(source); }
+
+    // Fast DDS calls this holding the reader's mutex: it must not wait for the strand (strand.h).
+    void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+      reader.store(r);
+      strand->Notify(source);
+    }
+
+    // Under the strand: takes and handles every sample the reader has.
+    void Drain() {
+      eprosima::fastdds::dds::DataReader* r = reader.load();
+      if (r == nullptr) return;
+      eprosima::fastdds::dds::SampleInfo info;
+      while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        callback(sample);
+        if constexpr (detail::HasHeader<T>::value) {
+          if (receive_hook) receive_hook(sample.header().seq());
         }
-      });
+      }
     }
     void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                  const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
@@ -264,7 +280,9 @@ class Subscriber {
     Callback callback;
     SeqHook receive_hook;
     std::shared_ptr<Strand> strand;
-    T sample;  // reused between takes, so large sequences keep their capacity
+    Strand::SourceId source;
+    std::atomic<eprosima::fastdds::dds::DataReader*> reader{nullptr};
+    T sample;  // reused between takes (under the strand), so large sequences keep their capacity
     detail::MatchCounter matched;
   };
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <thread>
 
@@ -226,6 +228,153 @@ TEST(Strand, SerializesCallbacksOfSeveralSubscribers) {
   p1.Write(ralc_msgs::Imu());
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(calls.load(), before);
+}
+
+// A component that writes a topic it also reads (as `--composed` does): a write made under the strand is
+// delivered to the reader on the writing thread (Fast DDS's intraprocess delivery, under the reader's
+// mutex), while another thread's write of the same topic holds that mutex and calls the listener. With a
+// listener that waited for the strand, the two threads waited for each other.
+TEST(Strand, AWriteUnderTheStrandToItsOwnReaderCannotDeadlockWithAnotherWriter) {
+  Participant a(Options("a", 4)), b(Options("b", 4));
+  auto strand = std::make_shared<Strand>();
+  std::atomic<int> calls{0};
+  std::atomic<int> inside{0}, max_inside{0};
+  Subscriber<ralc_msgs::Imu> sub(
+      b, common::topics::kImu,
+      [&](const ralc_msgs::Imu&) {
+        const int now = ++inside;
+        max_inside = std::max(max_inside.load(), now);
+        ++calls;
+        --inside;
+      },
+      strand);
+  Publisher<ralc_msgs::Imu> own(b, common::topics::kImu);      // the component's writer
+  Publisher<ralc_msgs::Imu> foreign(a, common::topics::kImu);  // another node of the process
+  ASSERT_TRUE(own.WaitForMatched(1, 10s) && foreign.WaitForMatched(1, 10s));
+  ASSERT_TRUE(sub.WaitForMatched(2, 10s));
+  constexpr int kWrites = 2000;
+  std::atomic<int> finished{0};
+  std::thread under_strand([&] {
+    for (int i = 0; i < kWrites; ++i) strand->Run([&] { own.Write(ralc_msgs::Imu()); });
+    ++finished;
+  });
+  std::thread off_strand([&] {
+    for (int i = 0; i < kWrites; ++i) foreign.Write(ralc_msgs::Imu());
+    ++finished;
+  });
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (finished < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  if (finished < 2) {
+    // Deadlocked: the threads cannot be joined, so end the process with the failure.
+    std::fprintf(stderr, "deadlock: %d of 2 writers finished within 30 s, %d callbacks ran\n", finished.load(),
+                 calls.load());
+    std::_Exit(1);
+  }
+  under_strand.join();
+  off_strand.join();
+  // Every sample is delivered (KEEP_LAST history of the reader may drop some under load, but not all), and
+  // callbacks never overlap.
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (calls < 100 && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(5ms);
+  EXPECT_GE(calls.load(), 100);
+  EXPECT_EQ(max_inside.load(), 1);
+}
+
+// Two composed nodes writing to each other, each under its own strand: each write takes the other's
+// reader mutex on the writing thread.
+TEST(Strand, TwoNodesWritingToEachOtherUnderTheirStrandsCannotDeadlock) {
+  Participant a(Options("a", 4)), b(Options("b", 4));
+  auto strand_a = std::make_shared<Strand>(), strand_b = std::make_shared<Strand>();
+  std::atomic<int> calls_a{0}, calls_b{0};
+  Subscriber<ralc_msgs::Imu> sub_a(
+      a, common::topics::kImu, [&](const ralc_msgs::Imu&) { ++calls_a; }, strand_a);
+  Subscriber<ralc_msgs::WheelTicks> sub_b(
+      b, common::topics::kWheel, [&](const ralc_msgs::WheelTicks&) { ++calls_b; }, strand_b);
+  Publisher<ralc_msgs::WheelTicks> a_to_b(a, common::topics::kWheel);
+  Publisher<ralc_msgs::Imu> b_to_a(b, common::topics::kImu);
+  ASSERT_TRUE(a_to_b.WaitForMatched(1, 10s) && b_to_a.WaitForMatched(1, 10s));
+  ASSERT_TRUE(sub_a.WaitForMatched(1, 10s) && sub_b.WaitForMatched(1, 10s));
+  constexpr int kWrites = 2000;
+  std::atomic<int> finished{0};
+  std::thread ta([&] {
+    for (int i = 0; i < kWrites; ++i) strand_a->Run([&] { a_to_b.Write(ralc_msgs::WheelTicks()); });
+    ++finished;
+  });
+  std::thread tb([&] {
+    for (int i = 0; i < kWrites; ++i) strand_b->Run([&] { b_to_a.Write(ralc_msgs::Imu()); });
+    ++finished;
+  });
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (finished < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  if (finished < 2) {
+    std::fprintf(stderr, "deadlock: %d of 2 writers finished within 30 s\n", finished.load());
+    std::_Exit(1);
+  }
+  ta.join();
+  tb.join();
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while ((calls_a < 100 || calls_b < 100) && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_GE(calls_a.load(), 100);
+  EXPECT_GE(calls_b.load(), 100);
+}
+
+// The strand's rules without DDS: Notify never waits, a notification made under the strand runs after the
+// callback (not inside it), and a removed source never runs again.
+TEST(Strand, NotifyQueuesWhileHeldAndARemovedSourceNeverRuns) {
+  Strand s;
+  std::atomic<int> drained{0};
+  const Strand::SourceId id = s.AddSource([&] { ++drained; });
+  s.Notify(id);  // strand free: drained now, on this thread
+  EXPECT_EQ(drained.load(), 1);
+  EXPECT_EQ(s.deferred_runs(), 0u);
+
+  // From inside a callback: queued, run by the worker once the callback is over.
+  s.Run([&] {
+    s.Notify(id);
+    EXPECT_EQ(drained.load(), 1);
+  });
+  for (int i = 0; i < 1000 && drained < 2; ++i) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(drained.load(), 2);
+  EXPECT_EQ(s.deferred_runs(), 1u);
+
+  // Held by another thread: Notify returns at once.
+  std::mutex m;
+  std::condition_variable cv;
+  bool holding = false, release = false;
+  std::thread holder([&] {
+    s.Run([&] {
+      std::unique_lock<std::mutex> l(m);
+      holding = true;
+      cv.notify_all();
+      cv.wait(l, [&] { return release; });
+    });
+  });
+  {
+    std::unique_lock<std::mutex> l(m);
+    cv.wait(l, [&] { return holding; });
+  }
+  s.Notify(id);
+  EXPECT_EQ(drained.load(), 2);
+  {
+    std::lock_guard<std::mutex> l(m);
+    release = true;
+  }
+  cv.notify_all();
+  holder.join();
+  for (int i = 0; i < 1000 && drained < 3; ++i) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(drained.load(), 3);
+
+  // Queued, then removed before the strand is free: never runs. Unknown ids are ignored.
+  s.Run([&] {
+    s.Notify(id);
+    s.RemoveSource(id);
+  });
+  s.Notify(id);
+  s.Notify(12345);
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(drained.load(), 3);
 }
 
 TEST(Strand, ReportsExceptionsInsteadOfThrowingIntoFastDds) {
