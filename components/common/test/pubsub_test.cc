@@ -68,6 +68,23 @@ ralc_msgs::PoseGraph MakeGraph(int n) {
   return g;
 }
 
+// Waits up to `timeout` for `count` to reach `n` (callbacks of another thread).
+bool WaitForCount(const std::atomic<int>& count, int n, std::chrono::milliseconds timeout = 10s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (count < n && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  return count >= n;
+}
+
+// Two writer threads that may deadlock: they cannot be joined then, so the process ends with the failure.
+void JoinOrExit(std::thread& a, std::thread& b, const std::atomic<int>& finished) {
+  if (!WaitForCount(finished, 2, 30s)) {
+    std::fprintf(stderr, "deadlock: %d of 2 writers finished within 30 s\n", finished.load());
+    std::_Exit(1);
+  }
+  a.join();
+  b.join();
+}
+
 TEST(Participant, ResolvesTheShippedLocalhostProfile) {
   const std::string p = ResolveProfileFile("");
   EXPECT_NE(p.find("localhost.xml"), std::string::npos);
@@ -218,9 +235,7 @@ TEST(Strand, SerializesCallbacksOfSeveralSubscribers) {
   });
   t1.join();
   t2.join();
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while (calls < 10 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
-  EXPECT_GE(calls.load(), 10);
+  EXPECT_TRUE(WaitForCount(calls, 10)) << calls.load();
   EXPECT_EQ(max_inside.load(), 1);
   // Once closed, nothing runs any more.
   strand->Close();
@@ -262,21 +277,10 @@ TEST(Strand, AWriteUnderTheStrandToItsOwnReaderCannotDeadlockWithAnotherWriter) 
     for (int i = 0; i < kWrites; ++i) foreign.Write(ralc_msgs::Imu());
     ++finished;
   });
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
-  while (finished < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
-  if (finished < 2) {
-    // Deadlocked: the threads cannot be joined, so end the process with the failure.
-    std::fprintf(stderr, "deadlock: %d of 2 writers finished within 30 s, %d callbacks ran\n", finished.load(),
-                 calls.load());
-    std::_Exit(1);
-  }
-  under_strand.join();
-  off_strand.join();
+  JoinOrExit(under_strand, off_strand, finished);
   // Every sample is delivered (KEEP_LAST history of the reader may drop some under load, but not all), and
   // callbacks never overlap.
-  const auto until = std::chrono::steady_clock::now() + 10s;
-  while (calls < 100 && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(5ms);
-  EXPECT_GE(calls.load(), 100);
+  EXPECT_TRUE(WaitForCount(calls, 100)) << calls.load();
   EXPECT_EQ(max_inside.load(), 1);
 }
 
@@ -304,20 +308,9 @@ TEST(Strand, TwoNodesWritingToEachOtherUnderTheirStrandsCannotDeadlock) {
     for (int i = 0; i < kWrites; ++i) strand_b->Run([&] { b_to_a.Write(ralc_msgs::Imu()); });
     ++finished;
   });
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
-  while (finished < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
-  if (finished < 2) {
-    std::fprintf(stderr, "deadlock: %d of 2 writers finished within 30 s\n", finished.load());
-    std::_Exit(1);
-  }
-  ta.join();
-  tb.join();
-  const auto until = std::chrono::steady_clock::now() + 10s;
-  while ((calls_a < 100 || calls_b < 100) && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(5ms);
-  }
-  EXPECT_GE(calls_a.load(), 100);
-  EXPECT_GE(calls_b.load(), 100);
+  JoinOrExit(ta, tb, finished);
+  EXPECT_TRUE(WaitForCount(calls_a, 100)) << calls_a.load();
+  EXPECT_TRUE(WaitForCount(calls_b, 100)) << calls_b.load();
 }
 
 // The strand's rules without DDS: Notify never waits, a notification made under the strand runs after the
