@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdarg>
 #include <filesystem>
 #include <limits>
@@ -30,7 +31,10 @@ std::string Seconds(double s) {
 }  // namespace
 
 Launcher::Launcher(StackSpec stack, LaunchOptions options, const HeartbeatSource& heartbeats, std::FILE* out)
-    : stack_(std::move(stack)), options_(std::move(options)), heartbeats_(heartbeats), out_(out) {
+    : stack_(std::move(stack)),
+      options_(std::move(options)),
+      heartbeats_(heartbeats),
+      output_(std::make_unique<OutputQueue>(out, options_.output_queue_bytes)) {
   report_.stack = stack_.name;
   report_.host = options_.host;
   for (const auto& spec : stack_.processes) {
@@ -50,11 +54,10 @@ Launcher::~Launcher() {
 void Launcher::Log(const char* fmt, ...) const {
   std::va_list args;
   va_start(args, fmt);
-  std::fputs("[launch] ", out_);
-  std::vfprintf(out_, fmt, args);
-  std::fputc('\n', out_);
-  std::fflush(out_);
+  char buf[2048];
+  std::vsnprintf(buf, sizeof(buf), fmt, args);
   va_end(args);
+  output_->Push(std::string("[launch] ") + buf, OutputQueue::Priority::kKeep);
 }
 
 SpawnSpec Launcher::CommandFor(const ProcessSpec& spec) const {
@@ -310,17 +313,16 @@ void Launcher::DrainFd(Proc& p, bool err) {
     const ssize_t n = read(fd, buf, sizeof(buf));
     if (n > 0) {
       for (const auto& line : lines.Feed(buf, static_cast<std::size_t>(n))) {
-        std::fprintf(out_, "[%s] %s\n", p.spec.name.c_str(), line.c_str());
+        output_->Push("[" + p.spec.name + "] " + line);
       }
       continue;
     }
     if (n < 0 && (errno == EAGAIN || errno == EINTR)) break;
     // EOF or error: the stream is done.
-    if (auto rest = lines.Flush()) std::fprintf(out_, "[%s] %s\n", p.spec.name.c_str(), rest->c_str());
+    if (auto rest = lines.Flush()) output_->Push("[" + p.spec.name + "] " + *rest);
     err ? p.child->CloseStderr() : p.child->CloseStdout();
     break;
   }
-  std::fflush(out_);
 }
 
 void Launcher::Pump(int timeout_ms) {
@@ -415,6 +417,7 @@ int Launcher::Run(const std::atomic<bool>& stop) {
         p.report.starts, p.report.restarts, p.report.last_exit.empty() ? "" : ", last ", p.report.last_exit.c_str());
   }
   Log("exit code %d (%s)", report_.exit_code, report_.reason.c_str());
+  output_->Flush(std::chrono::seconds(5));  // bounded: the reader may have stopped reading
   return report_.exit_code;
 }
 

@@ -16,6 +16,7 @@
 
 #include "components/common/core/clock.h"
 #include "components/common/core/status.h"
+#include "components/launch/core/output_queue.h"
 #include "components/launch/core/process.h"
 #include "components/launch/core/shm_janitor.h"
 #include "components/launch/core/stack.h"
@@ -48,6 +49,8 @@ struct LaunchOptions {
   double max_runtime_s = 0;      // 0: no limit
   bool validate_configs = true;  // run every component with --check-config before starting anything
   double remote_silent_s = 5.0;  // a shutdown_on_exit remote unheard this long is logged (and when heard again)
+  // Output waiting for a slow reader; beyond it lines are dropped and counted (output_queue.h).
+  std::size_t output_queue_bytes = 1u << 20;
 };
 
 // Per-process outcome, for the summary and --report.
@@ -70,7 +73,8 @@ struct LaunchReport {
 
 class Launcher {
  public:
-  // `out` receives the launcher's own lines and the children's prefixed output.
+  // `out` receives the launcher's own lines and the children's prefixed output, from a thread of its own
+  // (a reader that stops reading never stops the supervision; see output_queue.h).
   Launcher(StackSpec stack, LaunchOptions options, const HeartbeatSource& heartbeats, std::FILE* out = stdout);
   ~Launcher();
 
@@ -128,7 +132,7 @@ class Launcher {
   StackSpec stack_;
   LaunchOptions options_;
   const HeartbeatSource& heartbeats_;
-  std::FILE* out_;
+  std::unique_ptr<OutputQueue> output_;  // the launcher's lines and its children's, written off this thread
   std::vector<Proc> procs_;
   common::MonotonicClock clock_;
   bool shutting_down_ = false;

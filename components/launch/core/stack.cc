@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 const common::config::Schema<RestartPolicy>& RestartPolicy::Schema() {
   static const auto schema =
       common::config::Schema<RestartPolicy>()
-          .Choice("policy", &RestartPolicy::policy, "when to restart the process", {"never", "on-failure", "on-abnormal", "always"})
+          .Choice("policy", &RestartPolicy::policy, "when to restart the process",
+                  {"never", "on-failure", "on-abnormal", "always"})
           .Field("delay_s", &RestartPolicy::delay_s, "wait before restarting", Range<double>{0.0, 3600.0})
           .Field("max_retries", &RestartPolicy::max_retries, "restarts before giving up", Range<int>{0, 1000000});
   return schema;

@@ -119,6 +119,44 @@ TEST(Launcher, PrefixesOutputAndEndsWhenEverythingEnded) {
   EXPECT_EQ(o.report.processes[0].outcome, "succeeded");
 }
 
+// Nobody reads the launch's output (a paused pager, a stuck ssh session, a test waiting elsewhere): the
+// pipe fills, and the supervision goes on all the same; what did not fit is counted once it is read again.
+TEST(Launcher, AnOutputNobodyReadsDoesNotStopTheSupervision) {
+  FakeHeartbeats hb;
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  std::FILE* out = fdopen(fds[1], "w");
+  ASSERT_NE(out, nullptr);
+  StackSpec stack;
+  stack.name = "test";
+  // 2 MB of output against a 64 KB pipe, beside a process that must still be supervised to its end.
+  auto chatty = Shell("chatty",
+                      "i=0; while [ $i -lt 20000 ]; do echo \"line $i of a hundred bytes or so, padded "
+                      "with some words to make it long enough\"; i=$((i+1)); done");
+  stack.processes = {chatty, Shell("after", "sleep 1; echo started after")};
+  LaunchOptions options;
+  options.max_runtime_s = 60;
+  std::string got;
+  int rc = -1;
+  std::thread reader;
+  {
+    Launcher launcher(stack, options, hb, out);
+    std::atomic<bool> stop{false};
+    rc = launcher.Run(stop);  // before the queue, this blocked for good once the pipe was full
+    reader = std::thread([&] {
+      char buf[65536];
+      for (ssize_t n; (n = read(fds[0], buf, sizeof(buf))) > 0;) got.append(buf, static_cast<std::size_t>(n));
+    });
+  }
+  std::fclose(out);
+  reader.join();
+  close(fds[0]);
+  EXPECT_EQ(rc, 0);
+  EXPECT_NE(got.find("[chatty] line 0 of"), std::string::npos) << got.substr(0, 200);
+  EXPECT_NE(got.find("lines of output dropped: the output was not read fast enough"), std::string::npos);
+  EXPECT_NE(got.find("[launch] exit code 0"), std::string::npos);
+}
+
 TEST(Launcher, RestartsAFailingProcessAndCountsRestarts) {
   FakeHeartbeats hb;
   ralc::testing::TempDir dir;
