@@ -37,4 +37,10 @@ fi
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRALC_TEST_TIMEOUT_SCALE=$scale \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$link"
 cmake --build "$build" -j "${RALC_JOBS:-2}"
+if [[ $mode == tsan ]]; then
+  # GCC 12's libtsan does not intercept pthread_mutex_clocklock, which libstdc++'s timed mutexes (most of
+  # Fast DDS's) lock with: the shim turns it into the intercepted timedlock (tests/support/tsan_clocklock.c).
+  cc -shared -fPIC -O2 -o "$build/libralc_tsan_clocklock.so" "$root/tests/support/tsan_clocklock.c"
+  export LD_PRELOAD="$build/libralc_tsan_clocklock.so${LD_PRELOAD:+:$LD_PRELOAD}"
+fi
 exec ctest --test-dir "$build" --output-on-failure -j 2 --timeout 1800 "$@"

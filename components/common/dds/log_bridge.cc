@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
 #include <fastdds/dds/log/Log.hpp>
 #include <memory>
 #include <mutex>
@@ -83,6 +84,16 @@ void InstallLogBridge() {
     fdds::Log::ClearConsumers();
     fdds::Log::RegisterConsumer(std::make_unique<BridgeConsumer>());
     fdds::Log::SetVerbosity(fdds::Log::Kind::Warning);
+    // Fast DDS's logging thread hands entries to spdlog's default logger. At exit the process's statics
+    // go, spdlog's registry (and that logger) among them, while the thread may still consume an entry
+    // (ThreadSanitizer saw a logger freed under it). Registered after the registry was built, this runs
+    // before it is destroyed (it is built here, if nothing built it yet): the queue is written out and the
+    // thread stopped first.
+    spdlog::default_logger();
+    std::atexit([] {
+      fdds::Log::Flush();
+      fdds::Log::KillThread();
+    });
   });
 }
 
