@@ -288,16 +288,19 @@ TEST_F(TwoHostTest, ExploresThroughADiscoveryServerAndToolsSeeBothHosts) {
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
 }
 
-// Multicast discovery inside the namespaces, with the credentials of `security_dir` on both hosts when
-// it is given.
-void ExploreWithMulticast(int domain, const std::string& security_dir) {
+// SIMPLE discovery inside the namespaces, by multicast or by unicast to both hosts' addresses, with the
+// credentials of `security_dir` on both hosts when it is given.
+void ExploreWithSimpleDiscovery(int domain, const std::string& security_dir, bool unicast = false) {
   TwoHosts hosts(domain);
   ralc::testing::TempDir dir;
   const auto stack = dir.Write("stack.yaml", StackYaml());
-  const auto robot =
-      MakeProfile(dir.path() + "/robot.xml", {"--discovery", "multicast", "--address", hosts.robot_address()});
-  const auto laptop =
-      MakeProfile(dir.path() + "/laptop.xml", {"--discovery", "multicast", "--address", hosts.laptop_address()});
+  auto args = [&](const std::string& address) {
+    std::vector<std::string> a = {"--discovery", unicast ? "unicast" : "multicast", "--address", address};
+    if (unicast) a.insert(a.end(), {"--peer", hosts.robot_address(), "--peer", hosts.laptop_address()});
+    return a;
+  };
+  const auto robot = MakeProfile(dir.path() + "/robot.xml", args(hosts.robot_address()));
+  const auto laptop = MakeProfile(dir.path() + "/laptop.xml", args(hosts.laptop_address()));
   const auto shm_before = ralc::testing::ShmFiles();
   const long tx_before = hosts.RobotTxPackets();
   const Outcome o = Explore(hosts, domain, stack, robot, laptop, "", security_dir);
@@ -309,7 +312,9 @@ void ExploreWithMulticast(int domain, const std::string& security_dir) {
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, domain), std::vector<std::string>{});
 }
 
-TEST_F(TwoHostTest, ExploresWithMulticastDiscoveryInsideTheNamespaces) { ExploreWithMulticast(TestDomain(1), ""); }
+TEST_F(TwoHostTest, ExploresWithMulticastDiscoveryInsideTheNamespaces) {
+  ExploreWithSimpleDiscovery(TestDomain(1), "");
+}
 
 // DDS Security across the two hosts (docs/security.md): both launches with the same credentials; the
 // robot's processes and the laptop's authenticate and encrypt over the veth.
@@ -323,7 +328,19 @@ TEST_F(TwoHostTest, ExploresSecuredWithMulticastDiscovery) {
   ralc::testing::TempDir credentials;
   const auto init = ralc::testing::Run(Bin("ralc"), {"security", "init", credentials.path() + "/sec"}, 120);
   ASSERT_TRUE(init.status.success()) << init.output;
-  ExploreWithMulticast(TestDomain(2), credentials.path() + "/sec");
+  ExploreWithSimpleDiscovery(TestDomain(2), credentials.path() + "/sec");
+}
+
+// The same with unicast discovery (no multicast at all): one receive path per announcement.
+TEST_F(TwoHostTest, ExploresSecuredWithUnicastDiscovery) {
+  if (!OnPath("openssl")) GTEST_SKIP() << "needs the openssl command";
+  if (std::getenv("RALC_TEST_SECURED_TWO_HOST") == nullptr) {
+    GTEST_SKIP() << "set RALC_TEST_SECURED_TWO_HOST=1 (docs/security.md)";
+  }
+  ralc::testing::TempDir credentials;
+  const auto init = ralc::testing::Run(Bin("ralc"), {"security", "init", credentials.path() + "/sec"}, 120);
+  ASSERT_TRUE(init.status.success()) << init.output;
+  ExploreWithSimpleDiscovery(TestDomain(4), credentials.path() + "/sec", /*unicast=*/true);
 }
 
 // A robot <-> laptop partition (issue #12; docs/faults.md): in a real-time exploration (no lockstep: the

@@ -90,7 +90,8 @@ std::string MakeProfile(const ProfileRequest& r, const std::string& localhost_xm
   if (r.discovery == "multicast") {
     x << "  Discovery: multicast 239.255.0.1 on the interface of " << r.address << " only.\n";
   } else if (r.discovery == "unicast") {
-    x << "  Discovery: unicast only (no multicast at all) to the peers, participant ids 0..31 on each.\n";
+    x << "  Discovery: unicast only (no multicast at all) to this host and the peers, participant ids 0..31 on "
+         "each.\n";
   } else {
     x << "  Discovery: through the discovery server(s); run one with\n"
       << "    fast-discovery-server -i " << r.server_id << " -l " << servers.front().first << " -p "
@@ -121,7 +122,12 @@ std::string MakeProfile(const ProfileRequest& r, const std::string& localhost_xm
     // well-known port of the participant id).
     x << "          <metatrafficUnicastLocatorList>\n            " << Locator(r.address)
       << "\n          </metatrafficUnicastLocatorList>\n          <initialPeersList>\n";
-    for (const auto& p : r.peers) x << "            " << Locator(p) << "\n";
+    // This host's own address first: with no multicast, the processes of one host find each other only
+    // by announcing themselves to it.
+    x << "            " << Locator(r.address) << "\n";
+    for (const auto& p : r.peers) {
+      if (p != r.address) x << "            " << Locator(p) << "\n";
+    }
     x << "          </initialPeersList>\n";
   } else if (client) {
     x << "          <discovery_config>\n            <discoveryProtocol>"

@@ -43,8 +43,17 @@ TEST(ProfileMaker, UnicastHasNoMulticastAndProbesThePeers) {
   EXPECT_NE(xml.find("<metatrafficUnicastLocatorList>\n            <locator><udpv4><address>10.77.0.1</address>"),
             std::string::npos)
       << xml;
-  EXPECT_NE(xml.find("<locator><udpv4><address>10.77.0.2</address></udpv4></locator>"), std::string::npos);
-  EXPECT_NE(xml.find("<locator><udpv4><address>10.77.0.3</address></udpv4></locator>"), std::string::npos);
+  // The peers, and this host's own address first (its processes find each other through it).
+  const auto peers = xml.substr(xml.find("<initialPeersList>"));
+  EXPECT_EQ(peers.find("<initialPeersList>\n            <locator><udpv4><address>10.77.0.1</address>"), 0u) << peers;
+  EXPECT_NE(peers.find("<locator><udpv4><address>10.77.0.2</address></udpv4></locator>"), std::string::npos);
+  EXPECT_NE(peers.find("<locator><udpv4><address>10.77.0.3</address></udpv4></locator>"), std::string::npos);
+  // Given again as a peer, it is listed once.
+  r.peers.push_back("10.77.0.1");
+  const std::string again = MakeProfile(r, Localhost());
+  const auto list = again.substr(again.find("<initialPeersList>"),
+                                 again.find("</initialPeersList>") - again.find("<initialPeersList>"));
+  EXPECT_EQ(list.find("10.77.0.1"), list.rfind("10.77.0.1")) << list;
   EXPECT_NE(xml.find("<transport_id>ralc_shm</transport_id>"), std::string::npos);
   EXPECT_EQ(xml.find("127.0.0.1"), std::string::npos) << "nothing of the localhost profile's transports";
   EXPECT_EQ(xml.find("discoveryProtocol"), std::string::npos);
