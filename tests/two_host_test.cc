@@ -232,7 +232,10 @@ Outcome Explore(const TwoHosts& hosts, int domain, const std::string& stack, con
 
 void ExpectExploredAndEndedTogether(const Outcome& o) {
   // The explorer (laptop) finished the plan; the robot's launch ended on its last heartbeat.
-  EXPECT_NE(o.laptop.find("finished: no reachable frontier left"), std::string::npos) << o.laptop;
+  // Both hosts' output when it did not: a laptop failing for want of data is often the robot's doing.
+  EXPECT_NE(o.laptop.find("finished: no reachable frontier left"), std::string::npos)
+      << o.laptop << "\n----- the robot's launch -----\n"
+      << o.robot;
   EXPECT_NE(o.laptop.find("shutting down: explorer ended (exit code 0)"), std::string::npos) << o.laptop;
   EXPECT_NE(o.robot.find("shutting down: explorer on host laptop ended"), std::string::npos) << o.robot;
   EXPECT_EQ(o.robot.find("[explorer]"), std::string::npos);

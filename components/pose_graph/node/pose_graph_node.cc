@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -109,7 +110,9 @@ void PoseGraphNode::LoadState() {
   try {
     std::ifstream in(options_.state_file, std::ios::binary);
     if (!in) throw std::runtime_error("cannot read it");
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    std::ostringstream whole;  // not istreambuf_iterator: GCC 12 warns a false null dereference in it
+    whole << in.rdbuf();
+    bytes = whole.str();
     RestoreSnapshot(bytes, ralc_msgs::RobotAt{});
   } catch (const std::exception& e) {
     ctx_.log().error("restart {}: {} does not restore ({}); the graph starts empty", ctx_.restarts(),
