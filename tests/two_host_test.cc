@@ -320,31 +320,25 @@ TEST_F(TwoHostTest, ExploresWithMulticastDiscoveryInsideTheNamespaces) {
 }
 
 // DDS Security across the two hosts (docs/security.md): both launches with the same credentials; the
-// robot's processes and the laptop's authenticate and encrypt over the veth.
-TEST_F(TwoHostTest, ExploresSecuredWithMulticastDiscovery) {
+// robot's processes and the laptop's authenticate and encrypt over the veth. Opt-in: neither discovery is
+// reliable enough yet for the test command (2026-12-24: multicast stalled 1 of 3 runs, Fast DDS 2.9's
+// duplicate announcement processing; unicast failed 1 of 12, the simulator ticking before secured
+// matching was done).
+void ExploreSecured(int domain, bool unicast) {
   if (!OnPath("openssl")) GTEST_SKIP() << "needs the openssl command";
-  // Opt-in until its stall is understood: across the namespaces one run in three here never finished (the
-  // other two took 45 s); on one host (security_test) no secured run stalled since UDP-only.
   if (std::getenv("RALC_TEST_SECURED_TWO_HOST") == nullptr) {
-    GTEST_SKIP() << "set RALC_TEST_SECURED_TWO_HOST=1 (stalled 1 of 3 runs; docs/security.md)";
+    GTEST_SKIP() << "set RALC_TEST_SECURED_TWO_HOST=1 (opt-in; docs/security.md)";
   }
   ralc::testing::TempDir credentials;
   const auto init = ralc::testing::Run(Bin("ralc"), {"security", "init", credentials.path() + "/sec"}, 120);
   ASSERT_TRUE(init.status.success()) << init.output;
-  ExploreWithSimpleDiscovery(TestDomain(2), credentials.path() + "/sec");
+  ExploreWithSimpleDiscovery(domain, credentials.path() + "/sec", unicast);
 }
 
-// The same with unicast discovery (no multicast at all): one receive path per announcement.
-TEST_F(TwoHostTest, ExploresSecuredWithUnicastDiscovery) {
-  if (!OnPath("openssl")) GTEST_SKIP() << "needs the openssl command";
-  if (std::getenv("RALC_TEST_SECURED_TWO_HOST") == nullptr) {
-    GTEST_SKIP() << "set RALC_TEST_SECURED_TWO_HOST=1 (docs/security.md)";
-  }
-  ralc::testing::TempDir credentials;
-  const auto init = ralc::testing::Run(Bin("ralc"), {"security", "init", credentials.path() + "/sec"}, 120);
-  ASSERT_TRUE(init.status.success()) << init.output;
-  ExploreWithSimpleDiscovery(TestDomain(4), credentials.path() + "/sec", /*unicast=*/true);
-}
+TEST_F(TwoHostTest, ExploresSecuredWithMulticastDiscovery) { ExploreSecured(TestDomain(2), /*unicast=*/false); }
+
+// Unicast discovery (no multicast at all): one receive path per announcement.
+TEST_F(TwoHostTest, ExploresSecuredWithUnicastDiscovery) { ExploreSecured(TestDomain(4), /*unicast=*/true); }
 
 // A robot <-> laptop partition (issue #12; docs/faults.md): in a real-time exploration (no lockstep: the
 // simulator runs at 1x) the veth between the namespaces goes down for 10 s. The navigator (robot) hears

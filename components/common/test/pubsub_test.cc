@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 #include "components/common/core/errors.h"
@@ -75,8 +76,17 @@ bool WaitForCount(const std::atomic<int>& count, int n, std::chrono::millisecond
   return count >= n;
 }
 
-// Two writer threads that may deadlock: they cannot be joined then, so the process ends with the failure.
-void JoinOrExit(std::thread& a, std::thread& b, const std::atomic<int>& finished) {
+// Runs `one` and `other` `n` times each on two threads that may deadlock: they cannot be joined then, so
+// the process ends with the failure.
+void WriteFromTwoThreads(int n, const std::function<void()>& one, const std::function<void()>& other) {
+  std::atomic<int> finished{0};
+  auto loop = [&](const std::function<void()>& f) {
+    return std::thread([&, f] {
+      for (int i = 0; i < n; ++i) f();
+      ++finished;
+    });
+  };
+  std::thread a = loop(one), b = loop(other);
   if (!WaitForCount(finished, 2, 30s)) {
     std::fprintf(stderr, "deadlock: %d of 2 writers finished within 30 s\n", finished.load());
     std::_Exit(1);
@@ -267,17 +277,9 @@ TEST(Strand, AWriteUnderTheStrandToItsOwnReaderCannotDeadlockWithAnotherWriter) 
   Publisher<ralc_msgs::Imu> foreign(a, common::topics::kImu);  // another node of the process
   ASSERT_TRUE(own.WaitForMatched(1, 10s) && foreign.WaitForMatched(1, 10s));
   ASSERT_TRUE(sub.WaitForMatched(2, 10s));
-  constexpr int kWrites = 2000;
-  std::atomic<int> finished{0};
-  std::thread under_strand([&] {
-    for (int i = 0; i < kWrites; ++i) strand->Run([&] { own.Write(ralc_msgs::Imu()); });
-    ++finished;
-  });
-  std::thread off_strand([&] {
-    for (int i = 0; i < kWrites; ++i) foreign.Write(ralc_msgs::Imu());
-    ++finished;
-  });
-  JoinOrExit(under_strand, off_strand, finished);
+  WriteFromTwoThreads(
+      2000, [&] { strand->Run([&] { own.Write(ralc_msgs::Imu()); }); },  // under the strand
+      [&] { foreign.Write(ralc_msgs::Imu()); });                         // off it
   // Every sample is delivered (KEEP_LAST history of the reader may drop some under load, but not all), and
   // callbacks never overlap.
   EXPECT_TRUE(WaitForCount(calls, 100)) << calls.load();
@@ -298,17 +300,9 @@ TEST(Strand, TwoNodesWritingToEachOtherUnderTheirStrandsCannotDeadlock) {
   Publisher<ralc_msgs::Imu> b_to_a(b, common::topics::kImu);
   ASSERT_TRUE(a_to_b.WaitForMatched(1, 10s) && b_to_a.WaitForMatched(1, 10s));
   ASSERT_TRUE(sub_a.WaitForMatched(1, 10s) && sub_b.WaitForMatched(1, 10s));
-  constexpr int kWrites = 2000;
-  std::atomic<int> finished{0};
-  std::thread ta([&] {
-    for (int i = 0; i < kWrites; ++i) strand_a->Run([&] { a_to_b.Write(ralc_msgs::WheelTicks()); });
-    ++finished;
-  });
-  std::thread tb([&] {
-    for (int i = 0; i < kWrites; ++i) strand_b->Run([&] { b_to_a.Write(ralc_msgs::Imu()); });
-    ++finished;
-  });
-  JoinOrExit(ta, tb, finished);
+  WriteFromTwoThreads(
+      2000, [&] { strand_a->Run([&] { a_to_b.Write(ralc_msgs::WheelTicks()); }); },
+      [&] { strand_b->Run([&] { b_to_a.Write(ralc_msgs::Imu()); }); });
   EXPECT_TRUE(WaitForCount(calls_a, 100)) << calls_a.load();
   EXPECT_TRUE(WaitForCount(calls_b, 100)) << calls_b.load();
 }
