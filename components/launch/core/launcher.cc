@@ -52,12 +52,20 @@ Launcher::~Launcher() {
 }
 
 void Launcher::Log(const char* fmt, ...) const {
-  std::va_list args;
+  std::va_list args, again;
   va_start(args, fmt);
-  char buf[2048];
-  std::vsnprintf(buf, sizeof(buf), fmt, args);
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, fmt, args);
   va_end(args);
-  output_->Push(std::string("[launch] ") + buf, OutputQueue::Priority::kKeep);
+  std::string line = "[launch] ";
+  if (n > 0) {
+    const std::size_t prefix = line.size();
+    line.resize(prefix + static_cast<std::size_t>(n) + 1);
+    std::vsnprintf(&line[prefix], static_cast<std::size_t>(n) + 1, fmt, again);
+    line.pop_back();  // the terminating NUL
+  }
+  va_end(again);
+  output_->Push(std::move(line), OutputQueue::Priority::kKeep);
 }
 
 SpawnSpec Launcher::CommandFor(const ProcessSpec& spec) const {
