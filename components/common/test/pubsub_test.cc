@@ -76,6 +76,12 @@ bool WaitForCount(const std::atomic<int>& count, int n, std::chrono::millisecond
   return count >= n;
 }
 
+bool WaitForFlag(const std::atomic<bool>& flag, std::chrono::milliseconds timeout = 10s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!flag && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  return flag;
+}
+
 // Runs `one` and `other` `n` times each on two threads that may deadlock: they cannot be joined then, so
 // the process ends with the failure.
 void WriteFromTwoThreads(int n, const std::function<void()>& one, const std::function<void()>& other) {
@@ -264,12 +270,14 @@ TEST(Strand, AWriteUnderTheStrandToItsOwnReaderCannotDeadlockWithAnotherWriter) 
   auto strand = std::make_shared<Strand>();
   std::atomic<int> calls{0};
   std::atomic<int> inside{0}, max_inside{0};
+  std::atomic<bool> last{false};
   Subscriber<ralc_msgs::Imu> sub(
       b, common::topics::kImu,
-      [&](const ralc_msgs::Imu&) {
+      [&](const ralc_msgs::Imu& m) {
         const int now = ++inside;
         max_inside = std::max(max_inside.load(), now);
         ++calls;
+        if (m.header().frame_id() == "last") last = true;
         --inside;
       },
       strand);
@@ -280,9 +288,14 @@ TEST(Strand, AWriteUnderTheStrandToItsOwnReaderCannotDeadlockWithAnotherWriter) 
   WriteFromTwoThreads(
       2000, [&] { strand->Run([&] { own.Write(ralc_msgs::Imu()); }); },  // under the strand
       [&] { foreign.Write(ralc_msgs::Imu()); });                         // off it
-  // Every sample is delivered (KEEP_LAST history of the reader may drop some under load, but not all), and
+  // The reader's KEEP_LAST history drops samples while its strand is held (under a loaded machine most
+  // of them: 75 of 2000 once), but no notification is lost: the last sample written is delivered. And
   // callbacks never overlap.
-  EXPECT_TRUE(WaitForCount(calls, 100)) << calls.load();
+  ralc_msgs::Imu marker;
+  marker.header().frame_id("last");
+  strand->Run([&] { own.Write(marker); });
+  EXPECT_TRUE(WaitForFlag(last)) << calls.load() << " delivered, not the last";
+  EXPECT_GT(calls.load(), 1);
   EXPECT_EQ(max_inside.load(), 1);
 }
 
@@ -292,10 +305,21 @@ TEST(Strand, TwoNodesWritingToEachOtherUnderTheirStrandsCannotDeadlock) {
   Participant a(Options("a", 4)), b(Options("b", 4));
   auto strand_a = std::make_shared<Strand>(), strand_b = std::make_shared<Strand>();
   std::atomic<int> calls_a{0}, calls_b{0};
+  std::atomic<bool> last_a{false}, last_b{false};
   Subscriber<ralc_msgs::Imu> sub_a(
-      a, common::topics::kImu, [&](const ralc_msgs::Imu&) { ++calls_a; }, strand_a);
+      a, common::topics::kImu,
+      [&](const ralc_msgs::Imu& m) {
+        ++calls_a;
+        if (m.header().frame_id() == "last") last_a = true;
+      },
+      strand_a);
   Subscriber<ralc_msgs::WheelTicks> sub_b(
-      b, common::topics::kWheel, [&](const ralc_msgs::WheelTicks&) { ++calls_b; }, strand_b);
+      b, common::topics::kWheel,
+      [&](const ralc_msgs::WheelTicks& m) {
+        ++calls_b;
+        if (m.header().frame_id() == "last") last_b = true;
+      },
+      strand_b);
   Publisher<ralc_msgs::WheelTicks> a_to_b(a, common::topics::kWheel);
   Publisher<ralc_msgs::Imu> b_to_a(b, common::topics::kImu);
   ASSERT_TRUE(a_to_b.WaitForMatched(1, 10s) && b_to_a.WaitForMatched(1, 10s));
@@ -303,8 +327,15 @@ TEST(Strand, TwoNodesWritingToEachOtherUnderTheirStrandsCannotDeadlock) {
   WriteFromTwoThreads(
       2000, [&] { strand_a->Run([&] { a_to_b.Write(ralc_msgs::WheelTicks()); }); },
       [&] { strand_b->Run([&] { b_to_a.Write(ralc_msgs::Imu()); }); });
-  EXPECT_TRUE(WaitForCount(calls_a, 100)) << calls_a.load();
-  EXPECT_TRUE(WaitForCount(calls_b, 100)) << calls_b.load();
+  // As above: samples may be dropped from the readers' histories, the last ones are delivered.
+  ralc_msgs::WheelTicks to_b;
+  to_b.header().frame_id("last");
+  ralc_msgs::Imu to_a;
+  to_a.header().frame_id("last");
+  strand_a->Run([&] { a_to_b.Write(to_b); });
+  strand_b->Run([&] { b_to_a.Write(to_a); });
+  EXPECT_TRUE(WaitForFlag(last_a)) << calls_a.load() << " delivered to a, not the last";
+  EXPECT_TRUE(WaitForFlag(last_b)) << calls_b.load() << " delivered to b, not the last";
 }
 
 // The strand's rules without DDS: Notify never waits, a notification made under the strand runs after the
