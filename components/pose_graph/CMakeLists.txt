@@ -31,3 +31,14 @@ ralc_add_library(ralc_pose_graph_node
   SOURCES node/pose_graph_node.cc
   DEPS ralc_pose_graph_backend ralc_snapshot_responder ralc_runtime nlohmann_json::nlohmann_json)
 ralc_add_executable(ralc_pose_graph SOURCES pose_graph_main.cc DEPS ralc_pose_graph_node)
+
+if(RALC_BUILD_TESTS)
+  # The node in the test's process, over DDS (in-process participants on its own domain).
+  ralc_add_test(pose_graph_node_test
+    SOURCES test/pose_graph_node_test.cc
+    DEPS ralc_pose_graph_node ralc_test_support
+    LABELS dds
+    DOMAIN 69
+    DOMAIN_COUNT 1
+    TIMEOUT 120)
+endif()

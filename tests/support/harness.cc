@@ -57,6 +57,11 @@ TempDir::TempDir() {
 }
 
 TempDir::~TempDir() {
+  // $RALC_TEST_KEEP set: the directory stays, for a failure's logs (a test's output names it).
+  if (const char* keep = std::getenv("RALC_TEST_KEEP"); keep != nullptr && *keep != '\0') {
+    std::fprintf(stderr, "[ harness ] kept %s (RALC_TEST_KEEP)\n", path_.c_str());
+    return;
+  }
   std::error_code ec;
   fs::remove_all(path_, ec);
 }

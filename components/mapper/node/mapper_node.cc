@@ -75,6 +75,17 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
         });
   } else {
     graph_sub_ = ctx_.Subscribe<ralc_msgs::PoseGraph>(topics::kPoseGraph, [this](const ralc_msgs::PoseGraph& m) {
+      if (m.stats().restore_id() < restore_id_) {
+        // From before the checkpoint restore (published before the pose graph's own, delivered after
+        // ours): its keyframes after the checkpoint are abandoned. Taken, they would be placed, and then,
+        // missing from the restored graph, attached as if marginalized: the abandoned stretch (the clutter
+        // that made the robot recover) back in the map for good.
+        if (stale_graphs_++ == 0) {
+          ctx_.log().info("dropped a pose graph from before restore {} (its restore {})", restore_id_,
+                          m.stats().restore_id());
+        }
+        return;
+      }
       std::map<std::uint64_t, Pose2> poses;
       std::set<std::uint64_t> anchors;
       for (const auto& n : m.nodes()) {
@@ -97,12 +108,15 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
           map_.Snapshot(&s);
           return s.SerializeAsString();
         },
-        [this](const std::string& bytes, const ralc_msgs::SnapshotRequest&) {
+        [this](const std::string& bytes, const ralc_msgs::SnapshotRequest& q) {
           checkpoint::MapState s;
           if (!s.ParseFromString(bytes)) throw std::invalid_argument("the map's state does not parse");
           map_.Restore(s);  // throws, changing nothing, on a malformed state
+          restore_id_ = q.request_id();
+          stale_graphs_ = 0;
           ctx_.log().info("restored: {} submaps, {} placed", map_.submap_count(), map_.placed_count());
           republish_ = true;  // the restored map goes out at the next publish period
+          SavePlacement();    // a restart goes on from the restored placement (and restore id)
         });
   }
   ctx_.AddTimer(options_.publish_period_s, [this] { OnTimer(); });
@@ -114,6 +128,7 @@ void MapperNode::SavePlacement() {
   if (options_.state_file.empty()) return;
   checkpoint::MapState s;
   map_.SnapshotPlacement(&s);
+  s.set_restore_id(restore_id_);
   try {
     common::ReplaceFile(options_.state_file, s.SerializeAsString());
   } catch (const std::exception& e) {
@@ -129,6 +144,7 @@ void MapperNode::LoadPlacement() {
   try {
     if (!s.ParseFromIstream(&in)) throw std::invalid_argument("does not parse");
     map_.RestorePlacement(s);
+    restore_id_ = s.restore_id();
     saved_attached_ = map_.attached_count();
     ctx_.log().info("restart {}: {} keyframe poses and {} attachments taken back from {}", ctx_.restarts(),
                     s.keyframes_size(), s.attached_size(), options_.state_file);

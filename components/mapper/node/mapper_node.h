@@ -64,6 +64,9 @@ class MapperNode : public runtime::Node {
   std::optional<common::TimeNs> last_export_ns_;                // the last periodic export
   std::unique_ptr<checkpointer::SnapshotResponder> snapshots_;  // pose_source pose_graph only
   bool republish_ = false;                                      // a restored map to publish
+  // The checkpoint restore the map comes from (its request id): pose graphs of an older one are dropped.
+  std::uint64_t restore_id_ = 0;
+  std::uint64_t stale_graphs_ = 0;  // dropped since that restore
   // A restarted mapper (docs/faults.md): under lockstep, the wait for the submaps' history.
   void StartRejoin();
   void SavePlacement();

@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 
 #include "components/checkpointer/proto/pose_codec.h"
@@ -73,7 +73,11 @@ PoseGraphNode::PoseGraphNode(runtime::NodeContext& ctx, const PoseGraphNodeOptio
       topics::kMarginalizeRequest, [this](const ralc_msgs::MarginalizeRequest& m) { OnMarginalizeRequest(m); });
   snapshots_ = std::make_unique<checkpointer::SnapshotResponder>(
       ctx_, "pose_graph", [this] { return TakeSnapshot(); },
-      [this](const std::string& b, const ralc_msgs::SnapshotRequest& q) { RestoreSnapshot(b, q.robot()); });
+      [this](const std::string& b, const ralc_msgs::SnapshotRequest& q) {
+        RestoreSnapshot(b, q.robot(), q.request_id());
+        // At once: a restart within state_period_s would take back the graph the restore abandoned.
+        SaveState(true);
+      });
   if (!options_.state_file.empty()) {
     if (ctx_.restarts() > 0) LoadState();
     ctx_.AddTimer(options_.state_period_s, [this] { SaveState(false); });
@@ -113,7 +117,7 @@ void PoseGraphNode::LoadState() {
     std::ostringstream whole;  // not istreambuf_iterator: GCC 12 warns a false null dereference in it
     whole << in.rdbuf();
     bytes = whole.str();
-    RestoreSnapshot(bytes, ralc_msgs::RobotAt{});
+    RestoreSnapshot(bytes, ralc_msgs::RobotAt{}, std::nullopt);
   } catch (const std::exception& e) {
     ctx_.log().error("restart {}: {} does not restore ({}); the graph starts empty", ctx_.restarts(),
                      options_.state_file, e.what());
@@ -150,10 +154,12 @@ std::string PoseGraphNode::TakeSnapshot() const {
   for (const NodeId id : anchors_) s.add_anchors(id);
   s.set_newest_keyframe(newest_keyframe_);
   checkpoint::PutPose(newest_T_odom_base_, s.mutable_newest_t_odom_base());
+  s.set_restore_id(restore_id_);
   return s.SerializeAsString();
 }
 
-void PoseGraphNode::RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot) {
+void PoseGraphNode::RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot,
+                                    std::optional<std::uint64_t> restore_id) {
   checkpoint::PoseGraphState s;
   if (!s.ParseFromString(bytes)) throw std::invalid_argument("the pose graph's state does not parse");
   backend_.Restore(s);                                     // throws, changing nothing, on an inconsistent state
@@ -162,6 +168,7 @@ void PoseGraphNode::RestoreSnapshot(const std::string& bytes, const ralc_msgs::R
   anchors_ = std::set<NodeId>(s.anchors().begin(), s.anchors().end());
   newest_keyframe_ = s.newest_keyframe();
   newest_T_odom_base_ = checkpoint::GetPose(s.newest_t_odom_base());
+  restore_id_ = restore_id ? *restore_id : s.restore_id();
   ctx_.log().info("restored: {} nodes, {} keyframes kept, {} marginalized, newest keyframe {}",
                   backend_.graph().num_nodes(), s.keyframes_size(), s.marginalized_size(), newest_keyframe_);
   if (robot.known()) {
@@ -385,6 +392,7 @@ void PoseGraphNode::PublishGraph(common::TimeNs stamp) {
   st.mean_optimization_ms(s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0);
   st.chi2(s.last_chi2);
   st.iterations(static_cast<std::uint32_t>(std::max(0, s.last_iterations)));
+  st.restore_id(restore_id_);
   graph_pub_->Write(m);
   last_publish_ = stamp;
 }

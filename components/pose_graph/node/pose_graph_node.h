@@ -55,7 +55,10 @@ class PoseGraphNode : public runtime::Node {
   double state_write_s_ = 0;
   bool state_write_failed_ = false;
   bool rejoin_after_restart_ = false;  // a restart's Rejoin waits for the first keyframe
-  void RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot);
+  // A checkpoint's restore (`restore_id`: its request's) or a restart's (nullopt: the id the state holds).
+  void RestoreSnapshot(const std::string& bytes, const ralc_msgs::RobotAt& robot,
+                       std::optional<std::uint64_t> restore_id);
+  std::uint64_t restore_id_ = 0;  // PoseGraphStats.restore_id
 
   runtime::NodeContext& ctx_;
   PoseGraphNodeOptions options_;

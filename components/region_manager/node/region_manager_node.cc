@@ -73,10 +73,11 @@ RegionManagerNode::RegionManagerNode(runtime::NodeContext& ctx, const RegionMana
         manager_.Snapshot(&s);
         return s.SerializeAsString();
       },
-      [this](const std::string& bytes, const ralc_msgs::SnapshotRequest&) {
+      [this](const std::string& bytes, const ralc_msgs::SnapshotRequest& q) {
         checkpoint::RegionState s;
         if (!s.ParseFromString(bytes)) throw std::invalid_argument("the regions' state does not parse");
         manager_.Restore(s);  // throws, changing nothing, on a malformed state
+        restore_id_ = q.request_id();
         checkpoint_pending_ = 0;
         saves_.Clear();
         ctx_.log().info("restored: {} regions, {} completed", manager_.regions().size(), manager_.completed_count());
@@ -94,6 +95,7 @@ void RegionManagerNode::SaveState() {
   const auto unconfirmed = saves_.unconfirmed();
   const nlohmann::json j = {{"regions", nlohmann::json::parse(regions_json)},
                             {"seen_keyframes", seen_keyframes_},
+                            {"restore_id", restore_id_},
                             {"last_cycle", last_cycle_},
                             {"completion_cycle", completion_cycle_},
                             {"final_marginalized", final_marginalized_},
@@ -130,6 +132,7 @@ void RegionManagerNode::LoadState() {
     }
     manager_.Restore(regions);  // std::invalid_argument, nothing changed, unless they are consistent
     seen_keyframes_ = j.at("seen_keyframes").get<std::set<std::uint64_t>>();
+    restore_id_ = j.value("restore_id", std::uint64_t{0});
     // (Not last_cycle: a restarted explorer counts its cycles from 0 again.)
     completion_cycle_ = j.at("completion_cycle").get<std::uint32_t>();
     final_marginalized_ = j.at("final_marginalized").get<bool>();
@@ -213,6 +216,9 @@ RegionManagerNode::~RegionManagerNode() {
 }
 
 void RegionManagerNode::OnGraph(const ralc_msgs::PoseGraph& m) {
+  // From before the checkpoint restore (in flight): its robot pose and keyframes are the abandoned run's
+  // (as in the mapper).
+  if (m.stats().restore_id() < restore_id_) return;
   pose_.OnPoseGraph(m);
   for (const auto& n : m.nodes()) {
     if (!seen_keyframes_.insert(n.id()).second) continue;

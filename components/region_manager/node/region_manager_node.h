@@ -60,6 +60,7 @@ class RegionManagerNode : public runtime::Node {
   RegionManager manager_;
   grid::MapPose pose_;
   std::set<std::uint64_t> seen_keyframes_;
+  std::uint64_t restore_id_ = 0;        // the checkpoint restore the regions come from (PoseGraphStats.restore_id)
   std::uint32_t completion_cycle_ = 0;  // the explorer cycle the last region completed in
   std::uint32_t last_cycle_ = 0;
   bool final_marginalized_ = false;
