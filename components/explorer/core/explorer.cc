@@ -25,8 +25,8 @@ const common::config::Schema<ExplorerOptions>& ExplorerOptions::Schema() {
           .Field("max_consecutive_failures", &ExplorerOptions::max_consecutive_failures,
                  "failed goals in a row before the exploration fails", Range<int>{1, 1000})
           .Field("dock_attempts", &ExplorerOptions::dock_attempts, "tries to return to the dock", Range<int>{1, 100})
-          .Field("start_timeout_s", &ExplorerOptions::start_timeout_s, "map and pose must arrive within this",
-                 Range<double>{0.1, 3600})
+          .Field("start_timeout_s", &ExplorerOptions::start_timeout_s,
+                 "map and pose must arrive within this (of sim and of wall time)", Range<double>{0.1, 3600})
           .Field("look_around_steps", &ExplorerOptions::look_around_steps,
                  "turns on the spot at the dock at the start and the end, making one full turn (0: none)",
                  Range<int>{0, 16})
@@ -337,7 +337,7 @@ std::optional<Goal> Explorer::NextLookAround() {
   return Send(target, options_.dock_tolerance_m, false, true);
 }
 
-std::optional<Goal> Explorer::Cycle(TimeNs now) {
+std::optional<Goal> Explorer::Cycle(TimeNs now, std::optional<double> wall_s) {
   if (!start_) start_ = now;
   ++state_.cycle;
   const bool ended = state_.phase == Phase::kFinished || state_.phase == Phase::kFailed;
@@ -426,7 +426,7 @@ std::optional<Goal> Explorer::Cycle(TimeNs now) {
         }
         Transition(Phase::kExploring, "map and pose received");
         if (auto look = StartLookAround()) return look;
-      } else if (state_.elapsed_s > options_.start_timeout_s) {
+      } else if (state_.elapsed_s > options_.start_timeout_s && (!wall_s || *wall_s > options_.start_timeout_s)) {
         Transition(Phase::kFailed, std::string("no ") + (have_map_ ? "pose" : "map") + " within " +
                                        std::to_string(options_.start_timeout_s).substr(0, 4) + " s");
       }

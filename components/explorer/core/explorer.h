@@ -66,7 +66,7 @@ struct ExplorerOptions {
   double dock_tolerance_m = 0.25;
   int max_consecutive_failures = 10;
   int dock_attempts = 3;
-  double start_timeout_s = 30.0;
+  double start_timeout_s = 30.0;    // sim time, and wall time when the node gives it (Cycle)
   int look_around_steps = 4;        // turns on the spot at the dock, at the start and at the end (0: none)
   double alc_tolerance_m = 0.3;     // ALC targets (the candidate keyframe's pose, heading included)
   double pgs_tolerance_m = 0.35;    // hull vertices
@@ -218,8 +218,10 @@ class Explorer {
   ControlReply Control(const ControlRequest& r);
 
   // One planning cycle: returns a goal when a new one must be sent. The state (with the new cycle number,
-  // which is also the planners' request for proposals) is then in state().
-  std::optional<Goal> Cycle(TimeNs now);
+  // which is also the planners' request for proposals) is then in state(). `wall_s`, when given: the
+  // wall-clock seconds since the first cycle. The start waits start_timeout_s of both times: under
+  // lockstep the simulation runs ahead of a discovery that takes long (DDS-Security across hosts).
+  std::optional<Goal> Cycle(TimeNs now, std::optional<double> wall_s = std::nullopt);
   const State& state() const { return state_; }
   const std::optional<Goal>& goal() const { return goal_; }
   const std::optional<Pose2>& dock() const { return dock_; }

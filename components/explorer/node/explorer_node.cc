@@ -265,6 +265,12 @@ ExplorerNode::~ExplorerNode() {
   if (!out) ctx_.log().warn("cannot write {}", options_.report_json);
 }
 
+double ExplorerNode::WallSinceFirstCycle() {
+  const common::TimeNs now = wall_.Now();
+  if (!first_cycle_wall_) first_cycle_wall_ = now;
+  return common::NsToSeconds(now - *first_cycle_wall_);
+}
+
 void ExplorerNode::OnCycle() {
   const State& s = explorer_.state();
   if (s.phase == Phase::kFinished || s.phase == Phase::kFailed) {
@@ -277,7 +283,7 @@ void ExplorerNode::OnCycle() {
     }
     return;
   }
-  const auto goal = explorer_.Cycle(ctx_.Now());
+  const auto goal = explorer_.Cycle(ctx_.Now(), WallSinceFirstCycle());
   if (taking_over_ && s.phase != Phase::kWaiting) TakeOver();
   CarryOutRecovery();
   if (goal) PublishGoal(*goal);

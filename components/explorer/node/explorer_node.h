@@ -12,6 +12,7 @@
 
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "components/checkpointer/node/snapshot_responder.h"
@@ -78,6 +79,10 @@ class ExplorerNode : public runtime::Node {
   std::unique_ptr<dds::Publisher<ralc_msgs::SimTeleport>> teleport_pub_;
   std::unique_ptr<dds::Publisher<ralc_msgs::CheckpointRecover>> recover_pub_;
   std::unique_ptr<dds::Subscriber<ralc_msgs::CheckpointEvent>> checkpoint_sub_;
+  // Wall seconds since the first cycle (the start's timeout counts them too).
+  double WallSinceFirstCycle();
+  common::MonotonicClock wall_;
+  std::optional<common::TimeNs> first_cycle_wall_;
   std::uint32_t returns_done_ = 0, restores_asked_ = 0;
   std::uint64_t teleport_seq_ = 0, recover_seq_ = 0;
   void CarryOutRecovery();

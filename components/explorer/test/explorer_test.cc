@@ -137,6 +137,21 @@ TEST(Explorer, FailsOnTooManyFailedGoalsOrNoMap) {
   lonely.Cycle(3 * kSecond);
   EXPECT_EQ(lonely.state().phase, Phase::kFailed);
   EXPECT_NE(lonely.state().message.find("no map"), std::string::npos) << lonely.state().message;
+
+  // With the wall time given, the start waits the timeout of both: a simulation running ahead (lockstep,
+  // slow discovery) does not end it early.
+  Explorer patient(quick);
+  patient.SetPose(Pose2{}, 0);
+  patient.Cycle(0, 0.0);
+  patient.Cycle(3 * kSecond, 0.5);
+  EXPECT_EQ(patient.state().phase, Phase::kWaiting) << patient.state().message;
+  patient.Cycle(4 * kSecond, 2.5);
+  EXPECT_EQ(patient.state().phase, Phase::kFailed);
+  Explorer slow_sim(quick);  // and a slow simulation neither
+  slow_sim.SetPose(Pose2{}, 0);
+  slow_sim.Cycle(0, 0.0);
+  slow_sim.Cycle(1 * kSecond, 5.0);
+  EXPECT_EQ(slow_sim.state().phase, Phase::kWaiting) << slow_sim.state().message;
 }
 
 TEST(Explorer, ASuccessResetsTheFailureCount) {
