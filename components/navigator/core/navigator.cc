@@ -350,8 +350,10 @@ void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
     for (const auto& [x, y] : returns) {
       if (std::hypot(x, y) > options_.near_field_range_m) continue;
       const double mx = at.x + cb * x - sb * y, my = at.y + sb * x + cb * y;
-      const auto key = (static_cast<std::int64_t>(std::floor(mx / kNearCell)) << 32) ^
-                       (static_cast<std::int64_t>(std::floor(my / kNearCell)) & 0xffffffff);
+      // Unsigned: a negative cell index shifted left is undefined (UBSan, under the sanitizer build).
+      const auto col = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(mx / kNearCell)));
+      const auto row = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(my / kNearCell)));
+      const std::uint64_t key = (col << 32) ^ (row & 0xffffffffu);
       near_[key] = Remembered{mx, my, now};
     }
   }

@@ -214,7 +214,7 @@ class Navigator {
     TimeNs stamp_ns = 0;
   };
   std::vector<Remembered> memory_;
-  std::unordered_map<std::int64_t, Remembered> near_;   // the near-field guard's returns by 2 cm cell
+  std::unordered_map<std::uint64_t, Remembered> near_;  // the near-field guard's returns by 2 cm cell
   std::string blocked_by_;                              // what the reactive stop or the guard saw
   std::vector<std::pair<double, double>> scan_points_;  // the latest scan's returns near the robot (base frame)
   bool have_pose_ = false;

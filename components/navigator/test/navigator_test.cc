@@ -281,6 +281,30 @@ TEST(Navigator, TheNearFieldGuardForgetsAReturnARayPassesThroughButNotOneOutOfVi
   EXPECT_EQ(nav.near_field_points(), 0u);
 }
 
+// Returns at negative map coordinates are kept like any others, by cells that do not collide across
+// quadrants (the cell key once shifted a negative index left: undefined, UBSan's abort in the
+// sanitizer build's explorations).
+TEST(Navigator, TheNearFieldGuardKeepsReturnsInEveryQuadrant) {
+  NavigatorOptions o;
+  Navigator nav(o);
+  DepthScan scan;
+  scan.angle_min_rad = -0.3;
+  scan.angle_increment_rad = 0.3;
+  scan.range_min_m = 0.2;
+  scan.range_max_m = 4.0;
+  scan.ranges = {0.5f, 0.4f, 0.5f};
+  common::TimeNs t = 0;
+  // Facing away from the origin in each quadrant, and across both axes (facing -y from the origin: the
+  // returns at x < 0, x = 0 and x > 0, y < 0). Only returns near the robot are kept: 3 each time.
+  for (const auto& [x, y] : {std::pair{3.2, 4.7}, {-3.2, 4.7}, {-3.2, -4.7}, {3.2, -4.7}, {0.0, 0.0}}) {
+    const double heading = x == 0 && y == 0 ? -M_PI / 2 : std::atan2(y, x);
+    nav.SetPose(Pose2{x, y, heading}, t);
+    nav.SetDepth(scan, t);
+    EXPECT_EQ(nav.near_field_points(), 3u) << "at (" << x << ", " << y << ")";
+    t += SecondsToNs(0.1);
+  }
+}
+
 TEST(Navigator, TheNearFieldGuardKeepsTheDiscOffAReturnTheCameraNoLongerSees) {
   EXPECT_LT(ClosestApproachToABlindSpotPoint(0.0), 0.0) << "without the guard the arc runs into it";
   const double kept = ClosestApproachToABlindSpotPoint(NavigatorOptions{}.near_field_memory_s);
