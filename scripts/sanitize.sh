@@ -23,6 +23,8 @@ if [[ $mode == asan ]]; then
   # Fast DDS 2.9 itself trips ASan's new-delete-type-mismatch check when deleting a writer (inside
   # libfastrtps, not ralc code), so that one check is turned off.
   export ASAN_OPTIONS="detect_leaks=1:new_delete_type_mismatch=0"
+  # Leaks inside uninstrumented libraries, each justified in tests/lsan.supp.
+  export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp"
   export UBSAN_OPTIONS="print_stacktrace=1"
 else
   build="${RALC_TSAN_BUILD_DIR:-$root/build-tsan}"

@@ -55,7 +55,7 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
     EXPECT_EQ(list.status.code, 0) << list.output;
     EXPECT_NE(list.output.find("demo/chatter [ralc_msgs::BenchPayload] 1 publisher(s), 1 subscriber(s)"),
               std::string::npos)
-        << list.output;
+        << list.output << "talker:\n" << talker_out.Text() << "listener:\n" << listener_out.Text();
     EXPECT_NE(list.output.find("system/status [ralc_msgs::ComponentStatus] 2 publisher(s)"), std::string::npos)
         << list.output;
 
