@@ -66,15 +66,6 @@ class InProcessContext {
   runtime::NodeContext& ctx() { return ctx_; }
   common::ManualClock& clock() { return clock_; }
   LinesSink& log() { return *sink_; }
-  // Waits up to `timeout` for a log line containing `text`.
-  bool WaitForLog(const std::string& text, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (!sink_->Has(text)) {
-      if (std::chrono::steady_clock::now() >= deadline) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return true;
-  }
 
  private:
   dds::Participant participant_;

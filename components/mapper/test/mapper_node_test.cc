@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -134,13 +133,10 @@ TEST_F(MapperNodeTest, APoseGraphFromBeforeTheRestoreDoesNotBringTheAbandonedKey
   submaps_.Write(MakeSubmap(2, 2, t));  // sensing's, still in flight too
   graphs_.Write(MakeGraph({{1, 0.0}, {2, 3.0}}, 0, t));
   // Processed: dropped (logged), or taken (keyframe 2 known again, as before the fix).
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  const std::string dropped = "dropped a pose graph from before restore " + std::to_string(restore_id);
   bool seen = false;
-  while (!seen && std::chrono::steady_clock::now() < deadline) {
-    if (node_ctx_.log().Has("dropped a pose graph from before restore " + std::to_string(restore_id))) seen = true;
-    const auto s = Take();
-    if (s && Known(*s).count(2) != 0) seen = true;
-  }
+  TakeUntil(
+      [&](const checkpoint::MapState& s) { return seen = node_ctx_.log().Has(dropped) || Known(s).count(2) != 0; });
   ASSERT_TRUE(seen) << "the stale graph never reached the mapper";
 
   // The restored run's graph: keyframe 1 and the new keyframe 3, where the robot rejoined.
