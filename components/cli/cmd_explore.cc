@@ -514,8 +514,17 @@ int RunExplore(ExploreFlags flags) {
           }
         });
       }
+      // The shutdown begins (the explorer ended, a signal, a failure): this process leaves DDS before its
+      // children do, so that it never sees a dozen peers leave at once (Launcher::Run, docs/faults.md).
+      auto leave_dds = [&] {
+        run_over = true;
+        if (killer.joinable()) killer.join();
+        progress_owner.reset();
+        heartbeats.Close();
+        participant_owner.reset();
+      };
       try {
-        rc = launcher.Run(stop);
+        rc = launcher.Run(stop, leave_dds);
       } catch (...) {
         run_over = true;
         if (killer.joinable()) killer.join();
@@ -525,7 +534,7 @@ int RunExplore(ExploreFlags flags) {
       if (killer.joinable()) killer.join();
       launch_report = launcher.report();
       // The killed processes' shared-memory files go once this process's participant, which maps their
-      // ports too, is gone (as in `ralc launch`).
+      // ports too, is gone (as in `ralc launch`); gone already unless every process ended by itself.
       progress_owner.reset();
       heartbeats_owner.reset();
       participant_owner.reset();

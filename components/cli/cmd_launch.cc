@@ -97,7 +97,11 @@ int RunLaunch(const LaunchFlags& flags) {
       launch::Launcher launcher(stack, options, *heartbeats);
       for (const auto& p : stack.processes) launcher.CommandFor(p);  // unknown components fail here
       if (!flags.no_validate) launcher.ValidateConfigs();
-      rc = launcher.Run(stop);
+      // Leaves DDS before the children do (see Launcher::Run).
+      rc = launcher.Run(stop, [&] {
+        heartbeats->Close();
+        participant.reset();
+      });
       if (!flags.report.empty()) WriteReport(flags.report, launcher.report());
       heartbeats.reset();
       participant.reset();

@@ -203,6 +203,11 @@ void Launcher::BeginShutdown(int exit_code, const std::string& reason, TimeNs no
   report_.exit_code = exit_code;
   report_.reason = reason;
   Log("shutting down: %s", reason.c_str());
+  if (before_stop_) {
+    auto before_stop = std::move(before_stop_);
+    before_stop_ = nullptr;
+    before_stop();
+  }
   for (auto it = procs_.rbegin(); it != procs_.rend(); ++it) {
     if (it->state == State::kPending) continue;
     if (it->state == State::kBackoff) {
@@ -357,7 +362,8 @@ void Launcher::Pump(int timeout_ms) {
   }
 }
 
-int Launcher::Run(const std::atomic<bool>& stop) {
+int Launcher::Run(const std::atomic<bool>& stop, const std::function<void()>& before_stop) {
+  before_stop_ = before_stop;
   const TimeNs begin = clock_.Now();
   const std::string security = options_.security_dir.empty() ? "" : ", DDS Security " + options_.security_dir;
   if (options_.host.empty()) {
@@ -418,6 +424,7 @@ int Launcher::Run(const std::atomic<bool>& stop) {
     }
     Pump(20);
   }
+  before_stop_ = nullptr;
   report_.processes.clear();
   for (const auto& p : procs_) report_.processes.push_back(p.report);
   for (const auto& p : procs_) {

@@ -88,7 +88,12 @@ class Launcher {
 
   // Runs until every process ended, a shutdown_on_exit process ended, a required process failed for good,
   // `stop` became true, or max_runtime passed. Returns the exit code (0 or 1).
-  int Run(const std::atomic<bool>& stop);
+  //
+  // `before_stop`, if given, is called once when the shutdown begins, before any process is signalled; the
+  // launcher consults no heartbeat after it. The CLI leaves DDS there: a Fast DDS 2.9 participant that sees
+  // a peer leave can abort (an assertion in PDP::check_remote_participant_liveliness when the lease timer
+  // fires during the peer's removal), and at a shutdown every peer leaves at once (docs/faults.md).
+  int Run(const std::atomic<bool>& stop, const std::function<void()>& before_stop = nullptr);
 
   const LaunchReport& report() const { return report_; }
 
@@ -132,6 +137,7 @@ class Launcher {
   StackSpec stack_;
   LaunchOptions options_;
   const HeartbeatSource& heartbeats_;
+  std::function<void()> before_stop_;    // Run()'s, called by BeginShutdown
   std::unique_ptr<OutputQueue> output_;  // the launcher's lines and its children's, written off this thread
   std::vector<Proc> procs_;
   common::MonotonicClock clock_;

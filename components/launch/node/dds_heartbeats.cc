@@ -44,4 +44,6 @@ std::vector<std::pair<std::string, int>> DdsHeartbeatSource::Seen() const {
   return seen;
 }
 
+void DdsHeartbeatSource::Close() { sub_.reset(); }
+
 }  // namespace ralc::launch

@@ -20,6 +20,8 @@ class DdsHeartbeatSource : public HeartbeatSource {
   std::optional<Heartbeat> LatestNamed(const std::string& name) const override;
   // Every process (name, pid) a heartbeat came from so far.
   std::vector<std::pair<std::string, int>> Seen() const;
+  // Deletes the reader (before the participant goes): no heartbeat arrives after it; what came stays.
+  void Close();
 
  private:
   void OnStatus(const ralc_msgs::ComponentStatus& msg);

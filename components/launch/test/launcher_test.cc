@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -89,7 +91,8 @@ struct Outcome {
 };
 
 Outcome RunStack(std::vector<ProcessSpec> procs, const HeartbeatSource& hb, double max_runtime_s = 20.0,
-                 std::vector<ProcessSpec> remote = {}, double remote_silent_s = 5.0) {
+                 std::vector<ProcessSpec> remote = {}, double remote_silent_s = 5.0,
+                 const std::function<void()>& before_stop = nullptr) {
   StackSpec stack;
   stack.name = "test";
   stack.processes = std::move(procs);
@@ -100,7 +103,7 @@ Outcome RunStack(std::vector<ProcessSpec> procs, const HeartbeatSource& hb, doub
   std::FILE* out = std::tmpfile();
   Launcher launcher(stack, options, hb, out);
   std::atomic<bool> stop{false};
-  const int rc = launcher.Run(stop);
+  const int rc = launcher.Run(stop, before_stop);
   std::rewind(out);
   std::string text;
   char buf[4096];
@@ -265,6 +268,34 @@ TEST(Launcher, ShutdownOnExitEndsTheLaunchWithThatResult) {
   const auto o = RunStack({Shell("server", "sleep 30"), main}, hb);
   EXPECT_EQ(o.exit_code, 1) << o.output;
   EXPECT_NE(o.output.find("shutting down: main ended (exit code 2)"), std::string::npos) << o.output;
+}
+
+// The CLI leaves DDS in before_stop, while its children still run: it is called once, before any of them
+// is signalled, and not at all when every process ended by itself.
+TEST(Launcher, BeforeStopRunsOnceBeforeAnyProcessIsSignalled) {
+  FakeHeartbeats hb;
+  ralc::testing::TempDir dir;
+  const std::string term = dir.path() + "/term";
+  auto server = Shell("server", "trap 'echo x > " + term + "; exit 0' TERM; while :; do sleep 0.05; done");
+  auto main = Shell("main", "sleep 0.5");
+  main.shutdown_on_exit = true;
+  int calls = 0;
+  bool signalled_before = true;
+  const auto o = RunStack({server, main}, hb, 20.0, {}, 5.0, [&] {
+    ++calls;
+    // Had the launcher sent SIGTERM already, the server's trap would have written the file by now.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    signalled_before = std::filesystem::exists(term);
+  });
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(calls, 1) << o.output;
+  EXPECT_FALSE(signalled_before) << o.output;
+  EXPECT_TRUE(std::filesystem::exists(term)) << "the server was not stopped by SIGTERM\n" << o.output;
+
+  int calls_all_ended = 0;
+  const auto ended = RunStack({Shell("only", "true")}, hb, 20.0, {}, 5.0, [&] { ++calls_all_ended; });
+  EXPECT_EQ(ended.exit_code, 0) << ended.output;
+  EXPECT_EQ(calls_all_ended, 0) << ended.output;
 }
 
 // A robot + laptop stack: the explorer (shutdown_on_exit) runs on the laptop; the robot's launch ends when
