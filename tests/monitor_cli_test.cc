@@ -51,15 +51,21 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
     ASSERT_FALSE(talker_out.WaitFor("active \\(domain", 20s).empty()) << talker_out.Text();
     ASSERT_FALSE(listener_out.WaitFor("active \\(domain", 20s).empty()) << listener_out.Text();
 
-    const auto list = ralc::testing::Run(Bin("ralc"), {"topic", "list", "-v", "--domain", d}, 30);
+    // Discovery's time stretches with the build (2 s, the default, missed the 1 MB talker twice under ASan).
+    const std::string discovery_s = std::to_string(2.0 * ralc::testing::TimeScale());
+    const auto list =
+        ralc::testing::Run(Bin("ralc"), {"topic", "list", "-v", "--wait", discovery_s, "--domain", d}, 30);
     EXPECT_EQ(list.status.code, 0) << list.output;
     EXPECT_NE(list.output.find("demo/chatter [ralc_msgs::BenchPayload] 1 publisher(s), 1 subscriber(s)"),
               std::string::npos)
-        << list.output << "talker:\n" << talker_out.Text() << "listener:\n" << listener_out.Text();
+        << list.output << "talker:\n"
+        << talker_out.Text() << "listener:\n"
+        << listener_out.Text();
     EXPECT_NE(list.output.find("system/status [ralc_msgs::ComponentStatus] 2 publisher(s)"), std::string::npos)
         << list.output;
 
-    const auto info = ralc::testing::Run(Bin("ralc"), {"topic", "info", "demo/chatter", "--domain", d}, 30);
+    const auto info =
+        ralc::testing::Run(Bin("ralc"), {"topic", "info", "demo/chatter", "--wait", discovery_s, "--domain", d}, 30);
     EXPECT_EQ(info.status.code, 0) << info.output;
     EXPECT_NE(info.output.find("Type: ralc_msgs::BenchPayload"), std::string::npos) << info.output;
     EXPECT_NE(info.output.find("QoS profile: ralc.stream"), std::string::npos) << info.output;
