@@ -22,7 +22,6 @@ using namespace std::chrono_literals;
 using ralc::testing::Bin;
 using ralc::testing::OutputWatcher;
 
-constexpr double kRateHz = 20.0;
 constexpr int kPayload = 1'000'000;
 
 // The last line of `text` that parses as a JSON object.
@@ -39,14 +38,19 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
   const int domain = ralc::testing::TestDomain(0);
   const std::string d = std::to_string(domain);
   const auto shm_before = ralc::testing::ShmFiles();
+  // 1 MB at 20 Hz; slower in a sanitizer build, whose talker cannot keep 20 Hz (about 10 under TSan), so
+  // that hz and bw are checked against what was sent.
+  const double scale = ralc::testing::TimeScale();
+  const double rate_hz = 20.0 / scale;
+  const std::string runtime_s = std::to_string(static_cast<int>(90 * scale));
   {
-    launch::ChildProcess talker(
-        {Bin("ralc_demo_talker"),
-         {"--domain", d, "--name", "talker_1mb", "--set", "rate_hz=20", "--set", "samples=1200", "--set",
-          "payload_bytes=" + std::to_string(kPayload), "--set", "wait_for_listeners=0", "--max-runtime", "90"},
-         {}});
+    launch::ChildProcess talker({Bin("ralc_demo_talker"),
+                                 {"--domain", d, "--name", "talker_1mb", "--set", "rate_hz=" + std::to_string(rate_hz),
+                                  "--set", "samples=0", "--set", "payload_bytes=" + std::to_string(kPayload), "--set",
+                                  "wait_for_listeners=0", "--max-runtime", runtime_s},
+                                 {}});
     launch::ChildProcess listener(
-        {Bin("ralc_demo_listener"), {"--domain", d, "--set", "expect=0", "--max-runtime", "90"}, {}});
+        {Bin("ralc_demo_listener"), {"--domain", d, "--set", "expect=0", "--max-runtime", runtime_s}, {}});
     OutputWatcher talker_out(talker), listener_out(listener);
     ASSERT_FALSE(talker_out.WaitFor("active \\(domain", 20s).empty()) << talker_out.Text();
     ASSERT_FALSE(listener_out.WaitFor("active \\(domain", 20s).empty()) << listener_out.Text();
@@ -78,7 +82,7 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
     EXPECT_EQ(hz.status.code, 0) << hz.output;
     const auto h = LastJson(hz.output);
     ASSERT_TRUE(h.is_object()) << hz.output;
-    EXPECT_NEAR(h["rate_hz"].get<double>(), kRateHz, 0.1 * kRateHz) << hz.output;
+    EXPECT_NEAR(h["rate_hz"].get<double>(), rate_hz, 0.1 * rate_hz) << hz.output;
     EXPECT_GE(h["mean_bytes"].get<double>(), kPayload);
     EXPECT_EQ(h["window"].get<int>(), 50);
 
@@ -87,7 +91,7 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
     EXPECT_EQ(bw.status.code, 0) << bw.output;
     const auto b = LastJson(bw.output);
     ASSERT_TRUE(b.is_object()) << bw.output;
-    EXPECT_NEAR(b["bytes_per_s"].get<double>(), kRateHz * kPayload, 0.1 * kRateHz * kPayload) << bw.output;
+    EXPECT_NEAR(b["bytes_per_s"].get<double>(), rate_hz * kPayload, 0.1 * rate_hz * kPayload) << bw.output;
 
     const auto nodes = ralc::testing::Run(Bin("ralc"), {"node", "list", "--json", "--wait", "3", "--domain", d}, 30);
     EXPECT_EQ(nodes.status.code, 0) << nodes.output;
