@@ -270,6 +270,11 @@ void NodeHost::Stop(const std::string& reason) {
   m.lockstep.reset();
   m.state = common::ComponentState::kStopped;
   m.PublishStatus();
+  // The last heartbeats reach their readers before the participant goes (bounded: a reader that died
+  // unnoticed never acknowledges). A launch on another host ends on the explorer's "stopping"; in a
+  // secured two-host run it was lost with the participant, and the robot's launch waited for its max
+  // runtime.
+  m.status_pub->WaitForAcknowledgments(std::chrono::seconds(1));
 }
 
 int ComponentRunner::Run(const std::function<std::unique_ptr<Node>(NodeContext&)>& make_node) {
