@@ -56,7 +56,7 @@ TEST(MonitorCli, TopicsRatesAndNodesOfRunningProcesses) {
     ASSERT_FALSE(listener_out.WaitFor("active \\(domain", 20s).empty()) << listener_out.Text();
 
     // Discovery's time stretches with the build (2 s, the default, missed the 1 MB talker twice under ASan).
-    const std::string discovery_s = std::to_string(2.0 * ralc::testing::TimeScale());
+    const std::string discovery_s = std::to_string(2.0 * scale);
     const auto list =
         ralc::testing::Run(Bin("ralc"), {"topic", "list", "-v", "--wait", discovery_s, "--domain", d}, 30);
     EXPECT_EQ(list.status.code, 0) << list.output;

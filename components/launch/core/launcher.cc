@@ -9,6 +9,7 @@
 #include <cstdarg>
 #include <filesystem>
 #include <limits>
+#include <utility>
 
 #include "components/common/core/errors.h"
 #include "components/launch/core/shm_janitor.h"
@@ -203,11 +204,7 @@ void Launcher::BeginShutdown(int exit_code, const std::string& reason, TimeNs no
   report_.exit_code = exit_code;
   report_.reason = reason;
   Log("shutting down: %s", reason.c_str());
-  if (before_stop_) {
-    auto before_stop = std::move(before_stop_);
-    before_stop_ = nullptr;
-    before_stop();
-  }
+  if (auto before_stop = std::exchange(before_stop_, nullptr)) before_stop();
   for (auto it = procs_.rbegin(); it != procs_.rend(); ++it) {
     if (it->state == State::kPending) continue;
     if (it->state == State::kBackoff) {
