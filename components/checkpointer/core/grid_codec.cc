@@ -24,8 +24,9 @@ grid::OccupancyGrid GetGrid(const checkpoint::Grid& in) {
     throw std::invalid_argument("grid of " + std::to_string(in.width()) + " x " + std::to_string(in.height()) +
                                 " cells: too large");
   }
-  // The mapper's bound on a render (GlobalMap::kMaxRenderCells, 1 km^2 at 5 cm): no grid it wrote is larger.
-  constexpr std::uint64_t kMaxCells = 400'000'000;
+  // The mapper's bound on a render (GlobalMap::kMaxRenderCells, 0.25 km^2 at 5 cm): no grid it wrote is
+  // larger (the global map; submaps are far smaller).
+  constexpr std::uint64_t kMaxCells = 100'000'000;
   const std::uint64_t n = std::uint64_t{in.width()} * in.height();
   if (n > kMaxCells) {
     throw std::invalid_argument("grid of " + std::to_string(in.width()) + " x " + std::to_string(in.height()) +

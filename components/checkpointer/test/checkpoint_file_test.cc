@@ -187,6 +187,15 @@ TEST(CheckpointFile, InflateTakesExactlyTheAnnouncedSizeAndGridsAreBounded) {
   g.set_resolution(0.05);
   g.set_cells_zlib("x");
   EXPECT_THROW(GetGrid(g), std::invalid_argument);
+  // Beyond the mapper's render bound (GlobalMap::kMaxRenderCells): no grid it wrote is larger.
+  g.set_width(10001);
+  g.set_height(10000);
+  try {
+    (void)GetGrid(g);
+    ADD_FAILURE() << "a grid of 100,010,000 cells was read";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 100000000"), std::string::npos) << e.what();
+  }
   g.set_width(20);
   g.set_height(20);
   g.set_cells_zlib(Deflate(std::string(400, '\0')));

@@ -341,7 +341,7 @@ void GlobalMap::CheckSpan(double cells, const std::string& what) {
   char text[64];
   std::snprintf(text, sizeof text, "%.3g", cells);
   throw std::invalid_argument(what + " would make the placed submaps span " + text + " cells, more than " +
-                              std::to_string(kMaxRenderCells) + " (1 km^2 at 5 cm)");
+                              std::to_string(kMaxRenderCells) + " (0.25 km^2 at 5 cm)");
 }
 
 std::optional<GridData> GlobalMap::Render(bool force) {

@@ -82,10 +82,12 @@ class GlobalMap {
   void RestorePlacement(const checkpoint::MapState& s);
   std::size_t attached_count() const { return attached_.size(); }
 
-  // The most cells a render may span (as floor plans: 400 million, 1 km^2 at 5 cm). AddSubmap,
-  // SetKeyframePoses and Restore refuse what would make the placed submaps span more; the fused sums
-  // behind the render are kept within it too.
-  static constexpr std::uint64_t kMaxRenderCells = 400'000'000;
+  // The most cells a render may span: 100 million, 0.25 km^2 at 5 cm (a 500 m x 500 m site, 250 times
+  // the largest building explored here). AddSubmap, SetKeyframePoses and Restore refuse what would make
+  // the placed submaps span more; the fused sums behind the render are kept within it too. At the bound
+  // the mapper holds about 0.8 GB (7 bytes a cell, and the sums twice while they grow); at 400 million
+  // it was 3.1 GB, which a corrupt checkpoint could ask for (fuzz_checkpoint_state, out of memory).
+  static constexpr std::uint64_t kMaxRenderCells = 100'000'000;
   // Cells the fused sums hold now (for tests: bounded by kMaxRenderCells whatever the history of moves).
   std::size_t sum_cells() const { return sums_.logodds.size(); }
 

@@ -238,7 +238,7 @@ TEST(GlobalMap, RefusesPlacementsSpanningMoreThanTheRenderBound) {
     map.SetKeyframePoses({{1, Pose2{0, 0, 0}}, {2, Pose2{1e6, 1e6, 0}}}, true);
     ADD_FAILURE() << "a submap 1,000 km away was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("more than 400000000"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("more than 100000000"), std::string::npos) << e.what();
   }
   EXPECT_THROW(map.SetKeyframePoses({{2, Pose2{0, std::nan(""), 0}}}), std::invalid_argument);
   // Keyframe 1 missing from a complete graph attaches to the new keyframe 3 (where it was); 2 goes far:
