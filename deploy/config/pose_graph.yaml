@@ -5,8 +5,8 @@ backend:
     view_overlap_m: 2.5           # candidates whose cameras may have seen the same landmarks
     gate_sigmas: 3.0
     max_candidates: 3
-    unmodelled_sigma_m: 0.0       # added to each candidate's predicted sigma: slips and bumps the odometry
-    unmodelled_sigma_rad: 0.0     # covariance does not model (docs/slam.md)
+    unmodelled_sigma_m: 0.4       # added to each candidate's predicted sigma: slips and bumps the odometry
+    unmodelled_sigma_rad: 0.04    # covariance does not model (docs/slam.md)
     max_accepted: 3               # closures added per keyframe, the most precise first
     heading_weight_m_per_rad: 1.0  # candidates ranked by distance + this * heading difference
     match_gate_m: 0.3

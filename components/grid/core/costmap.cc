@@ -6,6 +6,9 @@
 #include <queue>
 #include <stdexcept>
 #include <string>
+#include <unordered_set>
+#include <utility>
+#include <vector>
 
 #include "components/grid/core/distance_transform.h"
 
@@ -155,6 +158,43 @@ double StepCost(const Costmap& m, int from, int to, int k) {
 }
 
 }  // namespace
+
+int Costmap::NearestTraversable(int cell, double radius_m, int min_cells) const {
+  if (cell < 0 || cell >= size()) return -1;
+  const int w = grid_.width;
+  const int reach = static_cast<int>(std::ceil(radius_m / grid_.resolution_m));
+  const int c0 = cell % w, r0 = cell / w;
+  std::vector<std::pair<double, int>> candidates;  // (squared distance in cells, cell), nearest first
+  for (int r = r0 - reach; r <= r0 + reach; ++r) {
+    for (int c = c0 - reach; c <= c0 + reach; ++c) {
+      if (!grid_.InBounds(c, r)) continue;
+      const double d2 = 1.0 * (c - c0) * (c - c0) + 1.0 * (r - r0) * (r - r0);
+      if (d2 <= 1.0 * reach * reach && traversable_[grid_.Index(c, r)]) candidates.emplace_back(d2, grid_.Index(c, r));
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::unordered_set<int> small;  // cells of the components found smaller than min_cells
+  for (const auto& [d2, start] : candidates) {
+    if (small.count(start) != 0) continue;
+    // Flood the candidate's component until it is large enough (or is all there is).
+    std::vector<int> queue{start};
+    std::unordered_set<int> in{start};
+    while (!queue.empty() && static_cast<int>(in.size()) < min_cells) {
+      const int u = queue.back();
+      queue.pop_back();
+      const int c = u % w, r = u / w;
+      for (int k = 0; k < 8; ++k) {
+        if (!CanStep(*this, c, r, k)) continue;
+        const int v = grid_.Index(c + kDc[k], r + kDr[k]);
+        if (in.insert(v).second) queue.push_back(v);
+      }
+    }
+    if (static_cast<int>(in.size()) >= min_cells) return start;
+    small.insert(in.begin(), in.end());
+  }
+  return -1;
+}
 
 std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* stats) {
   const int n = m.size();

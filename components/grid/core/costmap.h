@@ -56,6 +56,10 @@ class Costmap {
   std::pair<double, double> Centre(int cell) const;
   // The traversable cell nearest to `cell` within `radius_m` (itself when traversable), or -1.
   int NearestTraversable(int cell, double radius_m) const;
+  // The same, but only cells from which at least `min_cells` traversable cells can be reached (steps as
+  // A*'s): a robot in an inflated cell is not snapped onto an island of a few cells that the inflation of
+  // two obstacles left between them, from which no path leads anywhere.
+  int NearestTraversable(int cell, double radius_m, int min_cells) const;
   // Whether the straight segment between two cell centres crosses only traversable cells.
   bool LineOfSight(int a, int b) const;
 

@@ -82,6 +82,36 @@ TEST(Costmap, InflatesOccupiedCellsByTheRadiusAndMargin) {
   EXPECT_EQ(m.NearestTraversable(g.Index(20, 22), 0.1), -1);
 }
 
+// A robot in an inflated cell is snapped to the nearest traversable cell that leads somewhere, not onto
+// an island the inflation left (after a loop closure moved the map, every goal failed from one: "0.0 m^2
+// reachable from the robot").
+TEST(Costmap, SnapsToTheNearestCellThatLeadsSomewhereNotOntoAnIsland) {
+  OccupancyGrid g = Room(80, 80);
+  for (int k = 35; k <= 45; ++k) {  // a square ring around (40, 40), 5 cells from its centre
+    g.data[g.Index(k, 35)] = g.data[g.Index(k, 45)] = 100;
+    g.data[g.Index(35, k)] = g.data[g.Index(45, k)] = 100;
+  }
+  CostmapOptions o;
+  o.safety_margin_m = 0.05;  // lethal 0.22 m = 4.4 cells: only the ring's centre is traversable inside
+  const Costmap m(g, o);
+  const int island = g.Index(40, 40), here = g.Index(41, 40);
+  ASSERT_TRUE(m.Traversable(island));
+  ASSERT_FALSE(m.Traversable(here));
+  EXPECT_EQ(m.NearestTraversable(here, 0.5), island);
+  SearchStats stats;
+  EXPECT_FALSE(AStar(m, island, g.Index(60, 60), &stats).has_value());
+  EXPECT_EQ(stats.expanded, 1u) << "the island is one cell";
+  // 40 cells (0.1 m^2): the nearest cell outside the ring, 9 cells east (0.45 m).
+  const int out = m.NearestTraversable(here, 0.5, 40);
+  EXPECT_EQ(out, g.Index(50, 40));
+  EXPECT_TRUE(AStar(m, out, g.Index(60, 60)).has_value());
+  // From a traversable cell of an island too: the four cells 10 away tie, the first in row order wins.
+  EXPECT_EQ(m.NearestTraversable(island, 0.5, 40), g.Index(40, 30));
+  EXPECT_EQ(m.NearestTraversable(g.Index(60, 60), 0.5, 40), g.Index(60, 60)) << "in the open: itself";
+  EXPECT_EQ(m.NearestTraversable(here, 0.4, 40), -1) << "nothing that leads anywhere within 0.4 m";
+  EXPECT_EQ(m.NearestTraversable(here, 0.5, 1), island) << "any cell counts with a minimum of 1";
+}
+
 TEST(AStar, FindsTheCheapestPathAroundAWallAndAgreesWithDijkstra) {
   OccupancyGrid g = Room(60, 40);
   for (int r = 0; r < 30; ++r) g.data[g.Index(30, r)] = 100;  // a wall with a gap at the top

@@ -20,6 +20,7 @@ constexpr double kMaxPoseAge = 1.0;         // s
 constexpr double kMaxDepthAge = 0.5;        // s
 constexpr double kWaitForInputs = 5.0;      // s: a goal waits this long for a map and a pose
 constexpr double kStartSnap = 0.5;          // m: a robot in an inflated cell plans from a traversable one this near
+constexpr double kMinStartArea = 0.1;       // m^2: ... from which at least this much can be reached, if there is one
 constexpr double kGoalSnapExtra = 0.3;      // m: beyond the tolerance, for a goal in an inflated cell
 constexpr double kCorridorExtra = 0.02;     // m: the stop corridor's half-width beyond the radius
 constexpr double kBlockedRecovery = 3.0;    // s: blocked this long starts a recovery
@@ -466,7 +467,16 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
   };
   int start = m.CellAt(pose_.x, pose_.y);
   if (start < 0) return fail("the robot at " + from + " is outside the map", true);
-  if (!m.Traversable(start)) start = m.NearestTraversable(start, kStartSnap);
+  {
+    // Where the robot stands, or the nearest cell that leads somewhere: after a loop closure moved the
+    // map, the robot can stand in inflation with a few traversable cells beside it that the inflation of
+    // two walls left between them, and planning from one of those found no path to any goal (Explore-Bench
+    // room_with_corner: 10 goals in a row, "0.0 m^2 reachable from the robot", the exploration failed).
+    const double res = m.grid().resolution_m;
+    const int min_cells = std::max(2, static_cast<int>(std::ceil(kMinStartArea / (res * res))));
+    const int leads = m.NearestTraversable(start, kStartSnap, min_cells);
+    start = leads >= 0 ? leads : m.NearestTraversable(start, kStartSnap);
+  }
   if (start < 0) return fail("no traversable cell within 0.5 m of the robot at " + from, true);
   const int goal_cell = m.CellAt(target_.x, target_.y);
   if (goal_cell < 0) return fail("the goal " + to + " is outside the map");
@@ -475,8 +485,16 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
   if (goal < 0) {
     return fail("no traversable cell within " + Format("%.2f", tolerance_m_ + kGoalSnapExtra) + " m of the goal " + to);
   }
-  const auto cells = grid::AStar(m, start, goal);
-  if (!cells) return fail("no path from " + from + " to " + to, true);
+  grid::SearchStats search;
+  const auto cells = grid::AStar(m, start, goal, &search);
+  if (!cells) {
+    // The search took in every cell the robot can reach: how much of the map it stands in says whether
+    // the goal is shut off (a closed room) or the robot is (its map closed around it).
+    const double res = m.grid().resolution_m;
+    return fail("no path from " + from + " to " + to + " (" + Format("%.1f", search.expanded * res * res) +
+                    " m^2 reachable from the robot)",
+                true);
+  }
 
   path_ = grid::ShortenPath(m, cells->cells);
   if (!snapped) path_.back() = {target_.x, target_.y};  // the exact target, in the goal's cell

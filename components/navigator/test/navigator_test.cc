@@ -350,6 +350,12 @@ TEST(NavigatorLoop, AGoalInAClosedOffAreaIsUnreachable) {
   EXPECT_NE(s.message.find("unreachable"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("(5.00, 3.00)"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("goal 7"), std::string::npos) << s.message;
+  // The robot's side: the 6 m x 4 m room but the closed corner room, the block and the walls' inflation.
+  const auto at = s.message.find(" m^2 reachable from the robot");
+  ASSERT_NE(at, std::string::npos) << s.message;
+  const double reachable = std::stod(s.message.substr(s.message.rfind('(', at) + 1));
+  EXPECT_GT(reachable, 6.0) << s.message;
+  EXPECT_LT(reachable, 24.0 - 4.0 - 1.4) << s.message;
   EXPECT_EQ(s.consecutive_failures, 1u);
   EXPECT_TRUE(loop.nav.path().empty());
   for (int i = 0; i < 10; ++i) {

@@ -67,9 +67,12 @@ struct LoopClosureOptions {
   int max_candidates = 3;                 // the best ranked ones are tried: predicted distance plus
   double heading_weight_m_per_rad = 1.0;  // this times the heading difference (0: distance only)
   // Errors the odometry's covariance does not model (a wheel slip, a bump): standard deviations added to
-  // every candidate's predicted relative pose, for its association gate and its consistency check.
-  double unmodelled_sigma_m = 0.0;
-  double unmodelled_sigma_rad = 0.0;
+  // every candidate's predicted relative pose, for its association gate and its consistency check. On
+  // by default since 2026-12-24: over seeds 1 and 2 of up to eight plans, R-ALC and ALCv2 mode, 8 of 23
+  // explorations failed without it and 1 of 24 with it (a navigator fault, fixed since), none with a
+  // false closure; mIoU within 0.04 either way where both finished (docs/slam.md).
+  double unmodelled_sigma_m = 0.4;
+  double unmodelled_sigma_rad = 0.04;
   // Of the verified closures of one keyframe, the max_accepted most precise ones (smallest covariance
   // determinant) are added. They share the keyframe's observations, so their errors are correlated
   // (Explore-Bench corner: three closures to one keyframe 9-16 cm off the same way, the optimized
