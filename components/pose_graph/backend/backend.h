@@ -70,7 +70,7 @@ struct LoopClosureOptions {
   // every candidate's predicted relative pose, for its association gate and its consistency check. On
   // by default since 2026-12-24: over seeds 1 and 2 of up to eight plans, R-ALC and ALCv2 mode, 8 of 23
   // explorations failed without it and 1 of 24 with it (a navigator fault, fixed since), none with a
-  // false closure; mIoU within 0.04 either way where both finished (docs/slam.md).
+  // false closure; mIoU −0.047…+0.029 where both finished, −0.010 on average (docs/slam.md).
   double unmodelled_sigma_m = 0.4;
   double unmodelled_sigma_rad = 0.04;
   // Of the verified closures of one keyframe, the max_accepted most precise ones (smallest covariance
