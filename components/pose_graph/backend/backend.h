@@ -68,8 +68,8 @@ struct LoopClosureOptions {
   double heading_weight_m_per_rad = 1.0;  // this times the heading difference (0: distance only)
   // Errors the odometry's covariance does not model (a wheel slip, a bump): standard deviations added to
   // every candidate's predicted relative pose, for its association gate and its consistency check. On
-  // by default since 2026-12-24: over seeds 1 and 2 of up to eight plans, R-ALC and ALCv2 mode, 8 of 23
-  // explorations failed without it and 1 of 24 with it (a navigator fault, fixed since), none with a
+  // by default since 2026-12-24: over seeds 1 and 2 of up to seven plans, R-ALC and ALCv2 mode, 8 of 21
+  // explorations failed without it and 1 of 22 with it (a navigator fault, fixed since), none with a
   // false closure; mIoU −0.047…+0.029 where both finished, −0.010 on average (docs/slam.md).
   double unmodelled_sigma_m = 0.4;
   double unmodelled_sigma_rad = 0.04;
