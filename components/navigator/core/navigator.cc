@@ -465,6 +465,7 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
     status_.no_path_from_robot = from_robot;
     return false;
   };
+  const double res = m.grid().resolution_m;
   int start = m.CellAt(pose_.x, pose_.y);
   if (start < 0) return fail("the robot at " + from + " is outside the map", true);
   {
@@ -472,7 +473,6 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
     // map, the robot can stand in inflation with a few traversable cells beside it that the inflation of
     // two walls left between them, and planning from one of those found no path to any goal (Explore-Bench
     // room_with_corner: 10 goals in a row, "0.0 m^2 reachable from the robot", the exploration failed).
-    const double res = m.grid().resolution_m;
     const int min_cells = std::max(2, static_cast<int>(std::ceil(kMinStartArea / (res * res))));
     const int leads = m.NearestTraversable(start, kStartSnap, min_cells);
     start = leads >= 0 ? leads : m.NearestTraversable(start, kStartSnap);
@@ -490,7 +490,6 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
   if (!cells) {
     // The search took in every cell the robot can reach: how much of the map it stands in says whether
     // the goal is shut off (a closed room) or the robot is (its map closed around it).
-    const double res = m.grid().resolution_m;
     return fail("no path from " + from + " to " + to + " (" + Format("%.1f", search.expanded * res * res) +
                     " m^2 reachable from the robot)",
                 true);
