@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -32,8 +33,11 @@ grid::OccupancyGrid GetGrid(const checkpoint::Grid& in) {
     throw std::invalid_argument("grid of " + std::to_string(in.width()) + " x " + std::to_string(in.height()) +
                                 " cells: more than " + std::to_string(kMaxCells));
   }
-  if (n != 0 && !(in.resolution() > 0 && std::isfinite(in.resolution()))) {
-    throw std::invalid_argument("grid resolution " + std::to_string(in.resolution()));
+  if (n != 0 && !grid::ValidResolution(in.resolution())) {
+    char text[96];
+    std::snprintf(text, sizeof text, "grid resolution %.3g m: not within %g..%g m", in.resolution(),
+                  grid::kMinResolutionM, grid::kMaxResolutionM);
+    throw std::invalid_argument(text);
   }
   if (!std::isfinite(in.origin().x()) || !std::isfinite(in.origin().y())) {
     throw std::invalid_argument("grid origin not finite");

@@ -208,6 +208,22 @@ TEST(CheckpointFile, InflateTakesExactlyTheAnnouncedSizeAndGridsAreBounded) {
     b.set_resolution(bad);
     EXPECT_THROW(GetGrid(b), std::invalid_argument) << bad;
   }
+  // Finite but absurd cell sizes (fuzz_checkpoint_state: 6.9e-192 m) are refused too, the bounds kept.
+  for (const double bad : {6.9e-192, 0.99e-4, 100.01, -0.05, 0.0}) {
+    checkpoint::Grid b = g;
+    b.set_resolution(bad);
+    try {
+      (void)GetGrid(b);
+      ADD_FAILURE() << "a cell size of " << bad << " m was read";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("not within 0.0001..100 m"), std::string::npos) << e.what();
+    }
+  }
+  for (const double ok : {1e-4, 100.0}) {
+    checkpoint::Grid b = g;
+    b.set_resolution(ok);
+    EXPECT_EQ(GetGrid(b).resolution_m, ok);
+  }
 }
 
 TEST(CheckpointFile, TheNewestThatVerifiesLoadsAndTheDamagedAreNamed) {

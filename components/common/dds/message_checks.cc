@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "components/grid/core/occupancy_grid.h"
+
 namespace ralc::dds {
 namespace {
 
@@ -122,7 +124,7 @@ class Checker {
   Checker& Grid(const ralc_msgs::OccupancyGrid& g, std::string_view field) {
     Header(g.header());
     Positive(g.resolution_m(), field);
-    Within(g.resolution_m(), 1e-4, 100, field);
+    Within(g.resolution_m(), grid::kMinResolutionM, grid::kMaxResolutionM, field);
     Pose(g.origin(), field);
     const std::uint64_t cells = static_cast<std::uint64_t>(g.width()) * g.height();
     if (ok() && cells > kMaxCells) Fail(field, std::to_string(g.width()) + "x" + std::to_string(g.height()) + " cells");

@@ -9,6 +9,13 @@
 
 namespace ralc::grid {
 
+// The cell sizes a grid may have wherever one comes in (DDS message checks, checkpoints, the mapper):
+// 0.1 mm to 100 m. The mapper resamples a submap by its cell size, so a finite but absurd one (1e-192 m,
+// found by fuzz_checkpoint_state) would turn a submap index into a number no integer holds.
+inline constexpr double kMinResolutionM = 1e-4;
+inline constexpr double kMaxResolutionM = 100.0;
+inline bool ValidResolution(double m) { return m >= kMinResolutionM && m <= kMaxResolutionM; }  // false for NaN
+
 struct OccupancyGrid {
   double resolution_m = 0.05;
   int width = 0, height = 0;

@@ -87,8 +87,21 @@ double Cells(const Box& b, double res) {
 
 GlobalMap::GlobalMap(const MapperOptions& options) : options_(options) { last_.resolution_m = options.resolution_m; }
 
+void GlobalMap::CheckGrid(const GridData& g, std::uint64_t id) {
+  if (g.width < 0 || g.height < 0 || g.data.size() != static_cast<std::size_t>(g.width) * g.height ||
+      !grid::ValidResolution(g.resolution_m) || !(std::abs(g.origin_x) <= kMaxCoordinate) ||
+      !(std::abs(g.origin_y) <= kMaxCoordinate)) {
+    char text[160];
+    std::snprintf(
+        text, sizeof text, "submap %llu: a grid of %d x %d cells (%zu of data) at %.3g m, origin (%.3g, %.3g)",
+        static_cast<unsigned long long>(id), g.width, g.height, g.data.size(), g.resolution_m, g.origin_x, g.origin_y);
+    throw std::invalid_argument(text);
+  }
+}
+
 void GlobalMap::AddSubmap(SubmapIn s) {
   const std::uint64_t id = s.submap_id;
+  CheckGrid(s.grid, id);
   if (const auto k = keyframes_.find(s.keyframe_id); k != keyframes_.end() && s.grid.width > 0) {
     Box all =
         PlacedBounds(submaps_, [&](const Entry& e) { return e.pose && e.submap.submap_id != id ? &*e.pose : nullptr; });

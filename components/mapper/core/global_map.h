@@ -49,7 +49,8 @@ class GlobalMap {
  public:
   explicit GlobalMap(const MapperOptions& options);
 
-  // Adds or replaces a submap (by id). std::invalid_argument, nothing changed, when its keyframe's pose
+  // Adds or replaces a submap (by id). std::invalid_argument, nothing changed, when its grid is malformed
+  // (sizes, a cell size outside grid::ValidResolution, an origin beyond 10,000 km) or its keyframe's pose
   // would put it where the placed submaps span more than kMaxRenderCells.
   void AddSubmap(SubmapIn s);
   // The keyframes' optimized poses (T_map_keyframe); true when any placed submap moved. With
@@ -92,6 +93,9 @@ class GlobalMap {
   std::size_t sum_cells() const { return sums_.logodds.size(); }
 
  private:
+  // std::invalid_argument when submap `id`'s grid is malformed: sizes that disagree, a cell size outside
+  // grid::ValidResolution, an origin beyond 10,000 km (or not finite).
+  static void CheckGrid(const GridData& g, std::uint64_t id);
   // A submap's log-odds resampled into global cells: the rectangle [col0, col0 + width) x [row0, row0 +
   // height) of absolute cell indices (cell (c, r) spans [c, c + 1) x [r, r + 1) times the resolution),
   // log-odds times kFixedPoint, kUnknown where the submap says nothing.

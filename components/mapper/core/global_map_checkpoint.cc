@@ -81,6 +81,7 @@ void GlobalMap::Restore(const checkpoint::MapState& s) {
     } catch (const std::invalid_argument& ex) {
       throw std::invalid_argument("submap " + std::to_string(m.submap_id()) + ": " + ex.what());
     }
+    CheckGrid(e.submap.grid, m.submap_id());
     if (m.placed()) e.pose = FinitePose(m.pose(), "submap " + std::to_string(m.submap_id()));
     if (!submaps.emplace(m.submap_id(), std::move(e)).second) {
       throw std::invalid_argument("submap " + std::to_string(m.submap_id()) + " twice");

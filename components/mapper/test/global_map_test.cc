@@ -146,6 +146,39 @@ TEST(GlobalMap, RefusesASubmapBeyondTenThousandKilometres) {
   EXPECT_NEAR(g->origin_x, 9e6, 100);
 }
 
+// A submap whose grid is malformed is refused before it is kept: the render resamples a submap by its
+// cell size, and 1e-192 m (fuzz_checkpoint_state, from a checkpoint) made a cell index overflow an int.
+TEST(GlobalMap, RefusesAMalformedSubmapGrid) {
+  GlobalMap map{MapperOptions{}};
+  map.SetKeyframePoses({{1, Pose2{2, 700, 0}}});
+  const auto refused = [&](SubmapIn s, const char* why) {
+    try {
+      map.AddSubmap(std::move(s));
+      ADD_FAILURE() << why << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("submap 0: a grid of"), std::string::npos) << e.what();
+    }
+  };
+  SubmapIn s = Wall(0, 1);
+  s.grid.resolution_m = 6.9e-192;
+  refused(s, "a cell of 6.9e-192 m");
+  s.grid.resolution_m = std::nan("");
+  refused(s, "a NaN cell size");
+  s = Wall(0, 1);
+  s.grid.data.pop_back();
+  refused(s, "399 cells of data for 20 x 20");
+  s = Wall(0, 1);
+  s.grid.origin_y = 1e300;
+  refused(s, "an origin 1e300 m out");
+  s = Wall(0, 1);
+  s.grid.width = -20;
+  s.grid.height = -20;
+  refused(s, "negative sizes");
+  EXPECT_EQ(map.submap_count(), 0u);
+  EXPECT_NO_THROW(map.AddSubmap(Wall(0, 1)));
+  EXPECT_TRUE(map.Render().has_value());
+}
+
 // A restarted mapper (docs/faults.md): the placement (keyframe poses, attachments) from its state file,
 // the submaps again from mapping/submap's history, the pose graph without the marginalized keyframe:
 // the same map as the mapper that died. Without the placement the marginalized keyframe's submap stays
