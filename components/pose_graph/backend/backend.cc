@@ -56,6 +56,14 @@ const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
                  "added to every candidate's predicted rotation sigma (slips, bumps)", Range<double>{0.0, 10.0})
           .Field("max_accepted", &O::max_accepted, "verified closures added per keyframe, the most precise first",
                  Range<int>{1, 1000})
+          .Field("marginalized_candidates", &O::marginalized_candidates,
+                 "match marginalized keyframes too; a closure to one ties its anchor")
+          .Field("attachment_sigma_m", &O::attachment_sigma_m,
+                 "translation error of a marginalized keyframe's frozen pose relative to its anchor",
+                 Range<double>{1e-4, 10.0})
+          .Field("attachment_sigma_rad", &O::attachment_sigma_rad,
+                 "rotation error of a marginalized keyframe's frozen pose relative to its anchor",
+                 Range<double>{1e-5, 1.0})
           .Field("heading_weight_m_per_rad", &O::heading_weight_m_per_rad,
                  "candidates ranked by distance plus this times the heading difference", Range<double>{0, 100})
           .Field("match_gate_m", &O::match_gate_m, "descriptor association gate around the prediction",
@@ -95,6 +103,26 @@ const common::config::Schema<BackendOptions>& BackendOptions::Schema() {
                  "keyframes without closure between scheduled optimizations (0: never)", Range<int>{0, 1000000});
   return schema;
 }
+
+namespace {
+
+// For C = P * Q over (x, y, theta): dC/dQ and dC/dP (P perturbed additively in x, y, theta).
+Eigen::Matrix3d ComposeRightJacobian(const Pose2& p) {
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  Eigen::Matrix3d J;
+  J << c, -s, 0, s, c, 0, 0, 0, 1;
+  return J;
+}
+
+Eigen::Matrix3d ComposeLeftJacobian(const Pose2& p, const Pose2& q) {
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+  J(0, 2) = -(s * q.x + c * q.y);
+  J(1, 2) = c * q.x - s * q.y;
+  return J;
+}
+
+}  // namespace
 
 Backend::Backend(const BackendOptions& options) : options_(options) {}
 
@@ -177,48 +205,37 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   last_ = k.id;
   ++stats_.keyframes;
 
-  // 1. Candidates: old enough, near enough by the current estimate.
+  // 1. Candidates: old enough, near enough by the current estimate (NearCandidates); 2. each one's
+  // predicted relative pose and its covariance from the joint marginal of the two graph nodes.
   const LoopClosureOptions& lc = options_.loop_closure;
-  // Ranked by distance plus heading difference (heading_weight_m_per_rad): a forward-looking camera
-  // shares landmarks with a keyframe that looked the same way, far more than with a nearer one that faced
-  // the other way.
-  struct Near {
-    double rank, distance;
-    NodeId id;
-    bool operator<(const Near& o) const { return std::tie(rank, id) < std::tie(o.rank, o.id); }
-  };
-  std::vector<Near> near;
-  const Pose2& xk = graph_.node(k.id).pose;
-  if (static_cast<int>(order_.size()) > lc.min_separation) {
-    for (std::size_t i = 0; i + lc.min_separation < order_.size(); ++i) {
-      const NodeId c = order_[i];
-      if (!graph_.HasNode(c)) continue;
-      const Pose2& xc = graph_.node(c).pose;
-      const double d = std::hypot(xc.x - xk.x, xc.y - xk.y);
-      // A cheap pre-filter before the covariances: no plausible gate reaches 10 m beyond the overlap.
-      if (d < lc.view_overlap_m + 10.0) {
-        near.push_back({d + lc.heading_weight_m_per_rad * std::abs(WrapAngle(xc.theta - xk.theta)), d, c});
-      }
-    }
-  }
-  std::sort(near.begin(), near.end());
-  if (near.size() > 10) near.resize(10);  // joint marginals for the 10 best ranked only (one Covariance call)
+  const std::vector<std::pair<Candidate, double>> near = NearCandidates(k);
   std::vector<VerifiedClosure> verified;
   if (!near.empty()) {
     CovarianceQuery q;
-    for (const Near& n : near) q.pairs.emplace_back(n.id, k.id);
+    std::set<NodeId> queried;
+    for (const auto& [c, d] : near) {
+      if (queried.insert(c.node).second) q.pairs.emplace_back(c.node, k.id);
+    }
     const CovarianceResult cov = ComputeCovariances(graph_, q);
+    const Pose2& xk = graph_.node(k.id).pose;
     int tried = 0;
-    for (const auto& [rank, d, c] : near) {
+    for (const auto& [c, d] : near) {
       if (tried >= lc.max_candidates) break;
-      // The relative pose's covariance from the joint marginal.
       Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Identity() * 1e6;
       if (cov.ok) {
-        const Pose2& xc = graph_.node(c).pose;
-        const RelativeLinearization l = LinearizeRelative(xc, xk, Between(xc, xk));
+        const Pose2& xn = graph_.node(c.node).pose;
+        const RelativeLinearization l = LinearizeRelative(xn, xk, Between(xn, xk));
         Eigen::Matrix<double, 3, 6> J;
         J << l.Ji, l.Jj;
-        rel_cov = J * cov.joints.at({c, k.id}) * J.transpose();
+        rel_cov = J * cov.joints.at({c.node, k.id}) * J.transpose();
+        if (c.id != c.node) {
+          // z_ck = relative^-1 * z_nk: the node's relative pose carried into the marginalized keyframe's
+          // frame, plus the frozen relative pose's own error (taken as the inverse's: a gate, not a factor).
+          const Pose2 inv = c.relative.Inverse();
+          const Pose2 z = Between(xn, xk);
+          rel_cov = ComposeRightJacobian(inv) * rel_cov * ComposeRightJacobian(inv).transpose() +
+                    ComposeLeftJacobian(inv, z) * AttachmentCovariance() * ComposeLeftJacobian(inv, z).transpose();
+        }
       }
       const double um2 = lc.unmodelled_sigma_m * lc.unmodelled_sigma_m;
       rel_cov.diagonal() += Eigen::Vector3d(um2, um2, lc.unmodelled_sigma_rad * lc.unmodelled_sigma_rad);
@@ -240,6 +257,7 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   std::vector<LoopClosureRecord> accepted;
   for (auto& v : verified) {
     graph_.AddRelative(v.factor);
+    if (v.factor.from != v.record.from) ++stats_.closures_marginalized;
     accepted.push_back(v.record);
     closures_.push_back(v.record);
   }
@@ -251,13 +269,72 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   return accepted;
 }
 
-std::optional<Backend::VerifiedClosure> Backend::TryClosure(NodeId candidate, NodeId current,
+std::vector<std::pair<Backend::Candidate, double>> Backend::NearCandidates(const KeyframeInput& k) const {
+  const LoopClosureOptions& lc = options_.loop_closure;
+  // Ranked by distance plus heading difference (heading_weight_m_per_rad): a forward-looking camera
+  // shares landmarks with a keyframe that looked the same way, far more than with a nearer one that faced
+  // the other way.
+  struct Near {
+    double rank, distance;
+    Candidate c;
+    bool operator<(const Near& o) const { return std::tie(rank, c.id) < std::tie(o.rank, o.c.id); }
+  };
+  std::vector<Near> near;
+  const Pose2& xk = graph_.node(k.id).pose;
+  const auto consider = [&](const Candidate& c) {
+    const Pose2 xc = graph_.node(c.node).pose * c.relative;
+    const double d = std::hypot(xc.x - xk.x, xc.y - xk.y);
+    // A cheap pre-filter before the covariances: no plausible gate reaches 10 m beyond the overlap.
+    if (d < lc.view_overlap_m + 10.0) {
+      near.push_back({d + lc.heading_weight_m_per_rad * std::abs(WrapAngle(xc.theta - xk.theta)), d, c});
+    }
+  };
+  if (static_cast<int>(order_.size()) > lc.min_separation) {
+    for (std::size_t i = 0; i + lc.min_separation < order_.size(); ++i) {
+      if (graph_.HasNode(order_[i])) consider(Candidate{order_[i], order_[i], Pose2{}});
+    }
+  }
+  if (lc.marginalized_candidates) {
+    // Marginalized keyframes are older than every node of their region's: by id, as vio numbers them,
+    // at least min_separation before this one; never through the new keyframe itself.
+    for (const auto& [id, a] : marginalized_) {
+      if (id + static_cast<NodeId>(lc.min_separation) >= k.id || keyframes_.count(id) == 0) continue;
+      const std::optional<Candidate> c = Resolve(id);
+      if (c && c->node != k.id) consider(*c);
+    }
+  }
+  std::sort(near.begin(), near.end());
+  if (near.size() > 10) near.resize(10);  // joint marginals for the 10 best ranked only (one Covariance call)
+  std::vector<std::pair<Candidate, double>> out;
+  for (const Near& n : near) out.emplace_back(n.c, n.distance);
+  return out;
+}
+
+std::optional<Backend::Candidate> Backend::Resolve(NodeId id) const {
+  Candidate c{id, id, Pose2{}};
+  for (int depth = 0; depth <= 64; ++depth) {
+    if (graph_.HasNode(c.node)) return c;
+    const auto a = marginalized_.find(c.node);
+    if (a == marginalized_.end()) return std::nullopt;
+    c.relative = a->second.relative * c.relative;
+    c.node = a->second.to;
+  }
+  return std::nullopt;
+}
+
+Eigen::Matrix3d Backend::AttachmentCovariance() const {
+  const LoopClosureOptions& lc = options_.loop_closure;
+  const double m2 = lc.attachment_sigma_m * lc.attachment_sigma_m;
+  return Eigen::Vector3d(m2, m2, lc.attachment_sigma_rad * lc.attachment_sigma_rad).asDiagonal();
+}
+
+std::optional<Backend::VerifiedClosure> Backend::TryClosure(const Candidate& candidate, NodeId current,
                                                             const Eigen::Matrix3d& rel_cov) {
   const LoopClosureOptions& lc = options_.loop_closure;
-  const KeyframeInput& a = keyframes_.at(candidate);
+  const KeyframeInput& a = keyframes_.at(candidate.id);
   const KeyframeInput& b = keyframes_.at(current);
   const Pose2 mount{lc.camera_mount[0], lc.camera_mount[1], lc.camera_mount[2]};
-  const Pose2 predicted = Between(graph_.node(candidate).pose, graph_.node(current).pose);
+  const Pose2 predicted = Between(graph_.node(candidate.node).pose * candidate.relative, graph_.node(current).pose);
   const vio::FeatureNoise noise{lc.range_sigma_base_m, lc.range_sigma_prop, lc.range_sigma_quad_per_m,
                                 lc.bearing_sigma_rad};
   vio::MatchGate gate;  // grows with the relative pose's uncertainty
@@ -269,7 +346,7 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(NodeId candidate, No
   ao.iterations = lc.ransac_iterations;
   ao.inlier_sigmas = lc.inlier_sigmas;
   ao.min_inliers = lc.min_inliers;
-  ao.seed = candidate * 1000003ull + current;
+  ao.seed = candidate.id * 1000003ull + current;
   const vio::FrameAlignment fa = vio::MatchAndAlign(a.features, b.features, predicted, mount, noise, gate, ao);
   const vio::AlignmentResult& al = fa.alignment;
   if (!fa.ok) {
@@ -295,7 +372,7 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(NodeId candidate, No
     ++stats_.rejected_inconsistent;
     return std::nullopt;
   }
-  LoopClosureRecord record{candidate,
+  LoopClosureRecord record{candidate.id,
                            current,
                            Pose2{zb.x(), zb.y(), WrapAngle(zb.z())},
                            static_cast<int>(al.inliers.size()),
@@ -304,10 +381,18 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(NodeId candidate, No
                            R / lc.information_scale};
   if (lc.scan_refinement.enabled) RefineByDepthRows(a.depth, b.depth, &record);
   RelativeFactor f;
-  f.from = candidate;
+  f.from = candidate.node;
   f.to = current;
-  f.measurement = record.measurement;
-  Eigen::Matrix3d info = ErrorFrameCovariance(record.covariance, f.measurement.theta).inverse();
+  f.measurement = candidate.relative * record.measurement;
+  Eigen::Matrix3d covariance = record.covariance;
+  if (candidate.id != candidate.node) {
+    // z_nk = relative * z_ck, with the frozen relative pose's error.
+    covariance =
+        ComposeRightJacobian(candidate.relative) * covariance * ComposeRightJacobian(candidate.relative).transpose() +
+        ComposeLeftJacobian(candidate.relative, record.measurement) * AttachmentCovariance() *
+            ComposeLeftJacobian(candidate.relative, record.measurement).transpose();
+  }
+  Eigen::Matrix3d info = ErrorFrameCovariance(covariance, f.measurement.theta).inverse();
   f.information = 0.5 * (info + info.transpose());
   f.kind = FactorKind::kLoopClosure;
   f.kernel = RobustKernel::kCauchy;
@@ -396,7 +481,9 @@ MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, dou
     marginalized_[id] = Attachment{best, graph_.node(best).pose.Inverse() * p, stamp_of(id)};
   }
   const MarginalizationReport r = Marginalize(graph_, remove);
-  for (const NodeId id : remove) keyframes_.erase(id);
+  if (!options_.loop_closure.marginalized_candidates) {
+    for (const NodeId id : remove) keyframes_.erase(id);
+  }
   order_.erase(std::remove_if(order_.begin(), order_.end(), [&](NodeId id) { return remove.count(id) != 0; }),
                order_.end());
   stats_.marginalized += r.removed;

@@ -79,6 +79,15 @@ struct LoopClosureOptions {
   // trajectory worse than the odometry); but over nine plans neither 1 nor 3 with a third of the
   // information each did better than all of them (docs/slam.md), so all are added by default.
   int max_accepted = 3;
+  // Closures against marginalized keyframes (R-ALC's completed regions). A marginalized keyframe keeps
+  // its features and depth row; a closure to it becomes a factor to the graph node it is attached to,
+  // through the relative pose frozen at marginalization, whose error attachment_sigma_m / _rad model.
+  // Without them a later pass through a completed region can close only against its few anchors:
+  // Explore-Bench corridor, seed 2: none of the 2,000 keyframes after region 1 closed with it, and the
+  // region stayed 4 degrees off (docs/slam.md).
+  bool marginalized_candidates = true;
+  double attachment_sigma_m = 0.08;
+  double attachment_sigma_rad = 0.04;
   double match_gate_m = 0.3;  // association gate around the prediction, plus gate_sigmas sigma
   int ransac_iterations = 300;
   double inlier_sigmas = 3.0;
@@ -121,7 +130,7 @@ struct KeyframeInput {
 };
 
 struct LoopClosureRecord {
-  NodeId from = 0, to = 0;  // older keyframe -> new keyframe
+  NodeId from = 0, to = 0;  // older keyframe (perhaps marginalized) -> new keyframe
   Pose2 measurement;
   int inliers = 0;
   double rms_m = 0;
@@ -139,10 +148,11 @@ struct BackendStats {
   std::uint64_t rejected_rms = 0;
   std::uint64_t rejected_inconsistent = 0;
   std::uint64_t rejected_weak = 0;
-  std::uint64_t rejected_redundant = 0;  // verified, but another closure of the same keyframe was more precise
-  std::uint64_t scan_refined = 0;        // closures refined by their depth rows
-  std::uint64_t scan_failed = 0;         // rows missing, too few pairs or a poor fit: features only
-  std::uint64_t scan_inconsistent = 0;   // the rows' alignment disagreed with the features': features only
+  std::uint64_t rejected_redundant = 0;     // verified, but another closure of the same keyframe was more precise
+  std::uint64_t closures_marginalized = 0;  // accepted closures to a marginalized keyframe (via its anchor)
+  std::uint64_t scan_refined = 0;           // closures refined by their depth rows
+  std::uint64_t scan_failed = 0;            // rows missing, too few pairs or a poor fit: features only
+  std::uint64_t scan_inconsistent = 0;      // the rows' alignment disagreed with the features': features only
   std::uint64_t optimizations = 0;
   double last_optimization_s = 0;
   double total_optimization_s = 0;
@@ -209,13 +219,28 @@ class Backend {
     LoopClosureRecord record;
     RelativeFactor factor;
   };
-  std::optional<VerifiedClosure> TryClosure(NodeId candidate, NodeId current, const Eigen::Matrix3d& rel_cov);
+  // A loop-closure candidate: keyframe `id`, whose features are matched, placed at node's pose times
+  // `relative` (the node is `id` itself, or the node a marginalized `id` is attached to).
+  struct Candidate {
+    NodeId id = 0, node = 0;
+    Pose2 relative;
+  };
+  // The candidates for keyframe `k` by the current estimate, the best ranked first (at most 10).
+  std::vector<std::pair<Candidate, double>> NearCandidates(const KeyframeInput& k) const;
+  // Where marginalized keyframe `id` hangs: the graph node at the end of its attachments, and the pose
+  // of `id` in that node's frame; nullopt when the chain is broken (not for a consistent state).
+  std::optional<Candidate> Resolve(NodeId id) const;
+  // Of a marginalized keyframe's frozen relative pose (loop_closure.attachment_sigma_m / _rad).
+  Eigen::Matrix3d AttachmentCovariance() const;
+  std::optional<VerifiedClosure> TryClosure(const Candidate& candidate, NodeId current, const Eigen::Matrix3d& rel_cov);
   // Fuses the depth rows' alignment into `record` (step 4), or leaves it as it is (counted).
   void RefineByDepthRows(const common::DepthRow& reference, const common::DepthRow& current, LoopClosureRecord* record);
 
   BackendOptions options_;
   PoseGraph graph_;
-  std::map<NodeId, KeyframeInput> keyframes_;  // features and odometry poses (kept for matching)
+  // Features, depth rows and odometry poses for matching: of the graph's nodes, and of the marginalized
+  // keyframes too when loop_closure.marginalized_candidates is on.
+  std::map<NodeId, KeyframeInput> keyframes_;
   struct Attachment {
     NodeId to = 0;   // a node kept when this one was marginalized (itself perhaps marginalized later)
     Pose2 relative;  // this keyframe in the frame of `to`, at the time

@@ -87,6 +87,7 @@ void ForEachStat(Stats& s, F&& f) {
   f("rejected_inconsistent", s.rejected_inconsistent);
   f("rejected_weak", s.rejected_weak);
   f("rejected_redundant", s.rejected_redundant);
+  f("closures_marginalized", s.closures_marginalized);
   f("scan_refined", s.scan_refined);
   f("scan_failed", s.scan_failed);
   f("scan_inconsistent", s.scan_inconsistent);

@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -96,7 +97,8 @@ TourData SimulateTour(double seconds, std::int64_t seed, const sim::SimOptions& 
       in.has_edge = kf.has_edge;
       in.from_id = kf.id - 1;
       in.delta = kf.delta;
-      in.information = ErrorFrameCovariance(kf.covariance, kf.delta.theta).inverse();
+      // (The first keyframe has no edge, and a zero covariance: its information stays the identity.)
+      if (kf.has_edge) in.information = ErrorFrameCovariance(kf.covariance, kf.delta.theta).inverse();
       in.features = kf.features;
       // The depth camera's row of the keyframe's frame (same stamp, as the vio node attaches it).
       if (const auto d = depth_at.find(kf.stamp_ns); d != depth_at.end()) in.depth = d->second;
@@ -304,6 +306,86 @@ TEST(BackendMarginalizeRegion, KeepsGaugeProtectedAndNewestAndPlacesTheRemovedOn
   // Nothing left to take: a second request over the same place removes nothing and keeps what is there.
   const auto again = backend.MarginalizeRegion(-1, -1, 100, 1, 2, &kept, {7, kept[0], kept[1]});
   EXPECT_EQ(again.removed, 0u);
+}
+
+// Two laps of Explore-Bench loop; once the first has closed, everything but three anchors and the newest
+// keyframe is marginalized. With marginalized_candidates the rest of the tour closes against the
+// marginalized keyframes, each closure a factor from the anchor the keyframe hangs on, none false, and
+// every such factor agrees with the ground truth of its two ends; the graph keeps no more nodes than
+// when only the three anchors can be matched, and the trajectory stays well below the odometry's error
+// and within 0.03 m of that run's. (On this tour the anchors alone see the second lap through: the
+// gain is on the bench, where later passes through a completed region found no anchor to close with,
+// docs/slam.md.)
+TEST(BackendMarginalizedCandidates, ALaterPassClosesAgainstMarginalizedKeyframesThroughTheirAnchors) {
+  const std::string plan = ralc::testing::SourcePath("tests/data/explore_bench/loop.yaml");
+  const TourData data = SimulateTour(
+      420.0, 5, {}, plan,
+      {{-8.5, 8.5}, {-8.5, -8.5}, {8.5, -8.5}, {8.5, 8.5}, {-8.5, 8.5}, {-8.5, -8.5}, {8.5, -8.5}, {8.5, 8.5}});
+  ASSERT_GT(data.keyframes.size(), 300u);
+  struct Result {
+    BackendStats stats;
+    std::size_t false_closures = 0, nodes = 0, anchor_factors = 0, anchor_factors_off = 0;
+    double ate_m = 0;
+  };
+  const auto run = [&](bool marginalized_candidates) {
+    BackendOptions bo;
+    bo.loop_closure.marginalized_candidates = marginalized_candidates;
+    Backend backend{bo};
+    const std::size_t at = data.keyframes.size() * 7 / 10;  // the first lap closed
+    std::set<NodeId> anchors;
+    for (std::size_t i = 0; i < data.keyframes.size(); ++i) {
+      backend.AddKeyframe(data.keyframes[i]);
+      if (i + 1 == at) {
+        std::vector<NodeId> kept;
+        const MarginalizationReport m = backend.MarginalizeRegion(-1e3, -1e3, 1e3, 1e3, 3, &kept);
+        EXPECT_EQ(m.removed, at - 4) << "all but three anchors and the newest";
+      }
+    }
+    backend.Optimize();
+    Result r;
+    r.stats = backend.stats();
+    r.nodes = backend.graph().num_nodes();
+    for (const auto& c : backend.closures()) {
+      const Pose2 t = Between(data.truth.at(c.from), data.truth.at(c.to));
+      if (std::hypot(c.measurement.x - t.x, c.measurement.y - t.y) > 0.25 ||
+          std::abs(WrapAngle(c.measurement.theta - t.theta)) > 0.1) {
+        ++r.false_closures;
+      }
+    }
+    // The factors a closure to a marginalized keyframe became: from a node to a keyframe of the last
+    // 30%, not one of the closures' own pairs. Their measurement against the truth of their two ends.
+    std::set<std::pair<NodeId, NodeId>> direct;
+    for (const auto& c : backend.closures()) direct.insert({c.from, c.to});
+    for (const auto& f : backend.graph().relatives()) {
+      if (f.kind != FactorKind::kLoopClosure || direct.count({f.from, f.to}) != 0) continue;
+      ++r.anchor_factors;
+      const Pose2 t = Between(data.truth.at(f.from), data.truth.at(f.to));
+      EXPECT_LT(std::hypot(f.measurement.x - t.x, f.measurement.y - t.y), 0.3) << f.from << " -> " << f.to;
+      EXPECT_LT(std::abs(WrapAngle(f.measurement.theta - t.theta)), 0.1) << f.from << " -> " << f.to;
+    }
+    std::map<std::uint64_t, Pose2> all;
+    for (const auto& [id, k] : backend.AllKeyframePoses()) all[id] = k.pose;
+    r.ate_m = Ate(all, data.truth);
+    return r;
+  };
+  const Result on = run(true), off = run(false);
+  const double odometry = Ate(data.odometry, data.truth);
+  std::printf(
+      "after the first lap's marginalization: %lu closures, %lu to marginalized keyframes (%zu factors from "
+      "their anchors), ATE %.3f m; the anchors only: %lu closures, ATE %.3f m; odometry %.3f m; %zu keyframes, "
+      "%zu nodes\n",
+      static_cast<unsigned long>(on.stats.closures_accepted),
+      static_cast<unsigned long>(on.stats.closures_marginalized), on.anchor_factors, on.ate_m,
+      static_cast<unsigned long>(off.stats.closures_accepted), off.ate_m, odometry, data.keyframes.size(), on.nodes);
+  EXPECT_EQ(on.false_closures, 0u);
+  EXPECT_EQ(off.false_closures, 0u);
+  EXPECT_GE(on.stats.closures_marginalized, 20u);
+  EXPECT_EQ(off.stats.closures_marginalized, 0u);
+  EXPECT_EQ(off.anchor_factors, 0u);
+  EXPECT_GE(on.anchor_factors, 1u);
+  EXPECT_EQ(on.nodes, off.nodes);
+  EXPECT_LE(on.ate_m, 0.5 * odometry);
+  EXPECT_LE(on.ate_m, off.ate_m + 0.03);
 }
 
 // A checkpoint in the middle of a tour (after a region was marginalized, so marginal factors and
