@@ -84,8 +84,9 @@ struct LoopClosureOptions {
   // through the relative pose frozen at marginalization, whose error attachment_sigma_m / _rad model.
   // Without them a later pass through a completed region can close only against its few anchors:
   // Explore-Bench corridor, seed 2: none of the 2,000 keyframes after region 1 closed with it, and the
-  // region stayed 4 degrees off (docs/slam.md).
-  bool marginalized_candidates = true;
+  // region stayed 4 degrees off. Off by default: it raised the mean mIoU of five plans (one seed) but
+  // made the recovery scenario recover twice in 2 of 3 runs under load (docs/slam.md).
+  bool marginalized_candidates = false;
   double attachment_sigma_m = 0.08;
   double attachment_sigma_rad = 0.04;
   double match_gate_m = 0.3;  // association gate around the prediction, plus gate_sigmas sigma

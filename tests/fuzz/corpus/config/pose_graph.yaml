@@ -8,7 +8,7 @@ backend:
     unmodelled_sigma_m: 0.4       # added to each candidate's predicted sigma: slips and bumps the odometry
     unmodelled_sigma_rad: 0.04    # covariance does not model (docs/slam.md)
     max_accepted: 3               # closures added per keyframe, the most precise first
-    marginalized_candidates: true # match marginalized keyframes too, a closure tying their anchor
+    marginalized_candidates: false # match marginalized keyframes too, a closure tying their anchor
     attachment_sigma_m: 0.08      # the error of a marginalized keyframe's pose frozen on its anchor
     attachment_sigma_rad: 0.04
     heading_weight_m_per_rad: 1.0  # candidates ranked by distance + this * heading difference
