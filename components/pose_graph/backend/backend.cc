@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <tuple>
@@ -106,20 +105,17 @@ const common::config::Schema<BackendOptions>& BackendOptions::Schema() {
 
 namespace {
 
-// For C = P * Q over (x, y, theta): dC/dQ and dC/dP (P perturbed additively in x, y, theta).
-Eigen::Matrix3d ComposeRightJacobian(const Pose2& p) {
+// The covariance of C = P * Q over (x, y, theta), P and Q independent with covariances cov_p (P perturbed
+// additively in x, y, theta) and cov_q, to first order.
+Eigen::Matrix3d ComposedCovariance(const Pose2& p, const Pose2& q, const Eigen::Matrix3d& cov_p,
+                                   const Eigen::Matrix3d& cov_q) {
   const double c = std::cos(p.theta), s = std::sin(p.theta);
-  Eigen::Matrix3d J;
-  J << c, -s, 0, s, c, 0, 0, 0, 1;
-  return J;
-}
-
-Eigen::Matrix3d ComposeLeftJacobian(const Pose2& p, const Pose2& q) {
-  const double c = std::cos(p.theta), s = std::sin(p.theta);
-  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
-  J(0, 2) = -(s * q.x + c * q.y);
-  J(1, 2) = c * q.x - s * q.y;
-  return J;
+  Eigen::Matrix3d Jq;  // dC/dQ
+  Jq << c, -s, 0, s, c, 0, 0, 0, 1;
+  Eigen::Matrix3d Jp = Eigen::Matrix3d::Identity();  // dC/dP
+  Jp(0, 2) = -(s * q.x + c * q.y);
+  Jp(1, 2) = c * q.x - s * q.y;
+  return Jp * cov_p * Jp.transpose() + Jq * cov_q * Jq.transpose();
 }
 
 }  // namespace
@@ -231,10 +227,7 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
         if (c.id != c.node) {
           // z_ck = relative^-1 * z_nk: the node's relative pose carried into the marginalized keyframe's
           // frame, plus the frozen relative pose's own error (taken as the inverse's: a gate, not a factor).
-          const Pose2 inv = c.relative.Inverse();
-          const Pose2 z = Between(xn, xk);
-          rel_cov = ComposeRightJacobian(inv) * rel_cov * ComposeRightJacobian(inv).transpose() +
-                    ComposeLeftJacobian(inv, z) * AttachmentCovariance() * ComposeLeftJacobian(inv, z).transpose();
+          rel_cov = ComposedCovariance(c.relative.Inverse(), Between(xn, xk), AttachmentCovariance(), rel_cov);
         }
       }
       const double um2 = lc.unmodelled_sigma_m * lc.unmodelled_sigma_m;
@@ -387,10 +380,7 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(const Candidate& can
   Eigen::Matrix3d covariance = record.covariance;
   if (candidate.id != candidate.node) {
     // z_nk = relative * z_ck, with the frozen relative pose's error.
-    covariance =
-        ComposeRightJacobian(candidate.relative) * covariance * ComposeRightJacobian(candidate.relative).transpose() +
-        ComposeLeftJacobian(candidate.relative, record.measurement) * AttachmentCovariance() *
-            ComposeLeftJacobian(candidate.relative, record.measurement).transpose();
+    covariance = ComposedCovariance(candidate.relative, record.measurement, AttachmentCovariance(), covariance);
   }
   Eigen::Matrix3d info = ErrorFrameCovariance(covariance, f.measurement.theta).inverse();
   f.information = 0.5 * (info + info.transpose());
@@ -493,17 +483,11 @@ MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, dou
 std::map<NodeId, Backend::KeyframePose> Backend::AllKeyframePoses() const {
   std::map<NodeId, KeyframePose> out;
   for (const auto& [id, n] : graph_.nodes()) out[id] = KeyframePose{stamp_of(id), n.pose, true};
-  // Attachments point to nodes kept at the time, which may have been marginalized later: resolve in
-  // order of attachment targets (an attachment's target is in `out` once resolved).
-  std::function<Pose2(NodeId, int)> resolve = [&](NodeId id, int depth) -> Pose2 {
-    if (const auto it = out.find(id); it != out.end()) return it->second.pose;
-    const auto a = marginalized_.find(id);
-    if (a == marginalized_.end() || depth > 64) return Pose2{};
-    const Pose2 p = resolve(a->second.to, depth + 1) * a->second.relative;
-    out[id] = KeyframePose{a->second.stamp_ns, p, false};
-    return p;
-  };
-  for (const auto& [id, a] : marginalized_) resolve(id, 0);
+  // Attachments point to nodes kept at the time, which may have been marginalized later (Resolve).
+  for (const auto& [id, a] : marginalized_) {
+    const std::optional<Candidate> c = Resolve(id);
+    out[id] = KeyframePose{a.stamp_ns, c ? graph_.node(c->node).pose * c->relative : Pose2{}, false};
+  }
   return out;
 }
 

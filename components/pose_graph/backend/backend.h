@@ -229,7 +229,8 @@ class Backend {
   // The candidates for keyframe `k` by the current estimate, the best ranked first (at most 10).
   std::vector<std::pair<Candidate, double>> NearCandidates(const KeyframeInput& k) const;
   // Where marginalized keyframe `id` hangs: the graph node at the end of its attachments, and the pose
-  // of `id` in that node's frame; nullopt when the chain is broken (not for a consistent state).
+  // of `id` in that node's frame (loop-closure candidates, AllKeyframePoses); nullopt when the chain is
+  // broken (not for a consistent state).
   std::optional<Candidate> Resolve(NodeId id) const;
   // Of a marginalized keyframe's frozen relative pose (loop_closure.attachment_sigma_m / _rad).
   Eigen::Matrix3d AttachmentCovariance() const;
