@@ -134,7 +134,7 @@ ralc_add_test(checkpoint_cli_test
 # The paper's recovery scenario (issue #8): clutter during region 2, recovery from the checkpoint.
 ralc_add_test(recovery_scenario_test
   SOURCES recovery_scenario_test.cc
-  DEPS ralc_test_support ralc_checkpointer_core ralc_dds nlohmann_json::nlohmann_json
+  DEPS ralc_test_support ralc_checkpointer_core ralc_evaluation_core ralc_dds nlohmann_json::nlohmann_json
   LABELS multiprocess
   TIMEOUT 900
   DOMAIN 25)

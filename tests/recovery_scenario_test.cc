@@ -20,6 +20,7 @@
 #include "components/checkpointer/core/checkpoint_file.h"
 #include "components/common/core/topics.h"
 #include "components/common/dds/pubsub.h"
+#include "components/evaluation/core/run.h"
 #include "tests/support/harness.h"
 #include "tests/support/latest.h"
 
@@ -235,6 +236,16 @@ TEST(RecoveryScenario, AStoppedRunResumesFromItsNewestCheckpoint) {
   EXPECT_TRUE(metrics["finished"].get<bool>());
   EXPECT_GE(metrics["coverage"].get<double>(), 0.95);
   EXPECT_EQ(metrics["method"], "ralc");
+  // One clock over both parts: the resumed run's goes on from the first one's end, and the first part's
+  // ground truth is kept, so that a closure to a restored keyframe is judged against where it was.
+  const auto truth = evaluation::ReadTrajectoryCsv(out + "/ground_truth.csv");
+  ASSERT_FALSE(truth.empty());
+  EXPECT_LT(common::NsToSeconds(truth.front().stamp_ns), 1.0);
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    ASSERT_LT(truth[i - 1].stamp_ns, truth[i].stamp_ns) << "ground truth " << i << " of " << truth.size();
+  }
+  EXPECT_GT(metrics["duration_s"].get<double>(), std::stod(stop_at)) << "the first part's time counts";
+  EXPECT_EQ(metrics["false_closures"].get<double>(), 0) << metrics.dump(1);
   const std::string log = ralc::testing::ReadFile(out + "/explore.log");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(-> exploring: restored from the checkpoint after region (\d+))")))
@@ -250,7 +261,8 @@ TEST(RecoveryScenario, AStoppedRunResumesFromItsNewestCheckpoint) {
   ASSERT_FALSE(v.good.empty());
   EXPECT_GE(v.good.front().header.sequence(), stopped->header.sequence());
   std::printf(
-      "[ resume ] stopped at %s s after region %u; resumed: %.0f s more, coverage %.3f, mIoU %.3f, %zu checkpoints\n",
+      "[ resume ] stopped at %s s after region %u; resumed: %.0f s of sim time in all, coverage %.3f, mIoU %.3f, %zu "
+      "checkpoints\n",
       stop_at.c_str(), region, metrics["duration_s"].get<double>(), metrics["coverage"].get<double>(),
       metrics["miou"].get<double>(), v.good.size());
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(2)), std::vector<std::string>{});

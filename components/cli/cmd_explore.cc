@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -101,6 +102,24 @@ std::string ConfigDir() {
   const std::string installed = common::ExecutableDir() + "/../share/ralc/config";
   if (fs::is_directory(installed)) return fs::weakly_canonical(installed).string();
   return RALC_SOURCE_CONFIG_DIR;
+}
+
+// Where a resumed run's clock starts: the next whole second after the latest of the earlier run's
+// ground truth, its simulator's report and the checkpoint (any of them may be missing after a crash).
+double ResumeStartTime(const std::string& dir, common::TimeNs checkpoint_stamp_ns) {
+  double end_s = common::NsToSeconds(checkpoint_stamp_ns);
+  const auto sim = ReadJsonOr(dir + "/sim_bridge.json");
+  end_s = std::max(end_s, sim.value("sim_time_s", 0.0));
+  if (fs::exists(dir + "/ground_truth.csv")) {
+    try {
+      const auto truth = evaluation::ReadTrajectoryCsv(dir + "/ground_truth.csv");
+      if (!truth.empty()) end_s = std::max(end_s, common::NsToSeconds(truth.back().stamp_ns));
+    } catch (const std::exception& e) {
+      std::printf("[explore] %s: %s (the clock goes on from the checkpoint and the simulator's report)\n",
+                  (dir + "/ground_truth.csv").c_str(), e.what());
+    }
+  }
+  return std::floor(end_s) + 1.0;
 }
 
 std::string Quote(const std::string& s) {
@@ -290,6 +309,7 @@ int RunExplore(ExploreFlags flags) {
   sim::FloorPlan plan;
   std::vector<Fault> faults;
   launch::LaunchReport launch_report;
+  int earlier_collisions = 0;  // of the run resumed (its simulator's report is replaced by this one's)
   try {
     if (!flags.resume.empty()) {
       // The run goes on in its directory, from its newest checkpoint that verifies: its method, its plan.
@@ -319,9 +339,19 @@ int RunExplore(ExploreFlags flags) {
       for (const auto& m : latest->body.map().submaps()) submap = std::max<std::uint64_t>(submap, m.submap_id() + 1);
       flags.sets.push_back("vio.estimator.first_keyframe_id=" + std::to_string(keyframe));
       flags.sets.push_back("sensing.submaps.first_submap_id=" + std::to_string(submap));
-      std::printf("[explore] resuming %s from %s (after region %u, sim time %.1f s), method %s, plan %s\n",
-                  flags.resume.c_str(), latest->path.c_str(), latest->header.region_id(),
-                  static_cast<double>(latest->header.stamp_ns()) * 1e-9, method.c_str(), flags.plan.c_str());
+      // The clock goes on from the earlier run's end, and its ground truth and odometry are kept: every
+      // stamp, restored or new, then names one moment of the run (the closures to restored keyframes
+      // were judged against the new run's truth at the old stamps: 11 "false" of 89 on two_rooms).
+      const double start_s = ResumeStartTime(flags.resume, latest->header.stamp_ns());
+      earlier_collisions = std::max(0, ReadJsonOr(flags.resume + "/sim_bridge.json").value("collisions", 0));
+      flags.sets.push_back("sim_bridge.sim.start_time_s=" + std::to_string(start_s));
+      flags.sets.push_back("sim_bridge.ground_truth_append=true");
+      flags.sets.push_back("vio.odometry_append=true");
+      std::printf(
+          "[explore] resuming %s from %s (after region %u, sim time %.1f s), method %s, plan %s; the clock goes on "
+          "from %.0f s\n",
+          flags.resume.c_str(), latest->path.c_str(), latest->header.region_id(),
+          static_cast<double>(latest->header.stamp_ns()) * 1e-9, method.c_str(), flags.plan.c_str(), start_s);
     }
     if (flags.method.empty()) flags.method = kDefaultMethod;
     if (flags.method != "frontier" && flags.method != "ralc" && flags.method != "ralc-nomarg" &&
@@ -354,6 +384,9 @@ int RunExplore(ExploreFlags flags) {
     for (const char* stale :
          {"metrics.json", "map.pgm", "map.yaml", "map.png", "keyframes.csv", "pose_graph.json", "explorer.json",
           "sim_bridge.json", "sensing.json", "regions.json", "ground_truth.csv", "odometry.csv"}) {
+      // A resumed run goes on with its ground truth and odometry (ResumeStartTime).
+      const std::string name = stale;
+      if (!flags.resume.empty() && (name == "ground_truth.csv" || name == "odometry.csv")) continue;
       fs::remove(fs::path(dir) / stale);
     }
     // A new run's checkpoints start afresh (a recovery must never restore another run's); a resumed run
@@ -589,7 +622,8 @@ int RunExplore(ExploreFlags flags) {
   const auto explorer = ReadJsonOr(dir + "/explorer.json");
   const auto simr = ReadJsonOr(dir + "/sim_bridge.json");
   metrics["wall_s"] = wall_s;
-  metrics["collisions"] = simr.value("collisions", -1);
+  // A resumed run's count includes the earlier part's (its ground truth is kept too).
+  metrics["collisions"] = simr.contains("collisions") ? simr["collisions"].get<int>() + earlier_collisions : -1;
   metrics["regions_completed"] = explorer.value("regions_completed", 0);
   metrics["alc_goals"] = explorer.value("alc_goals", 0);
   metrics["pgs_goals"] = explorer.value("pgs_goals", 0);
@@ -597,7 +631,9 @@ int RunExplore(ExploreFlags flags) {
   metrics["finished"] = explorer.value("finished", false);
   metrics["returned_to_dock"] = explorer.value("returned_to_dock", false);
   std::string reason = explorer.value("reason", std::string("the explorer left no report"));
-  if (!explorer.value("finished", false) && simr.value("sim_time_s", 0.0) >= flags.timeout_s - 0.1) {
+  // Sim time from this run's start (a resumed run's clock starts where the earlier one ended).
+  const double sim_elapsed_s = simr.value("sim_time_s", 0.0) - simr.value("start_time_s", 0.0);
+  if (!explorer.value("finished", false) && sim_elapsed_s >= flags.timeout_s - 0.1) {
     reason = "timeout: " + std::to_string(static_cast<int>(flags.timeout_s)) + " s of sim time (" + reason + ")";
   }
   metrics["reason"] = reason;
@@ -626,8 +662,7 @@ int RunExplore(ExploreFlags flags) {
   metrics["composed"] = flags.composed;
   metrics["plan"] = plan.name;
   metrics["seed"] = flags.seed;
-  if (simr.contains("sim_time_s") && wall_s > 0)
-    metrics["real_time_factor"] = simr["sim_time_s"].get<double>() / wall_s;
+  if (simr.contains("sim_time_s") && wall_s > 0) metrics["real_time_factor"] = sim_elapsed_s / wall_s;
   {
     std::ofstream out(dir + "/metrics.json");
     out << metrics.dump(2) << "\n";

@@ -28,10 +28,12 @@ const common::config::Schema<BridgeOptions>& BridgeOptions::Schema() {
           .Field("plan", &BridgeOptions::plan, "built-in plan (home, office, two_rooms) or a .yaml / .json floor plan")
           .Field("real_time_factor", &BridgeOptions::real_time_factor,
                  "free running: sim seconds per wall second (0: as fast as possible)", Range<double>{0.0, 100000.0})
-          .Field("max_sim_time_s", &BridgeOptions::max_sim_time_s, "stop at this sim time (0: never)",
-                 Range<double>{0.0, 1e9})
+          .Field("max_sim_time_s", &BridgeOptions::max_sim_time_s,
+                 "stop after this much sim time from the start (sim.start_time_s; 0: never)", Range<double>{0.0, 1e9})
           .Field("ground_truth_csv", &BridgeOptions::ground_truth_csv,
                  "write every ground-truth pose here (stamp_ns,x,y,yaw; docs/evaluation.md)")
+          .Field("ground_truth_append", &BridgeOptions::ground_truth_append,
+                 "append to ground_truth_csv (a resumed run's), the header only into a new or empty file")
           .Field("report_json", &BridgeOptions::report_json,
                  "write sim time, wall time, collisions, dock and plan here when the process ends")
           .Nested("lockstep", &BridgeOptions::lockstep, LockstepOptions::Schema(), "lockstep protocol")

@@ -20,11 +20,12 @@ struct LockstepOptions {
 };
 
 struct BridgeOptions {
-  std::string plan = "home";      // built-in plan name, or a map_server .yaml / HouseExpo .json file
-  double real_time_factor = 1.0;  // free running: sim seconds per wall second (0: as fast as possible)
-  double max_sim_time_s = 0.0;    // stop (exit 0) at this sim time (0: never)
-  std::string ground_truth_csv;   // every ground-truth pose (stamp_ns,x,y,yaw) to this file ("": not written)
-  std::string report_json;        // sim time, wall time, collisions, dock, plan when the process ends
+  std::string plan = "home";         // built-in plan name, or a map_server .yaml / HouseExpo .json file
+  double real_time_factor = 1.0;     // free running: sim seconds per wall second (0: as fast as possible)
+  double max_sim_time_s = 0.0;       // stop (exit 0) after this much sim time from the start (0: never)
+  std::string ground_truth_csv;      // every ground-truth pose (stamp_ns,x,y,yaw) to this file ("": not written)
+  bool ground_truth_append = false;  // append to ground_truth_csv (a resumed run's), the header only if new
+  std::string report_json;           // sim time, wall time, collisions, dock, plan when the process ends
   LockstepOptions lockstep;
   SimOptions sim;
 

@@ -21,6 +21,9 @@ const common::config::Schema<SimOptions>& SimOptions::Schema() {
           .Field("dock", &SimOptions::dock, "dock pose [x, y, yaw] in the map frame ([]: far from walls)")
           .Field("ground_truth_rate_hz", &SimOptions::ground_truth_rate_hz, "ground-truth pose rate",
                  Range<double>{0.1, 1000.0})
+          .Field("start_time_s", &SimOptions::start_time_s,
+                 "the clock's first reading (a resumed run goes on from the end of the earlier one)",
+                 Range<double>{0.0, 1e8})
           .Nested("robot", &SimOptions::robot, RobotOptions::Schema(), "robot body and drive")
           .Nested("depth", &SimOptions::depth, DepthOptions::Schema(), "depth camera")
           .Nested("wheels", &SimOptions::wheels, WheelOptions::Schema(), "wheel encoders")
@@ -55,13 +58,14 @@ Pose2 DockFor(const FloorPlan& plan, const SimOptions& o) {
 
 }  // namespace
 
-Simulator::Schedule Simulator::MakeSchedule(bool enabled, double rate_hz) {
+Simulator::Schedule Simulator::MakeSchedule(bool enabled, double rate_hz, TimeNs start_ns) {
   const TimeNs period = static_cast<TimeNs>(std::llround(1e9 / rate_hz));
-  return Schedule{enabled, period, period};
+  return Schedule{enabled, period, start_ns + period};
 }
 
 Simulator::Simulator(const FloorPlan& plan, const SimOptions& options)
     : options_(options),
+      start_ns_(common::SecondsToNs(options.start_time_s)),
       dock_(DockFor(plan, options)),
       world_(plan, options.robot, dock_),
       depth_(options.depth, static_cast<std::uint64_t>(options.seed)),
@@ -69,12 +73,13 @@ Simulator::Simulator(const FloorPlan& plan, const SimOptions& options)
       imu_(options.imu, static_cast<std::uint64_t>(options.seed)),
       features_(options.features, PlaceLandmarks(plan, options.features, static_cast<std::uint64_t>(options.seed)),
                 static_cast<std::uint64_t>(options.seed)),
-      depth_s_(MakeSchedule(options.depth.enabled, options.depth.rate_hz)),
-      wheels_s_(MakeSchedule(options.wheels.enabled, options.wheels.rate_hz)),
-      imu_s_(MakeSchedule(options.imu.enabled, options.imu.rate_hz)),
-      features_s_(MakeSchedule(options.features.enabled, options.features.rate_hz)),
-      gt_s_(MakeSchedule(true, options.ground_truth_rate_hz)),
-      tick_ns_(common::SecondsToNs(options.tick_s)) {}
+      depth_s_(MakeSchedule(options.depth.enabled, options.depth.rate_hz, start_ns_)),
+      wheels_s_(MakeSchedule(options.wheels.enabled, options.wheels.rate_hz, start_ns_)),
+      imu_s_(MakeSchedule(options.imu.enabled, options.imu.rate_hz, start_ns_)),
+      features_s_(MakeSchedule(options.features.enabled, options.features.rate_hz, start_ns_)),
+      gt_s_(MakeSchedule(true, options.ground_truth_rate_hz, start_ns_)),
+      tick_ns_(common::SecondsToNs(options.tick_s)),
+      now_ns_(start_ns_) {}
 
 void Simulator::Command(double v_m_s, double w_rad_s) {
   world_.SetCommand(v_m_s, w_rad_s);

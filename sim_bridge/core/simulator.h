@@ -20,6 +20,9 @@ struct SimOptions {
   double cmd_timeout_s = 0.5;  // the robot stops when no command arrived for this long (sim time)
   std::vector<double> dock;    // [x, y, yaw] in the map frame; empty: chosen far from walls
   double ground_truth_rate_hz = 50.0;
+  // Where the clock starts. A resumed run (`ralc explore --resume`) goes on from the end of the one it
+  // resumes, so that every stamp of the run, restored or new, names one moment of its ground truth.
+  double start_time_s = 0.0;
   RobotOptions robot;
   DepthOptions depth;
   WheelOptions wheels;
@@ -55,6 +58,7 @@ class Simulator {
   TickOutput Tick();
 
   TimeNs now_ns() const { return now_ns_; }
+  TimeNs start_ns() const { return start_ns_; }
   std::uint64_t tick() const { return tick_; }
   SimWorld& world() { return world_; }
   const SimWorld& world() const { return world_; }
@@ -68,9 +72,10 @@ class Simulator {
     TimeNs period_ns;
     TimeNs next_ns;
   };
-  static Schedule MakeSchedule(bool enabled, double rate_hz);
+  static Schedule MakeSchedule(bool enabled, double rate_hz, TimeNs start_ns);
 
   SimOptions options_;
+  TimeNs start_ns_;  // before the schedules, which start from it
   Pose2 dock_;
   SimWorld world_;
   DepthCamera depth_;
@@ -79,7 +84,7 @@ class Simulator {
   FeatureCamera features_;
   Schedule depth_s_, wheels_s_, imu_s_, features_s_, gt_s_;
   TimeNs tick_ns_;
-  TimeNs now_ns_ = 0;
+  TimeNs now_ns_;
   std::uint64_t tick_ = 0;
   TimeNs last_command_ns_ = -1;
 };

@@ -19,10 +19,11 @@ using Clock = std::chrono::steady_clock;
 SimBridgeNode::SimBridgeNode(runtime::NodeContext& ctx, const BridgeOptions& options, const FloorPlan& plan)
     : ctx_(ctx), options_(options), sim_(plan, options.sim) {
   if (!options_.ground_truth_csv.empty()) {
-    gt_csv_ = std::fopen(options_.ground_truth_csv.c_str(), "w");
+    gt_csv_ = std::fopen(options_.ground_truth_csv.c_str(), options_.ground_truth_append ? "a" : "w");
     if (gt_csv_ == nullptr)
       throw common::InputError("", "ground_truth_csv", "cannot write " + options_.ground_truth_csv);
-    std::fprintf(gt_csv_, "stamp_ns,x,y,yaw\n");
+    std::fseek(gt_csv_, 0, SEEK_END);  // where "a" starts is the implementation's choice
+    if (std::ftell(gt_csv_) == 0) std::fprintf(gt_csv_, "stamp_ns,x,y,yaw\n");
   }
   depth_pub_ = ctx_.Advertise<ralc_msgs::DepthScan>(topics::kDepth);
   imu_pub_ = ctx_.Advertise<ralc_msgs::Imu>(topics::kImu);
@@ -104,6 +105,7 @@ SimBridgeNode::~SimBridgeNode() {
     const nlohmann::json report = {{"plan", options_.plan},
                                    {"seed", options_.sim.seed},
                                    {"sim_time_s", common::NsToSeconds(sim_.now_ns())},
+                                   {"start_time_s", common::NsToSeconds(sim_.start_ns())},
                                    {"wall_s", wall_s},
                                    {"ticks", ticks_run_},
                                    {"collisions", sim_.world().collisions()},
@@ -116,7 +118,7 @@ SimBridgeNode::~SimBridgeNode() {
     ctx_.log().info(
         "ran {} ticks ({:.1f} s sim) in {:.2f} s wall: {:.0f} us per tick, of which {:.0f} us waiting for "
         "lockstep acks",
-        ticks_run_, common::NsToSeconds(sim_.now_ns()), wall_s, 1e6 * wall_s / ticks_run_,
+        ticks_run_, common::NsToSeconds(sim_.now_ns() - sim_.start_ns()), wall_s, 1e6 * wall_s / ticks_run_,
         1e6 * std::chrono::duration<double>(ack_wait_).count() / ticks_run_);
   }
 }
@@ -233,9 +235,10 @@ void SimBridgeNode::WaitForAcks(std::uint64_t tick, common::TimeNs t) {
 
 void SimBridgeNode::Loop() {
   const bool lockstep = options_.lockstep.enabled;
-  // Tick 0 (t = 0) starts the run: under lockstep every component acknowledges it first.
-  PublishClock(0, 0);
-  if (lockstep) WaitForAcks(0, 0);
+  // Tick 0 (the start time, 0 but for a resumed run) starts the run: under lockstep every component
+  // acknowledges it first.
+  PublishClock(0, sim_.start_ns());
+  if (lockstep) WaitForAcks(0, sim_.start_ns());
   const auto wall0 = Clock::now();
   auto report = wall0;
   while (true) {
@@ -259,7 +262,7 @@ void SimBridgeNode::Loop() {
     }
     Publish(out);
     PublishClock(out.tick, out.sim_time_ns);
-    const double sim_s = common::NsToSeconds(out.sim_time_ns);
+    const double sim_s = common::NsToSeconds(out.sim_time_ns - sim_.start_ns());  // since the start
     ++ticks_run_;
     if (lockstep) {
       const auto before = Clock::now();
@@ -273,8 +276,8 @@ void SimBridgeNode::Loop() {
     }
     if (Clock::now() - report > std::chrono::seconds(10)) {
       const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
-      ctx_.log().info("sim t = {:.1f} s, real-time factor {:.1f}, {} collisions", sim_s, sim_s / wall_s,
-                      sim_.world().collisions());
+      ctx_.log().info("sim t = {:.1f} s, real-time factor {:.1f}, {} collisions", common::NsToSeconds(out.sim_time_ns),
+                      sim_s / wall_s, sim_.world().collisions());
       report = Clock::now();
     }
     if (options_.max_sim_time_s > 0 && sim_s >= options_.max_sim_time_s) {

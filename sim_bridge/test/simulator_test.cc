@@ -80,6 +80,37 @@ TEST(Simulator, StampsAreTheSimulatedTimeAndMonotonic) {
   EXPECT_EQ(sim.tick(), 20u);
 }
 
+// A resumed run's clock (start_time_s) shifts every stamp and nothing else: the same motion, the same
+// readings, the same rates.
+TEST(Simulator, StartTimeShiftsTheStampsOnly) {
+  SimOptions late;
+  late.start_time_s = 61.0;
+  Simulator a(MakeRoom(8, 6), SimOptions{}), b(MakeRoom(8, 6), late);
+  EXPECT_EQ(b.now_ns(), 61'000'000'000LL);
+  EXPECT_EQ(b.start_ns(), 61'000'000'000LL);
+  std::size_t readings = 0;
+  for (int t = 0; t < 100; ++t) {
+    Script(a, t);
+    Script(b, t);
+    const TickOutput x = a.Tick(), y = b.Tick();
+    ASSERT_EQ(y.sim_time_ns, x.sim_time_ns + 61'000'000'000LL);
+    ASSERT_EQ(x.imu.size(), y.imu.size());
+    ASSERT_EQ(x.depth.size(), y.depth.size());
+    ASSERT_EQ(x.ground_truth.size(), y.ground_truth.size());
+    for (std::size_t i = 0; i < x.ground_truth.size(); ++i) {
+      EXPECT_EQ(y.ground_truth[i].stamp_ns, x.ground_truth[i].stamp_ns + 61'000'000'000LL);
+      EXPECT_EQ(std::memcmp(&x.ground_truth[i].pose, &y.ground_truth[i].pose, sizeof(Pose2)), 0);
+    }
+    for (std::size_t i = 0; i < x.depth.size(); ++i) {
+      EXPECT_EQ(y.depth[i].stamp_ns, x.depth[i].stamp_ns + 61'000'000'000LL);
+      ASSERT_EQ(x.depth[i].ranges.size(), y.depth[i].ranges.size());  // byte for byte: a dropout is NaN
+      EXPECT_EQ(std::memcmp(x.depth[i].ranges.data(), y.depth[i].ranges.data(), x.depth[i].ranges.size() * 4), 0);
+      ++readings;
+    }
+  }
+  EXPECT_EQ(readings, 50u);  // 5 s at 10 Hz
+}
+
 TEST(Simulator, RobotStopsWhenCommandsStop) {
   Simulator sim(MakeRoom(10, 4), SimOptions{});
   const double x0 = sim.world().RobotPose().x;

@@ -28,6 +28,8 @@ const common::config::Schema<VioNodeOptions>& VioNodeOptions::Schema() {
           .Field("max_input_wait_s", &VioNodeOptions::max_input_wait_s,
                  "a silent input stream stops holding the others back after this long", Range<double>{0.01, 10.0})
           .Field("odometry_csv", &VioNodeOptions::odometry_csv, "write every odometry estimate here")
+          .Field("odometry_append", &VioNodeOptions::odometry_append,
+                 "append to odometry_csv (a resumed run's), the header only into a new or empty file")
           .Field("ground_truth", &VioNodeOptions::ground_truth,
                  "publish the simulator's ground truth instead of the estimate (reference maps)")
           .Field(
@@ -59,9 +61,10 @@ VioNode::VioNode(runtime::NodeContext& ctx, const VioNodeOptions& options)
   // earlier run's odometry file.
   rejoining_ = ctx_.restarts() > 0 && !options_.ground_truth;
   if (!options_.odometry_csv.empty()) {
-    csv_ = std::fopen(options_.odometry_csv.c_str(), rejoining_ ? "a" : "w");
+    csv_ = std::fopen(options_.odometry_csv.c_str(), rejoining_ || options_.odometry_append ? "a" : "w");
     if (csv_ == nullptr) throw common::InputError("", "odometry_csv", "cannot write " + options_.odometry_csv);
-    if (!rejoining_) std::fprintf(csv_, "stamp_ns,x,y,yaw,var_x,var_y,var_yaw,gyro_bias\n");
+    std::fseek(csv_, 0, SEEK_END);  // where "a" starts is the implementation's choice
+    if (std::ftell(csv_) == 0) std::fprintf(csv_, "stamp_ns,x,y,yaw,var_x,var_y,var_yaw,gyro_bias\n");
   }
   if (rejoining_) {
     saved_ = LoadState();

@@ -24,6 +24,7 @@ struct VioNodeOptions {
   VioOptions estimator;
   double max_input_wait_s = 0.5;  // a silent stream stops holding the others back after this long
   std::string odometry_csv;       // every odometry estimate to this file ("": not recorded)
+  bool odometry_append = false;   // append to odometry_csv (a resumed run's), the header only if new
   // Publish the simulator's ground truth (sim/ground_truth, relative to where the run started) instead of
   // the estimate, with keyframes at the estimator's times: the localization of the reference map
   // (docs/evaluation.md). For evaluation only.
