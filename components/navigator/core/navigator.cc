@@ -41,7 +41,8 @@ constexpr double kMemoryWidthExtra = 0.1;   // m: the remembered band is this mu
 constexpr double kMemoryLengthExtra = 0.2;  // m: and this much longer
 constexpr double kNearCell = 0.02;          // m: the near-field guard keeps one return per cell this size
 constexpr double kNearStep = 0.01;          // m: its arcs are checked this finely
-constexpr double kNearClear = 0.05;         // m: a ray this far past a kept return clears it
+constexpr double kNearClear = 0.05;         // m: a ray this far past a kept return clears it ...
+constexpr double kNearClearWidth = 0.03;    // m: ... if every ray passing within this of it does too
 constexpr double kGuardClearance = 0.03;    // m: it keeps the disc this far from a return (Box2D's skin is 1 cm)
 constexpr double kHistory = 2.0;            // s: poses and commands kept to place returns and predict the pose
 
@@ -362,20 +363,29 @@ void Navigator::SetDepth(const DepthScan& scan, TimeNs now) {
 }
 
 void Navigator::ForgetSeenThrough(const DepthScan& scan, const Pose2& sensor) {
-  // Kept returns a ray of this scan went past are gone: something moved.
+  // Kept returns this scan's rays went past are gone: something moved. Every ray passing within
+  // kNearClearWidth of the return must have gone past, not only the nearest one: at an obstacle's corner
+  // the nearest ray may pass a few millimetres beside it (the rays' spacing, the poses' noise), and from a
+  // camera level with the obstacle's side every ray beyond the corner grazes past it. Forgotten then (one
+  // ray clear), the corner no longer holds back a disc whose front turns into it.
+  if (scan.angle_increment_rad <= 0 || scan.ranges.empty()) return;
   const double cs = std::cos(sensor.theta), ss = std::sin(sensor.theta);
+  const auto n = static_cast<double>(scan.ranges.size());
   for (auto it = near_.begin(); it != near_.end();) {
     const double dx = it->second.x - sensor.x, dy = it->second.y - sensor.y;
     const double xs = cs * dx + ss * dy, ys = -ss * dx + cs * dy;
     const double r = std::hypot(xs, ys);
-    const double i = scan.angle_increment_rad != 0
-                         ? std::round((std::atan2(ys, xs) - scan.angle_min_rad) / scan.angle_increment_rad)
-                         : -1;
     bool seen_through = false;
-    if (i >= 0 && i < static_cast<double>(scan.ranges.size()) && r > scan.range_min_m + kNearClear &&
-        (scan.range_max_m <= 0 || r < scan.range_max_m)) {
-      const double ray = scan.ranges[static_cast<std::size_t>(i)];
-      seen_through = !std::isnan(ray) && ray > r + kNearClear;  // +inf: no return within range
+    if (r > scan.range_min_m + kNearClear && (scan.range_max_m <= 0 || r < scan.range_max_m)) {
+      const double at = (std::atan2(ys, xs) - scan.angle_min_rad) / scan.angle_increment_rad;
+      const double half = std::atan2(kNearClearWidth, r) / scan.angle_increment_rad;
+      const double first = std::ceil(at - half), last = std::floor(at + half);
+      // The band wholly in view (else part of it is unseen), with a ray in it (else none passed near).
+      seen_through = first >= 0 && last < n && first <= last;
+      for (double i = first; seen_through && i <= last; ++i) {
+        const double ray = scan.ranges[static_cast<std::size_t>(i)];
+        seen_through = !std::isnan(ray) && ray > r + kNearClear;  // +inf: no return within range; NaN proves nothing
+      }
     }
     it = seen_through ? near_.erase(it) : std::next(it);
   }

@@ -281,6 +281,51 @@ TEST(Navigator, TheNearFieldGuardForgetsAReturnARayPassesThroughButNotOneOutOfVi
   EXPECT_EQ(nav.near_field_points(), 0u);
 }
 
+// An obstacle's corner: the ray nearest to a kept return passes a few millimetres beside it while its
+// neighbour, within kNearClearWidth (3 cm) of it, still hits the obstacle. One ray clear is no proof: the
+// return stays (forgotten, it would no longer hold back a disc turning into the corner). All of the rays
+// near it clear: it goes.
+TEST(Navigator, TheNearFieldGuardKeepsACornerOnlyTheNearestRayPassesBeside) {
+  NavigatorOptions o;
+  Navigator nav(o);
+  DepthScan scan;  // a camera's 1-degree rays, 21 of them: -10 .. +10 degrees
+  const double inc = M_PI / 180;
+  scan.angle_min_rad = -10 * inc;
+  scan.angle_increment_rad = inc;
+  scan.range_min_m = 0.2;
+  scan.range_max_m = 4.0;
+  const float inf = std::numeric_limits<float>::infinity();
+  scan.ranges.assign(21, inf);
+  scan.ranges[10] = 0.5f;  // the corner, straight ahead at 0.5 m
+  nav.SetPose(Pose2{0, 0, 0}, 0);
+  nav.SetDepth(scan, 0);
+  ASSERT_EQ(nav.near_field_points(), 1u);
+  // Turned by 0.4 degrees: the nearest ray (index 10, now 0.4 degrees, 3.5 mm, beside the corner) grazes
+  // past it; the next one to the right (0.6 degrees, 5 mm, the other way) hits the block's side at 0.5 m.
+  DepthScan graze = scan;
+  graze.ranges.assign(21, inf);
+  graze.ranges[9] = 0.5f;
+  nav.SetPose(Pose2{0, 0, 0.4 * inc}, SecondsToNs(1));
+  nav.SetDepth(graze, SecondsToNs(1));
+  EXPECT_EQ(nav.near_field_points(), 2u) << "the corner kept, beside the side's new return";
+  // Every ray within 3 cm of both goes past them: the block moved away.
+  DepthScan clear = scan;
+  clear.ranges.assign(21, 3.0f);
+  nav.SetPose(Pose2{0, 0, 0.4 * inc}, SecondsToNs(2));
+  nav.SetDepth(clear, SecondsToNs(2));
+  EXPECT_EQ(nav.near_field_points(), 0u);
+  // A band partly out of view proves nothing: a return 0.5 degrees inside the field's edge stays.
+  DepthScan edge = scan;
+  edge.ranges.assign(21, inf);
+  edge.ranges[20] = 0.5f;
+  nav.SetPose(Pose2{0, 0, 0}, SecondsToNs(3));
+  nav.SetDepth(edge, SecondsToNs(3));
+  ASSERT_EQ(nav.near_field_points(), 1u);
+  nav.SetPose(Pose2{0, 0, 0.5 * inc}, SecondsToNs(4));
+  nav.SetDepth(clear, SecondsToNs(4));
+  EXPECT_EQ(nav.near_field_points(), 1u);
+}
+
 // Returns at negative map coordinates are kept like any others, by cells that do not collide across
 // quadrants (the cell key once shifted a negative index left: undefined, UBSan's abort in the
 // sanitizer build's explorations).
