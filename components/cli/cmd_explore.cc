@@ -105,11 +105,10 @@ std::string ConfigDir() {
 }
 
 // Where a resumed run's clock starts: the next whole second after the latest of the earlier run's
-// ground truth, its simulator's report and the checkpoint (any of them may be missing after a crash).
-double ResumeStartTime(const std::string& dir, common::TimeNs checkpoint_stamp_ns) {
-  double end_s = common::NsToSeconds(checkpoint_stamp_ns);
-  const auto sim = ReadJsonOr(dir + "/sim_bridge.json");
-  end_s = std::max(end_s, sim.value("sim_time_s", 0.0));
+// ground truth, its simulator's report (`sim`, sim_bridge.json) and the checkpoint (any of them may be
+// missing after a crash).
+double ResumeStartTime(const std::string& dir, const nlohmann::json& sim, common::TimeNs checkpoint_stamp_ns) {
+  double end_s = std::max(common::NsToSeconds(checkpoint_stamp_ns), sim.value("sim_time_s", 0.0));
   if (fs::exists(dir + "/ground_truth.csv")) {
     try {
       const auto truth = evaluation::ReadTrajectoryCsv(dir + "/ground_truth.csv");
@@ -342,8 +341,9 @@ int RunExplore(ExploreFlags flags) {
       // The clock goes on from the earlier run's end, and its ground truth and odometry are kept: every
       // stamp, restored or new, then names one moment of the run (the closures to restored keyframes
       // were judged against the new run's truth at the old stamps: 11 "false" of 89 on two_rooms).
-      const double start_s = ResumeStartTime(flags.resume, latest->header.stamp_ns());
-      earlier_collisions = std::max(0, ReadJsonOr(flags.resume + "/sim_bridge.json").value("collisions", 0));
+      const auto earlier_sim = ReadJsonOr(flags.resume + "/sim_bridge.json");
+      const double start_s = ResumeStartTime(flags.resume, earlier_sim, latest->header.stamp_ns());
+      earlier_collisions = std::max(0, earlier_sim.value("collisions", 0));
       flags.sets.push_back("sim_bridge.sim.start_time_s=" + std::to_string(start_s));
       flags.sets.push_back("sim_bridge.ground_truth_append=true");
       flags.sets.push_back("vio.odometry_append=true");

@@ -85,7 +85,7 @@ struct LoopClosureOptions {
   // Without them a later pass through a completed region can close only against its few anchors:
   // Explore-Bench corridor, seed 2: none of the 2,000 keyframes after region 1 closed with it, and the
   // region stayed 4 degrees off. Off by default: it raised the mean mIoU of five plans (one seed) but
-  // made the recovery scenario recover twice in 2 runs of 11, each with 11 false closures (docs/slam.md).
+  // made the recovery scenario recover twice in 2 runs of 37, not understood yet (docs/slam.md).
   bool marginalized_candidates = false;
   double attachment_sigma_m = 0.08;
   double attachment_sigma_rad = 0.04;
