@@ -198,7 +198,17 @@ TEST(RecoveryScenario, ClutterDuringRegion2IsRecoveredFromTheCheckpoint) {
   const checkpointer::CheckpointDir store(out + "/checkpoints");
   const auto v = store.Verify();
   EXPECT_TRUE(v.bad.empty()) << (v.bad.empty() ? "" : v.bad[0].what());
-  EXPECT_GE(v.good.size(), calm["regions_completed"].get<std::size_t>());
+  // One for each region this run completed (not the undisturbed run's count: after the restore the next
+  // region opens where the robot then is, and the plan may be covered by one region fewer or more).
+  EXPECT_GE(v.good.size(), disturbed["regions_completed"].get<std::size_t>());
+  ASSERT_FALSE(v.good.empty());
+  EXPECT_GT(v.good.front().header.region_id(), static_cast<std::uint32_t>(region))
+      << "no checkpoint after the restored one's region";
+  std::uint64_t restored_sequence = 0;  // the restored checkpoint's (the first for its region)
+  for (const auto& c : v.good) {
+    if (c.header.region_id() == static_cast<std::uint32_t>(region)) restored_sequence = c.header.sequence();
+  }
+  EXPECT_GT(v.good.front().header.sequence(), restored_sequence) << "the sequence goes on after the restore";
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(0)), std::vector<std::string>{});
   EXPECT_EQ(ralc::testing::ShmLeftovers(shm_before, TestDomain(1)), std::vector<std::string>{});
 }

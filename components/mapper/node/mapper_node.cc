@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <set>
+#include <stdexcept>
 
 #include "components/checkpointer/proto/checkpoint.pb.h"
 #include "components/common/core/errors.h"
@@ -46,19 +47,18 @@ MapperNode::MapperNode(runtime::NodeContext& ctx, const MapperNodeOptions& optio
   if (options_.pose_source != "ground_truth") map_pub_ = ctx_.Advertise<ralc_msgs::OccupancyGrid>(topics::kGlobalMap);
   submap_sub_ = ctx_.Subscribe<ralc_msgs::Submap>(topics::kSubmap, [this](const ralc_msgs::Submap& m) {
     const auto& g = m.grid();
-    const std::size_t cells = static_cast<std::size_t>(g.width()) * g.height();
-    if (g.data().size() != cells || cells > 50'000'000 || !(g.resolution_m() > 0) || !std::isfinite(g.origin().x()) ||
-        !std::isfinite(g.origin().y())) {
-      ctx_.log().warn("submap {}: inconsistent grid, dropped", m.submap_id());
-      return;
-    }
     SubmapIn s;
     s.submap_id = m.submap_id();
     s.keyframe_id = m.keyframe_id();
     s.grid = GridData{
         g.resolution_m(), static_cast<int>(g.width()), static_cast<int>(g.height()), g.origin().x(), g.origin().y(),
         g.data()};
-    map_.AddSubmap(std::move(s));
+    try {  // the map checks the grid (GlobalMap::CheckGrid) and the span it would make
+      map_.AddSubmap(std::move(s));
+    } catch (const std::invalid_argument& e) {
+      ctx_.log().warn("{}: dropped", e.what());
+      return;
+    }
     ++submaps_in_;
     if (rejoin_wait_) rejoin_wait_->Received(std::string(topics::kSubmap.name), m.header().seq());
   });
