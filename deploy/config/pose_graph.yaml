@@ -45,6 +45,8 @@ backend:
     initial_trust_region_radius: 1.0e9
     num_threads: 1
   optimize_every: 10
+  dock_views_radius_m: 0.5      # after a recovery's restore, the dock's marginalized keyframes (this near
+  relocalize_keyframes: 30      # the first) are loop-closure candidates for this many keyframes (0: off)
 publish_period_s: 1.0
 graph_out: ""
 keyframes_csv: ""

@@ -99,7 +99,12 @@ const common::config::Schema<BackendOptions>& BackendOptions::Schema() {
           .Nested("loop_closure", &BackendOptions::loop_closure, LoopClosureOptions::Schema(), "loop closures")
           .Nested("optimizer", &BackendOptions::optimizer, OptimizerOptions::Schema(), "the optimizer")
           .Field("optimize_every", &BackendOptions::optimize_every,
-                 "keyframes without closure between scheduled optimizations (0: never)", Range<int>{0, 1000000});
+                 "keyframes without closure between scheduled optimizations (0: never)", Range<int>{0, 1000000})
+          .Field("dock_views_radius_m", &BackendOptions::dock_views_radius_m,
+                 "marginalized keyframes this near the first keep their features, for a relocalization (0: none)",
+                 Range<double>{0.0, 100.0})
+          .Field("relocalize_keyframes", &BackendOptions::relocalize_keyframes,
+                 "after a rejoin, keyframes that may close with the dock's views (0: none)", Range<int>{0, 100000});
   return schema;
 }
 
@@ -184,6 +189,7 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
     f.kind = FactorKind::kLoopClosure;
     rejoin = f;
     rejoin_.reset();
+    relocalize_left_ = options_.relocalize_keyframes;
   }
   graph_.AddNode(k.id, initial);
   if (rejoin) graph_.AddRelative(*rejoin);
@@ -248,12 +254,15 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
     verified.resize(static_cast<std::size_t>(lc.max_accepted));
   }
   std::vector<LoopClosureRecord> accepted;
+  bool to_marginalized = false;
   for (auto& v : verified) {
     graph_.AddRelative(v.factor);
-    if (v.factor.from != v.record.from) ++stats_.closures_marginalized;
+    if (v.factor.from != v.record.from) ++stats_.closures_marginalized, to_marginalized = true;
     accepted.push_back(v.record);
     closures_.push_back(v.record);
   }
+  // Relocalized once a closure reaches the restored map through a marginalized keyframe (a dock view).
+  if (relocalize_left_ > 0) relocalize_left_ = to_marginalized ? 0 : relocalize_left_ - 1;
   stats_.closures_accepted += accepted.size();
   ++since_optimization_;
   if (!accepted.empty() || (options_.optimize_every > 0 && since_optimization_ >= options_.optimize_every)) {
@@ -287,9 +296,10 @@ std::vector<std::pair<Backend::Candidate, double>> Backend::NearCandidates(const
       if (graph_.HasNode(order_[i])) consider(Candidate{order_[i], order_[i], Pose2{}});
     }
   }
-  if (lc.marginalized_candidates) {
+  if (lc.marginalized_candidates || relocalize_left_ > 0) {
     // Marginalized keyframes are older than every node of their region's: by id, as vio numbers them,
-    // at least min_separation before this one; never through the new keyframe itself.
+    // at least min_separation before this one; never through the new keyframe itself. (Relocalizing
+    // with the option off: only the dock's views kept their features.)
     for (const auto& [id, a] : marginalized_) {
       if (id + static_cast<NodeId>(lc.min_separation) >= k.id || keyframes_.count(id) == 0) continue;
       const std::optional<Candidate> c = Resolve(id);
@@ -431,6 +441,28 @@ void Backend::RefineByDepthRows(const common::DepthRow& reference, const common:
   ++stats_.scan_refined;
 }
 
+std::set<NodeId> Backend::DockViews(const std::set<NodeId>& among) const {
+  if (options_.dock_views_radius_m <= 0 || graph_.num_nodes() == 0) return {};
+  // The dock: the first keyframe (the lowest id, in the graph or marginalized), where it is now.
+  NodeId first = graph_.nodes().begin()->first;
+  if (!marginalized_.empty()) first = std::min(first, marginalized_.begin()->first);
+  Pose2 dock;
+  if (graph_.HasNode(first)) {
+    dock = graph_.node(first).pose;
+  } else if (const std::optional<Candidate> c = Resolve(first)) {
+    dock = graph_.node(c->node).pose * c->relative;
+  } else {
+    return {};
+  }
+  std::set<NodeId> out;
+  for (const NodeId id : among) {
+    if (!graph_.HasNode(id)) continue;
+    const Pose2& p = graph_.node(id).pose;
+    if (std::hypot(p.x - dock.x, p.y - dock.y) <= options_.dock_views_radius_m) out.insert(id);
+  }
+  return out;
+}
+
 MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,
                                                  std::vector<NodeId>* kept, const std::set<NodeId>& protect) {
   std::vector<NodeId> region;
@@ -470,9 +502,13 @@ MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, dou
     }
     marginalized_[id] = Attachment{best, graph_.node(best).pose.Inverse() * p, stamp_of(id)};
   }
+  // The dock's views keep their features (relocalization after a rejoin), chosen before the graph changes.
+  const std::set<NodeId> dock_views = DockViews(remove);
   const MarginalizationReport r = Marginalize(graph_, remove);
   if (!options_.loop_closure.marginalized_candidates) {
-    for (const NodeId id : remove) keyframes_.erase(id);
+    for (const NodeId id : remove) {
+      if (dock_views.count(id) == 0) keyframes_.erase(id);
+    }
   }
   order_.erase(std::remove_if(order_.begin(), order_.end(), [&](NodeId id) { return remove.count(id) != 0; }),
                order_.end());

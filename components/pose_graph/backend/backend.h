@@ -84,8 +84,9 @@ struct LoopClosureOptions {
   // through the relative pose frozen at marginalization, whose error attachment_sigma_m / _rad model.
   // Without them a later pass through a completed region can close only against its few anchors:
   // Explore-Bench corridor, seed 2: none of the 2,000 keyframes after region 1 closed with it, and the
-  // region stayed 4 degrees off. Off by default: it raised the mean mIoU of five plans (one seed) but
-  // made the recovery scenario recover twice in 2 runs of 37, not understood yet (docs/slam.md).
+  // region stayed 4 degrees off. Off by default: on five plans it raised the mean mIoU of seeds 1 and 2
+  // (+0.016, +0.021) but lost on the EB room (seed 2 0.777 against 0.799, seed 3 0.679 against 0.852),
+  // and the recovery scenario recovered twice in 1 run of 37, not understood (docs/results.md).
   bool marginalized_candidates = false;
   double attachment_sigma_m = 0.08;
   double attachment_sigma_rad = 0.04;
@@ -113,6 +114,18 @@ struct BackendOptions {
   LoopClosureOptions loop_closure;
   OptimizerOptions optimizer;
   int optimize_every = 10;  // keyframes without closure between scheduled optimizations (0: never)
+  // Relocalization after a recovery. The robot is brought back to the dock and a checkpoint restored;
+  // the first keyframe joins the graph where the robot was put (Rejoin), and the look-around there should
+  // close with the restored map. The dock's keyframes are marginalized with region 1, though, and its
+  // anchors may lie metres away: home, seed 3, a robot driven back on an estimate already 0.35 m off
+  // joined there, found no closure in the next 80 s and failed again in the same doorway (the exploration
+  // failed after two recoveries). So the dock's views, the marginalized keyframes within
+  // dock_views_radius_m of the first keyframe (the dock, where the graph has it now), keep their features
+  // (about 1 KB each), and for relocalize_keyframes keyframes after a rejoin (until a closure to one of
+  // them) they are loop-closure candidates through their attachments, as every marginalized keyframe is
+  // with loop_closure.marginalized_candidates. Otherwise they change nothing. 0: off.
+  double dock_views_radius_m = 0.5;
+  int relocalize_keyframes = 30;
 
   static const common::config::Schema<BackendOptions>& Schema();
 };
@@ -180,13 +193,18 @@ class Backend {
   // T_map_odom: where the odometry frame sits in the map, from the newest keyframe.
   Pose2 MapFromOdom() const;
   std::size_t features_of(NodeId id) const;
+  // Of the graph nodes `among`, those within BackendOptions::dock_views_radius_m of the dock.
+  std::set<NodeId> DockViews(const std::set<NodeId>& among) const;
+  // Keyframes left in which the dock's views are candidates (after a rejoin; 0: not relocalizing).
+  int relocalizing() const { return relocalize_left_; }
   common::TimeNs stamp_of(NodeId id) const;  // -1 when unknown
 
   // Marginalizes the keyframes inside [min, max] (map frame), keeping `anchors` chosen by spread and
   // feature count, and every node of `protect` (earlier regions' anchors), the fixed (gauge) node and the
-  // newest keyframe. `kept`: the anchors chosen. Each removed keyframe stays attached, rigidly, to the
-  // anchor nearest to it (of `kept` and `protect`; without any, the nearest node left) (AllKeyframePoses):
-  // a completed region moves as a whole with its anchors, as the paper has it.
+  // newest keyframe (the dock's views among the removed keep their features: DockViews). `kept`: the anchors chosen.
+  // Each removed keyframe stays attached, rigidly, to the anchor nearest to it (of `kept` and `protect`; without any,
+  // the nearest node left) (AllKeyframePoses): a completed region moves as a whole with its anchors, as the paper has
+  // it.
   MarginalizationReport MarginalizeRegion(double min_x, double min_y, double max_x, double max_y, int anchors,
                                           std::vector<NodeId>* kept, const std::set<NodeId>& protect = {});
 
@@ -254,6 +272,7 @@ class Backend {
     Eigen::Matrix3d information;
   };
   std::optional<RejoinAt> rejoin_;
+  int relocalize_left_ = 0;    // BackendOptions::relocalize_keyframes
   std::vector<NodeId> order_;  // insertion order
   std::vector<LoopClosureRecord> closures_;
   BackendStats stats_;

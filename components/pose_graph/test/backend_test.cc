@@ -308,6 +308,64 @@ TEST(BackendMarginalizeRegion, KeepsGaugeProtectedAndNewestAndPlacesTheRemovedOn
   EXPECT_EQ(again.removed, 0u);
 }
 
+// The look-around at the dock (quarter turns on the spot), then a drive away; the whole of it
+// marginalized with two anchors. The keyframes within 0.5 m of the dock keep their features; after a
+// rejoin, and only then, they are loop-closure candidates for relocalize_keyframes keyframes.
+TEST(BackendMarginalizeRegion, TheDocksViewsKeepTheirFeaturesForARelocalization) {
+  BackendOptions o;
+  o.relocalize_keyframes = 5;
+  Backend backend{o};
+  // Keyframes 1-7: pose and features; 2-5 turn on the spot; 8-19 drive away.
+  const std::vector<std::pair<Pose2, std::size_t>> at = {{{0, 0, 0}, 10},     {{0, 0, 1.6}, 30}, {{0, 0, 3.1}, 30},
+                                                         {{0, 0, -1.5}, 30},  {{0, 0, 0.05}, 5}, {{0.1, 0, 0}, 40},
+                                                         {{0.4, 0, -0.1}, 50}};
+  std::vector<Pose2> poses;
+  for (const auto& [p, f] : at) poses.push_back(p);
+  for (int i = 1; i <= 12; ++i) poses.push_back(Pose2{0.4 + 0.5 * i, 0.0, 0.0});
+  const auto input = [&](std::size_t i) {
+    KeyframeInput in;
+    in.id = i + 1;
+    in.stamp_ns = static_cast<common::TimeNs>(i + 1) * 1'000'000'000;
+    in.T_odom_base = poses[i];
+    in.has_edge = i > 0;
+    in.from_id = i;
+    if (in.has_edge) in.delta = Between(poses[i - 1], poses[i]);
+    in.information = Eigen::Matrix3d::Identity() * 100;
+    in.features.resize(i < at.size() ? at[i].second : 20);
+    return in;
+  };
+  for (std::size_t i = 0; i < poses.size(); ++i) backend.AddKeyframe(input(i));
+  backend.Optimize();
+  std::set<NodeId> all;
+  for (const auto& [id, n] : backend.graph().nodes()) all.insert(id);
+  EXPECT_EQ(backend.DockViews(all), (std::set<NodeId>{1, 2, 3, 4, 5, 6, 7}));  // 8 is 0.9 m away
+  std::vector<NodeId> kept;
+  backend.MarginalizeRegion(-1, -1, 100, 1, 2, &kept);
+  const std::set<NodeId> anchors(kept.begin(), kept.end());
+  for (NodeId id = 1; id <= 18; ++id) {
+    if (backend.graph().HasNode(id)) continue;  // an anchor
+    EXPECT_EQ(backend.features_of(id), id <= 7 ? input(id - 1).features.size() : 0u) << id;
+  }
+  EXPECT_EQ(backend.graph().num_nodes(), anchors.size() + 1);  // nodes as without the views: anchors, newest
+  // No relocalization without a rejoin; after one, for relocalize_keyframes keyframes.
+  EXPECT_EQ(backend.relocalizing(), 0);
+  backend.Rejoin(Pose2{0, 0, 0}, Pose2{5, 0, 0}, Eigen::Matrix3d::Identity() * 40);
+  KeyframeInput k = input(0);
+  k.id = 40;
+  k.has_edge = false;  // its predecessor was made before the restore
+  k.T_odom_base = Pose2{5, 0, 0};
+  backend.AddKeyframe(k);
+  EXPECT_EQ(backend.relocalizing(), 4);
+  for (NodeId id = 41; id <= 45; ++id) {
+    k.id = id;
+    k.has_edge = true;
+    k.from_id = id - 1;
+    k.delta = Pose2{};
+    backend.AddKeyframe(k);
+  }
+  EXPECT_EQ(backend.relocalizing(), 0);
+}
+
 // Two laps of Explore-Bench loop; once the first has closed, everything but three anchors and the newest
 // keyframe is marginalized. With marginalized_candidates the rest of the tour closes against the
 // marginalized keyframes, each closure a factor from the anchor the keyframe hangs on, none false, and
