@@ -86,7 +86,7 @@ struct LoopClosureOptions {
   // Explore-Bench corridor, seed 2: none of the 2,000 keyframes after region 1 closed with it, and the
   // region stayed 4 degrees off. Off by default: on five plans it raised the mean mIoU of seeds 1 and 2
   // (+0.016, +0.021) but lost on the EB room (seed 2 0.777 against 0.799, seed 3 0.679 against 0.852),
-  // and the recovery scenario recovered twice in 1 run of 37, not understood (docs/results.md).
+  // and the recovery scenario failed in 2 runs of 37 (CI's recovered twice), not understood (docs/results.md).
   bool marginalized_candidates = false;
   double attachment_sigma_m = 0.08;
   double attachment_sigma_rad = 0.04;
