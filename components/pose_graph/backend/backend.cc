@@ -502,8 +502,9 @@ MarginalizationReport Backend::MarginalizeRegion(double min_x, double min_y, dou
     }
     marginalized_[id] = Attachment{best, graph_.node(best).pose.Inverse() * p, stamp_of(id)};
   }
-  // The dock's views keep their features (relocalization after a rejoin), chosen before the graph changes.
-  const std::set<NodeId> dock_views = DockViews(remove);
+  // The dock's views keep their features for a relocalization after a rejoin (none when it is off),
+  // chosen before the graph changes.
+  const std::set<NodeId> dock_views = options_.relocalize_keyframes > 0 ? DockViews(remove) : std::set<NodeId>{};
   const MarginalizationReport r = Marginalize(graph_, remove);
   if (!options_.loop_closure.marginalized_candidates) {
     for (const NodeId id : remove) {

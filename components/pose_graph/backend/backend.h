@@ -123,9 +123,10 @@ struct BackendOptions {
   // dock_views_radius_m of the first keyframe (the dock, where the graph has it now), keep their features
   // (about 1 KB each), and for relocalize_keyframes keyframes after a rejoin (until a closure to one of
   // them) they are loop-closure candidates through their attachments, as every marginalized keyframe is
-  // with loop_closure.marginalized_candidates. Otherwise they change nothing. 0: off, the default: with
-  // 30 the home, seed 3, relocalized and finished, but CI's clutter scenario then recovered twice (the
-  // failure seen with marginalized_candidates on: closures to marginalized keyframes after a restore).
+  // with loop_closure.marginalized_candidates. Otherwise they change nothing. 0: off (and no features
+  // kept for it), the default: with 30 the home, seed 3, relocalized and finished, but CI's clutter
+  // scenario then recovered twice (the failure seen with marginalized_candidates on: closures to
+  // marginalized keyframes after a restore).
   double dock_views_radius_m = 0.5;
   int relocalize_keyframes = 0;
 
