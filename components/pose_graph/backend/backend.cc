@@ -190,6 +190,8 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
     rejoin = f;
     rejoin_.reset();
     relocalize_left_ = options_.relocalize_keyframes;
+    rejoin_factor_.reset();
+    if (relocalize_left_ > 0) rejoin_factor_.emplace(f.from, f.to);
   }
   graph_.AddNode(k.id, initial);
   if (rejoin) graph_.AddRelative(*rejoin);
@@ -262,7 +264,23 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
     closures_.push_back(v.record);
   }
   // Relocalized once a closure reaches the restored map through a marginalized keyframe (a dock view).
-  if (relocalize_left_ > 0) relocalize_left_ = to_marginalized ? 0 : relocalize_left_ - 1;
+  // That closure, not the rejoin, holds the new piece from then on: the rejoin is where the robot
+  // believed it was, which is what the recovery doubts (0.35 m off on the home, seed 3); kept, the two
+  // would pull the few restored nodes between them and bend the restored map against the new submaps.
+  if (relocalize_left_ > 0) {
+    relocalize_left_ = to_marginalized ? 0 : relocalize_left_ - 1;
+    if (to_marginalized && rejoin_factor_) {
+      auto& rel = graph_.mutable_relatives();
+      const auto it = std::find_if(rel.begin(), rel.end(), [&](const RelativeFactor& f) {
+        return f.kind == FactorKind::kLoopClosure && f.from == rejoin_factor_->first && f.to == rejoin_factor_->second;
+      });
+      if (it != rel.end()) {
+        rel.erase(it);
+        ++stats_.relocalizations;
+      }
+    }
+    if (relocalize_left_ == 0) rejoin_factor_.reset();
+  }
   stats_.closures_accepted += accepted.size();
   ++since_optimization_;
   if (!accepted.empty() || (options_.optimize_every > 0 && since_optimization_ >= options_.optimize_every)) {

@@ -123,12 +123,14 @@ struct BackendOptions {
   // dock_views_radius_m of the first keyframe (the dock, where the graph has it now), keep their features
   // (about 1 KB each), and for relocalize_keyframes keyframes after a rejoin (until a closure to one of
   // them) they are loop-closure candidates through their attachments, as every marginalized keyframe is
-  // with loop_closure.marginalized_candidates. Otherwise they change nothing. 0: off (and no features
-  // kept for it), the default: with 30 the home, seed 3, relocalized and finished, but CI's clutter
-  // scenario then recovered twice (the failure seen with marginalized_candidates on: closures to
-  // marginalized keyframes after a restore).
+  // with loop_closure.marginalized_candidates. The first such closure relocalizes the robot: the rejoin's
+  // factor is dropped (stats relocalizations), because the rejoin is the robot's own estimate, the one the
+  // failure grew on; kept, it outweighed the robust closure (a rejoin 0.3 m off left the robot 0.17 m off
+  // instead of 0.01 m, BackendRelocalization test) and pulled the restored nodes between the two (CI's
+  // clutter scenario then failed again at region 2's door once). Otherwise they change nothing; 0: off
+  // (and no features kept for it).
   double dock_views_radius_m = 0.5;
-  int relocalize_keyframes = 0;
+  int relocalize_keyframes = 30;
 
   static const common::config::Schema<BackendOptions>& Schema();
 };
@@ -167,6 +169,7 @@ struct BackendStats {
   std::uint64_t rejected_weak = 0;
   std::uint64_t rejected_redundant = 0;     // verified, but another closure of the same keyframe was more precise
   std::uint64_t closures_marginalized = 0;  // accepted closures to a marginalized keyframe (via its anchor)
+  std::uint64_t relocalizations = 0;        // rejoins that closed with the dock's views (their rejoin factor dropped)
   std::uint64_t scan_refined = 0;           // closures refined by their depth rows
   std::uint64_t scan_failed = 0;            // rows missing, too few pairs or a poor fit: features only
   std::uint64_t scan_inconsistent = 0;      // the rows' alignment disagreed with the features': features only
@@ -275,7 +278,10 @@ class Backend {
     Eigen::Matrix3d information;
   };
   std::optional<RejoinAt> rejoin_;
-  int relocalize_left_ = 0;    // BackendOptions::relocalize_keyframes
+  int relocalize_left_ = 0;  // BackendOptions::relocalize_keyframes
+  // The rejoin's factor (from, to) while relocalizing: dropped when a closure to the dock's views holds
+  // the new piece instead (the rejoin is the robot's own estimate, which the recovery doubts).
+  std::optional<std::pair<NodeId, NodeId>> rejoin_factor_;
   std::vector<NodeId> order_;  // insertion order
   std::vector<LoopClosureRecord> closures_;
   BackendStats stats_;

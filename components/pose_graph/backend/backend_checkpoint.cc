@@ -88,6 +88,7 @@ void ForEachStat(Stats& s, F&& f) {
   f("rejected_weak", s.rejected_weak);
   f("rejected_redundant", s.rejected_redundant);
   f("closures_marginalized", s.closures_marginalized);
+  f("relocalizations", s.relocalizations);
   f("scan_refined", s.scan_refined);
   f("scan_failed", s.scan_failed);
   f("scan_inconsistent", s.scan_inconsistent);

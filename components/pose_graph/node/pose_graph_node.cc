@@ -260,6 +260,8 @@ void PoseGraphNode::WriteReport() const {
       {"total_optimization_s", s.total_optimization_s},
       {"total_optimization_cpu_s", s.total_optimization_cpu_s},
       {"marginalized", s.marginalized},
+      {"closures_marginalized", s.closures_marginalized},
+      {"relocalizations", s.relocalizations},
       {"marginalizations", marginalizations_},
       {"optimization_log_columns", {"t_s", "nodes", "ms"}},
       {"optimization_log", optimization_log_},
@@ -312,11 +314,15 @@ void PoseGraphNode::OnKeyframe(const ralc_msgs::Keyframe& m) {
   }
   if (backend_.graph().HasNode(k.id)) return;  // a repeat
   const std::uint64_t before = backend_.stats().optimizations;
+  const std::uint64_t relocalized = backend_.stats().relocalizations;
   try {
     backend_.AddKeyframe(k);
   } catch (const std::exception& e) {
     ctx_.log().warn("keyframe {} rejected: {}", k.id, e.what());
     return;
+  }
+  if (backend_.stats().relocalizations != relocalized) {
+    ctx_.log().info("keyframe {}: relocalized, a closure with the dock's views; the rejoin's factor dropped", k.id);
   }
   LogOptimizations(k.stamp_ns);
   if (rejoin_after_restart_) {

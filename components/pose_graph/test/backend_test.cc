@@ -674,5 +674,91 @@ TEST(BackendCandidateExperiment, UnmodelledErrorsAndCandidates) {
   }
 }
 
+// A recovery's rejoin, 0.3 m off, closes with the dock's views and is then dropped. Explore-Bench loop:
+// the robot leaves the dock, its region is marginalized (two anchors, far from the dock), it comes round
+// the loop and is put back into the restored graph at the dock with an estimate 0.3 m and 3 degrees off
+// (the keyframes in between never reach the back end, as after a restore). With relocalize_keyframes
+// it closes with the dock's marginalized views, the rejoin's factor goes, and the new keyframes lie
+// where they are; without, nothing at the dock is left to close with and they stay off by the rejoin.
+TEST(BackendRelocalization, ARejoinOffByAThirdOfAMetreClosesWithTheDocksViewsAndIsDropped) {
+  const std::string plan = ralc::testing::SourcePath("tests/data/explore_bench/loop.yaml");
+  // From the dock (8.25, 8.25) west along the top corridor, round the loop, back through the dock's
+  // corner (keyframes 236-250, turning there) and west again.
+  const TourData data =
+      SimulateTour(260.0, 5, {}, plan, {{-8.5, 8.5}, {-8.5, -8.5}, {8.5, -8.5}, {8.5, 8.5}, {-8.5, 8.5}});
+  ASSERT_GT(data.keyframes.size(), 255u);
+  const Pose2 map_from_world = data.odometry.begin()->second * data.truth.begin()->second.Inverse();
+  const auto truth_in_map = [&](NodeId id) { return map_from_world * data.truth.at(id); };
+  const NodeId away = 40;     // the restored graph's newest keyframe, 10.7 m west of the dock
+  const NodeId rejoin = 241;  // where the robot is put back, 0.13 m from the dock
+  const NodeId last = 252;    // after the turn there, 1.2 m west of it (short of the anchors)
+  ASSERT_LT(std::hypot(data.truth.at(rejoin).x - data.truth.at(0).x, data.truth.at(rejoin).y - data.truth.at(0).y),
+            0.3);
+  struct Result {
+    BackendStats stats;
+    double error_m = 0;  // of the last keyframe, against the truth
+    bool rejoin_factor = false;
+  };
+  const auto run = [&](int relocalize_keyframes) {
+    BackendOptions bo;
+    bo.relocalize_keyframes = relocalize_keyframes;
+    Backend backend{bo};
+    for (const KeyframeInput& in : data.keyframes) {
+      if (in.id > away) break;
+      backend.AddKeyframe(in);
+    }
+    backend.Optimize();
+    // Two regions, as the region manager would complete them (the map frame is the dock's): 3.5 m west
+    // of the dock and more with two anchors, then the dock's, with none of its own: its keyframes hang
+    // on the first region's anchors, 3.5 m and more away (as on the home, seed 3: 1.9-4.8 m).
+    std::vector<NodeId> anchors;
+    backend.MarginalizeRegion(-20, -20, -3.5, 20, 2, &anchors);
+    backend.MarginalizeRegion(-3.5, -20, 20, 20, 0, nullptr, {anchors.begin(), anchors.end()});
+    for (const auto& [id, n] : backend.graph().nodes()) {
+      EXPECT_GT(std::hypot(n.pose.x - truth_in_map(0).x, n.pose.y - truth_in_map(0).y), 3.0) << id;
+    }
+    // Put back 0.3 m and 3 degrees off (the truth in the map frame, moved), the keyframes in between lost.
+    const Pose2 believed = truth_in_map(rejoin) * Pose2{0.1, 0.28, 0.05};
+    backend.Rejoin(believed, data.odometry.at(rejoin), Eigen::Vector3d(44.4, 44.4, 44.4).asDiagonal());
+    NodeId nearest = 0;
+    for (const KeyframeInput& in : data.keyframes) {
+      if (in.id < rejoin || in.id > last) continue;
+      KeyframeInput k = in;
+      if (k.id == rejoin) k.has_edge = false;  // its predecessor never reached this back end
+      backend.AddKeyframe(k);
+      if (k.id == rejoin) {
+        for (const auto& f : backend.graph().relatives()) {
+          if (f.to == rejoin && f.kind == FactorKind::kLoopClosure) nearest = f.from;
+        }
+        EXPECT_NE(nearest, 0u) << "the rejoin's factor";
+      }
+    }
+    backend.Optimize();
+    Result r;
+    r.stats = backend.stats();
+    const Pose2 e = Between(truth_in_map(last), backend.graph().node(last).pose);
+    r.error_m = std::hypot(e.x, e.y);
+    for (const auto& f : backend.graph().relatives()) {
+      r.rejoin_factor |= f.from == nearest && f.to == rejoin && f.kind == FactorKind::kLoopClosure;
+    }
+    std::printf(
+        "relocalize_keyframes %d: %lu closures (%lu to marginalized keyframes), %lu relocalizations, "
+        "last keyframe %.3f m off, rejoin factor %s\n",
+        relocalize_keyframes, static_cast<unsigned long>(r.stats.closures_accepted),
+        static_cast<unsigned long>(r.stats.closures_marginalized), static_cast<unsigned long>(r.stats.relocalizations),
+        r.error_m, r.rejoin_factor ? "kept" : "dropped");
+    return r;
+  };
+  const Result on = run(30), off = run(0);
+  EXPECT_GE(on.stats.closures_marginalized, 1u);
+  EXPECT_EQ(on.stats.relocalizations, 1u);
+  EXPECT_FALSE(on.rejoin_factor);
+  EXPECT_LT(on.error_m, 0.08);
+  EXPECT_EQ(off.stats.closures_marginalized, 0u);
+  EXPECT_EQ(off.stats.relocalizations, 0u);
+  EXPECT_TRUE(off.rejoin_factor);
+  EXPECT_GT(off.error_m, 0.15);
+}
+
 }  // namespace
 }  // namespace ralc::pose_graph

@@ -46,8 +46,8 @@ backend:
     num_threads: 1
   optimize_every: 10
   dock_views_radius_m: 0.5      # after a recovery's restore, the dock's marginalized keyframes (this near
-  relocalize_keyframes: 0       # the first) are loop-closure candidates for this many keyframes (0: off;
-                                # 30 fixed the home, seed 3, but the clutter test then recovered twice once)
+  relocalize_keyframes: 30      # the first) are loop-closure candidates for this many keyframes, until
+                                # one closes with them and relocalizes the robot (0: off)
 publish_period_s: 1.0
 graph_out: ""
 keyframes_csv: ""
