@@ -30,6 +30,9 @@ const common::config::Schema<VioOptions>& VioOptions::Schema() {
                  Range<double>{0.0, 1.0})
           .Field("gyro_initial_bias_sigma", &VioOptions::gyro_initial_bias_sigma, "prior sigma of the bias, rad/s",
                  Range<double>{1e-6, 1.0})
+          .Field("gyro_scale_sigma", &VioOptions::gyro_scale_sigma,
+                 "prior sigma of the gyro's scale factor error, estimated online (0: not estimated)",
+                 Range<double>{0.0, 0.5})
           .Field("camera_mount", &VioOptions::camera_mount, "feature camera in the base frame: [x, y, yaw]")
           .Field("range_sigma_base_m", &VioOptions::range_sigma_base_m, "feature range sigma at 0 m",
                  Range<double>{1e-4, 1.0})
@@ -104,6 +107,7 @@ VioEstimator::VioEstimator(const VioOptions& options)
     : options_(options), next_keyframe_id_(static_cast<std::uint64_t>(options.first_keyframe_id)) {
   P_.diagonal().setConstant(1e-12);
   P_(kB, kB) = options_.gyro_initial_bias_sigma * options_.gyro_initial_bias_sigma;
+  P_(kS, kS) = options_.gyro_scale_sigma * options_.gyro_scale_sigma;
 }
 
 Pose2 VioEstimator::StatePose(int i) const { return Pose2{x_(i), x_(i + 1), x_(i + 2)}; }
@@ -190,15 +194,18 @@ void VioEstimator::Propagate(TimeNs t, double dl, double dr) {
   const double ds = 0.5 * (dl + dr);
   const bool at_rest = dl == 0.0 && dr == 0.0;
   const double b = x_(kB);
+  // The gyro reads (1 + e) times the rate plus the bias: the rate is (reading - bias) / (1 + e).
+  const double q = 1.0 / (1.0 + x_(kS));
   double dtheta;
   // d dtheta / d (dl, dr, gint)
   Eigen::RowVector3d dth_du;
+  const bool gyro_heading = !at_rest && have_gyro && !wheels_only_next_;
   if (at_rest) {
     dtheta = 0;  // a differential drive cannot turn without its wheels
     dth_du.setZero();
-  } else if (have_gyro && !wheels_only_next_) {
-    dtheta = gint - b * dt;
-    dth_du << 0, 0, 1;
+  } else if (gyro_heading) {
+    dtheta = (gint - b * dt) * q;
+    dth_du << 0, 0, q;
   } else {
     if (!wheels_only_next_) ++stats_.intervals_without_gyro;
     dtheta = (dr - dl) / options_.wheel_base_m;
@@ -215,13 +222,17 @@ void VioEstimator::Propagate(TimeNs t, double dl, double dr) {
 
   // Jacobians: F over the state, G over the inputs (dl, dr, gint).
   StateCov F = StateCov::Identity();
-  const double ddth_db = (!at_rest && have_gyro && !wheels_only_next_) ? -dt : 0.0;
+  const double ddth_db = gyro_heading ? -dt * q : 0.0;
+  const double ddth_ds = gyro_heading ? -dtheta * q : 0.0;
   wheels_only_next_ = false;
   F(kP, kP + 2) = -ds * sm;
   F(kP + 1, kP + 2) = ds * cm;
   F(kP, kB) = -ds * sm * 0.5 * ddth_db;
   F(kP + 1, kB) = ds * cm * 0.5 * ddth_db;
   F(kP + 2, kB) = ddth_db;
+  F(kP, kS) = -ds * sm * 0.5 * ddth_ds;
+  F(kP + 1, kS) = ds * cm * 0.5 * ddth_ds;
+  F(kP + 2, kS) = ddth_ds;
   Eigen::Matrix<double, 3, 3> G;
   for (int k = 0; k < 3; ++k) {
     const double dds = k < 2 ? 0.5 : 0.0;
@@ -422,6 +433,8 @@ void VioEstimator::ApplyFrame(const FeatureFrame& frame) {
   kf.wheels = wheels_at_frame_;
   kf.gyro_bias = x_(kB);
   kf.gyro_bias_sigma = std::sqrt(std::max(0.0, P_(kB, kB)));
+  kf.gyro_scale = x_(kS);
+  kf.gyro_scale_sigma = std::sqrt(std::max(0.0, P_(kS, kS)));
   keyframe_frame_ = frame;
   keyframe_scan_ = frame.scan;
   keyframes_.push_back(std::move(kf));
@@ -443,12 +456,15 @@ void VioEstimator::RestartAtKeyframe(const KeyframeData& kf) {
   // spurious information on the absolute heading: long explorations showed 0.2-0.3 rad heading jumps from
   // VO updates whose own heading innovation was 0.05 rad. So the pose block restarts at each keyframe,
   // exactly known relative to it (the keyframe formulation of relative-pose filters): the current pose
-  // and both clones equal the keyframe with zero covariance, uncorrelated with the bias, which keeps its
-  // variance. Edge covariances and VO gates only ever used the relative part, which this leaves intact.
-  const double bias_var = P_(kB, kB);
+  // and both clones equal the keyframe with zero covariance, uncorrelated with the gyro's bias and scale
+  // error, which keep theirs. Edge covariances and VO gates only ever used the relative part, which this leaves intact.
+  const Eigen::Matrix2d gyro = (Eigen::Matrix2d() << P_(kB, kB), P_(kB, kS), P_(kS, kB), P_(kS, kS)).finished();
   P_.setZero();
   P_.diagonal().setConstant(1e-12);
-  P_(kB, kB) = bias_var;
+  P_(kB, kB) = gyro(0, 0);
+  P_(kB, kS) = gyro(0, 1);
+  P_(kS, kB) = gyro(1, 0);
+  P_(kS, kS) = options_.gyro_scale_sigma > 0 ? std::max(gyro(1, 1), 1e-12) : 0.0;
   x_.segment<3>(kC) = x_.segment<3>(kP);
 }
 
@@ -466,9 +482,11 @@ void VioEstimator::Resume(const Pose2& T_odom_base, std::uint64_t previous_id, c
 }
 
 void VioEstimator::Resume(const Pose2& T_odom_base, std::uint64_t previous_id, const Eigen::Matrix3d& unknown,
-                          const WheelTicksAt& wheels, double gyro_bias, double gyro_bias_sigma) {
+                          const WheelTicksAt& wheels, double gyro_bias, double gyro_bias_sigma, double gyro_scale,
+                          double gyro_scale_sigma) {
   if (wheels.ticks_per_revolution == 0 || !std::isfinite(wheels.left_ticks) || !std::isfinite(wheels.right_ticks) ||
-      !std::isfinite(gyro_bias) || !(gyro_bias_sigma > 0)) {
+      !std::isfinite(gyro_bias) || !(gyro_bias_sigma > 0) || !(std::abs(gyro_scale) < 0.5) ||
+      !std::isfinite(gyro_scale_sigma)) {
     throw std::invalid_argument("VioEstimator::Resume: a malformed encoder reference or gyro bias");
   }
   Resume(T_odom_base, previous_id, unknown);
@@ -479,6 +497,11 @@ void VioEstimator::Resume(const Pose2& T_odom_base, std::uint64_t previous_id, c
   now_ns_ = wheels.stamp_ns;
   x_(kB) = gyro_bias;
   P_(kB, kB) = gyro_bias_sigma * gyro_bias_sigma;
+  if (options_.gyro_scale_sigma > 0 && gyro_scale_sigma > 0) {
+    x_(kS) = gyro_scale;
+    P_(kS, kS) =
+        std::min(gyro_scale_sigma, options_.gyro_scale_sigma) * std::min(gyro_scale_sigma, options_.gyro_scale_sigma);
+  }
 }
 
 std::vector<KeyframeData> VioEstimator::TakeKeyframes() {
@@ -504,6 +527,8 @@ OdometryEstimate VioEstimator::Current() const {
   o.w_rad_s = last_w_;
   o.gyro_bias = x_(kB);
   o.gyro_bias_sigma = std::sqrt(P_(kB, kB));
+  o.gyro_scale = x_(kS);
+  o.gyro_scale_sigma = std::sqrt(std::max(0.0, P_(kS, kS)));
   return o;
 }
 

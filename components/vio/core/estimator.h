@@ -1,13 +1,13 @@
 #pragma once
 
-// Visual-inertial-wheel odometry for a differential-drive robot: an EKF over the pose in the odom frame and
-// the gyro's z bias, with two stochastic clones (the pose at the last camera frame and at the last
-// keyframe) so that relative measurements and relative covariances are exact within the filter.
+// Visual-inertial-wheel odometry for a differential-drive robot: an EKF over the pose in the odom frame,
+// the gyro's z bias and its scale factor error, with two stochastic clones (the pose at the last camera frame and at
+// the last keyframe) so that relative measurements and relative covariances are exact within the filter.
 //
 //   propagation (each wheel sample): translation from the wheels' mean travel, rotation from the gyro
-//     (minus the bias) integrated over the interval; wheel slip as noise relative to each wheel's travel,
-//     gyro white noise and bias random walk. At rest (no encoder tick) the heading is held and the gyro's
-//     mean reading is a direct measurement of its bias (zero-velocity update).
+//     (minus the bias, divided by 1 + the scale error) integrated over the interval; wheel slip as noise relative to
+//     each wheel's travel, gyro white noise and bias random walk. At rest (no encoder tick) the heading is held and the
+//     gyro's mean reading is a direct measurement of its bias (zero-velocity update).
 //   correction (each camera frame): features matched to the last keyframe's (or, when that fails, to the
 //     previous frame's) by descriptor, gated around the predicted motion; a RANSAC 2D rigid alignment of
 //     the matched points gives the camera's motion with its covariance, expressed in the base frame, as a
@@ -65,11 +65,14 @@ struct VioOptions {
   std::int64_t first_keyframe_id = 0;
   double wheel_radius_m = 0.035;
   double wheel_base_m = 0.23;
-  double slip_sigma = 0.02;                         // relative sigma of each wheel's travel over an interval
-  double wheel_sigma_floor_m = 1e-4;                // absolute floor of that sigma while moving
-  double gyro_noise_density = 0.004;                // rad/s/sqrt(Hz)
-  double gyro_bias_random_walk = 0.00004;           // rad/s^2/sqrt(Hz)
-  double gyro_initial_bias_sigma = 0.005;           // rad/s
+  double slip_sigma = 0.02;                // relative sigma of each wheel's travel over an interval
+  double wheel_sigma_floor_m = 1e-4;       // absolute floor of that sigma while moving
+  double gyro_noise_density = 0.004;       // rad/s/sqrt(Hz)
+  double gyro_bias_random_walk = 0.00004;  // rad/s^2/sqrt(Hz)
+  double gyro_initial_bias_sigma = 0.005;  // rad/s
+  // Prior sigma of the gyro's scale factor error e (it reads (1 + e) times the rate), estimated online
+  // against visual odometry; 0: not estimated (e = 0).
+  double gyro_scale_sigma = 0.02;
   std::vector<double> camera_mount{0.1, 0.0, 0.0};  // x, y, yaw of the feature camera in the base frame
   double range_sigma_base_m = 0.01;                 // feature range noise: base + prop * range + quad * range^2
   double range_sigma_prop = 0.02;
@@ -107,6 +110,8 @@ struct OdometryEstimate {
   double w_rad_s = 0;
   double gyro_bias = 0;
   double gyro_bias_sigma = 0;
+  double gyro_scale = 0;  // the scale factor error learnt so far (VioOptions::gyro_scale_sigma)
+  double gyro_scale_sigma = 0;
 };
 
 // The encoders' counts at a moment (between two samples: interpolated), for a restart's reference.
@@ -128,6 +133,7 @@ struct KeyframeData {
   std::vector<Feature> features;
   std::optional<WheelTicksAt> wheels;  // the encoders at the keyframe's stamp (nullopt before the first sample)
   double gyro_bias = 0, gyro_bias_sigma = 0;
+  double gyro_scale = 0, gyro_scale_sigma = 0;
 };
 
 struct VioStats {
@@ -164,16 +170,17 @@ class VioEstimator {
   // The same from the vio's own last keyframe, with what the earlier run knew at it (its state file): the
   // encoders' counts there — the first wheel sample then brings the motion since, integrated as one
   // interval with the heading from the wheels (the gyro's readings of that time are gone) — and the
-  // gyro bias learnt so far.
+  // gyro bias and scale factor error learnt so far (gyro_scale_sigma <= 0: not known, the prior's).
   void Resume(const pose_graph::Pose2& T_odom_base, std::uint64_t previous_id, const Eigen::Matrix3d& unknown,
-              const WheelTicksAt& wheels, double gyro_bias, double gyro_bias_sigma);
+              const WheelTicksAt& wheels, double gyro_bias, double gyro_bias_sigma, double gyro_scale = 0,
+              double gyro_scale_sigma = 0);
 
   std::vector<KeyframeData> TakeKeyframes();
   OdometryEstimate Current() const;
   const VioStats& stats() const { return stats_; }
 
  private:
-  static constexpr int kP = 0, kB = 3, kC = 4, kK = 7, kN = 10;
+  static constexpr int kP = 0, kB = 3, kC = 4, kK = 7, kS = 10, kN = 11;
   using StateCov = Eigen::Matrix<double, kN, kN>;
 
   void Propagate(TimeNs t, double dl, double dr);

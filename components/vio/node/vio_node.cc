@@ -206,7 +206,7 @@ void VioNode::Rejoin(const ralc_msgs::PoseGraph* graph) {
     try {
       vio_.Resume(it->T_odom_base, it->id,
                   Eigen::Vector3d(kSmallM * kSmallM, kSmallM * kSmallM, kSmallRad * kSmallRad).asDiagonal(), it->wheels,
-                  it->gyro_bias, it->gyro_bias_sigma);
+                  it->gyro_bias, it->gyro_bias_sigma, it->gyro_scale, it->gyro_scale_sigma);
     } catch (const std::invalid_argument& e) {
       ctx_.log().error("restart {}: {}; going on from the pose graph's newest keyframe", ctx_.restarts(), e.what());
       vio_ = VioEstimator(o);
@@ -214,9 +214,9 @@ void VioNode::Rejoin(const ralc_msgs::PoseGraph* graph) {
     }
     ctx_.log().info(
         "restart {}: going on from its own keyframe {} at ({:.2f}, {:.2f}, {:.2f}) in the odom frame, with the "
-        "encoders since and gyro bias {:.5f} rad/s (of {} kept, newest {}); keyframes from {}",
+        "encoders since, gyro bias {:.5f} rad/s and scale error {:.4f} (of {} kept, newest {}); keyframes from {}",
         ctx_.restarts(), it->id, it->T_odom_base.x, it->T_odom_base.y, it->T_odom_base.theta, it->gyro_bias,
-        saved_.size(), saved_.back().id, o.first_keyframe_id);
+        it->gyro_scale, saved_.size(), saved_.back().id, o.first_keyframe_id);
     saved_.clear();  // the new run keeps its own
     return;
   }
@@ -338,7 +338,8 @@ void VioNode::PublishKeyframe(const KeyframeData& k) {
 
 void VioNode::SaveState(const KeyframeData& k) {
   if (options_.state_file.empty() || options_.ground_truth || !k.wheels) return;
-  saved_.push_back(SavedKeyframe{k.id, k.T_odom_base, *k.wheels, k.gyro_bias, k.gyro_bias_sigma});
+  saved_.push_back(
+      SavedKeyframe{k.id, k.T_odom_base, *k.wheels, k.gyro_bias, k.gyro_bias_sigma, k.gyro_scale, k.gyro_scale_sigma});
   while (saved_.size() > kSavedKeyframes) saved_.pop_front();
   nlohmann::json list = nlohmann::json::array();
   for (const SavedKeyframe& s : saved_) {
@@ -350,7 +351,9 @@ void VioNode::SaveState(const KeyframeData& k) {
                       {"right_ticks", s.wheels.right_ticks},
                       {"ticks_per_revolution", s.wheels.ticks_per_revolution}}},
                     {"gyro_bias", s.gyro_bias},
-                    {"gyro_bias_sigma", s.gyro_bias_sigma}});
+                    {"gyro_bias_sigma", s.gyro_bias_sigma},
+                    {"gyro_scale", s.gyro_scale},
+                    {"gyro_scale_sigma", s.gyro_scale_sigma}});
   }
   try {
     common::ReplaceFile(options_.state_file, nlohmann::json{{"keyframes", list}}.dump() + "\n");
@@ -377,6 +380,8 @@ std::deque<VioNode::SavedKeyframe> VioNode::LoadState() {
                               w.at("right_ticks").get<double>(), w.at("ticks_per_revolution").get<std::uint32_t>()};
       s.gyro_bias = k.at("gyro_bias").get<double>();
       s.gyro_bias_sigma = k.at("gyro_bias_sigma").get<double>();
+      s.gyro_scale = k.value("gyro_scale", 0.0);  // absent in a state file from before it was estimated
+      s.gyro_scale_sigma = k.value("gyro_scale_sigma", 0.0);
       out.push_back(s);
     }
   } catch (const std::exception& e) {

@@ -60,6 +60,7 @@ class VioNode : public runtime::Node {
     pose_graph::Pose2 T_odom_base;
     WheelTicksAt wheels;
     double gyro_bias = 0, gyro_bias_sigma = 0;
+    double gyro_scale = 0, gyro_scale_sigma = 0;  // 0 sigma: not known (a state file from before)
   };
   void SaveState(const KeyframeData& k);
   std::deque<SavedKeyframe> LoadState();

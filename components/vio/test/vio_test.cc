@@ -240,8 +240,9 @@ TEST(VioEstimator, ResumedFromItsOwnKeyframeTheEncodersBringTheMotionSince) {
   ASSERT_GT(std::hypot(since.x, since.y), 0.15) << "the motion a resume from K alone would miss";
 
   o.first_keyframe_id = 1000;
+  o.gyro_scale_sigma = 0.02;
   VioEstimator resumed(o);
-  resumed.Resume(k.T_odom_base, k.id, Eigen::Matrix3d::Identity() * 1e-4, *k.wheels, k.gyro_bias, 0.01);
+  resumed.Resume(k.T_odom_base, k.id, Eigen::Matrix3d::Identity() * 1e-4, *k.wheels, k.gyro_bias, 0.01, 0.007, 0.001);
   t += 2'000'000'000LL;  // restarted 2 s later; the robot stood
   drive(resumed, 5, false);
   const Pose2 p = resumed.Current().pose;
@@ -249,12 +250,18 @@ TEST(VioEstimator, ResumedFromItsOwnKeyframeTheEncodersBringTheMotionSince) {
   EXPECT_NEAR(p.y, at_death.y, 0.02);
   EXPECT_NEAR(pose_graph::WrapAngle(p.theta - at_death.theta), 0.0, 0.02);
   EXPECT_NEAR(resumed.Current().gyro_bias, k.gyro_bias, 1e-9) << "the bias learnt so far, not the prior";
+  EXPECT_NEAR(resumed.Current().gyro_scale, 0.007, 1e-9) << "and the scale error";
+  EXPECT_NEAR(resumed.Current().gyro_scale_sigma, 0.001, 1e-9);
   EXPECT_EQ(resumed.stats().intervals_without_gyro, 0u) << "the gap's wheel heading is not a gyro outage";
   // A malformed reference is refused.
   VioEstimator bad(o);
   WheelTicksAt none = *k.wheels;
   none.ticks_per_revolution = 0;
   EXPECT_THROW(bad.Resume(k.T_odom_base, k.id, Eigen::Matrix3d::Identity(), none, 0.0, 0.01), std::invalid_argument);
+  VioEstimator bad_scale(o);
+  EXPECT_THROW(
+      bad_scale.Resume(k.T_odom_base, k.id, Eigen::Matrix3d::Identity(), *k.wheels, 0.0, 0.01, std::nan(""), 0.001),
+      std::invalid_argument);
 }
 
 TEST(InputSequencer, ReleasesInStampOrderOnceEveryLiveStreamCaughtUp) {
@@ -289,7 +296,7 @@ struct DriftResult {
   double heading_error_rad = 0;
   VioStats stats;
   std::size_t keyframes = 0;
-  double true_bias = 0, estimated_bias = 0;
+  double true_bias = 0, estimated_bias = 0, estimated_scale = 0, estimated_scale_sigma = 0;
   // Relative pose error over 10 m of travel: mean translation error (m) and mean heading error (rad).
   double rpe10_m = 0, rpe10_rad = 0;
   // The same for the chain of keyframe edges (what the pose graph receives: each edge's delta composed).
@@ -331,7 +338,8 @@ void KindRobot(sim::SimOptions* so) {
 }
 
 DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool perfect_gyro = false,
-                  bool scan_matching = false, bool see_features = true, bool kind = false) {
+                  bool scan_matching = false, bool see_features = true, bool kind = false,
+                  double gyro_scale_sigma = -1) {
   const sim::FloorPlan plan = sim::LoadPlan("home", sim::DefaultPlansDir());
   sim::SimOptions so;
   so.seed = seed;
@@ -352,6 +360,7 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool per
   vo.wheel_radius_m = so.robot.wheel_radius_m;
   vo.wheel_base_m = so.robot.wheel_base_m;
   vo.bearing_sigma_rad = so.features.bearing_sigma_rad;
+  if (gyro_scale_sigma >= 0) vo.gyro_scale_sigma = gyro_scale_sigma;
   VioEstimator vio(vo);
   sim::Tour tour(plan, sim.dock(), static_cast<std::uint64_t>(seed));
   bool have_origin = false;
@@ -426,6 +435,8 @@ DriftResult Drive(bool use_features, double seconds, std::int64_t seed, bool per
   r.chain_rpe10_rad = c.rpe10_rad;
   r.stats = vio.stats();
   r.estimated_bias = vio.Current().gyro_bias;
+  r.estimated_scale = vio.Current().gyro_scale;
+  r.estimated_scale_sigma = vio.Current().gyro_scale_sigma;
   r.keyframes = keyframes.size();
   return r;
 }
@@ -488,19 +499,26 @@ TEST(VioEstimator, WithoutFeaturesTheDepthScansHoldTheHeading) {
   EXPECT_LT(scans.rpe10_m, 0.5 * wheels.rpe10_m);
 }
 
-// With a typical robot's calibration errors (the defaults) the odometry drifts 1-3% of the distance in
-// explorations (docs/slam.md); these gentler tours drift 0.7-1.1%. Both bounds, and against a kinder
-// calibration: the errors must take effect.
+// With a typical robot's calibration errors (the defaults) the odometry drifts about 1% of the distance
+// in explorations (docs/slam.md); these gentler tours drift 0.4-0.8%. Bounds, and side by side: the
+// errors take effect (without the gyro's scale estimated, against a kinder calibration), and estimating
+// the scale takes most of the gyro's 1% off the heading: what is left is the camera's (its focal length
+// error turns visual odometry 0.5% too far, which the filter cannot tell from the gyro's).
 TEST_P(VioDrift, WithATypicalRobotsCalibrationErrorsItDriftsAboutOnePercent) {
-  const DriftResult r = Drive(true, 200.0, GetParam());
-  const DriftResult ideal = Drive(true, 200.0, GetParam(), false, false, true, /*kind=*/true);
+  const DriftResult r = Drive(true, 200.0, GetParam(), false, false, true, false, /*gyro_scale_sigma=*/0.02);
+  const DriftResult fixed = Drive(true, 200.0, GetParam(), false, false, true, false, /*gyro_scale_sigma=*/0);
+  const DriftResult ideal = Drive(true, 200.0, GetParam(), false, false, true, /*kind=*/true, 0);
   std::printf(
-      "typical robot (defaults), per 10 m: %.3f m (%.2f%%) and %.4f rad; kinder calibration %.3f m and "
-      "%.4f rad\n",
-      r.rpe10_m, 10 * r.rpe10_m, r.rpe10_rad, ideal.rpe10_m, ideal.rpe10_rad);
-  EXPECT_GT(r.rpe10_m, 0.05);
+      "typical robot (defaults), per 10 m, the gyro's scale estimated: %.3f m (%.2f%%) and %.4f rad, scale error "
+      "%.4f +- %.4f (true "
+      "0.01); the scale not estimated %.3f m and %.4f rad; kinder calibration %.3f m and %.4f rad\n",
+      r.rpe10_m, 10 * r.rpe10_m, r.rpe10_rad, r.estimated_scale, r.estimated_scale_sigma, fixed.rpe10_m,
+      fixed.rpe10_rad, ideal.rpe10_m, ideal.rpe10_rad);
+  EXPECT_GT(r.rpe10_m, 0.02);
   EXPECT_LT(r.rpe10_m, 0.3);
-  EXPECT_GT(r.rpe10_m, 1.5 * ideal.rpe10_m);
+  EXPECT_GT(fixed.rpe10_m, 1.5 * ideal.rpe10_m) << "the calibration errors take effect";
+  EXPECT_LT(r.rpe10_rad, 0.9 * fixed.rpe10_rad) << "the scale estimated holds the heading better";
+  EXPECT_NEAR(r.estimated_scale, 0.005, 0.004) << "the gyro's 1% less the camera's 0.5%";
 }
 
 // The gyro's timing: each reading is the rate since the previous one. Integrated that way, a noise-free,
