@@ -71,8 +71,10 @@ struct VioOptions {
   double gyro_bias_random_walk = 0.00004;  // rad/s^2/sqrt(Hz)
   double gyro_initial_bias_sigma = 0.005;  // rad/s
   // Prior sigma of the gyro's scale factor error e (it reads (1 + e) times the rate), estimated online
-  // against visual odometry; 0: not estimated (e = 0).
-  double gyro_scale_sigma = 0.02;
+  // against visual odometry; 0: not estimated (e = 0), the default for now: it takes 10-35% off the
+  // odometry's drift in explorations, but the maps were not better on seven R-ALC runs (docs/slam.md,
+  // "The gyro's scale factor"); 0.02 (a MEMS gyro's 2%) to use it.
+  double gyro_scale_sigma = 0;
   std::vector<double> camera_mount{0.1, 0.0, 0.0};  // x, y, yaw of the feature camera in the base frame
   double range_sigma_base_m = 0.01;                 // feature range noise: base + prop * range + quad * range^2
   double range_sigma_prop = 0.02;

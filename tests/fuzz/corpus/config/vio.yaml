@@ -8,7 +8,7 @@ estimator:
   gyro_noise_density: 0.004
   gyro_bias_random_walk: 0.00004
   gyro_initial_bias_sigma: 0.005
-  gyro_scale_sigma: 0.02
+  gyro_scale_sigma: 0
   camera_mount: [0.1, 0.0, 0.0]
   range_sigma_base_m: 0.01
   range_sigma_prop: 0.02
