@@ -26,4 +26,4 @@ estimator:
 max_input_wait_s: 0.5
 odometry_csv: ""
 ground_truth: false   # true: publish the simulator's ground truth (the reference map's localization)
-state_file: ""        # the last keyframe, the encoders and the gyro bias there, kept for a restart (docs/faults.md)
+state_file: ""        # the last keyframes, the encoders and the gyro bias and scale there, kept for a restart (docs/faults.md)
