@@ -265,8 +265,8 @@ std::vector<LoopClosureRecord> Backend::AddKeyframe(const KeyframeInput& k) {
   }
   // Relocalized once a closure reaches the restored map through a marginalized keyframe (a dock view).
   // That closure, not the rejoin, holds the new piece from then on: the rejoin is where the robot
-  // believed it was, which is what the recovery doubts (0.35 m off on the home, seed 3); kept, the two
-  // would pull the few restored nodes between them and bend the restored map against the new submaps.
+  // believed it was, which is what the recovery doubts (0.35 m off on the home, seed 3); kept, it
+  // outweighs the robust closure and the robot stays most of the way off (BackendRelocalization test).
   if (relocalize_left_ > 0) {
     relocalize_left_ = to_marginalized ? 0 : relocalize_left_ - 1;
     if (to_marginalized && rejoin_factor_) {

@@ -126,9 +126,9 @@ struct BackendOptions {
   // with loop_closure.marginalized_candidates. The first such closure relocalizes the robot: the rejoin's
   // factor is dropped (stats relocalizations), because the rejoin is the robot's own estimate, the one the
   // failure grew on; kept, it outweighed the robust closure (a rejoin 0.3 m off left the robot 0.17 m off
-  // instead of 0.01 m, BackendRelocalization test) and pulled the restored nodes between the two (CI's
-  // clutter scenario then failed again at region 2's door once). Otherwise they change nothing; 0: off
-  // (and no features kept for it).
+  // instead of 0.01 m, BackendRelocalization test; the likely cause of CI's clutter scenario failing again
+  // at region 2's door once with the first version). Otherwise they change nothing; 0: off (and no
+  // features kept for it).
   double dock_views_radius_m = 0.5;
   int relocalize_keyframes = 30;
 
