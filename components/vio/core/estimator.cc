@@ -487,7 +487,7 @@ void VioEstimator::Resume(const Pose2& T_odom_base, std::uint64_t previous_id, c
   if (wheels.ticks_per_revolution == 0 || !std::isfinite(wheels.left_ticks) || !std::isfinite(wheels.right_ticks) ||
       !std::isfinite(gyro_bias) || !(gyro_bias_sigma > 0) || !(std::abs(gyro_scale) < 0.5) ||
       !std::isfinite(gyro_scale_sigma)) {
-    throw std::invalid_argument("VioEstimator::Resume: a malformed encoder reference or gyro bias");
+    throw std::invalid_argument("VioEstimator::Resume: a malformed encoder reference, gyro bias or scale");
   }
   Resume(T_odom_base, previous_id, unknown);
   have_wheels_ = true;
@@ -498,9 +498,9 @@ void VioEstimator::Resume(const Pose2& T_odom_base, std::uint64_t previous_id, c
   x_(kB) = gyro_bias;
   P_(kB, kB) = gyro_bias_sigma * gyro_bias_sigma;
   if (options_.gyro_scale_sigma > 0 && gyro_scale_sigma > 0) {
+    const double sigma = std::min(gyro_scale_sigma, options_.gyro_scale_sigma);  // never wider than the prior
     x_(kS) = gyro_scale;
-    P_(kS, kS) =
-        std::min(gyro_scale_sigma, options_.gyro_scale_sigma) * std::min(gyro_scale_sigma, options_.gyro_scale_sigma);
+    P_(kS, kS) = sigma * sigma;
   }
 }
 

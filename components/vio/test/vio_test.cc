@@ -499,11 +499,12 @@ TEST(VioEstimator, WithoutFeaturesTheDepthScansHoldTheHeading) {
   EXPECT_LT(scans.rpe10_m, 0.5 * wheels.rpe10_m);
 }
 
-// With a typical robot's calibration errors (the defaults) the odometry drifts about 1% of the distance
-// in explorations (docs/slam.md); these gentler tours drift 0.4-0.8%. Bounds, and side by side: the
-// errors take effect (without the gyro's scale estimated, against a kinder calibration), and estimating
-// the scale takes most of the gyro's 1% off the heading: what is left is the camera's (its focal length
-// error turns visual odometry 0.5% too far, which the filter cannot tell from the gyro's).
+// With a typical robot's calibration errors (the defaults) the odometry drifts 1-3% of the distance in
+// explorations (docs/slam.md); these gentler tours drift 0.7-1.1% at the defaults (the gyro's scale not
+// estimated), 0.4-0.8% with it estimated. Bounds on both, and side by side: the errors take effect
+// (against a kinder calibration), and estimating the scale takes most of the gyro's 1% off the heading:
+// what is left is the camera's (its focal length error turns visual odometry 0.5% too far, which the
+// filter cannot tell from the gyro's).
 TEST_P(VioDrift, WithATypicalRobotsCalibrationErrorsItDriftsAboutOnePercent) {
   const DriftResult r = Drive(true, 200.0, GetParam(), false, false, true, false, /*gyro_scale_sigma=*/0.02);
   const DriftResult fixed = Drive(true, 200.0, GetParam(), false, false, true, false, /*gyro_scale_sigma=*/0);
@@ -514,6 +515,8 @@ TEST_P(VioDrift, WithATypicalRobotsCalibrationErrorsItDriftsAboutOnePercent) {
       "0.01); the scale not estimated %.3f m and %.4f rad; kinder calibration %.3f m and %.4f rad\n",
       r.rpe10_m, 10 * r.rpe10_m, r.rpe10_rad, r.estimated_scale, r.estimated_scale_sigma, fixed.rpe10_m,
       fixed.rpe10_rad, ideal.rpe10_m, ideal.rpe10_rad);
+  EXPECT_GT(fixed.rpe10_m, 0.05);
+  EXPECT_LT(fixed.rpe10_m, 0.3);
   EXPECT_GT(r.rpe10_m, 0.02);
   EXPECT_LT(r.rpe10_m, 0.3);
   EXPECT_GT(fixed.rpe10_m, 1.5 * ideal.rpe10_m) << "the calibration errors take effect";
