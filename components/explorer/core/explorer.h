@@ -75,8 +75,7 @@ struct ExplorerOptions {
   // Exploration recovery (issue #8; methods with regions, once a region is completed and checkpointed):
   // this many places the robot has been to (PGS hull vertices and ALC targets: keyframes' poses)
   // unreachable in a row, in discovery or refinement, are a failure (navigation cannot reach what the map
-  // has; any goal the navigator finds no path to with the map shutting the robot in counts as such:
-  // no_path_from_robot), and so are
+  // has; any goal the map shuts the robot off from, no path at all, counts as such: no_path_from_robot), and so are
   // max_consecutive_failures goals of any kind failed in a row (other failed frontier goals, at the edge
   // of the unknown where failing is part of exploring, count only so); when the return to the dock at the
   // end fails too, the exploration is not over but recovers; the robot drives back to the dock (dock_attempts tries),
@@ -122,8 +121,8 @@ struct NavReport {
   std::uint64_t goal_id = 0;
   NavOutcome outcome = NavOutcome::kActive;
   std::string message;
-  // Failed with the robot shut in (no path and less than half of the map reachable from it, or no free
-  // cell near it), which counts as a place it has been to out of reach (NavigationStatus.no_path_from_robot).
+  // Failed with no way at all from where the robot stands (no path, no free cell near it): the map shuts
+  // the robot off, which counts as a place it has been to out of reach (NavigationStatus.no_path_from_robot).
   bool no_path_from_robot = false;
 };
 

@@ -622,8 +622,8 @@ TEST(Explorer, RecoversFromTheLatestCheckpointWhenGoalsKeepFailing) {
   EXPECT_NE(f.state().message.find("no checkpoint verifies"), std::string::npos);
 }
 
-// A frontier goal the navigator finds no way to with the robot shut in
-// (NavigationStatus.no_path_from_robot: the map closed around the robot) counts as a place out of reach,
+// A frontier goal the navigator finds no way to at all from where the robot stands
+// (NavigationStatus.no_path_from_robot: the map shuts the robot in) counts as a place out of reach,
 // unlike a frontier goal that merely fails: three in a row start the recovery.
 TEST(Explorer, GoalsWithNoWayFromTheRobotStartTheRecovery) {
   ExplorerOptions o;

@@ -499,17 +499,10 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
   const auto cells = grid::AStar(m, start, goal, &search);
   if (!cells) {
     // The search took in every cell the robot can reach: how much of the map it stands in says whether
-    // the goal is shut off (a closed room, a pocket behind furniture: the robot can go on exploring) or the
-    // robot is (its map closed around it: the explorer's recovery counts these). Less than half of the
-    // traversable cells: the robot is shut in. Counting every no-path as the robot's sent a robot with
-    // 686 m^2 of a 1,050 m^2 office floor reachable back to its dock for three frontiers in a pocket.
-    std::size_t traversable = 0;
-    for (int c = 0; c < m.size(); ++c) traversable += m.Traversable(c) ? 1 : 0;
-    const bool shut_in = 2 * search.expanded < traversable;
-    return fail("no path from " + from + " to " + to + " (" + Format("%.1f", search.expanded * res * res) + " of " +
-                    Format("%.1f", traversable * res * res) + " m^2 reachable from the robot" +
-                    (shut_in ? ": the robot is shut in" : "") + ")",
-                shut_in);
+    // the goal is shut off (a closed room) or the robot is (its map closed around it).
+    return fail("no path from " + from + " to " + to + " (" + Format("%.1f", search.expanded * res * res) +
+                    " m^2 reachable from the robot)",
+                true);
   }
 
   path_ = grid::ShortenPath(m, cells->cells);

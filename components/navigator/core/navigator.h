@@ -101,9 +101,8 @@ struct Status {
   FailReason reason = FailReason::kNone;   // set with kFailed
   double distance_remaining_m = 0;         // along the path from the robot (straight line before a plan)
   std::uint32_t consecutive_failures = 0;  // failed goals in a row; a reached goal resets it
-  // kUnreachable because the map shuts the robot in: no path to the goal with less than half of the
-  // traversable cells reachable from the robot, or no traversable cell near the robot (not when the goal's
-  // cell has no traversable cell near it, nor for a goal shut off from most of the map).
+  // kUnreachable because no way leads from the robot: no path at all to the goal, or no traversable cell
+  // near the robot (not when the goal's cell has no traversable cell near it).
   bool no_path_from_robot = false;
   bool estop = false;   // the e-stop is latched
   bool teleop = false;  // following teleop velocities
