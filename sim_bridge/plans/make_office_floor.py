@@ -53,19 +53,18 @@ def main():
         return doors
 
     c.hwall(0.0, W, 7.0, doors=centres(south_rooms))
-    mid = [r for r in mid_rooms]
-    c.hwall(0.0, 24.0, 9.0, doors=centres([r for r in mid if r[1] <= 24.0]))
-    c.hwall(26.0, W, 9.0, doors=centres([r for r in mid if r[0] >= 26.0]))
-    # The middle band's rooms open to the north corridor too, except the two small west ones.
-    c.hwall(0.0, 24.0, 15.0, doors=centres([r for r in mid if r[1] <= 24.0], skip=[(0.0, 7.0), (7.0, 14.0)]))
-    c.hwall(26.0, W, 15.0, doors=centres([r for r in mid if r[0] >= 26.0], skip=[(33.0, 40.0)]))
+    c.hwall(0.0, 24.0, 9.0, doors=centres([r for r in mid_rooms if r[1] <= 24.0]))
+    c.hwall(26.0, W, 9.0, doors=centres([r for r in mid_rooms if r[0] >= 26.0]))
+    # The middle band's rooms open to the north corridor too, except the two small west ones and one east.
+    c.hwall(0.0, 24.0, 15.0, doors=centres([r for r in mid_rooms if r[1] <= 24.0], skip=[(0.0, 7.0), (7.0, 14.0)]))
+    c.hwall(26.0, W, 15.0, doors=centres([r for r in mid_rooms if r[0] >= 26.0], skip=[(33.0, 40.0)]))
     c.hwall(0.0, W, 17.0, doors=centres(north_rooms))
     c.vwall(24.0, 9.0, 15.0)
     c.vwall(26.0, 9.0, 15.0)
     for a, _ in south_rooms[1:]:
         c.vwall(a, 0.0, 7.0)
     for a, _ in mid_rooms[1:]:
-        if a not in (26.0,):
+        if a != 26.0:  # the north-south corridor's east wall, drawn above
             c.vwall(a, 9.0, 15.0)
     for a, _ in north_rooms[1:]:
         c.vwall(a, 17.0, H)
