@@ -32,15 +32,8 @@ def main():
                 x = i * step + rng.uniform(0.6, step - 0.6 - w)
                 y = j * step + rng.uniform(0.6, step - 0.6 - h)
                 c.furniture(x, y, w, h)
-    os.makedirs(out, exist_ok=True)
     name = "large"
-    with open(os.path.join(out, name + ".pgm"), "wb") as f:
-        f.write(b"P5\n# ralc synthetic large plan\n%d %d\n255\n" % (c.cols, c.rows))
-        for r in reversed(range(c.rows)):
-            f.write(bytes(c.px[r]))
-    with open(os.path.join(out, name + ".yaml"), "w") as f:
-        f.write("image: large.pgm\nresolution: %.2f\norigin: [%.2f, %.2f, 0.0]\nnegate: 0\n"
-                "occupied_thresh: 0.65\nfree_thresh: 0.196\n" % (mp.RES, -mp.MARGIN, -mp.MARGIN))
+    c.write(out, name, "ralc synthetic large plan")
     print("%s: %dx%d px, building %.0f m2" % (os.path.join(out, name + ".yaml"), c.cols, c.rows, side * side))
 
 

@@ -88,16 +88,8 @@ def main():
             c.furniture(a + 0.5, H - 1.0, b - a - 1.0, 0.6)
         else:
             desks(c, a, b, 17.0, H, "south")
-    os.makedirs(out, exist_ok=True)
     name = "office_floor"
-    with open(os.path.join(out, name + ".pgm"), "wb") as f:
-        f.write(b"P5\n# ralc office floor, 50 x 24 m\n%d %d\n255\n" % (c.cols, c.rows))
-        for r in reversed(range(c.rows)):
-            f.write(bytes(c.px[r]))
-    with open(os.path.join(out, name + ".yaml"), "w") as f:
-        f.write("image: %s.pgm\nresolution: %.2f\norigin: [%.2f, %.2f, 0.0]\nnegate: 0\n"
-                "occupied_thresh: 0.65\nfree_thresh: 0.196\n" % (name, mp.RES, -mp.MARGIN, -mp.MARGIN))
-    free = sum(row.count(254) for row in c.px) * mp.RES * mp.RES
+    free = c.write(out, name, "ralc office floor, 50 x 24 m")
     print("%s: %dx%d px, %.0f m2 free, building %.0f m2" % (os.path.join(out, name + ".yaml"), c.cols, c.rows,
                                                             free, W * H))
 

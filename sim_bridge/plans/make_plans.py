@@ -55,16 +55,22 @@ class Canvas:
         """A piece of furniture with its lower-left corner at (x, y)."""
         self.fill(x, y, x + w, y + h, 0)
 
-    def save(self, name, description):
-        here = os.path.dirname(os.path.abspath(__file__))
-        with open(os.path.join(here, name + ".pgm"), "wb") as f:
-            f.write(b"P5\n# ralc built-in plan: %s\n%d %d\n255\n" % (description.encode(), self.cols, self.rows))
+    def write(self, out_dir, name, comment):
+        """Writes OUT_DIR/NAME.pgm (with `comment` in its header) and NAME.yaml; returns the free area, m^2."""
+        os.makedirs(out_dir, exist_ok=True)
+        with open(os.path.join(out_dir, name + ".pgm"), "wb") as f:
+            f.write(b"P5\n# %s\n%d %d\n255\n" % (comment.encode(), self.cols, self.rows))
             for r in reversed(range(self.rows)):  # top image row = highest y
                 f.write(bytes(self.px[r]))
-        with open(os.path.join(here, name + ".yaml"), "w") as f:
+        with open(os.path.join(out_dir, name + ".yaml"), "w") as f:
             f.write("image: %s.pgm\nresolution: %.2f\norigin: [%.2f, %.2f, 0.0]\nnegate: 0\n"
                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n" % (name, RES, -MARGIN, -MARGIN))
-        free = sum(row.count(254) for row in self.px) * RES * RES
+        return sum(row.count(254) for row in self.px) * RES * RES
+
+    def save(self, name, description):
+        """A built-in plan, next to this script."""
+        here = os.path.dirname(os.path.abspath(__file__))
+        free = self.write(here, name, "ralc built-in plan: " + description)
         print("%s: %dx%d px, %.1f m2 free, building %.1f m2" % (name, self.cols, self.rows, free, self.w * self.h))
 
 
