@@ -125,6 +125,12 @@ ralc_add_test(bench_sim_smoke_test
   DEPS ralc_test_support nlohmann_json::nlohmann_json
   TIMEOUT 120)
 
+# `ralc bench planners`: the planning cycle's timings on a small map, kept storage equal to new.
+ralc_add_test(bench_planners_smoke_test
+  SOURCES bench_planners_smoke_test.cc
+  DEPS ralc_test_support nlohmann_json::nlohmann_json
+  TIMEOUT 120)
+
 # `ralc checkpoint list|inspect|verify` on whole and damaged checkpoint directories (issue #8).
 ralc_add_test(checkpoint_cli_test
   SOURCES checkpoint_cli_test.cc

@@ -1,7 +1,7 @@
 # The `ralc` umbrella CLI.
 ralc_add_executable(ralc
-  SOURCES ralc_main.cc cmd_version.cc cmd_launch.cc cmd_profile.cc cmd_sim.cc cmd_pgo.cc cmd_eval.cc cmd_explore.cc cmd_checkpoint.cc cmd_topic.cc cmd_record.cc cmd_map.cc cmd_view.cc cmd_doctor.cc cmd_ctl.cc cmd_security.cc bench_dds.cc bench_sim.cc bench_pgo.cc bench_marginalize.cc bench_explore.cc bench_faults.cc
-  DEPS ralc_launch_dds ralc_monitor_dds ralc_dds ralc_sim_core ralc_pose_graph_core ralc_evaluation_core ralc_checkpointer_core ralc_mapper_core ralc_map_inputs ralc_navigator_core ralc_security_core CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
+  SOURCES ralc_main.cc cmd_version.cc cmd_launch.cc cmd_profile.cc cmd_sim.cc cmd_pgo.cc cmd_eval.cc cmd_explore.cc cmd_checkpoint.cc cmd_topic.cc cmd_record.cc cmd_map.cc cmd_view.cc cmd_doctor.cc cmd_ctl.cc cmd_security.cc bench_dds.cc bench_sim.cc bench_pgo.cc bench_marginalize.cc bench_explore.cc bench_faults.cc bench_planners.cc
+  DEPS ralc_launch_dds ralc_monitor_dds ralc_dds ralc_sim_core ralc_pose_graph_core ralc_evaluation_core ralc_checkpointer_core ralc_mapper_core ralc_map_inputs ralc_navigator_core ralc_frontier_planner_core ralc_security_core CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
 # cpp-httplib (Debian's libcpp-httplib-dev: the split header and its shared library) for `ralc view`.
 find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
 find_library(HTTPLIB_LIBRARY cpp-httplib REQUIRED)

@@ -28,12 +28,13 @@ void AddCtlCommands(CLI::App& parent, int& exit_code);
 // `security init` and `security show` (DDS Security).
 void AddSecurityCommand(CLI::App& parent, int& exit_code);
 
-// `bench` is a group: dds, sim, pgo, marginalize, explore.
+// `bench` is a group: dds, sim, pgo, marginalize, explore, faults, planners.
 void AddBenchDdsCommand(CLI::App& bench, int& exit_code);
 void AddBenchSimCommand(CLI::App& bench, int& exit_code);
 void AddBenchPgoCommand(CLI::App& bench, int& exit_code);
 void AddBenchMarginalizeCommand(CLI::App& bench, int& exit_code);
 void AddBenchExploreCommand(CLI::App& bench, int& exit_code);
 void AddBenchFaultsCommand(CLI::App& bench, int& exit_code);
+void AddBenchPlannersCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace ralc::cli

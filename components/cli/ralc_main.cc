@@ -34,8 +34,8 @@ int main(int argc, char** argv) {
   ralc::cli::AddDoctorCommand(app, exit_code);
   ralc::cli::AddCtlCommands(app, exit_code);
   ralc::cli::AddSecurityCommand(app, exit_code);
-  CLI::App* bench =
-      app.add_subcommand("bench", "Benchmarks that print their figures (dds, sim, pgo, marginalize, explore)");
+  CLI::App* bench = app.add_subcommand(
+      "bench", "Benchmarks that print their figures (dds, sim, pgo, marginalize, explore, faults, planners)");
   bench->require_subcommand(1);
   ralc::cli::AddBenchDdsCommand(*bench, exit_code);
   ralc::cli::AddBenchSimCommand(*bench, exit_code);
@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   ralc::cli::AddBenchMarginalizeCommand(*bench, exit_code);
   ralc::cli::AddBenchExploreCommand(*bench, exit_code);
   ralc::cli::AddBenchFaultsCommand(*bench, exit_code);
+  ralc::cli::AddBenchPlannersCommand(*bench, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -215,21 +215,23 @@ void AlcNode::OnReply(const ralc_msgs::CovarianceReply& m) {
     if (s.allFinite()) joints[jc.b()] = s;
   }
   // Travel distances: one Dijkstra wavefront from the robot (A*'s path lengths to every cell).
-  std::optional<grid::Costmap> costmap;
-  grid::Wavefront wf;
+  // Both kept across replies: rebuilt in place, no fresh megabytes per cycle on a large map.
+  bool searched = false;
   if (map_) {
-    costmap.emplace(*map_, options_.costmap);
-    const int start = costmap->NearestTraversable(costmap->CellAt(p.robot.x, p.robot.y), 0.5);
-    if (start >= 0) wf = grid::Dijkstra(*costmap, start);
+    costmap_.Assign(*map_, options_.costmap);
+    const int start = costmap_.NearestTraversable(costmap_.CellAt(p.robot.x, p.robot.y), 0.5);
+    if (start >= 0) grid::Dijkstra(costmap_, start, &wavefront_), searched = true;
   }
+  const grid::Costmap& costmap = costmap_;
+  const grid::Wavefront& wf = wavefront_;
   const auto joint = [&](std::uint64_t id) -> std::optional<Eigen::Matrix<double, 6, 6>> {
     const auto it = joints.find(id);
     if (it == joints.end()) return std::nullopt;
     return it->second;
   };
   const auto path_length = [&](const Pose2& t) -> std::optional<double> {
-    if (!costmap || wf.cost.empty()) return std::nullopt;
-    const int cell = costmap->NearestTraversable(costmap->CellAt(t.x, t.y), 0.3);
+    if (!searched) return std::nullopt;
+    const int cell = costmap.NearestTraversable(costmap.CellAt(t.x, t.y), 0.3);
     if (!wf.Reached(cell)) return std::nullopt;
     return static_cast<double>(wf.length[cell]);
   };

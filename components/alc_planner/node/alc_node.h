@@ -49,6 +49,8 @@ class AlcNode : public runtime::Node {
   runtime::NodeContext& ctx_;
   AlcNodeOptions options_;
   std::optional<grid::OccupancyGrid> map_;
+  grid::Costmap costmap_;      // of map_ at the latest reply, kept for its storage
+  grid::Wavefront wavefront_;  // from the robot at the latest reply
   grid::MapPose pose_;
   std::vector<KeyframeInfo> keyframes_;
   std::uint64_t newest_ = 0;

@@ -240,7 +240,8 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
     out.reason = "no map yet";
     return out;
   }
-  const grid::Costmap m(map, options_.costmap);
+  costmap_.Assign(map, options_.costmap);
+  const grid::Costmap& m = costmap_;
   const int robot_cell = m.CellAt(robot.x, robot.y);
   const int free_start = NearestFree(m, robot_cell, 0.5);
   const int start = m.NearestTraversable(robot_cell, 0.5);
@@ -286,7 +287,8 @@ Proposal FrontierPlanner::Plan(const grid::OccupancyGrid& map, const Pose2& robo
     }
   }
   // One wavefront from the robot: path lengths to every target.
-  const grid::Wavefront wf = grid::Dijkstra(m, start);
+  grid::Dijkstra(m, start, &wavefront_);
+  const grid::Wavefront& wf = wavefront_;
   const int reach = static_cast<int>(std::ceil(options_.reach_radius_m / map.resolution_m));
   const double r2 = 1.0 * reach * reach;
   std::vector<std::pair<std::pair<double, double>, int>> streak;

@@ -21,8 +21,9 @@
 // across the home that no look could resolve. WFD runs a breadth-first search
 // over the known free space from the robot ("map-open" list) and, at each frontier cell it meets, a second one along
 // the connected frontier cells ("frontier-open" list), so only the space the robot can see from where it is is scanned.
-// Each cycle scans anew: on the home plan at 5 cm a full scan is ~1 ms (docs), so keeping the lists across map updates
-// (incremental WFD) does not pay at 1 Hz.
+// Each cycle scans anew. The WFD itself is the small part (7 ms of a 75 ms cycle on a 1,088 m² map at 5 cm,
+// `ralc bench planners`): the costmap and the wavefront over the whole grid are the rest, so keeping WFD's
+// lists across map updates (incremental WFD) would not pay; the costmap's and wavefront's storage is kept.
 //
 // A cluster is unreachable when no traversable cell within reach_radius_m of any of its cells is reached
 // by the wavefront; a target the navigator failed to reach is blacklisted (ReportFailure) and so is a
@@ -144,6 +145,10 @@ class FrontierPlanner {
   std::vector<Rect> last_excluded_;                    // and the same excluded rectangles
   // Clusters unreachable in consecutive cycles, by centroid.
   std::vector<std::pair<std::pair<double, double>, int>> unreachable_streak_;
+  // The costmap and the wavefront of the latest cycle, kept so that the next one reuses their storage
+  // (on a 1,000 m² floor, fresh ones cost a third of the cycle in page faults and memset).
+  grid::Costmap costmap_;
+  grid::Wavefront wavefront_;
 };
 
 }  // namespace ralc::frontier

@@ -37,15 +37,22 @@ const common::config::Schema<CostmapOptions>& CostmapOptions::Schema() {
   return schema;
 }
 
-Costmap::Costmap(const OccupancyGrid& grid, const CostmapOptions& options) : grid_(grid), options_(options) {
-  if (grid_.width < 0 || grid_.height < 0 ||
-      grid_.data.size() != static_cast<std::size_t>(grid_.width) * static_cast<std::size_t>(grid_.height)) {
-    throw std::invalid_argument("Costmap: grid data has " + std::to_string(grid_.data.size()) + " cells for " +
-                                std::to_string(grid_.width) + " x " + std::to_string(grid_.height));
+Costmap::Costmap(const OccupancyGrid& grid, const CostmapOptions& options) { Assign(grid, options); }
+
+void Costmap::Assign(const OccupancyGrid& grid, const CostmapOptions& options) {
+  if (grid.width < 0 || grid.height < 0 ||
+      grid.data.size() != static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(grid.height)) {
+    grid_ = OccupancyGrid{};
+    free_.clear(), traversable_.clear(), obstacle_.clear(), clearance_.clear(), step_cost_.clear();
+    throw std::invalid_argument("Costmap: grid data has " + std::to_string(grid.data.size()) + " cells for " +
+                                std::to_string(grid.width) + " x " + std::to_string(grid.height));
   }
+  grid_ = grid;  // reuses data's storage
+  options_ = options;
   const int n = size();
   free_.assign(n, false);
-  std::vector<bool> occupied(n, false);
+  std::vector<bool>& occupied = occupied_;
+  occupied.assign(n, false);
   for (int k = 0; k < n; ++k) {
     const int v = grid_.data[k];
     occupied[k] = v >= options_.occupied_percent;
@@ -70,7 +77,8 @@ Costmap::Costmap(const OccupancyGrid& grid, const CostmapOptions& options) : gri
     }
   }
   const double res = grid_.resolution_m;
-  const auto d = DistanceTransform(obstacle_, grid_.width, grid_.height, 1e6);
+  DistanceTransform(obstacle_, grid_.width, grid_.height, 1e6, &distance_);
+  const std::vector<double>& d = distance_;
   clearance_.resize(n);
   step_cost_.resize(n);
   traversable_.assign(n, false);
@@ -255,24 +263,41 @@ std::vector<int> Wavefront::PathTo(int cell) const {
 }
 
 Wavefront Dijkstra(const Costmap& m, int start, double max_cost) {
-  const int n = m.size();
   Wavefront wf;
-  wf.cost.assign(n, std::numeric_limits<float>::infinity());
-  wf.length.assign(n, std::numeric_limits<float>::infinity());
+  Dijkstra(m, start, &wf, max_cost);
+  return wf;
+}
+
+void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
+  constexpr float kUnreached = std::numeric_limits<float>::infinity();
+  const int n = m.size();
+  Wavefront& wf = *into;
+  wf.cost.assign(n, kUnreached);
+  wf.length.assign(n, kUnreached);
   wf.parent.assign(n, -1);
-  if (start < 0 || start >= n || !m.Traversable(start)) return wf;
+  if (start < 0 || start >= n || !m.Traversable(start)) return;
   const auto& g = m.grid();
   const int w = g.width;
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity()), length(n, 0.0);
-  std::vector<bool> closed(n, false);
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<>> open;
+  // Tentative costs and lengths in double; a cell is closed once its final cost is written to wf.cost
+  // (finite from then on, +inf before).
+  std::vector<double>& cost = wf.work_cost;
+  std::vector<double>& length = wf.work_length;
+  cost.assign(n, std::numeric_limits<double>::infinity());
+  length.assign(n, 0.0);
+  // A binary min-heap on the kept vector: the order std::priority_queue<..., std::greater<>> pops in.
+  std::vector<Wavefront::OpenEntry>& open = wf.work_open;
+  open.clear();
+  const auto push = [&open](double f, int cell) {
+    open.push_back({f, cell});
+    std::push_heap(open.begin(), open.end(), std::greater<>{});
+  };
   cost[start] = 0;
-  open.push({0, start});
+  push(0, start);
   while (!open.empty()) {
-    const int u = open.top().cell;
-    open.pop();
-    if (closed[u]) continue;
-    closed[u] = true;
+    const int u = open.front().cell;
+    std::pop_heap(open.begin(), open.end(), std::greater<>{});
+    open.pop_back();
+    if (wf.cost[u] != kUnreached) continue;  // closed
     wf.cost[u] = static_cast<float>(cost[u]);
     wf.length[u] = static_cast<float>(length[u]);
     const int c = u % w, r = u / w;
@@ -284,11 +309,10 @@ Wavefront Dijkstra(const Costmap& m, int start, double max_cost) {
         cost[v] = nc;
         length[v] = length[u] + kLen[k] * g.resolution_m;
         wf.parent[v] = u;
-        open.push({nc, v});
+        push(nc, v);
       }
     }
   }
-  return wf;
 }
 
 namespace {

@@ -30,8 +30,14 @@ struct CostmapOptions {
 
 class Costmap {
  public:
+  Costmap() = default;  // empty (no cells) until Assign
   // std::invalid_argument when the grid's data does not have width * height cells.
   Costmap(const OccupancyGrid& grid, const CostmapOptions& options);
+  // Rebuilds this costmap from `grid`: the same as constructing a new one, but in this one's storage. A
+  // planner that keeps its costmap across cycles allocates (and page-faults) nothing per cycle when the
+  // grid's size stays: ~11 MB a cycle on a 1,100 x 600 cell grid (55 x 30 m at 5 cm). Throws as the
+  // constructor does (and leaves the costmap empty).
+  void Assign(const OccupancyGrid& grid, const CostmapOptions& options);
 
   const OccupancyGrid& grid() const { return grid_; }
   const CostmapOptions& options() const { return options_; }
@@ -68,6 +74,9 @@ class Costmap {
   CostmapOptions options_;
   std::vector<bool> free_, traversable_, obstacle_;
   std::vector<float> clearance_, step_cost_;
+  // Assign's working storage, kept for the next Assign.
+  std::vector<bool> occupied_;
+  std::vector<double> distance_;
 };
 
 struct Path {
@@ -92,8 +101,21 @@ struct Wavefront {
   std::vector<int> parent;    // -1 at the start and where not reached
   bool Reached(int cell) const { return cell >= 0 && cost[cell] < std::numeric_limits<float>::infinity(); }
   std::vector<int> PathTo(int cell) const;  // start ... cell (empty when not reached)
+
+  // The search's working storage (tentative costs and lengths in double, the open list), kept so that a
+  // wavefront searched into again allocates nothing.
+  struct OpenEntry {
+    double f;
+    int cell;
+    bool operator>(const OpenEntry& o) const { return f > o.f; }
+  };
+  std::vector<double> work_cost, work_length;
+  std::vector<OpenEntry> work_open;
 };
 Wavefront Dijkstra(const Costmap& costmap, int start, double max_cost = std::numeric_limits<double>::infinity());
+// The same search into `*into`, reusing its storage (the result is the same as the one above).
+void Dijkstra(const Costmap& costmap, int start, Wavefront* into,
+              double max_cost = std::numeric_limits<double>::infinity());
 
 // Shortens a cell path (string pulling): from the last kept cell, forward along the path while the straight
 // segment to the next cell stays on traversable cells and comes no nearer to obstacles than the stretch of

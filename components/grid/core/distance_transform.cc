@@ -37,8 +37,15 @@ void Dt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int>
 }  // namespace
 
 std::vector<double> DistanceTransform(const std::vector<bool>& mask, int width, int height, double none) {
+  std::vector<double> g;
+  DistanceTransform(mask, width, height, none, &g);
+  return g;
+}
+
+void DistanceTransform(const std::vector<bool>& mask, int width, int height, double none, std::vector<double>* out) {
   const double inf = 1e20;
-  std::vector<double> g(mask.size());
+  std::vector<double>& g = *out;
+  g.resize(mask.size());
   for (std::size_t k = 0; k < mask.size(); ++k) g[k] = mask[k] ? 0.0 : inf;
   const int n = std::max(width, height);
   std::vector<double> f(n), d(n), z(n + 1);
@@ -57,7 +64,6 @@ std::vector<double> DistanceTransform(const std::vector<bool>& mask, int width, 
     for (int col = 0; col < width; ++col) g[static_cast<std::size_t>(row) * width + col] = d[col];
   }
   for (double& x : g) x = x >= inf / 2 ? none : std::sqrt(x);
-  return g;
 }
 
 }  // namespace ralc::grid

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -161,6 +162,74 @@ TEST(Costmap, RefusesAGridWhoseDataDoesNotMatchItsSize) {
   OccupancyGrid g = Room(10, 10);
   g.data.pop_back();
   EXPECT_THROW(Costmap(g, CostmapOptions{}), std::invalid_argument);
+}
+
+// A random cluttered room: occupied, unclassified and unknown cells.
+OccupancyGrid Cluttered(int w, int h, unsigned seed) {
+  OccupancyGrid g = Room(w, h);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> cell(0, w * h - 1), kind(0, 9);
+  for (int k = 0; k < w * h / 25; ++k) {
+    const int v = kind(rng);
+    g.data[cell(rng)] = static_cast<std::int8_t>(v < 5 ? 100 : v < 8 ? -1 : 40);
+  }
+  return g;
+}
+
+void ExpectSameCostmap(const Costmap& a, const Costmap& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.grid().width, b.grid().width);
+  EXPECT_EQ(a.grid().data, b.grid().data);
+  for (int c = 0; c < a.size(); ++c) {
+    ASSERT_EQ(a.Free(c), b.Free(c)) << c;
+    ASSERT_EQ(a.Obstacle(c), b.Obstacle(c)) << c;
+    ASSERT_EQ(a.Traversable(c), b.Traversable(c)) << c;
+    ASSERT_EQ(a.Clearance(c), b.Clearance(c)) << c;
+    ASSERT_EQ(a.StepCost(c), b.StepCost(c)) << c;
+  }
+}
+
+TEST(Costmap, AssignedInKeptStorageEqualsANewOneWhateverItHeldBefore) {
+  CostmapOptions o;
+  Costmap kept;
+  EXPECT_EQ(kept.size(), 0);
+  Wavefront kept_wf;
+  // Larger, smaller, the same size with other contents, other options: each time as a new one.
+  const std::vector<std::pair<OccupancyGrid, double>> grids = {{Cluttered(90, 70, 1), 0.08},
+                                                               {Cluttered(40, 30, 2), 0.08},
+                                                               {Cluttered(40, 30, 3), 0.08},
+                                                               {Cluttered(40, 30, 3), 0.0}};
+  for (const auto& [g, margin] : grids) {
+    o.safety_margin_m = margin;
+    kept.Assign(g, o);
+    const Costmap fresh(g, o);
+    ExpectSameCostmap(kept, fresh);
+    const int start = fresh.NearestTraversable(fresh.CellAt(1.0, 0.75), 0.5);
+    ASSERT_GE(start, 0);
+    Dijkstra(kept, start, &kept_wf);
+    const Wavefront wf = Dijkstra(fresh, start);
+    EXPECT_EQ(kept_wf.cost, wf.cost);
+    EXPECT_EQ(kept_wf.length, wf.length);
+    EXPECT_EQ(kept_wf.parent, wf.parent);
+    // And bounded by a cost.
+    Dijkstra(kept, start, &kept_wf, 0.5);
+    const Wavefront bounded = Dijkstra(fresh, start, 0.5);
+    EXPECT_EQ(kept_wf.cost, bounded.cost);
+    EXPECT_EQ(kept_wf.parent, bounded.parent);
+  }
+  // A start that is not traversable leaves nothing reached, whatever the wavefront held.
+  Dijkstra(kept, 0, &kept_wf);
+  EXPECT_FALSE(kept_wf.Reached(0));
+  EXPECT_EQ(std::count(kept_wf.parent.begin(), kept_wf.parent.end(), -1), kept.size());
+}
+
+TEST(Costmap, AssigningAMalformedGridThrowsAndLeavesItEmpty) {
+  Costmap m(Room(10, 10), CostmapOptions{});
+  OccupancyGrid bad = Room(12, 12);
+  bad.data.pop_back();
+  EXPECT_THROW(m.Assign(bad, CostmapOptions{}), std::invalid_argument);
+  EXPECT_EQ(m.size(), 0);
+  EXPECT_EQ(m.CellAt(0.1, 0.1), -1);
 }
 
 TEST(ShortenPath, DoesNotCutCornersTheCostSaysToKeepAwayFrom) {

@@ -168,15 +168,18 @@ void Navigator::RebuildCostmap(TimeNs now) {
   memory_.erase(
       std::remove_if(memory_.begin(), memory_.end(), [&](const Remembered& r) { return now - r.stamp_ns > keep; }),
       memory_.end());
+  // Rebuilt in the kept costmap's storage (no fresh megabytes per map update on a large map).
+  if (!costmap_) costmap_.emplace();
   if (memory_.empty()) {
-    costmap_.emplace(*map_, options_.costmap);
+    costmap_->Assign(*map_, options_.costmap);
     return;
   }
-  grid::OccupancyGrid g = *map_;
+  grid::OccupancyGrid& g = remembered_map_;
+  g = *map_;
   for (const Remembered& r : memory_) {
     if (g.InBounds(g.Col(r.x), g.Row(r.y))) g.data[g.Index(g.Col(r.x), g.Row(r.y))] = 100;
   }
-  costmap_.emplace(g, options_.costmap);
+  costmap_->Assign(g, options_.costmap);
 }
 
 bool Navigator::BackUpCollides() const {

@@ -214,6 +214,7 @@ class Navigator {
     TimeNs stamp_ns = 0;
   };
   std::vector<Remembered> memory_;
+  grid::OccupancyGrid remembered_map_;  // the map with memory_ marked occupied (RebuildCostmap's storage)
   std::unordered_map<std::uint64_t, Remembered> near_;  // the near-field guard's returns by 2 cm cell
   std::string blocked_by_;                              // what the reactive stop or the guard saw
   std::vector<std::pair<double, double>> scan_points_;  // the latest scan's returns near the robot (base frame)
