@@ -81,12 +81,12 @@ void Costmap::Assign(const OccupancyGrid& grid, const CostmapOptions& options) {
   const std::vector<double>& d = distance_;
   clearance_.resize(n);
   step_cost_.resize(n);
-  traversable_.assign(n, false);
+  traversable_.assign(n, 0);
   const double lethal = options_.robot_radius_m + options_.safety_margin_m;
   for (int k = 0; k < n; ++k) {
     const double c = d[k] * res;
     clearance_[k] = static_cast<float>(c);
-    traversable_[k] = free_[k] && c >= lethal;
+    traversable_[k] = free_[k] && c >= lethal ? 1 : 0;
     const double beyond = c - lethal;
     double extra = 0;
     if (options_.inflation_m > 0 && beyond < options_.inflation_m) {
@@ -293,6 +293,16 @@ void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
   };
   cost[start] = 0;
   push(0, start);
+  // CanStep and StepCost unrolled: the four side neighbours looked up once per cell (a diagonal step needs
+  // both of its sides), the step lengths computed once. Every value is computed as CanStep and StepCost
+  // compute it, so the wavefront is the same to the bit.
+  double step_len[8], half_len[8];
+  for (int k = 0; k < 8; ++k) {
+    step_len[k] = kLen[k] * g.resolution_m;
+    half_len[k] = kLen[k] * g.resolution_m * 0.5;
+  }
+  // The sides of each diagonal step (k = 4..7: (+1,+1), (+1,-1), (-1,+1), (-1,-1)) among k = 0..3.
+  constexpr int kSideA[8] = {0, 1, 2, 3, 0, 0, 1, 1}, kSideB[8] = {0, 1, 2, 3, 2, 3, 2, 3};
   while (!open.empty()) {
     const int u = open.front().cell;
     std::pop_heap(open.begin(), open.end(), std::greater<>{});
@@ -301,13 +311,20 @@ void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
     wf.cost[u] = static_cast<float>(cost[u]);
     wf.length[u] = static_cast<float>(length[u]);
     const int c = u % w, r = u / w;
+    bool side[4];
+    for (int k = 0; k < 4; ++k) {
+      const int nc = c + kDc[k], nr = r + kDr[k];
+      side[k] = g.InBounds(nc, nr) && m.Traversable(g.Index(nc, nr));
+    }
+    const double cost_u = cost[u], step_u = m.StepCost(u);
     for (int k = 0; k < 8; ++k) {
-      if (!CanStep(m, c, r, k)) continue;
+      if (!side[kSideA[k]] || !side[kSideB[k]]) continue;
       const int v = g.Index(c + kDc[k], r + kDr[k]);
-      const double nc = cost[u] + StepCost(m, u, v, k);
+      if (k >= 4 && !m.Traversable(v)) continue;
+      const double nc = cost_u + half_len[k] * (step_u + m.StepCost(v));
       if (nc < cost[v] && nc <= max_cost) {
         cost[v] = nc;
-        length[v] = length[u] + kLen[k] * g.resolution_m;
+        length[v] = length[u] + step_len[k];
         wf.parent[v] = u;
         push(nc, v);
       }

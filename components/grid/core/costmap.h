@@ -50,7 +50,7 @@ class Costmap {
   // are not obstacles. Clearance and inflation count from these.
   bool Obstacle(int cell) const { return obstacle_[cell]; }
   // Free and far enough from every occupied cell for the robot's disc with the margin.
-  bool Traversable(int cell) const { return traversable_[cell]; }
+  bool Traversable(int cell) const { return traversable_[cell] != 0; }
   // Metres from the cell's centre to the nearest Obstacle cell's centre (large when none). The obstacle
   // cell's edge is up to half a cell (a corner 0.7 cell) nearer: the safety margin counts from centres.
   double Clearance(int cell) const { return clearance_[cell]; }
@@ -72,7 +72,8 @@ class Costmap {
  private:
   OccupancyGrid grid_;
   CostmapOptions options_;
-  std::vector<bool> free_, traversable_, obstacle_;
+  std::vector<bool> free_, obstacle_;
+  std::vector<std::uint8_t> traversable_;  // bytes, not bits: every search step reads it
   std::vector<float> clearance_, step_cost_;
   // Assign's working storage, kept for the next Assign.
   std::vector<bool> occupied_;
