@@ -294,7 +294,8 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options) 
   return m;
 }
 
-sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, int ppc, double robot_radius_m) {
+sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, int ppc, double robot_radius_m,
+                        double max_step_m) {
   sim::RgbImage img;
   img.width = map.width * ppc;
   img.height = map.height * ppc;
@@ -314,7 +315,8 @@ sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, i
   auto sweep = [&](std::uint8_t v, int radius) {
     for (std::size_t i = 0; i < trajectory.size(); ++i) {
       const Pose2& a = trajectory[i];
-      const Pose2& b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
+      const Pose2& next = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
+      const Pose2& b = std::hypot(next.x - a.x, next.y - a.y) <= max_step_m ? next : a;  // a jump: not joined
       const int steps = std::max(1, static_cast<int>(std::hypot(b.x - a.x, b.y - a.y) / (0.5 * map.resolution_m)));
       for (int k = 0; k < steps; ++k) {
         const double t = static_cast<double>(k) / steps;

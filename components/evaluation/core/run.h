@@ -89,9 +89,11 @@ Metrics EvaluateRun(const std::string& run_dir, const EvaluateOptions& options =
 
 // The map as people see it (the paper's figures): occupied black, free light blue, unknown grey, the
 // trajectory (map frame) in yellow dilated by the robot's radius with its centre line dark, the start as a
-// green disc. Top row first, `pixels_per_cell` pixels per cell.
+// green disc. Top row first, `pixels_per_cell` pixels per cell. Consecutive poses farther apart than
+// `max_step_m` are not joined: the robot did not drive that line (a recovery's return to the dock and the
+// restore of a checkpoint jump tens of metres; keyframes are 0.3 m apart).
 sim::RgbImage RenderMap(const Grid& map, const std::vector<Pose2>& trajectory, int pixels_per_cell = 2,
-                        double robot_radius_m = 0.17);
+                        double robot_radius_m = 0.17, double max_step_m = 1.5);
 
 // The transform the map scores use between a run's map and its reference run's map (T_map_ref: from the
 // trajectories' alignment with the ground truth, read from the two directories, refined by RegisterMaps

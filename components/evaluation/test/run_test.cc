@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -136,6 +137,32 @@ TEST(EvaluateRun, BadFilesAreNamed) {
   EvaluateOptions o;
   o.reference_dir = dir.path();  // has no map.yaml
   EXPECT_THROW(EvaluateRun(no_ref.path(), o), common::InputError);
+}
+
+TEST(RenderMap, DrawsTheDriveButNotAJumpBetweenTwoPoses) {
+  // 8 x 4 m free at 5 cm; the robot drives 0.3 m steps along y = 1 from x = 1 to 3, then jumps (a
+  // recovery's return to the dock) to (6, 3) and drives on to x = 7.
+  Grid map;
+  map.width = 160;
+  map.height = 80;
+  map.data.assign(static_cast<std::size_t>(map.width) * map.height, 0);
+  std::vector<Pose2> trajectory;
+  for (double x = 1.0; x <= 3.0 + 1e-9; x += 0.25) trajectory.push_back({x, 1.0, 0.0});
+  for (double x = 6.0; x <= 7.0 + 1e-9; x += 0.25) trajectory.push_back({x, 3.0, 0.0});
+  const sim::RgbImage img = RenderMap(map, trajectory, 1);
+  const auto pixel = [&](double x, double y) {
+    const int col = map.Col(x), row = map.Row(y);
+    const std::size_t k = 3 * (static_cast<std::size_t>(map.height - 1 - row) * img.width + col);
+    return std::array<int, 3>{img.rgb[k], img.rgb[k + 1], img.rgb[k + 2]};
+  };
+  const std::array<int, 3> free{210, 230, 255}, centre{150, 100, 0};
+  EXPECT_EQ(pixel(2.0, 1.0), centre);  // on the drive
+  EXPECT_EQ(pixel(6.5, 3.0), centre);
+  EXPECT_EQ(pixel(4.5, 2.0), free);  // halfway along the jump: nothing drawn
+  // Joined when the limit allows the jump.
+  const sim::RgbImage joined = RenderMap(map, trajectory, 1, 0.17, 10.0);
+  const std::size_t k = 3 * (static_cast<std::size_t>(map.height - 1 - map.Row(2.0)) * joined.width + map.Col(4.5));
+  EXPECT_EQ(joined.rgb[k], 150);
 }
 
 TEST(PoseAt, NearestWithinTolerance) {
