@@ -1,8 +1,8 @@
 // `ralc bench planners MAP.yaml...`: what one planning cycle costs on a map, the frontier planner's whole
 // cycle and the grid work under it (the costmap, the Dijkstra wavefront the frontier and ALC planners run
-// from the robot, the frontier detection), each timed over many cycles. The planner is run two ways side
-// by side, each in a process of its own: one planner, costmap and wavefront kept across cycles (as the
-// nodes keep them, reusing their storage) and new ones each cycle (every buffer allocated afresh). No DDS.
+// from the robot, the frontier detection), each timed over many cycles. Three variants side by side, each
+// in a process of its own (RunVariant below): storage kept across cycles (as the nodes keep it), new each
+// cycle, and new each cycle with the freed memory returned to the kernel. No DDS.
 #include <malloc.h>
 #include <sys/wait.h>
 #include <unistd.h>
