@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <queue>
 #include <stdexcept>
 #include <string>
 #include <unordered_set>
@@ -146,11 +145,17 @@ constexpr int kDc[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDr[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 constexpr double kLen[8] = {1, 1, 1, 1, M_SQRT2, M_SQRT2, M_SQRT2, M_SQRT2};
 
-struct QueueEntry {
-  double f;
-  int cell;
-  bool operator>(const QueueEntry& o) const { return f > o.f; }
-};
+// A binary min-heap on a kept vector: the order std::priority_queue<OpenEntry, ..., std::greater<>> pops in.
+void PushOpen(std::vector<OpenEntry>& open, double f, int cell) {
+  open.push_back({f, cell});
+  std::push_heap(open.begin(), open.end(), std::greater<>{});
+}
+int PopOpen(std::vector<OpenEntry>& open) {
+  const int cell = open.front().cell;
+  std::pop_heap(open.begin(), open.end(), std::greater<>{});
+  open.pop_back();
+  return cell;
+}
 
 // Diagonal moves may not cut the corner of a non-traversable cell.
 bool CanStep(const Costmap& m, int c, int r, int k) {
@@ -204,7 +209,7 @@ int Costmap::NearestTraversable(int cell, double radius_m, int min_cells) const 
   return -1;
 }
 
-std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* stats) {
+std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* stats, SearchWorkspace* workspace) {
   const int n = m.size();
   if (start < 0 || goal < 0 || start >= n || goal >= n || !m.Traversable(start) || !m.Traversable(goal))
     return std::nullopt;
@@ -215,16 +220,21 @@ std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* st
     const int dc = std::abs(cell % w - gc), dr = std::abs(cell / w - gr);
     return g.resolution_m * (std::max(dc, dr) + (M_SQRT2 - 1.0) * std::min(dc, dr));
   };
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
-  std::vector<int> parent(n, -1);
-  std::vector<bool> closed(n, false);
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<>> open;
+  SearchWorkspace own;
+  SearchWorkspace& ws = workspace != nullptr ? *workspace : own;
+  std::vector<double>& cost = ws.cost;
+  std::vector<int>& parent = ws.parent;
+  std::vector<std::uint8_t>& closed = ws.closed;
+  std::vector<OpenEntry>& open = ws.open;
+  cost.assign(n, std::numeric_limits<double>::infinity());
+  parent.assign(n, -1);
+  closed.assign(n, 0);
+  open.clear();
   cost[start] = 0;
-  open.push({h(start), start});
+  PushOpen(open, h(start), start);
   std::size_t expanded = 0;
   while (!open.empty()) {
-    const int u = open.top().cell;
-    open.pop();
+    const int u = PopOpen(open);
     if (closed[u]) continue;
     closed[u] = true;
     ++expanded;
@@ -237,7 +247,7 @@ std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* st
       if (nc < cost[v]) {
         cost[v] = nc;
         parent[v] = u;
-        open.push({nc + h(v), v});
+        PushOpen(open, nc + h(v), v);
       }
     }
   }
@@ -284,15 +294,10 @@ void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
   std::vector<double>& length = wf.work_length;
   cost.assign(n, std::numeric_limits<double>::infinity());
   length.assign(n, 0.0);
-  // A binary min-heap on the kept vector: the order std::priority_queue<..., std::greater<>> pops in.
-  std::vector<Wavefront::OpenEntry>& open = wf.work_open;
+  std::vector<OpenEntry>& open = wf.work_open;
   open.clear();
-  const auto push = [&open](double f, int cell) {
-    open.push_back({f, cell});
-    std::push_heap(open.begin(), open.end(), std::greater<>{});
-  };
   cost[start] = 0;
-  push(0, start);
+  PushOpen(open, 0, start);
   // CanStep and StepCost unrolled: the four side neighbours looked up once per cell (a diagonal step needs
   // both of its sides), the step lengths computed once. Every value is computed as CanStep and StepCost
   // compute it, so the wavefront is the same to the bit.
@@ -304,9 +309,7 @@ void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
   // The sides of each diagonal step (k = 4..7: (+1,+1), (+1,-1), (-1,+1), (-1,-1)) among k = 0..3.
   constexpr int kSideA[8] = {0, 1, 2, 3, 0, 0, 1, 1}, kSideB[8] = {0, 1, 2, 3, 2, 3, 2, 3};
   while (!open.empty()) {
-    const int u = open.front().cell;
-    std::pop_heap(open.begin(), open.end(), std::greater<>{});
-    open.pop_back();
+    const int u = PopOpen(open);
     if (wf.cost[u] != kUnreached) continue;  // closed
     wf.cost[u] = static_cast<float>(cost[u]);
     wf.length[u] = static_cast<float>(length[u]);
@@ -326,7 +329,7 @@ void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
         cost[v] = nc;
         length[v] = length[u] + step_len[k];
         wf.parent[v] = u;
-        push(nc, v);
+        PushOpen(open, nc, v);
       }
     }
   }

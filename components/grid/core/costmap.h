@@ -90,9 +90,26 @@ struct SearchStats {
   std::size_t expanded = 0;
 };
 
+// An open list entry of the searches below: a cell and its priority (A*'s f, Dijkstra's cost).
+struct OpenEntry {
+  double f;
+  int cell;
+  bool operator>(const OpenEntry& o) const { return f > o.f; }
+};
+
+// A*'s working storage, for a caller that searches often (the navigator) and keeps it, so that a search
+// on a large map allocates (and page-faults) nothing. The result does not depend on it.
+struct SearchWorkspace {
+  std::vector<double> cost;
+  std::vector<int> parent;
+  std::vector<std::uint8_t> closed;
+  std::vector<OpenEntry> open;
+};
+
 // A* from `start` to `goal` (both traversable, else nullopt) with the octile heuristic, which is
-// admissible because every step cost is at least its length.
-std::optional<Path> AStar(const Costmap& costmap, int start, int goal, SearchStats* stats = nullptr);
+// admissible because every step cost is at least its length. `workspace`: storage to reuse (none: its own).
+std::optional<Path> AStar(const Costmap& costmap, int start, int goal, SearchStats* stats = nullptr,
+                          SearchWorkspace* workspace = nullptr);
 
 // Cost-to-come from `start` to every traversable cell reachable from it (cost and length are those of
 // the path A* would find), up to `max_cost` (infinity: no bound).
@@ -105,11 +122,6 @@ struct Wavefront {
 
   // The search's working storage (tentative costs and lengths in double, the open list), kept so that a
   // wavefront searched into again allocates nothing.
-  struct OpenEntry {
-    double f;
-    int cell;
-    bool operator>(const OpenEntry& o) const { return f > o.f; }
-  };
   std::vector<double> work_cost, work_length;
   std::vector<OpenEntry> work_open;
 };

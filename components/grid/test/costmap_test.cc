@@ -194,6 +194,7 @@ TEST(Costmap, AssignedInKeptStorageEqualsANewOneWhateverItHeldBefore) {
   Costmap kept;
   EXPECT_EQ(kept.size(), 0);
   Wavefront kept_wf;
+  SearchWorkspace workspace;
   // Larger, smaller, the same size with other contents, other options: each time as a new one.
   const std::vector<std::pair<OccupancyGrid, double>> grids = {{Cluttered(90, 70, 1), 0.08},
                                                                {Cluttered(40, 30, 2), 0.08},
@@ -211,6 +212,16 @@ TEST(Costmap, AssignedInKeptStorageEqualsANewOneWhateverItHeldBefore) {
     EXPECT_EQ(kept_wf.cost, wf.cost);
     EXPECT_EQ(kept_wf.length, wf.length);
     EXPECT_EQ(kept_wf.parent, wf.parent);
+    // A* in a kept workspace: the same path as with its own storage, to the farthest reached cell.
+    int far = start;
+    for (int c = 0; c < fresh.size(); ++c) {
+      if (wf.Reached(c) && wf.cost[c] > wf.cost[far]) far = c;
+    }
+    const auto own = AStar(fresh, start, far);
+    const auto reused = AStar(kept, start, far, nullptr, &workspace);
+    ASSERT_TRUE(own && reused);
+    EXPECT_EQ(reused->cells, own->cells);
+    EXPECT_EQ(reused->cost, own->cost);
     // And bounded by a cost.
     Dijkstra(kept, start, &kept_wf, 0.5);
     const Wavefront bounded = Dijkstra(fresh, start, 0.5);

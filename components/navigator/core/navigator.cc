@@ -499,7 +499,7 @@ bool Navigator::Plan(TimeNs now, const std::string& why) {
     return fail("no traversable cell within " + Format("%.2f", tolerance_m_ + kGoalSnapExtra) + " m of the goal " + to);
   }
   grid::SearchStats search;
-  const auto cells = grid::AStar(m, start, goal, &search);
+  const auto cells = grid::AStar(m, start, goal, &search, &search_workspace_);
   if (!cells) {
     // The search took in every cell the robot can reach: how much of the map it stands in says whether
     // the goal is shut off (a closed room) or the robot is (its map closed around it).

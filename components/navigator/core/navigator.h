@@ -209,6 +209,7 @@ class Navigator {
   NavigatorOptions options_;
   std::optional<grid::OccupancyGrid> map_;  // the global map as received
   std::optional<grid::Costmap> costmap_;
+  grid::SearchWorkspace search_workspace_;  // A*'s storage, kept across plans
   struct Remembered {
     double x = 0, y = 0;  // map frame
     TimeNs stamp_ns = 0;
