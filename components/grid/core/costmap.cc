@@ -157,18 +157,42 @@ int PopOpen(std::vector<OpenEntry>& open) {
   return cell;
 }
 
-// Diagonal moves may not cut the corner of a non-traversable cell.
-bool CanStep(const Costmap& m, int c, int r, int k) {
+// The sides of each diagonal step (k = 4..7: (+1,+1), (+1,-1), (-1,+1), (-1,-1)) among k = 0..3.
+constexpr int kSideA[8] = {0, 1, 2, 3, 0, 0, 1, 1}, kSideB[8] = {0, 1, 2, 3, 2, 3, 2, 3};
+
+// The 8-connected steps every search here takes, in one place: f(v, k) for each neighbour v of `u` the
+// robot may step to (traversable and in bounds; a diagonal step may not cut the corner of a
+// non-traversable cell), k indexing kDc/kDr/kLen. The four side neighbours are looked up once (a diagonal
+// step needs both of its sides).
+template <typename F>
+inline void ForEachStep(const Costmap& m, int u, const F& f) {
   const auto& g = m.grid();
-  const int nc = c + kDc[k], nr = r + kDr[k];
-  if (!g.InBounds(nc, nr) || !m.Traversable(g.Index(nc, nr))) return false;
-  if (k >= 4 && (!m.Traversable(g.Index(nc, r)) || !m.Traversable(g.Index(c, nr)))) return false;
-  return true;
+  const int w = g.width;
+  const int c = u % w, r = u / w;
+  bool side[4];
+  for (int k = 0; k < 4; ++k) {
+    const int nc = c + kDc[k], nr = r + kDr[k];
+    side[k] = g.InBounds(nc, nr) && m.Traversable(g.Index(nc, nr));
+  }
+  for (int k = 0; k < 8; ++k) {
+    if (!side[kSideA[k]] || !side[kSideB[k]]) continue;
+    const int v = g.Index(c + kDc[k], r + kDr[k]);
+    if (k >= 4 && !m.Traversable(v)) continue;
+    f(v, k);
+  }
 }
 
-double StepCost(const Costmap& m, int from, int to, int k) {
-  return kLen[k] * m.grid().resolution_m * 0.5 * (m.StepCost(from) + m.StepCost(to));
-}
+// A step's cost is its length times the mean of its two cells' step costs: half_len[k] * (StepCost(u) +
+// StepCost(v)), half_len computed once per search, the same arithmetic for A* and Dijkstra.
+struct StepLengths {
+  explicit StepLengths(double resolution_m) {
+    for (int k = 0; k < 8; ++k) {
+      full[k] = kLen[k] * resolution_m;
+      half[k] = kLen[k] * resolution_m * 0.5;
+    }
+  }
+  double full[8], half[8];
+};
 
 }  // namespace
 
@@ -196,12 +220,9 @@ int Costmap::NearestTraversable(int cell, double radius_m, int min_cells) const 
     while (!queue.empty() && static_cast<int>(in.size()) < min_cells) {
       const int u = queue.back();
       queue.pop_back();
-      const int c = u % w, r = u / w;
-      for (int k = 0; k < 8; ++k) {
-        if (!CanStep(*this, c, r, k)) continue;
-        const int v = grid_.Index(c + kDc[k], r + kDr[k]);
+      ForEachStep(*this, u, [&](int v, int) {
         if (in.insert(v).second) queue.push_back(v);
-      }
+      });
     }
     if (static_cast<int>(in.size()) >= min_cells) return start;
     small.insert(in.begin(), in.end());
@@ -232,6 +253,7 @@ std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* st
   open.clear();
   cost[start] = 0;
   PushOpen(open, h(start), start);
+  const StepLengths len(g.resolution_m);
   std::size_t expanded = 0;
   while (!open.empty()) {
     const int u = PopOpen(open);
@@ -239,17 +261,15 @@ std::optional<Path> AStar(const Costmap& m, int start, int goal, SearchStats* st
     closed[u] = true;
     ++expanded;
     if (u == goal) break;
-    const int c = u % w, r = u / w;
-    for (int k = 0; k < 8; ++k) {
-      if (!CanStep(m, c, r, k)) continue;
-      const int v = g.Index(c + kDc[k], r + kDr[k]);
-      const double nc = cost[u] + StepCost(m, u, v, k);
+    const double cost_u = cost[u], step_u = m.StepCost(u);
+    ForEachStep(m, u, [&](int v, int k) {
+      const double nc = cost_u + len.half[k] * (step_u + m.StepCost(v));
       if (nc < cost[v]) {
         cost[v] = nc;
         parent[v] = u;
         PushOpen(open, nc + h(v), v);
       }
-    }
+    });
   }
   if (stats != nullptr) stats->expanded = expanded;
   if (!closed[goal]) return std::nullopt;
@@ -287,7 +307,6 @@ void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
   wf.parent.assign(n, -1);
   if (start < 0 || start >= n || !m.Traversable(start)) return;
   const auto& g = m.grid();
-  const int w = g.width;
   // Tentative costs and lengths in double; a cell is closed once its final cost is written to wf.cost
   // (finite from then on, +inf before).
   std::vector<double>& cost = wf.work_cost;
@@ -298,40 +317,22 @@ void Dijkstra(const Costmap& m, int start, Wavefront* into, double max_cost) {
   open.clear();
   cost[start] = 0;
   PushOpen(open, 0, start);
-  // CanStep and StepCost unrolled: the four side neighbours looked up once per cell (a diagonal step needs
-  // both of its sides), the step lengths computed once. Every value is computed as CanStep and StepCost
-  // compute it, so the wavefront is the same to the bit.
-  double step_len[8], half_len[8];
-  for (int k = 0; k < 8; ++k) {
-    step_len[k] = kLen[k] * g.resolution_m;
-    half_len[k] = kLen[k] * g.resolution_m * 0.5;
-  }
-  // The sides of each diagonal step (k = 4..7: (+1,+1), (+1,-1), (-1,+1), (-1,-1)) among k = 0..3.
-  constexpr int kSideA[8] = {0, 1, 2, 3, 0, 0, 1, 1}, kSideB[8] = {0, 1, 2, 3, 2, 3, 2, 3};
+  const StepLengths len(g.resolution_m);
   while (!open.empty()) {
     const int u = PopOpen(open);
     if (wf.cost[u] != kUnreached) continue;  // closed
     wf.cost[u] = static_cast<float>(cost[u]);
     wf.length[u] = static_cast<float>(length[u]);
-    const int c = u % w, r = u / w;
-    bool side[4];
-    for (int k = 0; k < 4; ++k) {
-      const int nc = c + kDc[k], nr = r + kDr[k];
-      side[k] = g.InBounds(nc, nr) && m.Traversable(g.Index(nc, nr));
-    }
     const double cost_u = cost[u], step_u = m.StepCost(u);
-    for (int k = 0; k < 8; ++k) {
-      if (!side[kSideA[k]] || !side[kSideB[k]]) continue;
-      const int v = g.Index(c + kDc[k], r + kDr[k]);
-      if (k >= 4 && !m.Traversable(v)) continue;
-      const double nc = cost_u + half_len[k] * (step_u + m.StepCost(v));
+    ForEachStep(m, u, [&](int v, int k) {
+      const double nc = cost_u + len.half[k] * (step_u + m.StepCost(v));
       if (nc < cost[v] && nc <= max_cost) {
         cost[v] = nc;
-        length[v] = length[u] + step_len[k];
+        length[v] = length[u] + len.full[k];
         wf.parent[v] = u;
         PushOpen(open, nc, v);
       }
-    }
+    });
   }
 }
 
