@@ -36,8 +36,9 @@ const std::map<std::string, Presentation>& Presentations() {
       {"ate_m", {"ATE (m)", "%.3f"}},
       {"ate_odom_m", {"odometry ATE (m)", "%.3f"}},
       {"loop_closures", {"loop closures", "%.0f"}},
-      {"false_closures", {"false closures", "%.0f"}},
-      {"collisions", {"collisions", "%.0f"}},
+      // Two decimals: one false closure or collision in three runs is a mean of 0.33, not "0".
+      {"false_closures", {"false closures", "%.2f"}},
+      {"collisions", {"collisions", "%.2f"}},
       {"regions_completed", {"regions completed", "%.0f"}},
   };
   return p;

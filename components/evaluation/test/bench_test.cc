@@ -154,6 +154,18 @@ TEST(BenchReport, TablesNextToThePaperWithMissesAndFailures) {
   EXPECT_NE(md.find("![figures/bars.png](figures/bars.png)"), std::string::npos);
 }
 
+TEST(BenchReport, OneFalseClosureInThreeRunsShows) {
+  std::vector<RunRecord> runs;
+  for (int seed = 1; seed <= 3; ++seed) {
+    runs.push_back(MakeRun("p", "ralc", seed, 50, 0.9, 800));
+    runs.back().metrics["false_closures"] = seed == 3 ? 1 : 0;
+    runs.back().metrics["collisions"] = 0;
+  }
+  const std::string md = ReportMarkdown(Summarize(runs), {"ralc bench explore --plans p", "2026-12-25", {}});
+  EXPECT_NE(md.find("| false closures | 0.33 ± 0.58 (3) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| collisions | 0.00 ± 0.00 (3) |"), std::string::npos) << md;
+}
+
 TEST(BenchReport, PlansFollowTheCommandsOrderNotTheirNames) {
   const json s = Summarize({MakeRun("zeta", "ralc", 1, 50, 0.9, 800), MakeRun("alpha", "ralc", 1, 60, 0.9, 900),
                             MakeRun("zeta", "alcv2", 1, 900, 0.9, 900)});
