@@ -74,6 +74,9 @@ const common::config::Schema<LoopClosureOptions>& LoopClosureOptions::Schema() {
                  Range<double>{0.1, 100.0})
           .Field("max_sigma_m", &O::max_sigma_m, "largest translation sigma of a closure", Range<double>{1e-4, 100.0})
           .Field("max_sigma_rad", &O::max_sigma_rad, "largest rotation sigma of a closure", Range<double>{1e-5, 10.0})
+          .Field("max_sigma_unconfirmed_m", &O::max_sigma_unconfirmed_m,
+                 "largest translation sigma of a closure its depth rows do not confirm (scan refinement on)",
+                 Range<double>{1e-4, 100.0})
           .Field("consistency_chi2", &O::consistency_chi2, "closure against the prediction (chi2, 3 dof)",
                  Range<double>{0.1, 1e9})
           .Field("information_scale", &O::information_scale, "on the alignment's information", Range<double>{1e-6, 1e6})
@@ -121,6 +124,12 @@ Eigen::Matrix3d ComposedCovariance(const Pose2& p, const Pose2& q, const Eigen::
   Jp(0, 2) = -(s * q.x + c * q.y);
   Jp(1, 2) = c * q.x - s * q.y;
   return Jp * cov_p * Jp.transpose() + Jq * cov_q * Jq.transpose();
+}
+
+// The largest standard deviation of a relative pose's translation (in any direction).
+double TranslationSigma(const Eigen::Matrix3d& covariance) {
+  return std::sqrt(
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
 }
 
 }  // namespace
@@ -380,9 +389,7 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(const Candidate& can
   }
   const Eigen::Matrix3d& R = fa.covariance;
   const Eigen::Vector3d zb(fa.T_base.x, fa.T_base.y, fa.T_base.theta);
-  const double sigma_xy =
-      std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(R.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
-  if (sigma_xy / std::sqrt(lc.information_scale) > lc.max_sigma_m ||
+  if (TranslationSigma(R) / std::sqrt(lc.information_scale) > lc.max_sigma_m ||
       std::sqrt(R(2, 2) / lc.information_scale) > lc.max_sigma_rad) {
     ++stats_.rejected_weak;
     return std::nullopt;
@@ -400,7 +407,13 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(const Candidate& can
                            al.rms_m,
                            al.rms_sigmas,
                            R / lc.information_scale};
-  if (lc.scan_refinement.enabled) RefineByDepthRows(a.depth, b.depth, &record);
+  if (lc.scan_refinement.enabled) {
+    RefineByDepthRows(a.depth, b.depth, &record);
+    if (!record.scan_refined && TranslationSigma(record.covariance) > lc.max_sigma_unconfirmed_m) {
+      ++stats_.rejected_unconfirmed;
+      return std::nullopt;
+    }
+  }
   RelativeFactor f;
   f.from = candidate.node;
   f.to = current;

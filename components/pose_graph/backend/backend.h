@@ -14,7 +14,8 @@
 //      consistent with the prediction (Mahalanobis, chi2 gate);
 //   4. refinement by the depth rows (scan_refinement): the two keyframes' depth-camera rows aligned by
 //      point-to-line ICP from the feature alignment's pose; when it converges and agrees with it
-//      (chi2), the two are fused (information-weighted). Stereo features carry the camera's
+//      (chi2), the two are fused (information-weighted); a closure they do not confirm must
+//      be more precise (max_sigma_unconfirmed_m). Stereo features carry the camera's
 //      calibration (a range scale, a focal length error) into the relative pose; the depth rows do not
 //      share it, and where they constrain the pose (walls in two directions) they decide it;
 //   5. a loop-closure factor with the relative pose and information, under a Cauchy kernel —
@@ -94,9 +95,16 @@ struct LoopClosureOptions {
   int ransac_iterations = 300;
   double inlier_sigmas = 3.0;
   int min_inliers = 8;
-  double max_rms_sigmas = 1.5;      // largest inlier RMS, in units of each pair's sigma
-  double max_sigma_m = 0.10;        // weak closures (few, far features) are not worth their risk: largest
-  double max_sigma_rad = 0.05;      // standard deviation of a closure's translation and rotation
+  double max_rms_sigmas = 1.5;  // largest inlier RMS, in units of each pair's sigma
+  double max_sigma_m = 0.10;    // weak closures (few, far features) are not worth their risk: largest
+  double max_sigma_rad = 0.05;  // standard deviation of a closure's translation and rotation
+  // A closure its depth rows do not confirm (rows missing, not aligned, or disagreeing: the features
+  // alone decide) must be this precise (scan refinement on; off, max_sigma_m alone). Of 76,000
+  // closures in 84 explorations every false one (three: 0.29, 0.49 and 0.52 m off, the last two the same
+  // view of a wall 4 m ahead, where a turn and a sideways shift look alike) stood on features alone with
+  // a translation sigma of 0.093-0.096 m, inside every other bound (13 inliers, too); unconfirmed
+  // closures between 0.08 and 0.10 m were the worst (docs/slam.md); confirmed ones had none.
+  double max_sigma_unconfirmed_m = 0.08;
   double consistency_chi2 = 16.27;  // the measured relative pose against the prediction (3 dof, 99.9%)
   double information_scale = 0.5;   // on the alignment's information (correlated feature errors)
   double cauchy_width = 1.0;        // robust kernel of loop closures, in whitened units
@@ -167,6 +175,7 @@ struct BackendStats {
   std::uint64_t rejected_rms = 0;
   std::uint64_t rejected_inconsistent = 0;
   std::uint64_t rejected_weak = 0;
+  std::uint64_t rejected_unconfirmed = 0;   // not confirmed by the depth rows and above max_sigma_unconfirmed_m
   std::uint64_t rejected_redundant = 0;     // verified, but another closure of the same keyframe was more precise
   std::uint64_t closures_marginalized = 0;  // accepted closures to a marginalized keyframe (via its anchor)
   std::uint64_t relocalizations = 0;        // rejoins that closed with the dock's views (their rejoin factor dropped)

@@ -86,6 +86,7 @@ void ForEachStat(Stats& s, F&& f) {
   f("rejected_rms", s.rejected_rms);
   f("rejected_inconsistent", s.rejected_inconsistent);
   f("rejected_weak", s.rejected_weak);
+  f("rejected_unconfirmed", s.rejected_unconfirmed);
   f("rejected_redundant", s.rejected_redundant);
   f("closures_marginalized", s.closures_marginalized);
   f("relocalizations", s.relocalizations);

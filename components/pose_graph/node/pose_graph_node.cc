@@ -190,12 +190,13 @@ PoseGraphNode::~PoseGraphNode() {
   const BackendStats& s = backend_.stats();
   ctx_.log().info(
       "{} keyframes, {} nodes, {} loop closures ({} candidates tried; rejected {} few inliers, {} rms, {} weak, {} "
-      "inconsistent, {} redundant; depth rows refined {}, failed {}, disagreed {}), {} optimizations (mean {:.2f} ms), "
+      "inconsistent, {} unconfirmed, {} redundant; depth rows refined {}, failed {}, disagreed {}), {} optimizations "
+      "(mean {:.2f} ms), "
       "{} marginalized",
       s.keyframes, backend_.graph().num_nodes(), s.closures_accepted, s.candidates_tried, s.rejected_few_inliers,
-      s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.rejected_redundant, s.scan_refined, s.scan_failed,
-      s.scan_inconsistent, s.optimizations, s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0,
-      s.marginalized);
+      s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.rejected_unconfirmed, s.rejected_redundant,
+      s.scan_refined, s.scan_failed, s.scan_inconsistent, s.optimizations,
+      s.optimizations ? 1e3 * s.total_optimization_s / s.optimizations : 0.0, s.marginalized);
   if (state_writes_ > 0) {
     ctx_.log().info("{} writes of {} ({:.1f} ms each)", state_writes_, options_.state_file,
                     1e3 * state_write_s_ / static_cast<double>(state_writes_));
@@ -252,6 +253,7 @@ void PoseGraphNode::WriteReport() const {
        {{"few_inliers", s.rejected_few_inliers},
         {"rms", s.rejected_rms},
         {"weak", s.rejected_weak},
+        {"unconfirmed", s.rejected_unconfirmed},
         {"inconsistent", s.rejected_inconsistent},
         {"redundant", s.rejected_redundant}}},
       {"scan_refinement",

@@ -5,6 +5,7 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
@@ -33,6 +34,8 @@ struct TourResult {
   std::size_t keyframes = 0;
   int max_closures_per_keyframe = 0;
   double closure_rms_m = 0, closure_rms_rad = 0;  // the closures' errors against ground truth
+  std::size_t unconfirmed = 0;                    // accepted closures the depth rows did not refine
+  double largest_unconfirmed_sigma_m = 0;         // their largest translation sigma
 };
 
 // ATE after the best rigid alignment (the evaluation library's definition).
@@ -130,6 +133,12 @@ TourResult Evaluate(const TourData& data, const BackendOptions& bo) {
     const double et = std::hypot(c.measurement.x - t.x, c.measurement.y - t.y);
     const double er = std::abs(WrapAngle(c.measurement.theta - t.theta));
     if (et > 0.25 || er > 0.1) ++r.false_closures;
+    if (!c.scan_refined) {
+      ++r.unconfirmed;
+      const double sigma = std::sqrt(
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(c.covariance.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
+      r.largest_unconfirmed_sigma_m = std::max(r.largest_unconfirmed_sigma_m, sigma);
+    }
     r.closure_rms_m += et * et;
     r.closure_rms_rad += er * er;
   }
@@ -162,9 +171,9 @@ TEST_P(BackendTour, ClosesLoopsWithoutFalseOnesAndHalvesTheOdometryError) {
       static_cast<unsigned long>(r.stats.rejected_redundant), r.ate_optimized_m, r.ate_odometry_m,
       static_cast<unsigned long>(r.stats.optimizations),
       1e3 * r.stats.total_optimization_s / std::max<std::uint64_t>(1, r.stats.optimizations));
-  // Candidates ranked by distance and heading find 76-145 closures on these seeds (by distance alone:
-  // 25-66).
-  EXPECT_GE(r.closures, 70u);
+  // Candidates ranked by distance and heading find 69-140 closures on these seeds (72-149 before
+  // unconfirmed closures had to be more precise; by distance alone: 25-66).
+  EXPECT_GE(r.closures, 67u);
   EXPECT_EQ(r.false_closures, 0u);
   EXPECT_LE(r.ate_optimized_m, 0.5 * r.ate_odometry_m);
 }
@@ -193,6 +202,33 @@ TEST(BackendTourOptions, MaxAcceptedKeepsTheMostPreciseClosuresOfEachKeyframe) {
   std::printf("max_accepted 1: %zu closures, ATE %.3f m; 3: %zu closures, ATE %.3f m; odometry %.3f m\n", r.closures,
               r.ate_optimized_m, all.closures, all.ate_optimized_m, r.ate_odometry_m);
   EXPECT_LT(r.ate_optimized_m, r.ate_odometry_m);
+}
+
+// A closure the depth rows do not confirm stands on its features alone and must be more precise
+// (max_sigma_unconfirmed_m); at max_sigma_m the bound changes nothing.
+TEST(BackendTourOptions, ClosuresTheDepthRowsDoNotConfirmMustBeMorePrecise) {
+  BackendOptions inert;
+  inert.loop_closure.max_sigma_unconfirmed_m = inert.loop_closure.max_sigma_m;
+  BackendOptions strict;
+  strict.loop_closure.max_sigma_unconfirmed_m = 0.04;
+  const TourResult d = RunTour(150.0, 3);
+  const TourResult i = RunTour(150.0, 3, {}, inert);
+  const TourResult s = RunTour(150.0, 3, {}, strict);
+  std::printf(
+      "unconfirmed closures (largest sigma): bound at max_sigma_m %zu (%.3f m), default %zu (%.3f m), 0.04 m %zu "
+      "(%.3f m); rejected %lu / %lu / %lu\n",
+      i.unconfirmed, i.largest_unconfirmed_sigma_m, d.unconfirmed, d.largest_unconfirmed_sigma_m, s.unconfirmed,
+      s.largest_unconfirmed_sigma_m, static_cast<unsigned long>(i.stats.rejected_unconfirmed),
+      static_cast<unsigned long>(d.stats.rejected_unconfirmed),
+      static_cast<unsigned long>(s.stats.rejected_unconfirmed));
+  EXPECT_EQ(i.stats.rejected_unconfirmed, 0u);
+  ASSERT_GT(i.unconfirmed, 0u);
+  EXPECT_GT(i.largest_unconfirmed_sigma_m, 0.04);  // the strict bound has something to refuse
+  EXPECT_GT(s.stats.rejected_unconfirmed, 0u);
+  EXPECT_LE(s.largest_unconfirmed_sigma_m, 0.04 + 1e-9);
+  EXPECT_LE(d.largest_unconfirmed_sigma_m, BackendOptions{}.loop_closure.max_sigma_unconfirmed_m + 1e-9);
+  EXPECT_GT(s.closures, 0u);
+  EXPECT_EQ(s.false_closures, 0u);
 }
 
 TEST(BackendTourRobustness, ManyRepeatedDescriptorsGiveNoFalseClosure) {
