@@ -99,11 +99,11 @@ struct LoopClosureOptions {
   double max_sigma_m = 0.10;    // weak closures (few, far features) are not worth their risk: largest
   double max_sigma_rad = 0.05;  // standard deviation of a closure's translation and rotation
   // A closure its depth rows do not confirm (rows missing, not aligned, or disagreeing: the features
-  // alone decide) must be this precise (scan refinement on; off, max_sigma_m alone). Of 76,000
-  // closures in 84 explorations every false one (three: 0.29, 0.49 and 0.52 m off, the last two the same
-  // view of a wall 4 m ahead, where a turn and a sideways shift look alike) stood on features alone with
-  // a translation sigma of 0.093-0.096 m, inside every other bound (13 inliers, too); unconfirmed
-  // closures between 0.08 and 0.10 m were the worst (docs/slam.md); confirmed ones had none.
+  // alone decide) must be this precise (scan refinement on; off, max_sigma_m alone). The three false
+  // closures seen in 85 explorations (0.29, 0.49 and 0.52 m off; the last two the same view of a wall
+  // 4 m ahead, where a turn and a sideways shift look alike) stood on features alone with a translation
+  // sigma of 0.093-0.096 m, inside every other bound; of 76,000 closures, confirmed ones had none false,
+  // unconfirmed ones between 0.08 and 0.10 m the largest errors (docs/slam.md).
   double max_sigma_unconfirmed_m = 0.08;
   double consistency_chi2 = 16.27;  // the measured relative pose against the prediction (3 dof, 99.9%)
   double information_scale = 0.5;   // on the alignment's information (correlated feature errors)
