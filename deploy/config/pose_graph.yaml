@@ -19,7 +19,7 @@ backend:
     max_rms_sigmas: 1.5
     max_sigma_m: 0.10             # weak closures are refused
     max_sigma_rad: 0.05
-    max_sigma_unconfirmed_m: 0.08 # ... of a closure the depth rows do not confirm (docs/slam.md)
+    max_sigma_unconfirmed_m: 0.10 # ... of a closure the depth rows do not confirm (0.10: off; docs/slam.md)
     consistency_chi2: 16.27
     information_scale: 0.5
     cauchy_width: 1.0

@@ -409,7 +409,9 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(const Candidate& can
                            R / lc.information_scale};
   if (lc.scan_refinement.enabled) {
     RefineByDepthRows(a.depth, b.depth, &record);
-    if (!record.scan_refined && TranslationSigma(record.covariance) > lc.max_sigma_unconfirmed_m) {
+    // At max_sigma_m or above (the default) the weak check above has decided already.
+    if (!record.scan_refined && lc.max_sigma_unconfirmed_m < lc.max_sigma_m &&
+        TranslationSigma(record.covariance) > lc.max_sigma_unconfirmed_m) {
       ++stats_.rejected_unconfirmed;
       return std::nullopt;
     }

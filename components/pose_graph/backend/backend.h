@@ -99,12 +99,14 @@ struct LoopClosureOptions {
   double max_sigma_m = 0.10;    // weak closures (few, far features) are not worth their risk: largest
   double max_sigma_rad = 0.05;  // standard deviation of a closure's translation and rotation
   // A closure its depth rows do not confirm (rows missing, not aligned, or disagreeing: the features
-  // alone decide) must be this precise (scan refinement on; off, max_sigma_m alone). The three false
-  // closures seen in 85 explorations (0.29, 0.49 and 0.52 m off; the last two the same view of a wall
-  // 4 m ahead, where a turn and a sideways shift look alike) stood on features alone with a translation
-  // sigma of 0.093-0.096 m, inside every other bound; of 76,000 closures, confirmed ones had none false,
-  // unconfirmed ones between 0.08 and 0.10 m the largest errors (docs/slam.md).
-  double max_sigma_unconfirmed_m = 0.08;
+  // alone decide) must be this precise (scan refinement on). Off by default (= max_sigma_m). The three
+  // false closures seen in 85 explorations (0.29, 0.49 and 0.52 m off; the last two the same view of a
+  // wall 4 m ahead, where a turn and a sideways shift look alike) stood on features alone at a
+  // translation sigma of 0.093-0.096 m, inside every other bound. At 0.08 m the nine-room plan's false
+  // closure went and both methods mapped it better (3 seeds), but the open Explore-Bench rooms, short of
+  // closures, lost badly (room 0.775 -> 0.552, room_with_corner 0.838 -> 0.702, seed 1) and the home
+  // ended at coverage 0.888 (docs/slam.md).
+  double max_sigma_unconfirmed_m = 0.10;
   double consistency_chi2 = 16.27;  // the measured relative pose against the prediction (3 dof, 99.9%)
   double information_scale = 0.5;   // on the alignment's information (correlated feature errors)
   double cauchy_width = 1.0;        // robust kernel of loop closures, in whitened units

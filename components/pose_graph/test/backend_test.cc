@@ -171,9 +171,9 @@ TEST_P(BackendTour, ClosesLoopsWithoutFalseOnesAndHalvesTheOdometryError) {
       static_cast<unsigned long>(r.stats.rejected_redundant), r.ate_optimized_m, r.ate_odometry_m,
       static_cast<unsigned long>(r.stats.optimizations),
       1e3 * r.stats.total_optimization_s / std::max<std::uint64_t>(1, r.stats.optimizations));
-  // Candidates ranked by distance and heading find 69-140 closures on these seeds (72-149 before
-  // unconfirmed closures had to be more precise; by distance alone: 25-66).
-  EXPECT_GE(r.closures, 67u);
+  // Candidates ranked by distance and heading find 76-145 closures on these seeds (by distance alone:
+  // 25-66).
+  EXPECT_GE(r.closures, 70u);
   EXPECT_EQ(r.false_closures, 0u);
   EXPECT_LE(r.ate_optimized_m, 0.5 * r.ate_odometry_m);
 }
@@ -204,18 +204,21 @@ TEST(BackendTourOptions, MaxAcceptedKeepsTheMostPreciseClosuresOfEachKeyframe) {
   EXPECT_LT(r.ate_optimized_m, r.ate_odometry_m);
 }
 
-// A closure the depth rows do not confirm stands on its features alone and must be more precise
-// (max_sigma_unconfirmed_m); at max_sigma_m the bound changes nothing.
+// A closure the depth rows do not confirm stands on its features alone and, with the option, must be
+// more precise (max_sigma_unconfirmed_m); at max_sigma_m (the default) the bound changes nothing.
 TEST(BackendTourOptions, ClosuresTheDepthRowsDoNotConfirmMustBeMorePrecise) {
   BackendOptions inert;
   inert.loop_closure.max_sigma_unconfirmed_m = inert.loop_closure.max_sigma_m;
+  BackendOptions tighter;  // the measured alternative (docs/slam.md)
+  tighter.loop_closure.max_sigma_unconfirmed_m = 0.08;
   BackendOptions strict;
   strict.loop_closure.max_sigma_unconfirmed_m = 0.04;
-  const TourResult d = RunTour(150.0, 3);
+  const TourResult d = RunTour(150.0, 3, {}, tighter);
   const TourResult i = RunTour(150.0, 3, {}, inert);
   const TourResult s = RunTour(150.0, 3, {}, strict);
   std::printf(
-      "unconfirmed closures (largest sigma): bound at max_sigma_m %zu (%.3f m), default %zu (%.3f m), 0.04 m %zu "
+      "unconfirmed closures (largest sigma): bound at max_sigma_m (default) %zu (%.3f m), 0.08 m %zu (%.3f m), 0.04 m "
+      "%zu "
       "(%.3f m); rejected %lu / %lu / %lu\n",
       i.unconfirmed, i.largest_unconfirmed_sigma_m, d.unconfirmed, d.largest_unconfirmed_sigma_m, s.unconfirmed,
       s.largest_unconfirmed_sigma_m, static_cast<unsigned long>(i.stats.rejected_unconfirmed),
@@ -226,7 +229,8 @@ TEST(BackendTourOptions, ClosuresTheDepthRowsDoNotConfirmMustBeMorePrecise) {
   EXPECT_GT(i.largest_unconfirmed_sigma_m, 0.04);  // the strict bound has something to refuse
   EXPECT_GT(s.stats.rejected_unconfirmed, 0u);
   EXPECT_LE(s.largest_unconfirmed_sigma_m, 0.04 + 1e-9);
-  EXPECT_LE(d.largest_unconfirmed_sigma_m, BackendOptions{}.loop_closure.max_sigma_unconfirmed_m + 1e-9);
+  EXPECT_LE(d.largest_unconfirmed_sigma_m, 0.08 + 1e-9);
+  EXPECT_GT(d.stats.rejected_unconfirmed, 0u);
   EXPECT_GT(s.closures, 0u);
   EXPECT_EQ(s.false_closures, 0u);
 }
