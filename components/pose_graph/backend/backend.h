@@ -14,8 +14,8 @@
 //      consistent with the prediction (Mahalanobis, chi2 gate);
 //   4. refinement by the depth rows (scan_refinement): the two keyframes' depth-camera rows aligned by
 //      point-to-line ICP from the feature alignment's pose; when it converges and agrees with it
-//      (chi2), the two are fused (information-weighted); a closure they do not confirm must
-//      be more precise (max_sigma_unconfirmed_m). Stereo features carry the camera's
+//      (chi2), the two are fused (information-weighted); with the option, a closure they do not
+//      confirm must be more precise (max_sigma_unconfirmed_m; off by default). Stereo features carry the camera's
 //      calibration (a range scale, a focal length error) into the relative pose; the depth rows do not
 //      share it, and where they constrain the pose (walls in two directions) they decide it;
 //   5. a loop-closure factor with the relative pose and information, under a Cauchy kernel —
