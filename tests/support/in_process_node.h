@@ -91,6 +91,10 @@ class SnapshotClient {
     return requests_.WaitForMatched(1, timeout) && replies_.WaitForMatched(1, timeout);
   }
   // A request stamped `stamp` and its reply (nullopt: none within 10 s). The request's id: last_id().
+  // The request is sent again (same id) every second until the reply comes: matched on the test's side
+  // is not yet matched on the component's, and a volatile reader that matches the writer after a sample
+  // was sent never gets it (CI lost a first take once so, the node's test waiting 10 s for nothing). A
+  // responder answers a repeated take or restore alike; the first reply counts.
   std::optional<ralc_msgs::SnapshotReply> Ask(ralc_msgs::SnapshotAction action, common::TimeNs stamp,
                                               const std::string& state = {}) {
     ralc_msgs::SnapshotRequest q;
@@ -103,7 +107,12 @@ class SnapshotClient {
     q.state(std::vector<std::uint8_t>(state.begin(), state.end()));
     requests_.Write(q);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    auto resend = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     while (std::chrono::steady_clock::now() < deadline) {
+      if (std::chrono::steady_clock::now() >= resend) {
+        requests_.Write(q);
+        resend += std::chrono::seconds(1);
+      }
       {
         std::lock_guard<std::mutex> l(m_);
         for (const auto& r : replies_in_) {
