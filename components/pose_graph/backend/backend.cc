@@ -126,13 +126,12 @@ Eigen::Matrix3d ComposedCovariance(const Pose2& p, const Pose2& q, const Eigen::
   return Jp * cov_p * Jp.transpose() + Jq * cov_q * Jq.transpose();
 }
 
-// The largest standard deviation of a relative pose's translation (in any direction).
+}  // namespace
+
 double TranslationSigma(const Eigen::Matrix3d& covariance) {
   return std::sqrt(
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
 }
-
-}  // namespace
 
 Backend::Backend(const BackendOptions& options) : options_(options) {}
 

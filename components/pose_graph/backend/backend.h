@@ -169,6 +169,10 @@ struct LoopClosureRecord {
   int scan_pairs = 0;
 };
 
+// The largest standard deviation of a relative pose's translation (in any direction) under its (x, y,
+// theta) covariance: what max_sigma_m and max_sigma_unconfirmed_m bound.
+double TranslationSigma(const Eigen::Matrix3d& covariance);
+
 struct BackendStats {
   std::uint64_t keyframes = 0;
   std::uint64_t candidates_tried = 0;

@@ -191,8 +191,7 @@ PoseGraphNode::~PoseGraphNode() {
   ctx_.log().info(
       "{} keyframes, {} nodes, {} loop closures ({} candidates tried; rejected {} few inliers, {} rms, {} weak, {} "
       "inconsistent, {} unconfirmed, {} redundant; depth rows refined {}, failed {}, disagreed {}), {} optimizations "
-      "(mean {:.2f} ms), "
-      "{} marginalized",
+      "(mean {:.2f} ms), {} marginalized",
       s.keyframes, backend_.graph().num_nodes(), s.closures_accepted, s.candidates_tried, s.rejected_few_inliers,
       s.rejected_rms, s.rejected_weak, s.rejected_inconsistent, s.rejected_unconfirmed, s.rejected_redundant,
       s.scan_refined, s.scan_failed, s.scan_inconsistent, s.optimizations,

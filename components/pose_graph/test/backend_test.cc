@@ -5,7 +5,6 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
@@ -135,9 +134,7 @@ TourResult Evaluate(const TourData& data, const BackendOptions& bo) {
     if (et > 0.25 || er > 0.1) ++r.false_closures;
     if (!c.scan_refined) {
       ++r.unconfirmed;
-      const double sigma = std::sqrt(
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(c.covariance.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
-      r.largest_unconfirmed_sigma_m = std::max(r.largest_unconfirmed_sigma_m, sigma);
+      r.largest_unconfirmed_sigma_m = std::max(r.largest_unconfirmed_sigma_m, TranslationSigma(c.covariance));
     }
     r.closure_rms_m += et * et;
     r.closure_rms_rad += er * er;
@@ -217,9 +214,8 @@ TEST(BackendTourOptions, ClosuresTheDepthRowsDoNotConfirmMustBeMorePrecise) {
   const TourResult i = RunTour(150.0, 3, {}, inert);
   const TourResult s = RunTour(150.0, 3, {}, strict);
   std::printf(
-      "unconfirmed closures (largest sigma): bound at max_sigma_m (default) %zu (%.3f m), 0.08 m %zu (%.3f m), 0.04 m "
-      "%zu "
-      "(%.3f m); rejected %lu / %lu / %lu\n",
+      "unconfirmed closures (largest sigma): bound at max_sigma_m (default) %zu (%.3f m), 0.08 m %zu (%.3f m), "
+      "0.04 m %zu (%.3f m); rejected %lu / %lu / %lu\n",
       i.unconfirmed, i.largest_unconfirmed_sigma_m, d.unconfirmed, d.largest_unconfirmed_sigma_m, s.unconfirmed,
       s.largest_unconfirmed_sigma_m, static_cast<unsigned long>(i.stats.rejected_unconfirmed),
       static_cast<unsigned long>(d.stats.rejected_unconfirmed),
