@@ -133,6 +133,19 @@ double TranslationSigma(const Eigen::Matrix3d& covariance) {
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance.topLeftCorner<2, 2>()).eigenvalues().maxCoeff());
 }
 
+const char* ScanOutcomeName(ScanOutcome outcome) {
+  switch (outcome) {
+    case ScanOutcome::kOff: return "off";
+    case ScanOutcome::kNoRows: return "no_rows";
+    case ScanOutcome::kFewReturns: return "few_returns";
+    case ScanOutcome::kFewPairs: return "few_pairs";
+    case ScanOutcome::kPoorFit: return "poor_fit";
+    case ScanOutcome::kInconsistent: return "inconsistent";
+    case ScanOutcome::kRefined: return "refined";
+  }
+  return "?";
+}
+
 Backend::Backend(const BackendOptions& options) : options_(options) {}
 
 void Backend::Rejoin(const Pose2& T_map_base, const Pose2& T_odom_base, const Eigen::Matrix3d& information) {
@@ -408,6 +421,13 @@ std::optional<Backend::VerifiedClosure> Backend::TryClosure(const Candidate& can
                            R / lc.information_scale};
   if (lc.scan_refinement.enabled) {
     RefineByDepthRows(a.depth, b.depth, &record);
+    const ScanRefinementOptions& so = lc.scan_refinement;
+    vio::FreeSpaceOptions fo;
+    fo.mount = Pose2{so.depth_mount[0], so.depth_mount[1], so.depth_mount[2]};
+    const vio::FreeSpaceCheck fs = vio::CheckFreeSpace(
+        a.depth, b.depth, record.measurement, vio::DepthNoise{so.depth_sigma_base_m, so.depth_sigma_quad_per_m}, fo);
+    record.free_in_view = fs.in_view;
+    record.free_violations = fs.violations;
     // At max_sigma_m or above (the default) the weak check above has decided already.
     if (!record.scan_refined && lc.max_sigma_unconfirmed_m < lc.max_sigma_m &&
         TranslationSigma(record.covariance) > lc.max_sigma_unconfirmed_m) {
@@ -436,6 +456,7 @@ void Backend::RefineByDepthRows(const common::DepthRow& reference, const common:
                                 LoopClosureRecord* record) {
   const ScanRefinementOptions& o = options_.loop_closure.scan_refinement;
   if (reference.ranges.empty() || current.ranges.empty()) {
+    record->scan_outcome = ScanOutcome::kNoRows;
     ++stats_.scan_failed;
     return;
   }
@@ -448,7 +469,14 @@ void Backend::RefineByDepthRows(const common::DepthRow& reference, const common:
   so.mount = mount;
   const vio::ScanAlignment s = vio::AlignScans(vio::ScanPoints(reference, mount, noise),
                                                vio::ScanPoints(current, mount, noise), record->measurement, so);
+  record->scan_pairs = s.pairs;
+  record->scan_rms_m = s.rms_m;
   if (!s.ok) {
+    switch (s.failure) {
+      case vio::ScanFailure::kFewReturns: record->scan_outcome = ScanOutcome::kFewReturns; break;
+      case vio::ScanFailure::kFewPairs: record->scan_outcome = ScanOutcome::kFewPairs; break;
+      default: record->scan_outcome = ScanOutcome::kPoorFit; break;
+    }
     ++stats_.scan_failed;
     return;
   }
@@ -458,7 +486,9 @@ void Backend::RefineByDepthRows(const common::DepthRow& reference, const common:
   const Eigen::Matrix3d& Rf = record->covariance;
   const Pose2& zf = record->measurement;
   const Eigen::Vector3d d(zf.x - s.T.x, zf.y - s.T.y, WrapAngle(zf.theta - s.T.theta));
-  if (!(d.dot((Rf + Rs).ldlt().solve(d)) <= o.consistency_chi2)) {
+  record->scan_chi2 = d.dot((Rf + Rs).ldlt().solve(d));
+  if (!(record->scan_chi2 <= o.consistency_chi2)) {
+    record->scan_outcome = ScanOutcome::kInconsistent;
     ++stats_.scan_inconsistent;
     return;
   }
@@ -469,7 +499,7 @@ void Backend::RefineByDepthRows(const common::DepthRow& reference, const common:
   record->measurement = Pose2{z.x(), z.y(), WrapAngle(z.z())};
   record->covariance = R;
   record->scan_refined = true;
-  record->scan_pairs = s.pairs;
+  record->scan_outcome = ScanOutcome::kRefined;
   ++stats_.scan_refined;
 }
 

@@ -158,6 +158,12 @@ struct KeyframeInput {
   common::DepthRow depth;  // the depth camera's row at the keyframe's frame (no ranges: none)
 };
 
+// What the depth rows said about a verified closure (scan refinement): confirmed and fused in, or why not.
+// The rows saw too little (no rows, few returns, few pairs within the gate), saw walls that do not line up
+// (poor fit), or aligned somewhere the features' estimate does not allow (inconsistent).
+enum class ScanOutcome { kOff, kNoRows, kFewReturns, kFewPairs, kPoorFit, kInconsistent, kRefined };
+const char* ScanOutcomeName(ScanOutcome outcome);
+
 struct LoopClosureRecord {
   NodeId from = 0, to = 0;  // older keyframe (perhaps marginalized) -> new keyframe
   Pose2 measurement;
@@ -166,7 +172,14 @@ struct LoopClosureRecord {
   double rms_sigmas = 0;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of the measurement (x, y, theta), as weighted
   bool scan_refined = false;  // the depth rows' alignment is fused into measurement and covariance
-  int scan_pairs = 0;
+  int scan_pairs = 0;         // the rows' point pairs at the alignment's end (0: not aligned)
+  ScanOutcome scan_outcome = ScanOutcome::kOff;
+  double scan_rms_m = 0;  // of the rows' point-to-line distances (when aligned)
+  double scan_chi2 = 0;   // the rows' pose against the features' under both covariances (when it fit)
+  // Free-space consistency of the two rows under the accepted measurement (vio::CheckFreeSpace): returns
+  // inside the other row's view, and those in space the other row saw empty. A diagnostic for now.
+  int free_in_view = 0;
+  int free_violations = 0;
 };
 
 // The largest standard deviation of a relative pose's translation (in any direction) under its (x, y,

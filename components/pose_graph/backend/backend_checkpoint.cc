@@ -184,6 +184,11 @@ void Backend::Snapshot(checkpoint::PoseGraphState* out) const {
     PutMatrix3(c.covariance, m->mutable_covariance());
     m->set_scan_refined(c.scan_refined);
     m->set_scan_pairs(c.scan_pairs);
+    m->set_scan_outcome(static_cast<int>(c.scan_outcome));
+    m->set_scan_rms_m(c.scan_rms_m);
+    m->set_scan_chi2(c.scan_chi2);
+    m->set_free_in_view(c.free_in_view);
+    m->set_free_violations(c.free_violations);
   }
   out->set_since_optimization(since_optimization_);
   out->set_last(last_);
@@ -307,6 +312,15 @@ void Backend::Restore(const checkpoint::PoseGraphState& s) {
     c.covariance = GetMatrix3(m.covariance(), "loop closure covariance");
     c.scan_refined = m.scan_refined();
     c.scan_pairs = m.scan_pairs();
+    if (m.scan_outcome() < 0 || m.scan_outcome() > static_cast<int>(ScanOutcome::kRefined)) {
+      throw std::invalid_argument("loop closure " + std::to_string(c.from) + "->" + std::to_string(c.to) +
+                                  ": unknown scan outcome " + std::to_string(m.scan_outcome()));
+    }
+    c.scan_outcome = static_cast<ScanOutcome>(m.scan_outcome());
+    c.scan_rms_m = m.scan_rms_m();
+    c.scan_chi2 = m.scan_chi2();
+    c.free_in_view = m.free_in_view();
+    c.free_violations = m.free_violations();
     closures.push_back(c);
   }
   BackendStats stats;

@@ -241,6 +241,11 @@ void PoseGraphNode::WriteReport() const {
          {"rms_sigmas", c.rms_sigmas},
          {"scan_refined", c.scan_refined},
          {"scan_pairs", c.scan_pairs},
+         {"scan", ScanOutcomeName(c.scan_outcome)},
+         {"scan_rms_m", c.scan_rms_m},
+         {"scan_chi2", c.scan_chi2},
+         {"free_in_view", c.free_in_view},
+         {"free_violations", c.free_violations},
          {"sigma", {std::sqrt(c.covariance(0, 0)), std::sqrt(c.covariance(1, 1)), std::sqrt(c.covariance(2, 2))}}});
   }
   const nlohmann::json report = {

@@ -32,9 +32,10 @@ struct TourResult {
   double ate_optimized_m = 0, ate_odometry_m = 0;
   std::size_t keyframes = 0;
   int max_closures_per_keyframe = 0;
-  double closure_rms_m = 0, closure_rms_rad = 0;  // the closures' errors against ground truth
-  std::size_t unconfirmed = 0;                    // accepted closures the depth rows did not refine
-  double largest_unconfirmed_sigma_m = 0;         // their largest translation sigma
+  double closure_rms_m = 0, closure_rms_rad = 0;     // the closures' errors against ground truth
+  std::size_t unconfirmed = 0;                       // accepted closures the depth rows did not refine
+  double largest_unconfirmed_sigma_m = 0;            // their largest translation sigma
+  std::map<ScanOutcome, std::size_t> scan_outcomes;  // of the accepted closures
 };
 
 // ATE after the best rigid alignment (the evaluation library's definition).
@@ -132,6 +133,8 @@ TourResult Evaluate(const TourData& data, const BackendOptions& bo) {
     const double et = std::hypot(c.measurement.x - t.x, c.measurement.y - t.y);
     const double er = std::abs(WrapAngle(c.measurement.theta - t.theta));
     if (et > 0.25 || er > 0.1) ++r.false_closures;
+    ++r.scan_outcomes[c.scan_outcome];
+    EXPECT_EQ(c.scan_refined, c.scan_outcome == ScanOutcome::kRefined);
     if (!c.scan_refined) {
       ++r.unconfirmed;
       r.largest_unconfirmed_sigma_m = std::max(r.largest_unconfirmed_sigma_m, TranslationSigma(c.covariance));
@@ -269,7 +272,10 @@ TEST(BackendScanRefinement, DepthRowsTakeTheStereoCalibrationOutOfTheClosures) {
         static_cast<unsigned long>(on.stats.scan_failed), static_cast<unsigned long>(on.stats.scan_inconsistent),
         on.closure_rms_m, on.closure_rms_rad, on.ate_optimized_m, on.ate_odometry_m);
     EXPECT_EQ(off.stats.scan_refined, 0u);
+    EXPECT_EQ(off.scan_outcomes.at(ScanOutcome::kOff), off.closures) << "with refinement off, every closure says so";
     EXPECT_GT(on.stats.scan_refined, on.closures / 2) << "seed " << seed;
+    EXPECT_EQ(on.scan_outcomes.count(ScanOutcome::kOff), 0u) << "with it on, every closure has the rows' verdict";
+    EXPECT_EQ(on.scan_outcomes.at(ScanOutcome::kRefined), on.closures - on.unconfirmed);
     EXPECT_LT(on.closure_rms_m, 0.8 * off.closure_rms_m) << "seed " << seed;
     EXPECT_EQ(on.false_closures, 0u) << "seed " << seed;
     EXPECT_LE(on.ate_optimized_m, 0.5 * on.ate_odometry_m) << "seed " << seed;
@@ -624,6 +630,12 @@ TEST(BackendCheckpoint, AnInconsistentStateIsRefusedAndChangesNothing) {
       // Found by fuzz_checkpoint_state: cast to the counter's integer type (undefined behaviour).
       {"a counter out of its type's range", [](auto& s) { (*s.mutable_stats())["keyframes"] = -5e303; }},
       {"a counter that is not whole", [](auto& s) { (*s.mutable_stats())["optimizations"] = 2.5; }},
+      {"a loop closure's unknown scan outcome",
+       [](auto& s) {
+         auto* c = s.add_closures();
+         for (int i = 0; i < 9; ++i) c->add_covariance(i % 4 == 0 ? 0.01 : 0.0);
+         c->set_scan_outcome(99);
+       }},
       {"a time that is not finite",
        [](auto& s) { (*s.mutable_stats())["total_optimization_s"] = std::numeric_limits<double>::infinity(); }},
   };

@@ -67,6 +67,7 @@ ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vec
   ScanAlignment out;
   out.T = predicted;
   if (static_cast<int>(reference.size()) < o.min_pairs || static_cast<int>(current.size()) < o.min_pairs) {
+    out.failure = ScanFailure::kFewReturns;
     out.why = "too few returns";
     return out;
   }
@@ -119,6 +120,8 @@ ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vec
       ++pairs;
     }
     if (pairs < o.min_pairs) {
+      out.failure = ScanFailure::kFewPairs;
+      out.pairs = pairs;
       out.why = "too few pairs (" + std::to_string(pairs) + ")";
       return out;
     }
@@ -135,6 +138,7 @@ ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vec
   out.rms_m = rms;
   out.T = Pose2{x.x(), x.y(), x.z()};
   if (rms > o.max_rms_m) {
+    out.failure = ScanFailure::kPoorFit;
     out.why = "rms " + std::to_string(rms) + " m";
     return out;
   }
@@ -145,6 +149,58 @@ ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vec
   for (int i = 0; i < 3; ++i) inv(i) = 1.0 / std::max(eig.eigenvalues()(i), 1e-2);
   out.covariance = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
   out.ok = true;
+  return out;
+}
+
+namespace {
+
+// The returns of `row` (sensor at `from_sensor` in some frame) against the ray fan of `other` (sensor at
+// `to_sensor` in the same frame).
+void CountAgainst(const DepthRow& row, const Pose2& from_sensor, const DepthRow& other, const Pose2& to_sensor,
+                  const DepthNoise& noise, const FreeSpaceOptions& o, FreeSpaceCheck* out) {
+  const int n = static_cast<int>(other.ranges.size());
+  if (n == 0 || !(other.angle_increment_rad > 0)) return;
+  const Pose2 T = to_sensor.Inverse() * from_sensor;  // row's sensor in other's sensor frame
+  const double c = std::cos(T.theta), s = std::sin(T.theta);
+  const auto seen_up_to = [&](int i) {  // how far ray i of `other` saw empty space (-1: no valid reading)
+    const double r = other.ranges[static_cast<std::size_t>(i)];
+    if (std::isnan(r)) return -1.0;
+    if (std::isinf(r) || (other.range_max_m > 0 && r > other.range_max_m)) return other.range_max_m;
+    return r < other.range_min_m ? -1.0 : r;
+  };
+  for (std::size_t k = 0; k < row.ranges.size(); ++k) {
+    const double r = row.ranges[k];
+    if (!std::isfinite(r) || r < row.range_min_m || (row.range_max_m > 0 && r > row.range_max_m)) continue;
+    const double a = row.angle_min_rad + static_cast<double>(k) * row.angle_increment_rad;
+    const double xs = r * std::cos(a), ys = r * std::sin(a);
+    const double x = T.x + c * xs - s * ys, y = T.y + s * xs + c * ys;
+    const double d = std::hypot(x, y);
+    if (d < other.range_min_m || d > other.range_max_m) continue;
+    const double b = std::atan2(y, x);
+    const double f = (b - other.angle_min_rad) / other.angle_increment_rad;
+    const int i = static_cast<int>(std::lround(f));
+    if (i < 0 || i >= n) continue;
+    // The window's nearest: a return beside a depth edge, where a neighbouring ray sees past the edge,
+    // is not a contradiction; every ray round its bearing must have seen past it.
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int j = std::max(0, i - o.window); j <= std::min(n - 1, i + o.window); ++j) {
+      const double seen = seen_up_to(j);
+      if (seen >= 0) nearest = std::min(nearest, seen);
+    }
+    if (!std::isfinite(nearest)) continue;
+    ++out->in_view;
+    if (d < nearest - o.margin_m - 3.0 * (noise.Sigma(r) + noise.Sigma(nearest))) ++out->violations;
+  }
+}
+
+}  // namespace
+
+FreeSpaceCheck CheckFreeSpace(const DepthRow& reference, const DepthRow& current, const Pose2& T,
+                              const DepthNoise& noise, const FreeSpaceOptions& o) {
+  FreeSpaceCheck out;
+  const Pose2 ref_sensor = o.mount, cur_sensor = T * o.mount;
+  CountAgainst(current, cur_sensor, reference, ref_sensor, noise, o, &out);
+  CountAgainst(reference, ref_sensor, current, cur_sensor, noise, o, &out);
   return out;
 }
 

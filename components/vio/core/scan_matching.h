@@ -54,16 +54,40 @@ struct ScanMatchOptions {
   double fov_margin_rad = 0.02;
 };
 
+// Why an alignment failed: the rows saw too little (few returns, few pairs within the gate) or what they
+// saw did not fit together (a poor fit: walls that do not line up).
+enum class ScanFailure { kNone, kFewReturns, kFewPairs, kPoorFit };
+
 struct ScanAlignment {
   bool ok = false;
+  ScanFailure failure = ScanFailure::kNone;
   Pose2 T;  // the current base frame in the reference base frame
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
-  int pairs = 0;
+  int pairs = 0;  // at the last iteration (also when it failed)
   double rms_m = 0;
   std::string why;  // when not ok
 };
 
 ScanAlignment AlignScans(const std::vector<ScanPoint>& reference, const std::vector<ScanPoint>& current,
                          const Pose2& predicted, const ScanMatchOptions& options = ScanMatchOptions{});
+
+// Free-space consistency of two rows under a relative pose T (the current base frame in the reference
+// base frame): every return of one row that falls inside the other's field of view is looked up along the
+// other's ray at its bearing. A return nearer than what that ray saw (by margin_m plus 3 sigma of both
+// ranges, against the nearest of the ray and its `window` neighbours either side) lies in space the
+// other row saw empty: under T the two views contradict each other. Rays without a return (+inf) saw
+// empty space out to range_max_m. Both directions are counted. Unlike AlignScans this needs no overlap
+// of surfaces: two views of different walls agree as long as neither sees through the other's.
+struct FreeSpaceOptions {
+  Pose2 mount;             // the sensor in the base frame
+  double margin_m = 0.10;  // beyond the range noise: the relative pose's own error
+  int window = 2;          // neighbouring rays either side (depth edges)
+};
+struct FreeSpaceCheck {
+  int in_view = 0;     // returns inside the other row's field of view and range
+  int violations = 0;  // of those, in space the other row saw empty
+};
+FreeSpaceCheck CheckFreeSpace(const DepthRow& reference, const DepthRow& current, const Pose2& T,
+                              const DepthNoise& noise, const FreeSpaceOptions& options);
 
 }  // namespace ralc::vio

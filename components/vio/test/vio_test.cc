@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -20,28 +21,42 @@ namespace {
 
 using pose_graph::Pose2;
 
-// Depth rows of the simulator's camera at two poses in `world`.
-std::pair<std::vector<ScanPoint>, std::vector<ScanPoint>> TwoScans(const sim::FloorPlan& world, const Pose2& a,
-                                                                   const Pose2& delta, std::uint64_t seed = 3) {
+// Depth rows of the simulator's camera at two poses in `world`: at a and at a * delta.
+std::pair<DepthRow, DepthRow> TwoRows(const sim::FloorPlan& world, const Pose2& a, const Pose2& delta,
+                                      std::uint64_t seed = 3) {
   sim::SimWorld w(world, sim::RobotOptions{}, sim::Pose2{a.x, a.y, a.theta});
   sim::DepthCamera depth(sim::DepthOptions{}, seed);
-  const auto& m = depth.options().mount;
-  const DepthNoise noise{depth.options().noise_base_m, depth.options().noise_quad_per_m};
   auto row = [&](const sim::DepthScanData& d) {
     return DepthRow{d.stamp_ns, d.angle_min_rad, d.angle_increment_rad, d.range_min_m, d.range_max_m, d.ranges};
   };
-  const auto ra = ScanPoints(row(depth.Measure(w, 0)), Pose2{m[0], m[1], m[2]}, noise);
+  const DepthRow ra = row(depth.Measure(w, 0));
   const Pose2 b = a * delta;
   EXPECT_TRUE(w.Teleport(sim::Pose2{b.x, b.y, b.theta}));
-  const auto rb = ScanPoints(row(depth.Measure(w, 100'000'000)), Pose2{m[0], m[1], m[2]}, noise);
-  return {ra, rb};
+  return {ra, row(depth.Measure(w, 100'000'000))};
+}
+
+// A w x h m room with a 0.5 x 1 m box at x 3-3.5 m, y 1.5-2.5 m, so that a view is not a lone corner.
+sim::FloorPlan RoomWithABox(double w, double h) {
+  sim::FloorPlan room = sim::testing::MakeRoom(w, h);
+  for (int r = 30; r < 50; ++r) {
+    for (int c = 60; c < 70; ++c) room.cells[static_cast<std::size_t>(r) * room.width + c] = sim::Cell::kOccupied;
+  }
+  return room;
+}
+
+const sim::DepthOptions kDepth{};
+const Pose2 kDepthMount{kDepth.mount[0], kDepth.mount[1], kDepth.mount[2]};
+const DepthNoise kDepthNoise{kDepth.noise_base_m, kDepth.noise_quad_per_m};
+
+// Their returns as scan points.
+std::pair<std::vector<ScanPoint>, std::vector<ScanPoint>> TwoScans(const sim::FloorPlan& world, const Pose2& a,
+                                                                   const Pose2& delta, std::uint64_t seed = 3) {
+  const auto [ra, rb] = TwoRows(world, a, delta, seed);
+  return {ScanPoints(ra, kDepthMount, kDepthNoise), ScanPoints(rb, kDepthMount, kDepthNoise)};
 }
 
 TEST(ScanMatching, RecoversTheMotionBetweenTwoRowsInARoom) {
-  sim::FloorPlan room = sim::testing::MakeRoom(5, 4);
-  for (int r = 30; r < 50; ++r) {  // a box in the room, so that the view is not a lone corner
-    for (int c = 60; c < 70; ++c) room.cells[static_cast<std::size_t>(r) * room.width + c] = sim::Cell::kOccupied;
-  }
+  const sim::FloorPlan room = RoomWithABox(5, 4);
   const Pose2 delta{0.25, 0.06, 0.12};
   const auto [ref, cur] = TwoScans(room, Pose2{1.5, 1.6, 0.3}, delta);
   ASSERT_GT(ref.size(), 60u);
@@ -77,10 +92,7 @@ TEST(ScanMatching, TurnsOnTheSpotAreMeasuredToAFewMilliradians) {
   // heading's error is what one row of 88 rays gives (about 0.004 rad rms: the lever arms along a wall
   // are short), comparable to the gyro's over a keyframe interval, which is why scan matching only
   // stands in where VO fails.
-  sim::FloorPlan room = sim::testing::MakeRoom(5, 4);
-  for (int r = 30; r < 50; ++r) {
-    for (int c = 60; c < 70; ++c) room.cells[static_cast<std::size_t>(r) * room.width + c] = sim::Cell::kOccupied;
-  }
+  const sim::FloorPlan room = RoomWithABox(5, 4);
   double worst = 0, worst_untrimmed = 0, sum2 = 0;
   int n = 0;
   std::uint64_t seed = 0;
@@ -106,7 +118,69 @@ TEST(ScanMatching, TurnsOnTheSpotAreMeasuredToAFewMilliradians) {
 
 TEST(ScanMatching, RefusesTooFewReturns) {
   std::vector<ScanPoint> few(5, ScanPoint{Eigen::Vector2d(1, 0), 0.01, 0});
-  EXPECT_FALSE(AlignScans(few, few, Pose2{}).ok);
+  const ScanAlignment a = AlignScans(few, few, Pose2{});
+  EXPECT_FALSE(a.ok);
+  EXPECT_EQ(a.failure, ScanFailure::kFewReturns);
+}
+
+// Why an alignment fails tells a view that saw too little from walls that do not line up.
+TEST(ScanMatching, SaysWhetherTheRowsSawTooLittleOrDidNotFit) {
+  const sim::FloorPlan room = RoomWithABox(5, 4);
+  const auto [ref, cur] = TwoScans(room, Pose2{1.5, 1.6, 0.3}, Pose2{0.25, 0.06, 0.12});
+  ScanMatchOptions o;
+  o.mount = Pose2{0.12, 0.0, 0.0};
+  // Predicted 1 m off: no current point comes within the gate of a reference point.
+  const ScanAlignment far = AlignScans(ref, cur, Pose2{1.25, 0.06, 0.12}, o);
+  EXPECT_FALSE(far.ok);
+  EXPECT_EQ(far.failure, ScanFailure::kFewPairs) << far.why;
+  // The same view with every return 6 cm nearer or farther in turn: pairs enough, but they do not fit.
+  std::vector<ScanPoint> bent = cur;
+  for (std::size_t i = 0; i < bent.size(); ++i) bent[i].p += (i % 2 ? 0.06 : -0.06) * bent[i].p.normalized();
+  const ScanAlignment poor = AlignScans(ref, bent, Pose2{0.25, 0.06, 0.12}, o);
+  EXPECT_FALSE(poor.ok);
+  EXPECT_EQ(poor.failure, ScanFailure::kPoorFit) << poor.why;
+  EXPECT_GE(poor.pairs, o.min_pairs);
+  EXPECT_GT(poor.rms_m, o.max_rms_m);
+  const ScanAlignment good = AlignScans(ref, cur, Pose2{0.25, 0.06, 0.12}, o);
+  EXPECT_TRUE(good.ok);
+  EXPECT_EQ(good.failure, ScanFailure::kNone);
+}
+
+// Two views of a furnished room agree under their true relative pose; under one half a metre or 0.15 rad
+// off (a false loop closure's size) many returns of each fall where the other saw empty space.
+TEST(FreeSpaceCheck, ViewsContradictUnderAWrongRelativePose) {
+  const sim::FloorPlan room = RoomWithABox(6, 5);
+  FreeSpaceOptions o;
+  o.mount = kDepthMount;
+  double worst_true = 0, fewest_shifted = 1, fewest_turned = 1;
+  for (const double yaw : {0.8, 2.0, 3.5, 5.0}) {
+    const Pose2 delta{0.4, 0.1, 0.2};
+    const auto [ra, rb] = TwoRows(room, Pose2{1.8, 3.4, yaw}, delta);
+    const auto share = [&](const Pose2& T) {
+      const FreeSpaceCheck c = CheckFreeSpace(ra, rb, T, kDepthNoise, o);
+      EXPECT_GT(c.in_view, 100) << "yaw " << yaw;
+      return static_cast<double>(c.violations) / std::max(c.in_view, 1);
+    };
+    worst_true = std::max(worst_true, share(delta));
+    fewest_shifted = std::min({fewest_shifted, share(Pose2{0.9, 0.1, 0.2}), share(Pose2{0.4, 0.6, 0.2})});
+    fewest_turned = std::min(fewest_turned, share(Pose2{0.4, 0.1, 0.35}));
+  }
+  std::printf(
+      "share of returns in the other's empty space: at most %.3f under the true pose; at least %.3f "
+      "shifted by 0.5 m, %.3f turned by 0.15 rad\n",
+      worst_true, fewest_shifted, fewest_turned);
+  EXPECT_LT(worst_true, 0.02);
+  EXPECT_GT(fewest_shifted, 0.2);
+  EXPECT_GT(fewest_turned, 0.04);
+  // Rows without returns (+inf: empty out to range_max) contradict a return inside that range.
+  DepthRow empty = TwoRows(room, Pose2{1.8, 3.4, 2.0}, Pose2{}).first;
+  const DepthRow seen = empty;
+  std::fill(empty.ranges.begin(), empty.ranges.end(), std::numeric_limits<float>::infinity());
+  const FreeSpaceCheck none = CheckFreeSpace(empty, seen, Pose2{}, kDepthNoise, o);
+  EXPECT_GT(2 * none.violations, none.in_view) << "most of what the other saw lies inside its empty range";
+  // NaN: no reading, nothing known.
+  std::fill(empty.ranges.begin(), empty.ranges.end(), std::numeric_limits<float>::quiet_NaN());
+  EXPECT_EQ(CheckFreeSpace(empty, seen, Pose2{}, kDepthNoise, o).in_view, 0);
 }
 
 TEST(RigidAlignment, RecoversTheTransformDespiteOutliers) {
