@@ -172,7 +172,7 @@ struct LoopClosureRecord {
   double rms_sigmas = 0;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of the measurement (x, y, theta), as weighted
   bool scan_refined = false;  // the depth rows' alignment is fused into measurement and covariance
-  int scan_pairs = 0;         // the rows' point pairs at the alignment's end (0: not aligned)
+  int scan_pairs = 0;         // the rows' point pairs at the alignment's last iteration (also when it failed)
   ScanOutcome scan_outcome = ScanOutcome::kOff;
   double scan_rms_m = 0;  // of the rows' point-to-line distances (when aligned)
   double scan_chi2 = 0;   // the rows' pose against the features' under both covariances (when it fit)
